@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.22)
+project(dltsync VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DLTSYNC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DLTSYNC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# One place for the version string that provenance records carry.
+add_compile_definitions(DLTSYNC_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(src/dltsync)
+add_subdirectory(pipeline)
+
+if(DLTSYNC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DLTSYNC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,59 @@
+// Digitised marker data: what `detect` writes and `calibrate`, `sync` and
+// `reconstruct` read (interface.md, "Digitised data").
+//
+// A DigitisedRow is one line of the CSV. A Track is one marker's samples in
+// one camera, one per frame, in increasing time; a CameraData is every track
+// of one camera. Times are on that camera's own clock, in seconds.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dltsync {
+
+struct DigitisedRow {
+  int frame = 0;        // 0-based decoded frame (or field) index
+  double time_s = 0.0;  // on the camera's own clock
+  std::string marker;
+  double u_px = 0.0;
+  double v_px = 0.0;
+};
+
+struct TrackSample {
+  int frame = 0;
+  double time_s = 0.0;
+  double u_px = 0.0;
+  double v_px = 0.0;
+};
+
+struct Track {
+  std::string marker;
+  std::vector<TrackSample> samples;  // strictly increasing frame and time_s
+};
+
+struct CameraData {
+  std::string name;               // "cam1", ...
+  std::vector<Track> tracks;      // sorted by marker name
+  double first_time_s = 0.0;      // first and last time of any row: the
+  double last_time_s = 0.0;       // extent of the recording
+  double frame_period_s = 0.0;    // median time step between distinct frames
+
+  const Track* Find(const std::string& marker) const;
+};
+
+// What BuildCameraData had to leave out, for the user to be told.
+struct DigitisedIssues {
+  // (marker, frame) pairs where one marker had several rows in one frame;
+  // the marker is left out of that frame (interface.md).
+  std::vector<std::pair<std::string, int>> duplicates;
+  // Frames whose time did not increase with the frame index.
+  std::vector<int> non_monotonic_frames;
+};
+
+// Groups rows into per-marker tracks. Rows may come in any order. Returns
+// false (with *error set) only when the rows are empty or the times are not
+// increasing with frame index; duplicates are dropped and listed in *issues.
+bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& rows,
+                     CameraData* camera, DigitisedIssues* issues, std::string* error);
+
+}  // namespace dltsync

@@ -1,0 +1,147 @@
+#include "dltsync/dlt/calibrate.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <sstream>
+
+namespace dltsync {
+
+const char* ToString(DltCalibration::Status status) {
+  switch (status) {
+    case DltCalibration::Status::kOk: return "ok";
+    case DltCalibration::Status::kTooFewPoints: return "too few points";
+    case DltCalibration::Status::kCollinear: return "collinear points";
+    case DltCalibration::Status::kCoplanar: return "coplanar points";
+    case DltCalibration::Status::kDegenerate: return "degenerate configuration";
+  }
+  return "unknown";
+}
+
+DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points,
+                            const CalibrateOptions& options) {
+  DltCalibration result;
+  const int n = static_cast<int>(points.size());
+  if (n < 6) {
+    result.status = DltCalibration::Status::kTooFewPoints;
+    result.message = "the DLT needs at least 6 control points, got " + std::to_string(n);
+    return result;
+  }
+
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Vector2d centroid_uv = Eigen::Vector2d::Zero();
+  for (const auto& p : points) centroid += p.point_in_world, centroid_uv += p.uv_px;
+  centroid /= n;
+  centroid_uv /= n;
+  Eigen::MatrixXd centred(n, 3);
+  double mean_dist = 0.0, mean_dist_uv = 0.0;
+  for (int i = 0; i < n; ++i) {
+    centred.row(i) = (points[i].point_in_world - centroid).transpose();
+    mean_dist += centred.row(i).norm();
+    mean_dist_uv += (points[i].uv_px - centroid_uv).norm();
+  }
+  mean_dist /= n;
+  mean_dist_uv /= n;
+
+  const Eigen::Vector3d spread = Eigen::JacobiSVD<Eigen::MatrixXd>(centred).singularValues();
+  if (!(spread(0) > 0.0) || spread(1) < options.min_thickness_ratio * spread(0)) {
+    result.status = DltCalibration::Status::kCollinear;
+    result.message = "the control points lie (nearly) on a line; the DLT needs a 3D object";
+    return result;
+  }
+  if (spread(2) < options.min_thickness_ratio * spread(0)) {
+    std::ostringstream os;
+    os << "the control points lie (nearly) in a plane (thickness " << spread(2) / spread(0)
+       << " of their extent, need " << options.min_thickness_ratio
+       << "); the DLT needs points off the plane";
+    result.status = DltCalibration::Status::kCoplanar;
+    result.message = os.str();
+    return result;
+  }
+  if (!(mean_dist_uv > 0.0)) {
+    result.status = DltCalibration::Status::kDegenerate;
+    result.message = "all control points have the same image position";
+    return result;
+  }
+
+  // Normalising transforms: X~ = T3 [X;1], u~ = T2 [u;1].
+  const double s3 = std::sqrt(3.0) / mean_dist, s2 = std::sqrt(2.0) / mean_dist_uv;
+  Eigen::Matrix4d t3 = Eigen::Matrix4d::Identity();
+  t3.topLeftCorner<3, 3>() *= s3;
+  t3.topRightCorner<3, 1>() = -s3 * centroid;
+  Eigen::Matrix3d t2 = Eigen::Matrix3d::Identity();
+  t2.topLeftCorner<2, 2>() *= s2;
+  t2.topRightCorner<2, 1>() = -s2 * centroid_uv;
+
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n, 11);
+  Eigen::VectorXd b(2 * n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d x = s3 * (points[i].point_in_world - centroid);
+    const Eigen::Vector2d uv = s2 * (points[i].uv_px - centroid_uv);
+    a.row(2 * i) << x.x(), x.y(), x.z(), 1, 0, 0, 0, 0, -uv.x() * x.x(), -uv.x() * x.y(), -uv.x() * x.z();
+    a.row(2 * i + 1) << 0, 0, 0, 0, x.x(), x.y(), x.z(), 1, -uv.y() * x.x(), -uv.y() * x.y(), -uv.y() * x.z();
+    b(2 * i) = uv.x();
+    b(2 * i + 1) = uv.y();
+  }
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const auto& sv = svd.singularValues();
+  if (!(sv(10) > 1e-10 * sv(0))) {
+    result.status = DltCalibration::Status::kDegenerate;
+    result.message = "the control points do not determine the 11 DLT coefficients";
+    return result;
+  }
+  const Eigen::VectorXd l = svd.solve(b);
+  Eigen::Matrix<double, 3, 4> p_normalised;
+  p_normalised << l(0), l(1), l(2), l(3), l(4), l(5), l(6), l(7), l(8), l(9), l(10), 1.0;
+  Eigen::Matrix<double, 3, 4> p = t2.inverse() * p_normalised * t3;
+  if (!(std::abs(p(2, 3)) > 1e-12 * p.norm())) {
+    result.status = DltCalibration::Status::kDegenerate;
+    result.message = "the object origin lies on the camera's principal plane; move the origin";
+    return result;
+  }
+  p /= p(2, 3);
+  for (int k = 0; k < 11; ++k) result.dlt.L[k] = p(k / 4, k % 4);
+
+  double sum_sq = 0.0;
+  for (const auto& pt : points) {
+    const double e = (result.dlt.Project(pt.point_in_world) - pt.uv_px).norm();
+    result.reprojection_error_px.push_back(e);
+    sum_sq += e * e;
+  }
+  result.rms_reprojection_px = std::sqrt(sum_sq / n);
+  result.status = DltCalibration::Status::kOk;
+  return result;
+}
+
+}  // namespace dltsync
+
+#include <map>
+
+#include "dltsync/dlt/reconstruct.h"
+
+namespace dltsync {
+
+DltErrorReport ComputeDltError(const std::vector<Dlt>& dlts,
+                               const std::vector<std::vector<ControlPointObservation>>& observations) {
+  DltErrorReport report;
+  std::map<std::string, std::pair<Eigen::Vector3d, std::vector<CameraObservation>>> by_name;
+  for (size_t c = 0; c < observations.size() && c < dlts.size(); ++c)
+    for (const auto& o : observations[c]) {
+      auto& entry = by_name[o.name];
+      entry.first = o.point_in_world;
+      entry.second.push_back({&dlts[c], o.uv_px.x(), o.uv_px.y()});
+    }
+  double sum_sq = 0.0;
+  for (const auto& [name, entry] : by_name) {
+    if (entry.second.size() < 2) continue;
+    const PointReconstruction r = ReconstructPoint(entry.second);
+    if (!r.ok) continue;
+    const double e = (r.point_in_world - entry.first).norm();
+    report.error_per_point.emplace_back(name, e);
+    sum_sq += e * e;
+    ++report.points_used;
+  }
+  if (report.points_used > 0) report.rms_error = std::sqrt(sum_sq / report.points_used);
+  return report;
+}
+
+}  // namespace dltsync

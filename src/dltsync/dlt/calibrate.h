@@ -1,0 +1,65 @@
+// DLT calibration of one camera from control points of known 3D position.
+//
+// Solves, by linear least squares, the 2 equations per point
+//   L1 x + L2 y + L3 z + L4 - u (L9 x + L10 y + L11 z) = u
+//   L5 x + L6 y + L7 z + L8 - v (L9 x + L10 y + L11 z) = v
+// (L12 = 1) in coordinates normalised for conditioning (Hartley 1997: centroid
+// at the origin, mean distance sqrt(3) in 3D and sqrt(2) in the image), and
+// maps the result back to L1..L11 in the caller's units. Abdel-Aziz & Karara
+// (1971). Needs >= 6 points that are neither (nearly) coplanar nor collinear.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "dltsync/core/dlt_types.h"
+
+namespace dltsync {
+
+struct ControlPointObservation {
+  std::string name;
+  Eigen::Vector3d point_in_world;  // object units
+  Eigen::Vector2d uv_px;
+};
+
+struct CalibrateOptions {
+  // Points whose spread across their thinnest direction is below this
+  // fraction of the widest (ratio of singular values of the centred 3D
+  // points) are "coplanar"; below it in the second direction, "collinear".
+  // A 12 x 3 x 5 m frame of poles scores about 0.3; a wall of tags 0.001.
+  double min_thickness_ratio = 0.01;
+};
+
+struct DltCalibration {
+  enum class Status { kOk, kTooFewPoints, kCollinear, kCoplanar, kDegenerate };
+  Status status = Status::kTooFewPoints;
+  std::string message;  // why, when status != kOk
+  Dlt dlt;
+  std::vector<double> reprojection_error_px;  // per point, |projected - observed|
+  double rms_reprojection_px = 0.0;           // sqrt(mean(du^2 + dv^2))
+
+  bool ok() const { return status == Status::kOk; }
+};
+
+DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points,
+                            const CalibrateOptions& options = {});
+
+const char* ToString(DltCalibration::Status status);
+
+}  // namespace dltsync
+
+namespace dltsync {
+
+// The paper's "DLT error": each control point reconstructed from every camera
+// that sees it (at least 2) with the calibrated DLTs, compared with its known
+// position. observations[c] are camera c's observations, matched by name.
+struct DltErrorReport {
+  int points_used = 0;
+  double rms_error = 0.0;  // object units
+  std::vector<std::pair<std::string, double>> error_per_point;  // object units
+};
+DltErrorReport ComputeDltError(const std::vector<Dlt>& dlts,
+                               const std::vector<std::vector<ControlPointObservation>>& observations);
+
+}  // namespace dltsync

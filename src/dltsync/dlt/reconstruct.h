@@ -1,0 +1,45 @@
+// 3D reconstruction of one point from its image positions in 2 or more
+// calibrated cameras, by the method's normalised planes (Yeadon & King).
+//
+// Each camera gives 2 planes a x + b y + c z = d:
+//   (L1 - L9 u) x + (L2 - L10 u) y + (L3 - L11 u) z = u - L4   (and v with L5..L8)
+// each divided by sqrt(a^2 + b^2 + c^2), so that its residual is the point's
+// distance from the plane in object units. The point solves the planes by
+// least squares; r_i are its plane distances and r = sqrt(mean r_i^2) its RMS
+// distance (eq. 4). Over many points, R = sqrt(mean r^2) (eq. 5).
+#pragma once
+
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "dltsync/core/dlt_types.h"
+
+namespace dltsync {
+
+struct CameraObservation {
+  const Dlt* dlt = nullptr;
+  double u_px = 0.0;
+  double v_px = 0.0;
+};
+
+struct PointReconstruction {
+  bool ok = false;                       // false: < 2 cameras or parallel planes
+  Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();
+  std::vector<double> plane_distances;   // r_i, 2 per camera (u then v), object units
+  double rms_distance = 0.0;             // r, eq. 4
+};
+
+PointReconstruction ReconstructPoint(std::span<const CameraObservation> observations);
+
+// The same solve without allocation: the point and the sum of squared plane
+// distances (the number of planes is 2 * observations.size()). Returns false
+// for < 2 cameras or a singular system. For the offset search's inner loop.
+bool ReconstructPointFast(std::span<const CameraObservation> observations,
+                          Eigen::Vector3d* point_in_world, double* sum_sq_distance);
+
+// The 2 normalised planes of one observation: rows [a b c], and d.
+void ObservationPlanes(const CameraObservation& observation, Eigen::Matrix<double, 2, 3>* normals,
+                       Eigen::Vector2d* offsets);
+
+}  // namespace dltsync

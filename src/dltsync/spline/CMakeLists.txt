@@ -1,0 +1,2 @@
+add_library(dltsync_spline quintic_spline.cc track_spline.cc)
+target_link_libraries(dltsync_spline PUBLIC dltsync_core)

@@ -1,0 +1,50 @@
+#include "dltsync/spline/track_spline.h"
+
+#include <algorithm>
+
+namespace dltsync {
+
+TrackSpline TrackSpline::Fit(const Track& track, const TrackSplineOptions& options) {
+  TrackSpline result;
+  const int min_samples = std::max(options.min_run_samples, QuinticSpline::kMinSamples);
+  const auto& s = track.samples;
+  size_t begin = 0;
+  while (begin < s.size()) {
+    size_t end = begin + 1;
+    while (end < s.size() && s[end].frame == s[end - 1].frame + 1) ++end;
+    if (static_cast<int>(end - begin) >= min_samples) {
+      std::vector<double> t, u, v;
+      for (size_t i = begin; i < end; ++i) {
+        t.push_back(s[i].time_s);
+        u.push_back(s[i].u_px);
+        v.push_back(s[i].v_px);
+      }
+      auto fu = QuinticSpline::Fit(t, u, options.spline);
+      auto fv = QuinticSpline::Fit(t, v, options.spline);
+      if (fu && fv) result.runs_.push_back({std::move(*fu), std::move(*fv)});
+    }
+    begin = end;
+  }
+  return result;
+}
+
+const TrackSpline::Run* TrackSpline::RunAt(double t) const {
+  // The first run that ends at or after t; it contains t if it starts before it.
+  auto it = std::lower_bound(runs_.begin(), runs_.end(), t,
+                             [](const Run& r, double time) { return r.u.t_end() < time; });
+  return (it != runs_.end() && it->u.t_begin() <= t) ? &*it : nullptr;
+}
+
+bool TrackSpline::Evaluate(double t, double* u_px, double* v_px, double* du_px_per_s,
+                           double* dv_px_per_s) const {
+  const Run* run = RunAt(t);
+  if (run == nullptr) return false;
+  double du, dv;
+  run->u.EvaluateWithSlope(t, u_px, &du);
+  run->v.EvaluateWithSlope(t, v_px, &dv);
+  if (du_px_per_s) *du_px_per_s = du;
+  if (dv_px_per_s) *dv_px_per_s = dv;
+  return true;
+}
+
+}  // namespace dltsync

@@ -1,0 +1,16 @@
+include(GoogleTest)
+
+# dltsync_test(NAME SOURCES... LIBS libs...): one GoogleTest binary, its tests
+# registered with CTest one by one.
+function(dltsync_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    DLTSYNC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+    DLTSYNC_BINARY="$<TARGET_FILE:dltsync>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+dltsync_test(spline_test SOURCES spline/quintic_spline_test.cc spline/track_spline_test.cc LIBS dltsync_spline)
