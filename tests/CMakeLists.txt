@@ -14,3 +14,4 @@ function(dltsync_test name)
 endfunction()
 
 dltsync_test(spline_test SOURCES spline/quintic_spline_test.cc spline/track_spline_test.cc LIBS dltsync_spline)
+dltsync_test(sync_test SOURCES sync/offset_search_test.cc LIBS dltsync_sync)

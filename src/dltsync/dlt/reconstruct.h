@@ -34,12 +34,22 @@ PointReconstruction ReconstructPoint(std::span<const CameraObservation> observat
 
 // The same solve without allocation: the point and the sum of squared plane
 // distances (the number of planes is 2 * observations.size()). Returns false
-// for < 2 cameras or a singular system. For the offset search's inner loop.
+// for < 2 cameras, more than 64, or a singular system.
 bool ReconstructPointFast(std::span<const CameraObservation> observations,
                           Eigen::Vector3d* point_in_world, double* sum_sq_distance);
 
-// The 2 normalised planes of one observation: rows [a b c], and d.
-void ObservationPlanes(const CameraObservation& observation, Eigen::Matrix<double, 2, 3>* normals,
-                       Eigen::Vector2d* offsets);
+// The 2 normalised planes of one observation: rows [a b c] of unit length,
+// and d, so that the distance of x from plane r is normals.row(r) x - d(r).
+struct PlanePair {
+  Eigen::Matrix<double, 2, 3> normals;
+  Eigen::Vector2d offsets;
+};
+PlanePair ObservationPlanes(const CameraObservation& observation);
+PlanePair ObservationPlanes(const Dlt& dlt, double u_px, double v_px);
+
+// The least-squares point of a set of plane pairs and its sum of squared
+// plane distances. Returns false for < 2 pairs or planes meeting in a line.
+bool SolvePlanes(std::span<const PlanePair> planes, Eigen::Vector3d* point_in_world,
+                 double* sum_sq_distance);
 
 }  // namespace dltsync

@@ -1,0 +1,640 @@
+#include "dltsync/sync/offset_search.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "dltsync/dlt/reconstruct.h"
+#include "dltsync/sync/genlock.h"
+#include "dltsync/sync/hyperbola.h"
+
+namespace dltsync {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kSliceGridPoints = 11;
+constexpr int kMaxBootstrapBlocks = 40;
+constexpr int kMaxCandidates = 6;
+
+// t_ref = rate * t_cam + offset_s.
+struct Mapping {
+  double offset_s = 0.0;
+  double rate = 1.0;
+  double ToCamera(double t_ref) const { return (t_ref - offset_s) / rate; }
+};
+
+// One marker at one reference frame: the unit of the objective.
+struct RefPoint {
+  int marker = 0;
+  double t_ref = 0.0;
+  PlanePair ref_planes;  // from the reference camera's spline at t_ref
+};
+
+struct Scene {
+  const std::vector<Dlt>* dlts = nullptr;
+  int ref = 0;
+  int num_cameras = 0;
+  std::vector<std::string> markers;
+  std::vector<std::vector<const TrackSpline*>> splines;  // [camera][marker], may be null
+  std::vector<RefPoint> points;                          // in time order
+  std::vector<double> frame_period_s;
+
+  bool Planes(int cam, int marker, double t_cam, PlanePair* out) const {
+    const TrackSpline* s = splines[cam][marker];
+    double u, v;
+    if (s == nullptr || !s->Evaluate(t_cam, &u, &v)) return false;
+    *out = ObservationPlanes((*dlts)[cam], u, v);
+    return true;
+  }
+  // The run of camera cam's spline covering the whole interval, or nullptr.
+  const TrackSpline::Run* RunCovering(int cam, int marker, double t0, double t1) const {
+    const TrackSpline* s = splines[cam][marker];
+    if (s == nullptr) return nullptr;
+    const TrackSpline::Run* a = s->RunAt(std::min(t0, t1));
+    return (a != nullptr && a == s->RunAt(std::max(t0, t1))) ? a : nullptr;
+  }
+};
+
+double PointR2(std::span<const PlanePair> planes) {
+  Eigen::Vector3d x;
+  double sum_sq;
+  if (!SolvePlanes(planes, &x, &sum_sq)) return kNaN;
+  return sum_sq / (2.0 * planes.size());
+}
+
+// R^2 of the reference paired with camera `cam` alone at offset o (rate 1),
+// over the points where camera `cam` has data. *count: points used.
+double PairR2(const Scene& scene, const std::vector<int>& point_ids, int cam, double offset_s, int* count) {
+  double sum = 0.0;
+  int n = 0;
+  PlanePair planes[2];
+  for (int id : point_ids) {
+    const RefPoint& p = scene.points[id];
+    planes[0] = p.ref_planes;
+    if (!scene.Planes(cam, p.marker, p.t_ref - offset_s, &planes[1])) continue;
+    const double r2 = PointR2(planes);
+    if (std::isnan(r2)) continue;
+    sum += r2;
+    ++n;
+  }
+  *count = n;
+  return n > 0 ? sum / n : kNaN;
+}
+
+// R^2 against the offset of one camera with every other camera held at its
+// mapping, on a fixed set of points (those the varying camera covers over the
+// whole window), tabulated per point so that the bootstrap can resample.
+struct Slice {
+  int cam = 0;
+  std::vector<double> grid_s;                 // offsets of the varying camera
+  std::vector<int> point_ids;                 // points used
+  std::vector<std::array<double, kSliceGridPoints>> r2;  // per point, per grid offset
+  std::vector<double> mean_r2;                // per grid offset
+  HyperbolaFit fit;
+  double relative_rise = 0.0;                 // (R^2 at the edges - R^2 at the centre) / centre
+  std::string note;                           // set when the offset is not pinned down
+};
+
+Slice TabulateSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::vector<int>& cams, int var,
+                    double centre_s, double half_width_s) {
+  Slice slice;
+  slice.cam = var;
+  for (int g = 0; g < kSliceGridPoints; ++g)
+    slice.grid_s.push_back(centre_s + half_width_s * (2.0 * g / (kSliceGridPoints - 1) - 1.0));
+  const Mapping& m = maps[var];
+  std::vector<PlanePair> planes;
+  for (int id = 0; id < static_cast<int>(scene.points.size()); ++id) {
+    const RefPoint& p = scene.points[id];
+    const double t_lo = (p.t_ref - slice.grid_s.back()) / m.rate, t_hi = (p.t_ref - slice.grid_s.front()) / m.rate;
+    if (scene.RunCovering(var, p.marker, t_lo, t_hi) == nullptr) continue;
+    planes.clear();
+    planes.push_back(p.ref_planes);
+    for (int c : cams) {
+      if (c == var || c == scene.ref) continue;
+      PlanePair pp;
+      if (scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
+    }
+    planes.emplace_back();
+    std::array<double, kSliceGridPoints> row;
+    bool ok = true;
+    for (int g = 0; g < kSliceGridPoints && ok; ++g) {
+      scene.Planes(var, p.marker, (p.t_ref - slice.grid_s[g]) / m.rate, &planes.back());
+      row[g] = PointR2(planes);
+      ok = !std::isnan(row[g]);
+    }
+    if (!ok) continue;
+    slice.point_ids.push_back(id);
+    slice.r2.push_back(row);
+  }
+  slice.mean_r2.assign(kSliceGridPoints, kNaN);
+  if (slice.point_ids.empty()) return slice;
+  for (int g = 0; g < kSliceGridPoints; ++g) {
+    double s = 0.0;
+    for (const auto& row : slice.r2) s += row[g];
+    slice.mean_r2[g] = s / slice.r2.size();
+  }
+  const double centre = slice.mean_r2[kSliceGridPoints / 2];
+  const double edges = 0.5 * (slice.mean_r2.front() + slice.mean_r2.back());
+  slice.relative_rise = centre > 0.0 ? (edges - centre) / centre : (edges > 0.0 ? 1e30 : 0.0);
+  slice.fit = FitHyperbola(slice.grid_s, slice.mean_r2);
+  return slice;
+}
+
+// The hyperbola around a minimum near centre_s. The window starts at one frame
+// each side; it doubles until R at its edges is at least twice R at the
+// centre (R^2 rises kMinRise-fold), or halves while R^2 rises more than
+// kMaxRise-fold; then it is re-centred once on the fitted vertex.
+constexpr double kMinRise = 3.0;
+constexpr double kMaxRise = 30.0;
+Slice FitSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::vector<int>& cams, int var,
+               double centre_s, const SyncOptions& options) {
+  const double period = scene.frame_period_s[var];
+  double w = period;
+  Slice slice = TabulateSlice(scene, maps, cams, var, centre_s, w);
+  if (slice.relative_rise >= kMinRise) {
+    // Fast motion: narrow the window while R stays far above sigma at its
+    // edges, so the curve stays in the hyperbola's (linear) regime.
+    while (slice.relative_rise > kMaxRise && w > period / 16) {
+      w *= 0.5;
+      slice = TabulateSlice(scene, maps, cams, var, centre_s, w);
+    }
+  } else {
+    while (!slice.point_ids.empty() && slice.relative_rise < kMinRise && w < options.max_window_frames * period) {
+      w *= 2.0;
+      slice = TabulateSlice(scene, maps, cams, var, centre_s, w);
+    }
+  }
+  if (slice.fit.ok && std::abs(slice.fit.t0_s - centre_s) > 0.25 * w && std::abs(slice.fit.t0_s - centre_s) < w) {
+    slice = TabulateSlice(scene, maps, cams, var, slice.fit.t0_s, w);
+  }
+  std::ostringstream note;
+  const double min_rise_r2 = (1.0 + options.min_relative_rise) * (1.0 + options.min_relative_rise) - 1.0;
+  if (slice.point_ids.empty()) {
+    note << "no marker is seen by this camera and the reference around the best offset";
+  } else if (slice.relative_rise < min_rise_r2 || !slice.fit.ok) {
+    note << "the motion does not pin the offset down: R changes by less than "
+         << 100 * options.min_relative_rise << "% over +/-" << w * 1e3 << " ms";
+  } else if (std::abs(slice.fit.t0_s - slice.grid_s[kSliceGridPoints / 2]) > w) {
+    note << "the residual curve has no clear minimum near " << centre_s << " s";
+  }
+  slice.note = note.str();
+  return slice;
+}
+
+// 95% interval of the slice's vertex by a bootstrap over blocks of reference
+// frames (blocks keep the correlation between nearby frames and between the
+// markers of one frame). Returns false when too many replicates have no
+// minimum inside the window.
+bool BootstrapInterval(const Scene& scene, const Slice& slice, const SyncOptions& options, double ci[2]) {
+  const int n = static_cast<int>(slice.point_ids.size());
+  const double t_first = scene.points[slice.point_ids.front()].t_ref;
+  const double t_last = scene.points[slice.point_ids.back()].t_ref;
+  std::set<double> frames;
+  for (int id : slice.point_ids) frames.insert(scene.points[id].t_ref);
+  const int num_blocks = std::max(1, std::min<int>(kMaxBootstrapBlocks, frames.size()));
+  const double block_s = (t_last - t_first) / num_blocks;
+  std::vector<std::array<double, kSliceGridPoints>> block_sum(num_blocks);
+  std::vector<int> block_count(num_blocks, 0);
+  for (auto& b : block_sum) b.fill(0.0);
+  for (int i = 0; i < n; ++i) {
+    const double t = scene.points[slice.point_ids[i]].t_ref;
+    const int b = block_s > 0.0 ? std::min(num_blocks - 1, static_cast<int>((t - t_first) / block_s)) : 0;
+    for (int g = 0; g < kSliceGridPoints; ++g) block_sum[b][g] += slice.r2[i][g];
+    ++block_count[b];
+  }
+  std::mt19937 rng(options.seed + 7919u * static_cast<unsigned>(slice.cam));
+  std::uniform_int_distribution<int> pick(0, num_blocks - 1);
+  std::vector<double> t0;
+  int failures = 0;
+  std::vector<double> r2(kSliceGridPoints);
+  const double lo = slice.grid_s.front(), hi = slice.grid_s.back();
+  for (int rep = 0; rep < options.bootstrap_replicates; ++rep) {
+    std::fill(r2.begin(), r2.end(), 0.0);
+    int count = 0;
+    for (int k = 0; k < num_blocks; ++k) {
+      const int b = pick(rng);
+      for (int g = 0; g < kSliceGridPoints; ++g) r2[g] += block_sum[b][g];
+      count += block_count[b];
+    }
+    if (count == 0) {
+      ++failures;
+      continue;
+    }
+    const HyperbolaFit fit = FitHyperbola(slice.grid_s, r2);
+    if (!fit.ok || fit.t0_s < lo || fit.t0_s > hi) {
+      ++failures;
+      continue;
+    }
+    t0.push_back(fit.t0_s);
+  }
+  if (options.bootstrap_replicates == 0) {
+    ci[0] = ci[1] = slice.fit.t0_s;
+    return true;
+  }
+  // Failed replicates have their vertex outside the window (or none): count
+  // them at the window's edges, which widens the interval honestly.
+  for (int f = 0; f < failures; ++f) t0.push_back(f % 2 ? lo : hi);
+  std::sort(t0.begin(), t0.end());
+  const auto quantile = [&](double q) { return t0[std::min<size_t>(t0.size() - 1, static_cast<size_t>(q * t0.size()))]; };
+  ci[0] = quantile(0.025);
+  ci[1] = quantile(0.975);
+  return failures <= 0.025 * options.bootstrap_replicates;
+}
+
+// --- joint refinement ---------------------------------------------------------
+
+inline double ScalarPart(double x) { return x; }
+template <typename T, int N>
+double ScalarPart(const ceres::Jet<T, N>& x) {
+  return x.a;
+}
+
+template <typename T>
+void PlaneResiduals(const Dlt& dlt, const T& u, const T& v, const T* x, T* residual) {
+  const auto& L = dlt.L;
+  const T a[2][3] = {{L[0] - L[8] * u, L[1] - L[9] * u, L[2] - L[10] * u},
+                     {L[4] - L[8] * v, L[5] - L[9] * v, L[6] - L[10] * v}};
+  const T d[2] = {u - L[3], v - L[7]};
+  for (int r = 0; r < 2; ++r) {
+    const T norm = ceres::sqrt(a[r][0] * a[r][0] + a[r][1] * a[r][1] + a[r][2] * a[r][2]);
+    residual[r] = (a[r][0] * x[0] + a[r][1] * x[1] + a[r][2] * x[2] - d[r]) / norm;
+  }
+}
+
+// The reference camera's two planes at a point: they do not move.
+struct FixedPlanesCost {
+  PlanePair planes;
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    for (int r = 0; r < 2; ++r)
+      residual[r] = planes.normals(r, 0) * x[0] + planes.normals(r, 1) * x[1] + planes.normals(r, 2) * x[2] -
+                    planes.offsets(r);
+    return true;
+  }
+};
+
+// Another camera's planes at a point, through its spline at
+// t_cam = (t_ref - offset) / (1 + ppm 1e-6). The spline is linearised at the
+// current t_cam, which gives Ceres the exact value and first derivative.
+struct SplinePlanesCost {
+  const TrackSpline::Run* run;
+  const Dlt* dlt;
+  double t_ref;
+  template <typename T>
+  bool operator()(const T* offset, const T* ppm, const T* x, T* residual) const {
+    const T t = (T(t_ref) - offset[0]) / (T(1.0) + ppm[0] * 1e-6);
+    const double t0 = ScalarPart(t);
+    if (!run->u.Contains(t0)) return false;
+    double u0, du, v0, dv;
+    run->u.EvaluateWithSlope(t0, &u0, &du);
+    run->v.EvaluateWithSlope(t0, &v0, &dv);
+    const T u = T(u0) + du * (t - t0), v = T(v0) + dv * (t - t0);
+    PlaneResiduals(*dlt, u, v, x, residual);
+    return true;
+  }
+};
+
+// All offsets (and rates) at once, with the 3D points as nuisance parameters
+// that the Schur complement eliminates.
+bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<Mapping>* maps, std::string* message) {
+  const int nc = scene.num_cameras;
+  std::vector<double> offset(nc), ppm(nc);
+  for (int c = 0; c < nc; ++c) {
+    offset[c] = (*maps)[c].offset_s;
+    ppm[c] = ((*maps)[c].rate - 1.0) * 1e6;
+  }
+  ceres::Problem problem;
+  std::vector<Eigen::Vector3d> points(scene.points.size());
+  std::vector<PlanePair> planes;
+  int used = 0;
+  for (size_t id = 0; id < scene.points.size(); ++id) {
+    const RefPoint& p = scene.points[id];
+    planes.assign(1, p.ref_planes);
+    std::vector<std::pair<int, const TrackSpline::Run*>> others;
+    for (int c = 0; c < nc; ++c) {
+      if (c == scene.ref || scene.splines[c][p.marker] == nullptr) continue;
+      const double t = (*maps)[c].ToCamera(p.t_ref);
+      // Keep a margin so that the steps of the solver stay inside the run.
+      const double margin = scene.frame_period_s[c];
+      const TrackSpline::Run* run = scene.RunCovering(c, p.marker, t - margin, t + margin);
+      PlanePair pp;
+      if (run == nullptr || !scene.Planes(c, p.marker, t, &pp)) continue;
+      planes.push_back(pp);
+      others.emplace_back(c, run);
+    }
+    double sum_sq;
+    if (others.empty() || !SolvePlanes(planes, &points[id], &sum_sq)) continue;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedPlanesCost, 2, 3>(new FixedPlanesCost{p.ref_planes}),
+                             nullptr, points[id].data());
+    for (const auto& [c, run] : others)
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<SplinePlanesCost, 2, 1, 1, 3>(
+              new SplinePlanesCost{run, &(*scene.dlts)[c], p.t_ref}),
+          nullptr, &offset[c], &ppm[c], points[id].data());
+    ++used;
+  }
+  if (used == 0) {
+    *message = "no marker is seen by the reference and another camera at once";
+    return false;
+  }
+  for (int c = 0; c < nc; ++c) {
+    if (!problem.HasParameterBlock(&offset[c])) continue;
+    if (!options.free_rate) problem.SetParameterBlockConstant(&ppm[c]);
+  }
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_SCHUR;
+  solver.max_num_iterations = 50;
+  solver.function_tolerance = 1e-12;
+  solver.gradient_tolerance = 1e-14;
+  solver.parameter_tolerance = 1e-12;
+  solver.num_threads = 2;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  if (!summary.IsSolutionUsable()) {
+    *message = "the joint refinement failed: " + summary.message;
+    return false;
+  }
+  for (int c = 0; c < nc; ++c) {
+    if (c == scene.ref) continue;
+    (*maps)[c].offset_s = offset[c];
+    (*maps)[c].rate = 1.0 + ppm[c] * 1e-6;
+  }
+  return true;
+}
+
+double MedianFramePeriod(const CameraData& camera) { return camera.frame_period_s; }
+
+}  // namespace
+
+bool SyncOptions::IsValid(std::string* error) const {
+  std::ostringstream os;
+  if (!(max_offset_s > 0.0)) os << "max_offset_s must be > 0";
+  else if (!(min_overlap_fraction > 0.0 && min_overlap_fraction <= 1.0)) os << "min_overlap_fraction must be in (0, 1]";
+  else if (!(tolerance_s >= 0.0 && std::isfinite(tolerance_s))) os << "tolerance_s must be a finite number >= 0";
+  else if (!(ambiguity_ratio >= 1.0)) os << "ambiguity_ratio must be >= 1";
+  else if (bootstrap_replicates < 0) os << "bootstrap_replicates must be >= 0";
+  else if (coarse_max_frames < 3) os << "coarse_max_frames must be >= 3";
+  else if (max_window_frames < 1) os << "max_window_frames must be >= 1";
+  else if (!splines.spline.IsValid(error)) return false;
+  if (os.str().empty()) return true;
+  *error = os.str();
+  return false;
+}
+
+std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
+                                                       const TrackSplineOptions& options) {
+  std::vector<std::vector<TrackSpline>> splines(cameras.size());
+  for (size_t c = 0; c < cameras.size(); ++c)
+    for (const Track& t : cameras[c].tracks) splines[c].push_back(TrackSpline::Fit(t, options));
+  return splines;
+}
+
+SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
+                       const SyncOptions& options) {
+  SyncResult result;
+  result.tolerance_s = options.tolerance_s;
+  std::string error;
+  const int nc = static_cast<int>(cameras.size());
+  if (!options.IsValid(&error)) {
+    result.message = "bad sync options: " + error;
+    return result;
+  }
+  if (nc < 2 || dlts.size() != cameras.size()) {
+    result.message = "synchronisation needs at least 2 cameras, each with a DLT";
+    return result;
+  }
+  if (options.reference < 0 || options.reference >= nc) {
+    result.message = "the reference camera index is out of range";
+    return result;
+  }
+  result.reference = options.reference;
+  const int ref = options.reference;
+  for (int c = 0; c < nc; ++c) {
+    CameraSync cs;
+    cs.name = cameras[c].name;
+    cs.is_reference = c == ref;
+    cs.frame_period_s = MedianFramePeriod(cameras[c]);
+    result.cameras.push_back(cs);
+    if (!(cs.frame_period_s > 0.0)) {
+      result.message = cs.name + " has fewer than 2 consecutive frames: cannot tell its frame period";
+      return result;
+    }
+  }
+
+  // Splines for every track, indexed by a shared marker numbering.
+  const auto splines = FitCameraSplines(cameras, options.splines);
+  Scene scene;
+  scene.dlts = &dlts;
+  scene.ref = ref;
+  scene.num_cameras = nc;
+  std::map<std::string, int> marker_index;
+  for (const CameraData& cam : cameras)
+    for (const Track& t : cam.tracks) marker_index.emplace(t.marker, 0);
+  for (auto& [name, index] : marker_index) {
+    index = static_cast<int>(scene.markers.size());
+    scene.markers.push_back(name);
+  }
+  scene.splines.assign(nc, std::vector<const TrackSpline*>(scene.markers.size(), nullptr));
+  for (int c = 0; c < nc; ++c) {
+    scene.frame_period_s.push_back(result.cameras[c].frame_period_s);
+    for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
+      if (!splines[c][k].empty()) scene.splines[c][marker_index[cameras[c].tracks[k].marker]] = &splines[c][k];
+  }
+  // Reference points: every sample of a reference marker that some other
+  // camera also tracks, at the reference's own frame time.
+  for (const Track& t : cameras[ref].tracks) {
+    const int m = marker_index[t.marker];
+    bool shared = false;
+    for (int c = 0; c < nc; ++c) shared |= (c != ref && scene.splines[c][m] != nullptr);
+    if (!shared || scene.splines[ref][m] == nullptr) continue;
+    for (const TrackSample& s : t.samples) {
+      double u, v;
+      if (!scene.splines[ref][m]->Evaluate(s.time_s, &u, &v)) continue;
+      scene.points.push_back({m, s.time_s, ObservationPlanes(dlts[ref], u, v)});
+    }
+  }
+  std::sort(scene.points.begin(), scene.points.end(),
+            [](const RefPoint& a, const RefPoint& b) { return a.t_ref < b.t_ref; });
+  if (scene.points.empty()) {
+    result.message = "no marker is tracked (in runs of at least " + std::to_string(options.splines.min_run_samples) +
+                     " frames) by " + cameras[ref].name + " and another camera";
+    return result;
+  }
+
+  // Coarse subset: the points of evenly spread reference frames.
+  std::vector<double> frame_times;
+  for (const RefPoint& p : scene.points)
+    if (frame_times.empty() || p.t_ref != frame_times.back()) frame_times.push_back(p.t_ref);
+  const size_t stride = (frame_times.size() + options.coarse_max_frames - 1) / options.coarse_max_frames;
+  std::set<double> coarse_frames;
+  for (size_t i = 0; i < frame_times.size(); i += stride) coarse_frames.insert(frame_times[i]);
+  std::vector<int> coarse_ids;
+  for (int id = 0; id < static_cast<int>(scene.points.size()); ++id)
+    if (coarse_frames.count(scene.points[id].t_ref)) coarse_ids.push_back(id);
+
+  std::vector<Mapping> maps(nc);
+  std::vector<int> pair_cams(2);
+  std::vector<Slice> best_pair_slice(nc);
+  std::vector<std::pair<double, double>> range(nc);
+  bool any_ambiguous = false;
+  for (int c = 0; c < nc; ++c) {
+    if (c == ref) continue;
+    CameraSync& cs = result.cameras[c];
+    // Offsets that keep enough of the recordings overlapping.
+    const double len_ref = cameras[ref].last_time_s - cameras[ref].first_time_s;
+    const double len_c = cameras[c].last_time_s - cameras[c].first_time_s;
+    const double need = options.min_overlap_fraction * std::min(len_ref, len_c);
+    double lo = cameras[ref].first_time_s + need - cameras[c].last_time_s;
+    double hi = cameras[ref].last_time_s - need - cameras[c].first_time_s;
+    lo = std::max(lo, -options.max_offset_s);
+    hi = std::min(hi, options.max_offset_s);
+    range[c] = {lo, hi};
+    if (!(lo <= hi)) {
+      std::ostringstream os;
+      os << cs.name << " cannot overlap " << cameras[ref].name << " by " << 100 * options.min_overlap_fraction
+         << "% of the shorter recording within the allowed offsets";
+      result.message = os.str();
+      return result;
+    }
+    // 1. Coarse scan, one frame of this camera per step.
+    const double step = cs.frame_period_s;
+    const int steps = std::max(1, static_cast<int>(std::ceil((hi - lo) / step)));
+    std::vector<double> curve_t, curve_r;
+    for (int k = 0; k <= steps; ++k) {
+      const double o = std::min(hi, lo + k * step);
+      int count;
+      const double r2 = PairR2(scene, coarse_ids, c, o, &count);
+      if (std::isnan(r2)) continue;
+      curve_t.push_back(o);
+      curve_r.push_back(std::sqrt(r2));
+      cs.curve.emplace_back(o, std::sqrt(r2));
+    }
+    if (curve_t.empty()) {
+      result.message = "no marker is seen by " + cs.name + " and " + cameras[ref].name + " at any allowed offset";
+      return result;
+    }
+    // 2. Local minima, lowest first, each refined by its hyperbola.
+    std::vector<int> minima;
+    for (int k = 0; k < static_cast<int>(curve_r.size()); ++k) {
+      const bool left = k == 0 || curve_r[k] <= curve_r[k - 1];
+      const bool right = k + 1 == static_cast<int>(curve_r.size()) || curve_r[k] <= curve_r[k + 1];
+      if (left && right) minima.push_back(k);
+    }
+    std::sort(minima.begin(), minima.end(), [&](int a, int b) { return curve_r[a] < curve_r[b]; });
+    if (minima.size() > kMaxCandidates) minima.resize(kMaxCandidates);
+    pair_cams = {ref, c};
+    struct Refined {
+      double t0, sigma;
+      Slice slice;
+    };
+    std::vector<Refined> refined;
+    for (int k : minima) {
+      Slice s = FitSlice(scene, maps, pair_cams, c, curve_t[k], options);
+      const double t0 = s.note.empty() ? s.fit.t0_s : curve_t[k];
+      const double sigma = s.note.empty() ? s.fit.sigma : curve_r[k];
+      // The same basin reached from two grid points: keep the better one.
+      bool duplicate = false;
+      for (Refined& r : refined)
+        if (std::abs(r.t0 - t0) < step) {
+          duplicate = true;
+          if (sigma < r.sigma) r = {t0, sigma, std::move(s)};
+          break;
+        }
+      if (!duplicate) refined.push_back({t0, sigma, std::move(s)});
+    }
+    std::sort(refined.begin(), refined.end(), [](const Refined& a, const Refined& b) { return a.sigma < b.sigma; });
+    const double best_sigma = refined.front().sigma;
+    for (const Refined& r : refined)
+      if (&r == &refined.front() || r.sigma <= options.ambiguity_ratio * std::max(best_sigma, 1e-300))
+        cs.candidates.push_back({r.t0, r.sigma});
+    maps[c].offset_s = refined.front().t0;
+    best_pair_slice[c] = std::move(refined.front().slice);
+    if (cs.candidates.size() > 1) {
+      std::ostringstream os;
+      os.precision(6);
+      os << cs.candidates.size() << " offsets fit nearly as well (";
+      for (size_t i = 0; i < cs.candidates.size(); ++i) os << (i ? ", " : "") << cs.candidates[i].offset_s << " s";
+      os << "), as a repetitive movement gives; narrow --max-offset to the one you expect";
+      cs.note = os.str();
+      any_ambiguous = true;
+    }
+  }
+
+  // 3. Joint refinement: three or more cameras, or free rates.
+  if (nc > 2 || options.free_rate) {
+    std::string message;
+    if (!RefineJointly(scene, options, &maps, &message)) {
+      result.message = message;
+      return result;
+    }
+  }
+
+  // 4. Per camera: the hyperbola at the optimum and its bootstrap interval.
+  std::vector<int> all_cams(nc);
+  for (int c = 0; c < nc; ++c) all_cams[c] = c;
+  std::set<int> frames_used_ids;
+  std::set<int> markers_used;
+  std::set<double> frames_used;
+  for (int c = 0; c < nc; ++c) {
+    CameraSync& cs = result.cameras[c];
+    if (c == ref) continue;
+    Slice slice = (nc == 2 && !options.free_rate) ? std::move(best_pair_slice[c])
+                                                 : FitSlice(scene, maps, all_cams, c, maps[c].offset_s, options);
+    if (cs.note.empty()) cs.note = slice.note;
+    cs.rate = maps[c].rate;
+    if (slice.note.empty()) {
+      cs.offset_s = slice.fit.t0_s;
+      cs.sigma = slice.fit.sigma;
+      cs.k = slice.fit.k;
+      if (!BootstrapInterval(scene, slice, options, cs.ci95_s) && cs.note.empty())
+        cs.note = "the 95% interval is wider than the fitted window: the offset is only loosely pinned";
+      const double period = cs.frame_period_s;
+      if (cs.note.empty() && (cs.offset_s < range[c].first + period || cs.offset_s > range[c].second - period))
+        cs.note = "the best offset lies at the edge of the allowed range; widen --max-offset";
+    } else {
+      cs.offset_s = maps[c].offset_s;
+      cs.ci95_s[0] = range[c].first;
+      cs.ci95_s[1] = range[c].second;
+      if (!slice.mean_r2.empty() && !std::isnan(slice.mean_r2[kSliceGridPoints / 2]))
+        cs.sigma = std::sqrt(slice.mean_r2[kSliceGridPoints / 2]);
+    }
+    if (cs.candidates.empty()) cs.candidates.push_back({cs.offset_s, cs.sigma});
+    cs.candidates.front().offset_s = cs.offset_s;
+    maps[c].offset_s = cs.offset_s;
+    for (int id : slice.point_ids) {
+      markers_used.insert(scene.points[id].marker);
+      frames_used.insert(scene.points[id].t_ref);
+    }
+  }
+  result.ok = true;
+  result.ambiguous = any_ambiguous;
+  result.determined = true;
+  for (const CameraSync& cs : result.cameras) result.determined &= cs.is_reference || cs.note.empty();
+  result.frames_used = static_cast<int>(frames_used.size());
+  result.markers_used = static_cast<int>(markers_used.size());
+
+  // R at the final mappings over every point any camera pairs with the reference.
+  double sum = 0.0;
+  int count = 0;
+  std::vector<PlanePair> planes;
+  for (const RefPoint& p : scene.points) {
+    planes.assign(1, p.ref_planes);
+    for (int c = 0; c < nc; ++c) {
+      PlanePair pp;
+      if (c != ref && scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
+    }
+    if (planes.size() < 2) continue;
+    const double r2 = PointR2(planes);
+    if (!std::isnan(r2)) sum += r2, ++count;
+  }
+  result.global_rms_distance = count > 0 ? std::sqrt(sum / count) : kNaN;
+  DecideGenlock(options.tolerance_s, &result);
+  return result;
+}
+
+}  // namespace dltsync

@@ -1,0 +1,56 @@
+// What the offset search finds: per camera, the time mapping onto the
+// reference clock, its uncertainty, and the verdict (interface.md, "Offset").
+//
+// An instant that camera i stamps t happened at  rate * t + offset_s  on the
+// reference clock. The reference has rate 1, offset 0.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dltsync {
+
+enum class GenlockVerdict { kGenlocked, kNotGenlocked, kUndetermined };
+const char* ToString(GenlockVerdict verdict);
+
+struct OffsetCandidate {
+  double offset_s = 0.0;
+  double global_rms_distance = 0.0;  // R at this offset, object units
+};
+
+struct CameraSync {
+  std::string name;
+  bool is_reference = false;
+  double offset_s = 0.0;
+  double rate = 1.0;
+  double ci95_s[2] = {0.0, 0.0};  // 95% interval for offset_s
+  double frame_period_s = 0.0;    // median step between this camera's frames
+  // The hyperbola R^2 = sigma^2 + k^2 (t - offset_s)^2 fitted to R against
+  // this camera's offset (others at their best): sigma in object units, k in
+  // object units per second.
+  double sigma = 0.0;
+  double k = 0.0;
+  // The coarse scan of R (object units) against this camera's offset (s),
+  // paired with the reference alone. Empty for the reference.
+  std::vector<std::pair<double, double>> curve;
+  // Minima that fit nearly as well, best first (one entry when unambiguous).
+  std::vector<OffsetCandidate> candidates;
+  std::string note;  // why this camera's offset is not trusted, if it is not
+};
+
+struct SyncResult {
+  bool ok = false;           // false: the search could not run (message says why)
+  std::string message;
+  std::vector<CameraSync> cameras;  // in input order
+  int reference = 0;                // index into cameras
+  double global_rms_distance = 0.0; // R at the joint optimum, object units
+  int frames_used = 0;              // reference frames that gave points
+  int markers_used = 0;
+  GenlockVerdict genlock = GenlockVerdict::kUndetermined;
+  std::string reason;  // the verdict in a sentence a user understands
+  double tolerance_s = 0.0005;
+  bool ambiguous = false;
+  bool determined = false;  // every offset pinned down (not ambiguous, not flat)
+};
+
+}  // namespace dltsync

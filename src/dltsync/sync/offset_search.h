@@ -1,0 +1,76 @@
+// The time offsets between cameras that minimise the DLT reconstruction
+// residual (Yeadon & King, "A method for synchronising digitised video data").
+//
+// For candidate mappings t_ref = rate_i * t_i + offset_i of every camera i
+// onto the reference clock, every marker at every reference frame time is
+// reconstructed from the cameras' spline-interpolated u, v (dlt/reconstruct.h)
+// and R, the RMS over those points of their RMS plane distance r, is the
+// objective. Steps:
+//   1. a coarse scan of R over each camera's allowed offsets, paired with the
+//      reference (step: one frame of that camera, on a subset of frames);
+//   2. every local minimum of the scan refined by fitting the hyperbola
+//      R^2 = sigma^2 + k^2 (t - t0)^2 in a window around it, widened until R
+//      doubles at its edges; minima whose sigma is within ambiguity_ratio of
+//      the best are reported as candidates (repetitive motion);
+//   3. with 3 or more cameras, or a free rate, every offset (and rate) jointly
+//      by non-linear least squares over offsets and 3D points (Ceres), from
+//      the pairwise estimates;
+//   4. per camera, the hyperbola at the joint optimum (others held there)
+//      gives offset_s, sigma and k, and a block bootstrap over reference
+//      frames gives the 95% interval.
+// Units: seconds, pixels, object units. Preconditions: one Dlt per camera.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dltsync/core/digitised.h"
+#include "dltsync/core/dlt_types.h"
+#include "dltsync/core/sync_types.h"
+#include "dltsync/spline/track_spline.h"
+
+namespace dltsync {
+
+struct SyncOptions {
+  int reference = 0;  // index of the reference camera
+  // Bound on |offset_s| of every camera, s. Infinity: every offset that
+  // keeps min_overlap_fraction of the shorter recording overlapping.
+  double max_offset_s = std::numeric_limits<double>::infinity();
+  double min_overlap_fraction = 0.5;
+  // Estimate each camera's clock rate too (a clock off by some ppm).
+  bool free_rate = false;
+  // Genlock tolerance, s.
+  double tolerance_s = 0.0005;
+  // A second minimum whose sigma is below ambiguity_ratio times the best
+  // sigma "fits nearly as well": the offset is then ambiguous.
+  double ambiguity_ratio = 1.25;
+  // Block bootstrap for the 95% interval: replicates and seed. 0 replicates
+  // skips it (the interval is then [offset, offset]: never use for verdicts).
+  int bootstrap_replicates = 400;
+  std::uint32_t seed = 1;
+  // Reference frames used in the coarse scan (evenly spread); the refinement
+  // uses all of them.
+  int coarse_max_frames = 100;
+  // The hyperbola window grows from one frame until R doubles at its edges,
+  // up to this many frames each side; if R rises by less than
+  // min_relative_rise over it, the motion does not pin the offset down.
+  int max_window_frames = 16;
+  double min_relative_rise = 0.1;
+  TrackSplineOptions splines;
+
+  bool IsValid(std::string* error) const;
+};
+
+// cameras[i] and dlts[i] belong together; names come from cameras[i].name.
+// Never throws for bad data: result.ok = false and result.message say why.
+SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
+                       const SyncOptions& options);
+
+// The per-camera splines that FindOffsets fits, shared with reconstruction:
+// splines[c] holds one TrackSpline per track of cameras[c], same order.
+std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
+                                                       const TrackSplineOptions& options);
+
+}  // namespace dltsync

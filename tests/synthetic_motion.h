@@ -1,0 +1,109 @@
+// Analytic ground truth for the numeric tests: cameras with known DLTs and a
+// 15-point body whose 3D motion is a closed-form function of time, sampled by
+// each camera at its own frame times with a known offset, rate and noise.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dltsync/core/digitised.h"
+#include "dltsync/core/dlt_types.h"
+
+namespace dltsync::testing {
+
+// A pinhole camera at centre_in_world looking at target, as a DLT (pixels,
+// OpenCV convention, principal point at the image centre of 1280 x 720).
+inline Dlt LookAtDlt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, double focal_px = 1400.0) {
+  const Eigen::Vector3d z = (target - centre).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d cam_from_world;
+  cam_from_world.row(0) = x.transpose();
+  cam_from_world.row(1) = y.transpose();
+  cam_from_world.row(2) = z.transpose();
+  Eigen::Matrix3d k;
+  k << focal_px, 0, 639.5, 0, focal_px, 359.5, 0, 0, 1;
+  Eigen::Matrix<double, 3, 4> rt;
+  rt << cam_from_world, -cam_from_world * centre;
+  Eigen::Matrix<double, 3, 4> p = k * rt;
+  p /= p(2, 3);
+  Dlt dlt;
+  for (int i = 0; i < 11; ++i) dlt.L[i] = p(i / 4, i % 4);
+  return dlt;
+}
+
+// Cameras around a high bar at 2.5 m, 7-9 m away.
+inline std::vector<Dlt> GymCameras(int count) {
+  const Eigen::Vector3d target(0, 0, 2.0);
+  const std::vector<Eigen::Vector3d> centres = {{0.5, -9, 1.6}, {7, -6, 1.4}, {-6, -7, 2.5}, {-8, 2, 1.5}};
+  std::vector<Dlt> dlts;
+  for (int i = 0; i < count; ++i) dlts.push_back(LookAtDlt(centres[i], target));
+  return dlts;
+}
+
+using Motion = std::function<Eigen::Vector3d(int marker, double t_s)>;
+constexpr int kNumLandmarks = 15;
+
+// A body of 15 points rigidly circling a bar at 2.5 m (about the y axis),
+// with an angular speed that varies without repeating, and its own
+// articulation (the hips flexing) so the shape changes too.
+inline Eigen::Vector3d GiantCircleLandmark(int m, double t, bool exactly_periodic) {
+  // Landmarks in the body frame: the hands on the bar at the origin, the
+  // body hanging along -z, spread in y (left/right) and x (front/back).
+  static const double body[kNumLandmarks][3] = {
+      {0.05, -0.2, 0.0},  {0.05, 0.2, 0.0},   {0.0, -0.2, -0.3},  {0.0, 0.2, -0.3},  {0.0, -0.2, -0.6},
+      {0.0, 0.2, -0.6},   {0.1, 0.0, -0.45},  {0.0, -0.15, -1.1}, {0.0, 0.15, -1.1}, {0.05, -0.12, -1.55},
+      {0.05, 0.12, -1.55}, {0.0, -0.1, -1.95}, {0.0, 0.1, -1.95},  {0.1, -0.1, -2.05}, {0.1, 0.1, -2.05}};
+  Eigen::Vector3d p(body[m][0], body[m][1], body[m][2]);
+  double angle;
+  if (exactly_periodic) {
+    angle = 2 * M_PI * t / 1.6;
+  } else {
+    angle = 2 * M_PI * t / 1.6 + 0.6 * std::sin(0.9 * t) + 0.25 * std::sin(2.3 * t + 0.4);
+    // Hip flexion: the legs (below -1.0) swing about the hip line.
+    if (p.z() < -1.0) {
+      const double flex = 0.35 * std::sin(1.7 * t) + 0.2 * std::sin(3.1 * t + 1.0);
+      const double dz = p.z() + 1.0;
+      p = Eigen::Vector3d(p.x() - dz * std::sin(flex), p.y(), -1.0 + dz * std::cos(flex));
+    }
+  }
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return Eigen::Vector3d(0, 0, 2.5) + rot * p;
+}
+
+struct Sampling {
+  double fps = 50.0;
+  double duration_s = 10.0;
+  double offset_s = 0.0;   // true: camera time t happened at rate * t + offset on the reference clock
+  double rate = 1.0;
+  double noise_px = 0.0;   // Gaussian, per coordinate
+  std::uint32_t seed = 1;
+};
+
+inline CameraData SampleCamera(const std::string& name, const Dlt& dlt, const Motion& motion,
+                               const Sampling& s) {
+  std::mt19937 rng(s.seed);
+  std::normal_distribution<double> noise(0.0, s.noise_px);
+  std::vector<DigitisedRow> rows;
+  const int frames = static_cast<int>(std::round(s.duration_s * s.fps));
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / s.fps;
+    const double t_true = s.rate * t + s.offset_s;
+    for (int m = 0; m < kNumLandmarks; ++m) {
+      const Eigen::Vector2d uv = dlt.Project(motion(m, t_true));
+      rows.push_back({f, t, "tag" + std::to_string(m), uv.x() + (s.noise_px > 0 ? noise(rng) : 0.0),
+                      uv.y() + (s.noise_px > 0 ? noise(rng) : 0.0)});
+    }
+  }
+  CameraData cam;
+  DigitisedIssues issues;
+  std::string error;
+  BuildCameraData(name, rows, &cam, &issues, &error);
+  return cam;
+}
+
+}  // namespace dltsync::testing
