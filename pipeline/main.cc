@@ -1,1 +1,41 @@
-int main(){}
+// dltsync: synchronise unsynchronised cameras from digitised marker data by
+// the DLT reconstruction residual (Yeadon & King), calibrate their DLTs and
+// reconstruct 3D trajectories. See README.md and interface.md.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "dltsync/core/check.h"
+#include "pipeline/commands.h"
+
+namespace dltsync {
+std::string g_command_line;
+}
+
+int main(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i) dltsync::g_command_line += (i ? " " : "") + std::string(argv[i]);
+  CLI::App app{"dltsync: synchronise cameras to a fraction of a frame by the DLT reconstruction residual"};
+  app.set_version_flag("--version", std::string(DLTSYNC_VERSION));
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, dltsync::CommandRunner>> commands;
+  const auto add = [&](const char* name, const char* help, dltsync::CommandRunner (*adder)(CLI::App*)) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    commands.emplace_back(sub, adder(sub));
+  };
+  add("calibrate", "DLT coefficients per camera from a calibration object and digitised points", dltsync::AddCalibrateCommand);
+  add("sync", "time offsets between cameras from digitised markers and their DLTs", dltsync::AddSyncCommand);
+  add("reconstruct", "3D trajectories from digitised markers, DLTs and a sync report", dltsync::AddReconstructCommand);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub->parsed()) return run();
+  } catch (const std::exception& e) {
+    std::cerr << "dltsync: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}

@@ -29,13 +29,21 @@ bool SolvePlanes(std::span<const PlanePair> planes, Eigen::Vector3d* point, doub
     ata.noalias() += p.normals.transpose() * p.normals;
     atb.noalias() += p.normals.transpose() * p.offsets;
   }
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
-  // Unit normals make trace(ata) the number of planes; a tiny pivot means the
-  // planes meet in a line, not a point.
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
-      !(ldlt.vectorD().minCoeff() > 1e-10 * ata.trace()))
-    return false;
-  *point = ldlt.solve(atb);
+  // Closed-form inverse of the symmetric 3x3 normal matrix. Unit normals make
+  // trace(ata) the number of planes; a determinant tiny against trace^3 means
+  // the planes meet in a line, not a point.
+  const double c00 = ata(1, 1) * ata(2, 2) - ata(1, 2) * ata(1, 2);
+  const double c01 = ata(0, 2) * ata(1, 2) - ata(0, 1) * ata(2, 2);
+  const double c02 = ata(0, 1) * ata(1, 2) - ata(0, 2) * ata(1, 1);
+  const double det = ata(0, 0) * c00 + ata(0, 1) * c01 + ata(0, 2) * c02;
+  const double trace = ata.trace();
+  if (!(det > 1e-12 * trace * trace * trace)) return false;
+  const double c11 = ata(0, 0) * ata(2, 2) - ata(0, 2) * ata(0, 2);
+  const double c12 = ata(0, 1) * ata(0, 2) - ata(0, 0) * ata(1, 2);
+  const double c22 = ata(0, 0) * ata(1, 1) - ata(0, 1) * ata(0, 1);
+  *point = Eigen::Vector3d(c00 * atb(0) + c01 * atb(1) + c02 * atb(2), c01 * atb(0) + c11 * atb(1) + c12 * atb(2),
+                           c02 * atb(0) + c12 * atb(1) + c22 * atb(2)) /
+           det;
   // Summed explicitly: b'b - x'A'b would cancel catastrophically when the
   // point fits its planes to a micrometre.
   double sum_sq = 0.0;

@@ -155,7 +155,7 @@ double Rss(const Problem& p, const std::vector<double>& c) {
   return rss;
 }
 
-Solution SolveSmoothing(const Problem& p, double lambda, bool want_trace) {
+Solution SolveSmoothing(const Problem& p, double lambda, bool want_trace, bool refine = false) {
   Solution sol;
   BandMatrix m(p.m);
   for (int i = 0; i < p.m; ++i)
@@ -166,7 +166,7 @@ Solution SolveSmoothing(const Problem& p, double lambda, bool want_trace) {
   SolveLdl(m, &sol.coefficients);
   // Large lambda makes M ill-conditioned (its condition grows like lambda);
   // iterative refinement recovers the digits that the factorisation lost.
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; refine && pass < 2; ++pass) {
     std::vector<double> residual = p.bty;
     for (int i = 0; i < p.m; ++i)
       for (int j = std::max(0, i - kBand); j <= std::min(p.m - 1, i + kBand); ++j)
@@ -256,11 +256,11 @@ std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, co
   Solution best;
   double lambda = options.lambda;
   if (options.mode == SplineOptions::Mode::kFixedLambda) {
-    best = lambda == 0.0 ? SolveInterpolation(p) : SolveSmoothing(p, lambda, true);
+    best = lambda == 0.0 ? SolveInterpolation(p) : SolveSmoothing(p, lambda, true, true);
   } else {
     // GCV is not always unimodal in lambda: a coarse grid first, then a
     // golden-section search in the bracket of the best grid point.
-    const double step = 0.5;
+    const double step = 1.0;
     double best_x = options.gcv_log10_lambda_min, best_v = std::numeric_limits<double>::infinity();
     for (double x = options.gcv_log10_lambda_min; x <= options.gcv_log10_lambda_max + 1e-9; x += step) {
       const double v = Gcv(p, SolveSmoothing(p, std::pow(10.0, x), true));
@@ -272,7 +272,7 @@ std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, co
     double x1 = hi - golden * (hi - lo), x2 = lo + golden * (hi - lo);
     double v1 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x1), true));
     double v2 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x2), true));
-    for (int it = 0; it < 25; ++it) {
+    for (int it = 0; it < 12; ++it) {  // bracket 2 -> 0.006 in log10(lambda)
       if (v1 < v2) {
         hi = x2, x2 = x1, v2 = v1;
         x1 = hi - golden * (hi - lo);
@@ -285,7 +285,7 @@ std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, co
     }
     const double x = std::min(v1, v2) <= best_v ? (v1 < v2 ? x1 : x2) : best_x;
     lambda = std::pow(10.0, x);
-    best = SolveSmoothing(p, lambda, true);
+    best = SolveSmoothing(p, lambda, true, true);
   }
   if (!best.ok) return std::nullopt;
 

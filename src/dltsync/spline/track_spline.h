@@ -23,6 +23,9 @@ struct TrackSplineOptions {
 
 class TrackSpline {
  public:
+  TrackSpline() = default;
+
+ public:
   struct Run {
     QuinticSpline u;
     QuinticSpline v;

@@ -3,6 +3,8 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <cmath>
 #include <map>
 #include <random>
@@ -19,6 +21,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kSliceGridPoints = 11;
 constexpr int kMaxBootstrapBlocks = 40;
+constexpr int kMinBlockFrames = 5;
 constexpr int kMaxCandidates = 6;
 
 // t_ref = rate * t_cam + offset_s.
@@ -101,14 +104,14 @@ struct Slice {
 };
 
 Slice TabulateSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::vector<int>& cams, int var,
-                    double centre_s, double half_width_s) {
+                    double centre_s, double half_width_s, const std::vector<int>& point_ids) {
   Slice slice;
   slice.cam = var;
   for (int g = 0; g < kSliceGridPoints; ++g)
     slice.grid_s.push_back(centre_s + half_width_s * (2.0 * g / (kSliceGridPoints - 1) - 1.0));
   const Mapping& m = maps[var];
   std::vector<PlanePair> planes;
-  for (int id = 0; id < static_cast<int>(scene.points.size()); ++id) {
+  for (int id : point_ids) {
     const RefPoint& p = scene.points[id];
     const double t_lo = (p.t_ref - slice.grid_s.back()) / m.rate, t_hi = (p.t_ref - slice.grid_s.front()) / m.rate;
     if (scene.RunCovering(var, p.marker, t_lo, t_hi) == nullptr) continue;
@@ -145,32 +148,32 @@ Slice TabulateSlice(const Scene& scene, const std::vector<Mapping>& maps, const 
   return slice;
 }
 
-// The hyperbola around a minimum near centre_s. The window starts at one frame
-// each side; it doubles until R at its edges is at least twice R at the
-// centre (R^2 rises kMinRise-fold), or halves while R^2 rises more than
-// kMaxRise-fold; then it is re-centred once on the fitted vertex.
+// The hyperbola around a minimum near centre_s, on the given points. The
+// window starts at one frame each side and doubles until R at its edges is
+// at least twice R at the centre (R^2 rises kMinRise-fold). Then, from that
+// fit, it is set where R^2 rises about kTargetRise-fold (narrower for fast
+// motion, which keeps the curve in the hyperbola's linear regime) and
+// re-centred on the vertex, twice at most.
 constexpr double kMinRise = 3.0;
-constexpr double kMaxRise = 30.0;
+constexpr double kTargetRise = 10.0;
+
 Slice FitSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::vector<int>& cams, int var,
-               double centre_s, const SyncOptions& options) {
+               double centre_s, const SyncOptions& options, const std::vector<int>& point_ids) {
   const double period = scene.frame_period_s[var];
   double w = period;
-  Slice slice = TabulateSlice(scene, maps, cams, var, centre_s, w);
-  if (slice.relative_rise >= kMinRise) {
-    // Fast motion: narrow the window while R stays far above sigma at its
-    // edges, so the curve stays in the hyperbola's (linear) regime.
-    while (slice.relative_rise > kMaxRise && w > period / 16) {
-      w *= 0.5;
-      slice = TabulateSlice(scene, maps, cams, var, centre_s, w);
-    }
-  } else {
-    while (!slice.point_ids.empty() && slice.relative_rise < kMinRise && w < options.max_window_frames * period) {
-      w *= 2.0;
-      slice = TabulateSlice(scene, maps, cams, var, centre_s, w);
-    }
+  Slice slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
+  while (!slice.point_ids.empty() && slice.relative_rise < kMinRise && w < options.max_window_frames * period) {
+    w *= 2.0;
+    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
   }
-  if (slice.fit.ok && std::abs(slice.fit.t0_s - centre_s) > 0.25 * w && std::abs(slice.fit.t0_s - centre_s) < w) {
-    slice = TabulateSlice(scene, maps, cams, var, slice.fit.t0_s, w);
+  for (int pass = 0; pass < 2 && slice.fit.ok && slice.relative_rise >= kMinRise; ++pass) {
+    const double w_target =
+        std::clamp(slice.fit.k > 0.0 ? std::sqrt(kTargetRise) * slice.fit.sigma / slice.fit.k : 0.0, period / 16, w);
+    const double c = std::clamp(slice.fit.t0_s, centre_s - w, centre_s + w);
+    if (w_target > 0.7 * w && std::abs(c - centre_s) < 0.25 * w) break;
+    centre_s = c;
+    w = w_target;
+    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
   }
   std::ostringstream note;
   const double min_rise_r2 = (1.0 + options.min_relative_rise) * (1.0 + options.min_relative_rise) - 1.0;
@@ -186,61 +189,81 @@ Slice FitSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::
   return slice;
 }
 
-// 95% interval of the slice's vertex by a bootstrap over blocks of reference
-// frames (blocks keep the correlation between nearby frames and between the
-// markers of one frame). Returns false when too many replicates have no
-// minimum inside the window.
+// 95% interval of the slice's vertex by a two-way bootstrap: blocks of
+// reference frames (keeping the correlation between nearby frames and between
+// the markers of one frame) crossed with markers (keeping each marker's own
+// systematic error, such as a keypoint that means different things in
+// different views), both drawn with replacement. Returns false when too many
+// replicates have no minimum inside the window.
 bool BootstrapInterval(const Scene& scene, const Slice& slice, const SyncOptions& options, double ci[2]) {
+  if (options.bootstrap_replicates == 0) {
+    ci[0] = ci[1] = slice.fit.t0_s;
+    return true;
+  }
   const int n = static_cast<int>(slice.point_ids.size());
   const double t_first = scene.points[slice.point_ids.front()].t_ref;
   const double t_last = scene.points[slice.point_ids.back()].t_ref;
   std::set<double> frames;
-  for (int id : slice.point_ids) frames.insert(scene.points[id].t_ref);
-  const int num_blocks = std::max(1, std::min<int>(kMaxBootstrapBlocks, frames.size()));
+  std::map<int, int> marker_slot;
+  for (int id : slice.point_ids) {
+    frames.insert(scene.points[id].t_ref);
+    marker_slot.emplace(scene.points[id].marker, 0);
+  }
+  int slot = 0;
+  for (auto& [marker, index] : marker_slot) index = slot++;
+  const int num_markers = slot;
+  const int num_blocks =
+      std::clamp<int>(static_cast<int>(frames.size()) / kMinBlockFrames, 1, kMaxBootstrapBlocks);
   const double block_s = (t_last - t_first) / num_blocks;
-  std::vector<std::array<double, kSliceGridPoints>> block_sum(num_blocks);
-  std::vector<int> block_count(num_blocks, 0);
-  for (auto& b : block_sum) b.fill(0.0);
+  using Row = std::array<double, kSliceGridPoints>;
+  std::vector<Row> cell_sum(static_cast<size_t>(num_blocks) * num_markers);
+  std::vector<int> cell_count(cell_sum.size(), 0);
+  for (auto& row : cell_sum) row.fill(0.0);
   for (int i = 0; i < n; ++i) {
-    const double t = scene.points[slice.point_ids[i]].t_ref;
-    const int b = block_s > 0.0 ? std::min(num_blocks - 1, static_cast<int>((t - t_first) / block_s)) : 0;
-    for (int g = 0; g < kSliceGridPoints; ++g) block_sum[b][g] += slice.r2[i][g];
-    ++block_count[b];
+    const RefPoint& p = scene.points[slice.point_ids[i]];
+    const int b = block_s > 0.0 ? std::min(num_blocks - 1, static_cast<int>((p.t_ref - t_first) / block_s)) : 0;
+    const size_t cell = static_cast<size_t>(b) * num_markers + marker_slot[p.marker];
+    for (int g = 0; g < kSliceGridPoints; ++g) cell_sum[cell][g] += slice.r2[i][g];
+    ++cell_count[cell];
   }
   std::mt19937 rng(options.seed + 7919u * static_cast<unsigned>(slice.cam));
-  std::uniform_int_distribution<int> pick(0, num_blocks - 1);
+  std::uniform_int_distribution<int> pick_block(0, num_blocks - 1), pick_marker(0, num_markers - 1);
   std::vector<double> t0;
   int failures = 0;
   std::vector<double> r2(kSliceGridPoints);
+  std::vector<int> block_weight(num_blocks), marker_weight(num_markers);
   const double lo = slice.grid_s.front(), hi = slice.grid_s.back();
   for (int rep = 0; rep < options.bootstrap_replicates; ++rep) {
+    std::fill(block_weight.begin(), block_weight.end(), 0);
+    std::fill(marker_weight.begin(), marker_weight.end(), 0);
+    for (int k = 0; k < num_blocks; ++k) ++block_weight[pick_block(rng)];
+    for (int k = 0; k < num_markers; ++k) ++marker_weight[pick_marker(rng)];
     std::fill(r2.begin(), r2.end(), 0.0);
-    int count = 0;
-    for (int k = 0; k < num_blocks; ++k) {
-      const int b = pick(rng);
-      for (int g = 0; g < kSliceGridPoints; ++g) r2[g] += block_sum[b][g];
-      count += block_count[b];
+    long count = 0;
+    for (int b = 0; b < num_blocks; ++b) {
+      if (block_weight[b] == 0) continue;
+      for (int m = 0; m < num_markers; ++m) {
+        const int w = block_weight[b] * marker_weight[m];
+        const size_t cell = static_cast<size_t>(b) * num_markers + m;
+        if (w == 0 || cell_count[cell] == 0) continue;
+        for (int g = 0; g < kSliceGridPoints; ++g) r2[g] += w * cell_sum[cell][g];
+        count += static_cast<long>(w) * cell_count[cell];
+      }
     }
-    if (count == 0) {
-      ++failures;
-      continue;
-    }
-    const HyperbolaFit fit = FitHyperbola(slice.grid_s, r2);
+    const HyperbolaFit fit = count > 0 ? FitHyperbola(slice.grid_s, r2) : HyperbolaFit{};
     if (!fit.ok || fit.t0_s < lo || fit.t0_s > hi) {
       ++failures;
       continue;
     }
     t0.push_back(fit.t0_s);
   }
-  if (options.bootstrap_replicates == 0) {
-    ci[0] = ci[1] = slice.fit.t0_s;
-    return true;
-  }
   // Failed replicates have their vertex outside the window (or none): count
   // them at the window's edges, which widens the interval honestly.
   for (int f = 0; f < failures; ++f) t0.push_back(f % 2 ? lo : hi);
   std::sort(t0.begin(), t0.end());
-  const auto quantile = [&](double q) { return t0[std::min<size_t>(t0.size() - 1, static_cast<size_t>(q * t0.size()))]; };
+  const auto quantile = [&](double q) {
+    return t0[std::min<size_t>(t0.size() - 1, static_cast<size_t>(q * t0.size()))];
+  };
   ci[0] = quantile(0.025);
   ci[1] = quantile(0.975);
   return failures <= 0.025 * options.bootstrap_replicates;
@@ -389,8 +412,22 @@ bool SyncOptions::IsValid(std::string* error) const {
 std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
                                                        const TrackSplineOptions& options) {
   std::vector<std::vector<TrackSpline>> splines(cameras.size());
-  for (size_t c = 0; c < cameras.size(); ++c)
-    for (const Track& t : cameras[c].tracks) splines[c].push_back(TrackSpline::Fit(t, options));
+  std::vector<std::pair<size_t, size_t>> jobs;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    splines[c].resize(cameras[c].tracks.size());
+    for (size_t k = 0; k < cameras[c].tracks.size(); ++k) jobs.emplace_back(c, k);
+  }
+  // Tracks are independent: share them out over the cores.
+  std::atomic<size_t> next{0};
+  const auto work = [&] {
+    for (size_t j = next++; j < jobs.size(); j = next++)
+      splines[jobs[j].first][jobs[j].second] = TrackSpline::Fit(cameras[jobs[j].first].tracks[jobs[j].second], options);
+  };
+  const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (unsigned i = 1; i < threads; ++i) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
   return splines;
 }
 
@@ -479,7 +516,6 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
 
   std::vector<Mapping> maps(nc);
   std::vector<int> pair_cams(2);
-  std::vector<Slice> best_pair_slice(nc);
   std::vector<std::pair<double, double>> range(nc);
   bool any_ambiguous = false;
   for (int c = 0; c < nc; ++c) {
@@ -534,7 +570,8 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
     };
     std::vector<Refined> refined;
     for (int k : minima) {
-      Slice s = FitSlice(scene, maps, pair_cams, c, curve_t[k], options);
+      // On the coarse points: enough to rank the minima.
+      Slice s = FitSlice(scene, maps, pair_cams, c, curve_t[k], options, coarse_ids);
       const double t0 = s.note.empty() ? s.fit.t0_s : curve_t[k];
       const double sigma = s.note.empty() ? s.fit.sigma : curve_r[k];
       // The same basin reached from two grid points: keep the better one.
@@ -553,7 +590,6 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
       if (&r == &refined.front() || r.sigma <= options.ambiguity_ratio * std::max(best_sigma, 1e-300))
         cs.candidates.push_back({r.t0, r.sigma});
     maps[c].offset_s = refined.front().t0;
-    best_pair_slice[c] = std::move(refined.front().slice);
     if (cs.candidates.size() > 1) {
       std::ostringstream os;
       os.precision(6);
@@ -575,6 +611,8 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   }
 
   // 4. Per camera: the hyperbola at the optimum and its bootstrap interval.
+  std::vector<int> all_ids(scene.points.size());
+  for (size_t i = 0; i < all_ids.size(); ++i) all_ids[i] = static_cast<int>(i);
   std::vector<int> all_cams(nc);
   for (int c = 0; c < nc; ++c) all_cams[c] = c;
   std::set<int> frames_used_ids;
@@ -583,8 +621,7 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   for (int c = 0; c < nc; ++c) {
     CameraSync& cs = result.cameras[c];
     if (c == ref) continue;
-    Slice slice = (nc == 2 && !options.free_rate) ? std::move(best_pair_slice[c])
-                                                 : FitSlice(scene, maps, all_cams, c, maps[c].offset_s, options);
+    Slice slice = FitSlice(scene, maps, all_cams, c, maps[c].offset_s, options, all_ids);
     if (cs.note.empty()) cs.note = slice.note;
     cs.rate = maps[c].rate;
     if (slice.note.empty()) {

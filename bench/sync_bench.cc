@@ -1,0 +1,74 @@
+// Benchmarks of the numeric core: spline fitting and evaluation, one point's
+// reconstruction, and the whole offset search (2 cameras, 15 markers, 500
+// frames at 50 fps, a 2-second range of offsets), with and without the
+// bootstrap interval. Run: build/bench/sync_bench
+#include <benchmark/benchmark.h>
+
+#include "dltsync/dlt/reconstruct.h"
+#include "dltsync/spline/quintic_spline.h"
+#include "dltsync/sync/offset_search.h"
+#include "synthetic_motion.h"
+
+namespace dltsync {
+namespace {
+
+std::vector<CameraData> TwoCameras(std::vector<Dlt>* dlts) {
+  *dlts = testing::GymCameras(2);
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  return {testing::SampleCamera("cam1", (*dlts)[0], motion, {.noise_px = 0.3, .seed = 1}),
+          testing::SampleCamera("cam2", (*dlts)[1], motion, {.offset_s = 0.0123, .noise_px = 0.3, .seed = 2})};
+}
+
+void BM_SplineFitGcv500(benchmark::State& state) {
+  std::vector<Dlt> dlts;
+  const auto cams = TwoCameras(&dlts);
+  std::vector<double> t, u;
+  for (const auto& s : cams[0].tracks[0].samples) t.push_back(s.time_s), u.push_back(s.u_px);
+  for (auto _ : state) benchmark::DoNotOptimize(QuinticSpline::Fit(t, u, SplineOptions{}));
+}
+BENCHMARK(BM_SplineFitGcv500)->Unit(benchmark::kMicrosecond);
+
+void BM_SplineEvaluate(benchmark::State& state) {
+  std::vector<Dlt> dlts;
+  const auto cams = TwoCameras(&dlts);
+  std::vector<double> t, u;
+  for (const auto& s : cams[0].tracks[0].samples) t.push_back(s.time_s), u.push_back(s.u_px);
+  const auto spline = *QuinticSpline::Fit(t, u, SplineOptions{});
+  double x = 0.0;
+  for (auto _ : state) {
+    double v, d;
+    spline.EvaluateWithSlope(x, &v, &d);
+    benchmark::DoNotOptimize(v);
+    x += 0.00731;
+    if (x > 9.9) x = 0.0;
+  }
+}
+BENCHMARK(BM_SplineEvaluate);
+
+void BM_ReconstructTwoCameras(benchmark::State& state) {
+  const auto dlts = testing::GymCameras(2);
+  const Eigen::Vector3d p(0.1, 0.2, 1.9);
+  const Eigen::Vector2d a = dlts[0].Project(p), b = dlts[1].Project(p);
+  const CameraObservation obs[2] = {{&dlts[0], a.x(), a.y()}, {&dlts[1], b.x() + 0.3, b.y()}};
+  for (auto _ : state) {
+    Eigen::Vector3d x;
+    double r2;
+    benchmark::DoNotOptimize(ReconstructPointFast(obs, &x, &r2));
+  }
+}
+BENCHMARK(BM_ReconstructTwoCameras);
+
+void BM_FindOffsets(benchmark::State& state) {
+  std::vector<Dlt> dlts;
+  const auto cams = TwoCameras(&dlts);
+  SyncOptions options;
+  options.max_offset_s = 1.0;  // a 2-second range
+  options.bootstrap_replicates = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(FindOffsets(cams, dlts, options));
+}
+BENCHMARK(BM_FindOffsets)->Arg(0)->Arg(400)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace dltsync
+
+BENCHMARK_MAIN();

@@ -1,0 +1,48 @@
+#include "pipeline/inputs.h"
+
+#include <iostream>
+
+#include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/text_table.h"
+
+namespace dltsync {
+
+bool LoadCameras(const std::vector<std::string>& uv_paths, const UvCsvOptions& options,
+                 std::vector<CameraData>* cameras, std::string* error) {
+  cameras->clear();
+  for (size_t i = 0; i < uv_paths.size(); ++i) {
+    std::vector<DigitisedRow> rows;
+    if (!ReadUvCsv(uv_paths[i], options, &rows, error)) return false;
+    CameraData cam;
+    DigitisedIssues issues;
+    if (!BuildCameraData("cam" + std::to_string(i + 1), rows, &cam, &issues, error)) {
+      *error = uv_paths[i] + ": " + *error;
+      return false;
+    }
+    if (!issues.duplicates.empty())
+      std::cerr << "warning: " << uv_paths[i] << ": " << issues.duplicates.size()
+                << " (marker, frame) pairs have several rows (first: " << issues.duplicates.front().first
+                << " in frame " << issues.duplicates.front().second << "); left out of those frames\n";
+    cameras->push_back(std::move(cam));
+  }
+  return true;
+}
+
+bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>* dlts, std::string* error) {
+  if (!ReadDltCsv(path, dlts, error)) return false;
+  if (dlts->size() != expected_cameras) {
+    *error = path + ": holds " + std::to_string(dlts->size()) + " camera columns but " +
+             std::to_string(expected_cameras) + " --uv files were given";
+    return false;
+  }
+  return true;
+}
+
+bool ParseFrameRange(const std::string& text, int* first, int* last) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  return ParseInt(text.substr(0, colon), first) && ParseInt(text.substr(colon + 1), last) && *first >= 0 &&
+         *first <= *last;
+}
+
+}  // namespace dltsync

@@ -1,0 +1,24 @@
+// Loading the command-line inputs shared by calibrate, sync and reconstruct,
+// with the warnings a user should see (duplicated markers left out).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dltsync/core/digitised.h"
+#include "dltsync/core/dlt_types.h"
+#include "dltsync/io/uv_csv.h"
+
+namespace dltsync {
+
+// Reads each UV CSV into a CameraData named cam1, cam2, ... Prints a warning
+// line to stderr for each file with duplicated markers.
+bool LoadCameras(const std::vector<std::string>& uv_paths, const UvCsvOptions& options,
+                 std::vector<CameraData>* cameras, std::string* error);
+
+bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>* dlts, std::string* error);
+
+// "A:B" -> [A, B], both included, A <= B, both >= 0.
+bool ParseFrameRange(const std::string& text, int* first, int* last);
+
+}  // namespace dltsync

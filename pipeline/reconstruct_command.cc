@@ -1,0 +1,83 @@
+// dltsync reconstruct --dlt DLT.csv --uv UV1.csv --uv UV2.csv [...] --report REPORT.json --out POINTS.csv|.trc
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "dltsync/io/atomic_file.h"
+#include "dltsync/io/points_csv.h"
+#include "dltsync/io/report_json.h"
+#include "dltsync/sync/offset_search.h"
+#include "dltsync/sync/trajectories.h"
+#include "pipeline/commands.h"
+#include "pipeline/inputs.h"
+
+namespace dltsync {
+namespace {
+
+struct ReconstructArgs {
+  std::string dlt_path;
+  std::vector<std::string> uv_paths;
+  std::string report_path;
+  std::string out_path;
+  std::string units = "m";
+};
+
+int RunReconstruct(const ReconstructArgs& args) {
+  std::string error;
+  const std::string ext = std::filesystem::path(args.out_path).extension().string();
+  if (ext != ".csv" && ext != ".trc") {
+    std::cerr << "dltsync reconstruct: --out " << args.out_path
+              << ": give a .csv or .trc file (C3D output is not implemented yet)\n";
+    return 2;
+  }
+  std::vector<CameraData> cameras;
+  std::vector<Dlt> dlts;
+  std::vector<CameraMapping> report;
+  if (!LoadCameras(args.uv_paths, {}, &cameras, &error) || !LoadDlts(args.dlt_path, cameras.size(), &dlts, &error) ||
+      !ReadReportMappings(args.report_path, &report, &error)) {
+    std::cerr << "dltsync reconstruct: " << error << "\n";
+    return 1;
+  }
+  if (report.size() != cameras.size()) {
+    std::cerr << "dltsync reconstruct: " << args.report_path << ": describes " << report.size() << " cameras but "
+              << cameras.size() << " --uv files were given\n";
+    return 1;
+  }
+  std::vector<ClockMapping> mappings;
+  int reference = 0;
+  for (size_t c = 0; c < report.size(); ++c) {
+    mappings.push_back({report[c].offset_s, report[c].rate});
+    if (report[c].offset_s == 0.0 && report[c].rate == 1.0 && reference == 0) reference = static_cast<int>(c);
+  }
+  const auto splines = FitCameraSplines(cameras, TrackSplineOptions{});
+  const auto samples = ReconstructTrajectories(cameras, splines, dlts, mappings, reference);
+  if (samples.empty()) {
+    std::cerr << "dltsync reconstruct: no marker is seen by 2 or more cameras at the same instant\n";
+    return 1;
+  }
+  const double rate_hz = 1.0 / cameras[reference].frame_period_s;
+  const std::string text = ext == ".csv" ? FormatPointsCsv(samples)
+                                         : FormatTrc(samples, rate_hz, args.units,
+                                                     std::filesystem::path(args.out_path).filename().string());
+  if (!WriteFileAtomically(args.out_path, text, &error)) {
+    std::cerr << "dltsync reconstruct: " << error << "\n";
+    return 1;
+  }
+  std::cout << samples.size() << " 3D points written to " << args.out_path << "\n";
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner AddReconstructCommand(CLI::App* app) {
+  auto args = std::make_shared<ReconstructArgs>();
+  app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
+  app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order")
+      ->required()->expected(2, 1 << 20);
+  app->add_option("--report", args->report_path, "sync report JSON (from dltsync sync)")->required();
+  app->add_option("--out", args->out_path, "points3d .csv or .trc to write")->required();
+  app->add_option("--units", args->units, "object units, written into the TRC header")->default_val("m");
+  return [args] { return RunReconstruct(*args); };
+}
+
+}  // namespace dltsync

@@ -1,0 +1,108 @@
+// dltsync sync --dlt DLT.csv --uv UV1.csv --uv UV2.csv [--uv ...] --out REPORT.json
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "dltsync/io/atomic_file.h"
+#include "dltsync/io/report_json.h"
+#include "dltsync/sync/offset_search.h"
+#include "pipeline/commands.h"
+#include "pipeline/inputs.h"
+
+namespace dltsync {
+namespace {
+
+struct SyncArgs {
+  std::string dlt_path;
+  std::vector<std::string> uv_paths;
+  std::string out_path;
+  double max_offset_s = std::numeric_limits<double>::infinity();
+  std::string rate = "fixed";
+  double tolerance_s = 0.0005;
+  int reference = 1;
+  int bootstrap = 400;
+  unsigned seed = 1;
+  std::string uv_columns = "u,v";
+};
+
+void PrintSummary(const SyncResult& r) {
+  for (const CameraSync& c : r.cameras) {
+    if (c.is_reference) {
+      std::printf("%s: reference\n", c.name.c_str());
+      continue;
+    }
+    std::printf("%s: offset %+.3f ms (%+.4f frames), 95%% interval [%+.3f, %+.3f] ms, rate %.7f, sigma %.4g, k %.4g\n",
+                c.name.c_str(), c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3,
+                c.ci95_s[1] * 1e3, c.rate, c.sigma, c.k);
+    if (!c.note.empty()) std::printf("  note: %s\n", c.note.c_str());
+  }
+  std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
+              r.frames_used);
+  std::printf("genlock: %s (%s)\n", ToString(r.genlock), r.reason.c_str());
+}
+
+int RunSync(const SyncArgs& args) {
+  std::string error;
+  UvCsvOptions uv;
+  const size_t comma = args.uv_columns.find(',');
+  if (comma == std::string::npos) {
+    std::cerr << "dltsync sync: --uv-columns '" << args.uv_columns << "': expected two names, U,V\n";
+    return 2;
+  }
+  uv.u_column = args.uv_columns.substr(0, comma);
+  uv.v_column = args.uv_columns.substr(comma + 1);
+  std::vector<CameraData> cameras;
+  std::vector<Dlt> dlts;
+  if (!LoadCameras(args.uv_paths, uv, &cameras, &error) || !LoadDlts(args.dlt_path, cameras.size(), &dlts, &error)) {
+    std::cerr << "dltsync sync: " << error << "\n";
+    return 1;
+  }
+  if (args.reference < 1 || args.reference > static_cast<int>(cameras.size())) {
+    std::cerr << "dltsync sync: --reference " << args.reference << ": there are " << cameras.size() << " cameras\n";
+    return 2;
+  }
+  SyncOptions options;
+  options.reference = args.reference - 1;
+  options.max_offset_s = args.max_offset_s;
+  options.free_rate = args.rate == "free";
+  options.tolerance_s = args.tolerance_s;
+  options.bootstrap_replicates = args.bootstrap;
+  options.seed = args.seed;
+  if (!options.IsValid(&error)) {
+    std::cerr << "dltsync sync: " << error << "\n";
+    return 2;
+  }
+  const SyncResult result = FindOffsets(cameras, dlts, options);
+  if (!result.ok) {
+    std::cerr << "dltsync sync: " << result.message << "\n";
+    return 1;
+  }
+  Provenance provenance{g_command_line, args.uv_paths};
+  provenance.inputs.insert(provenance.inputs.begin(), args.dlt_path);
+  if (!WriteFileAtomically(args.out_path, FormatReportJson(result, provenance), &error)) {
+    std::cerr << "dltsync sync: " << error << "\n";
+    return 1;
+  }
+  PrintSummary(result);
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner AddSyncCommand(CLI::App* app) {
+  auto args = std::make_shared<SyncArgs>();
+  app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
+  app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order (at least 2)")
+      ->required()->expected(2, 1 << 20);
+  app->add_option("--out", args->out_path, "sync report JSON to write")->required();
+  app->add_option("--max-offset", args->max_offset_s, "bound on |offset| of every camera, s (default: all offsets with half of the shorter recording overlapping)")->check(CLI::PositiveNumber);
+  app->add_option("--rate", args->rate, "fixed: clocks run at the same rate; free: estimate each camera's rate")->check(CLI::IsMember({"fixed", "free"}))->default_val("fixed");
+  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")->check(CLI::NonNegativeNumber)->default_val(0.0005);
+  app->add_option("--reference", args->reference, "reference camera, 1-based")->default_val(1);
+  app->add_option("--bootstrap", args->bootstrap, "bootstrap replicates for the 95% interval")->check(CLI::Range(50, 100000))->default_val(400);
+  app->add_option("--seed", args->seed, "seed of the bootstrap")->default_val(1);
+  app->add_option("--uv-columns", args->uv_columns, "the CSV columns to read u and v from")->default_val("u,v");
+  return [args] { return RunSync(*args); };
+}
+
+}  // namespace dltsync

@@ -1,0 +1,67 @@
+#include "dltsync/io/points_csv.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+namespace dltsync {
+
+std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
+  std::string out = "time_s,marker,x,y,z,rms_distance\n";
+  char buffer[160];
+  for (const auto& s : samples) {
+    std::snprintf(buffer, sizeof buffer, "%.9f,", s.time_s);
+    out += buffer;
+    out += s.marker;
+    std::snprintf(buffer, sizeof buffer, ",%.6f,%.6f,%.6f,%.6f\n", s.point_in_world.x(), s.point_in_world.y(),
+                  s.point_in_world.z(), s.rms_distance);
+    out += buffer;
+  }
+  return out;
+}
+
+std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+                      const std::string& file_name) {
+  std::set<std::string> marker_set;
+  std::map<double, std::map<std::string, const TrajectorySample*>> by_time;
+  for (const auto& s : samples) {
+    marker_set.insert(s.marker);
+    by_time[s.time_s][s.marker] = &s;
+  }
+  const std::vector<std::string> markers(marker_set.begin(), marker_set.end());
+  std::string out;
+  char buffer[256];
+  out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
+  out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+  std::snprintf(buffer, sizeof buffer, "%.6g\t%.6g\t%zu\t%zu\t%s\t%.6g\t1\t%zu\n", frame_rate_hz, frame_rate_hz,
+                by_time.size(), markers.size(), units.c_str(), frame_rate_hz, by_time.size());
+  out += buffer;
+  out += "Frame#\tTime";
+  for (const auto& m : markers) out += "\t" + m + "\t\t";
+  out += "\n\t";
+  for (size_t i = 0; i < markers.size(); ++i) {
+    std::snprintf(buffer, sizeof buffer, "\tX%zu\tY%zu\tZ%zu", i + 1, i + 1, i + 1);
+    out += buffer;
+  }
+  out += "\n\n";
+  int frame = 1;
+  for (const auto& [time, row] : by_time) {
+    std::snprintf(buffer, sizeof buffer, "%d\t%.6f", frame++, time);
+    out += buffer;
+    for (const auto& m : markers) {
+      const auto it = row.find(m);
+      if (it == row.end()) {
+        out += "\t\t\t";
+      } else {
+        const auto& p = it->second->point_in_world;
+        std::snprintf(buffer, sizeof buffer, "\t%.6f\t%.6f\t%.6f", p.x(), p.y(), p.z());
+        out += buffer;
+      }
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace dltsync

@@ -1,0 +1,19 @@
+// 3D output, points3d.csv (interface.md): header time_s,marker,x,y,z,rms_distance.
+// And the same data as OpenSim's TRC (tab-separated, one row per reference
+// frame, X Y Z per marker; absent markers left blank), at frame_rate_hz.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dltsync/core/trajectory.h"
+
+namespace dltsync {
+
+std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples);
+
+// marker_labels: label per marker name (empty: the marker names themselves).
+std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+                      const std::string& file_name);
+
+}  // namespace dltsync

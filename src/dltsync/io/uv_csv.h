@@ -1,0 +1,29 @@
+// The digitised-data CSV (interface.md): header first, then
+//   frame,time_s,marker,u,v[,extra columns...]
+// one row per marker per frame in which it was seen; u, v in pixels (OpenCV
+// convention), time_s on the camera's own clock.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dltsync/core/digitised.h"
+
+namespace dltsync {
+
+struct UvCsvOptions {
+  // Columns to take u and v from; another pair of the file's extra columns
+  // may be named (for instance u_raw, v_raw for distorted detections).
+  std::string u_column = "u";
+  std::string v_column = "v";
+};
+
+// Errors name the file, the line and what was expected.
+bool ReadUvCsv(const std::string& path, const UvCsvOptions& options, std::vector<DigitisedRow>* rows,
+               std::string* error);
+
+// The file's text, times to the microsecond and beyond (9 decimals), pixel
+// coordinates to 1e-4 px.
+std::string FormatUvCsv(const std::vector<DigitisedRow>& rows);
+
+}  // namespace dltsync
