@@ -1,0 +1,174 @@
+// The dltsync executable as a user runs it: exit statuses of interface.md,
+// messages that name the file, outputs written whole, and the calibrate ->
+// sync -> reconstruct chain closing the loop on analytic ground truth.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/uv_csv.h"
+#include "synthetic_motion.h"
+
+namespace dltsync {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandRun {
+  int status;
+  std::string err;
+};
+
+CommandRun Dltsync(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd = std::string(DLTSYNC_BINARY) + " " + args + " > " + (dir / "stdout.txt").string() + " 2> " +
+                          err.string();
+  const int raw = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ss.str()};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("dltsync_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string P(const std::string& name) const { return (dir_ / name).string(); }
+  void Write(const std::string& name, const std::string& text) const { std::ofstream(P(name)) << text; }
+  fs::path dir_;
+};
+
+const std::string kCaliscope = std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/caliscope/post_optimization/";
+
+TEST_F(Cli, MissingInputFileExitsOneAndNamesIt) {
+  const CommandRun r = Dltsync("sync --dlt " + P("nope.csv") + " --uv " + kCaliscope + "cam1_uv.csv --uv " + kCaliscope +
+                            "cam2_uv.csv --out " + P("r.json"),
+                        dir_);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("nope.csv"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(P("r.json")));
+}
+
+TEST_F(Cli, BadUsageExitsTwo) {
+  EXPECT_EQ(Dltsync("sync --dlt x.csv", dir_).status, 2);
+  EXPECT_EQ(Dltsync("frobnicate", dir_).status, 2);
+  EXPECT_EQ(Dltsync("", dir_).status, 2);
+}
+
+TEST_F(Cli, HelpDescribesEveryCommand) {
+  EXPECT_EQ(Dltsync("--help", dir_).status, 0);
+  std::ifstream in(P("stdout.txt"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  for (const char* c : {"calibrate", "sync", "reconstruct"}) EXPECT_NE(ss.str().find(c), std::string::npos) << c;
+  EXPECT_EQ(Dltsync("sync --help", dir_).status, 0);
+}
+
+TEST_F(Cli, MalformedCsvNamesTheLine) {
+  Write("bad.csv", "frame,time_s,marker,u,v\n0,0.0,tag1,10,20\n1,0.02,tag1,nan,20\n");
+  const CommandRun r = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + P("bad.csv") + " --uv " + P("bad.csv") +
+                            " --uv " + P("bad.csv") + " --uv " + P("bad.csv") + " --out " + P("r.json"),
+                        dir_);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("bad.csv:3"), std::string::npos) << r.err;
+  Write("header.csv", "frame,time,marker,u,v\n");
+  const CommandRun h = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + P("header.csv") + " --uv " + P("header.csv") +
+                            " --out " + P("r.json"),
+                        dir_);
+  EXPECT_EQ(h.status, 1);
+  EXPECT_NE(h.err.find("header"), std::string::npos) << h.err;
+}
+
+TEST_F(Cli, DltWithTooFewColumnsIsRefused) {
+  const CommandRun r = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + kCaliscope + "cam1_uv.csv --uv " + kCaliscope +
+                            "cam2_uv.csv --out " + P("r.json"),
+                        dir_);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("4 camera columns"), std::string::npos) << r.err;
+}
+
+// Analytic truth through every command: calibrate from a pole frame seen by
+// two cameras, sync a giant circle, reconstruct it.
+TEST_F(Cli, CalibrateSyncReconstructRecoverTheTruth) {
+  const auto dlts = testing::GymCameras(2);
+  const double offset_s = 0.0137;
+  nlohmann::json object = {{"name", "test-frame"}, {"units", "m"}, {"points", nlohmann::json::array()}};
+  std::vector<Eigen::Vector3d> poles;
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 3; ++k) poles.emplace_back(-3.0 + 2.0 * i, 1.5 * (k % 2), 0.4 + 1.2 * k);
+  for (size_t i = 0; i < poles.size(); ++i)
+    object["points"].push_back({{"name", "pole" + std::to_string(i)}, {"xyz", {poles[i].x(), poles[i].y(), poles[i].z()}}});
+  std::ofstream(P("object.json")) << object.dump();
+  std::vector<std::string> uv;
+  for (int c = 0; c < 2; ++c) {
+    const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+    const CameraData cam = testing::SampleCamera(
+        "cam", dlts[c], motion, {.duration_s = 6, .offset_s = c ? offset_s : 0.0, .noise_px = 0.2, .seed = 7u + c});
+    std::vector<DigitisedRow> rows;
+    for (const Track& t : cam.tracks)
+      for (const TrackSample& s : t.samples) rows.push_back({s.frame, s.time_s, t.marker, s.u_px, s.v_px});
+    for (size_t i = 0; i < poles.size(); ++i) {
+      const Eigen::Vector2d p = dlts[c].Project(poles[i]);
+      for (int f = 0; f < 3; ++f) rows.push_back({f, f / 50.0, "pole" + std::to_string(i), p.x(), p.y()});
+    }
+    uv.push_back(P("cam" + std::to_string(c + 1) + "_uv.csv"));
+    std::ofstream(uv.back()) << FormatUvCsv(rows);
+  }
+  ASSERT_EQ(Dltsync("calibrate --object " + P("object.json") + " --uv " + uv[0] + " --uv " + uv[1] + " --out " +
+                        P("dlt.csv"),
+                    dir_)
+                .status,
+            0);
+  std::vector<Dlt> calibrated;
+  std::string error;
+  ASSERT_TRUE(ReadDltCsv(P("dlt.csv"), &calibrated, &error)) << error;
+  for (int c = 0; c < 2; ++c)
+    EXPECT_LT((calibrated[c].Project({0.2, 0.1, 2.0}) - dlts[c].Project({0.2, 0.1, 2.0})).norm(), 1e-4);
+
+  const CommandRun s = Dltsync("sync --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1] + " --out " + P("r.json"),
+                        dir_);
+  ASSERT_EQ(s.status, 0) << s.err;
+  std::ifstream in(P("r.json"));
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_NEAR(report["offset_s"].get<double>(), offset_s, 0.001);
+  for (const char* key : {"reference", "ci95_s", "offset_frames", "rate", "sigma", "k", "genlock", "reason",
+                          "tolerance_s", "frames_used", "markers_used", "candidates", "cameras", "curve", "provenance"})
+    EXPECT_TRUE(report.contains(key)) << key;
+  EXPECT_EQ(report["genlock"], "not-genlocked");
+
+  const CommandRun r = Dltsync("reconstruct --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1] + " --report " +
+                            P("r.json") + " --out " + P("points3d.csv"),
+                        dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream pts(P("points3d.csv"));
+  std::string line;
+  std::getline(pts, line);
+  EXPECT_EQ(line, "time_s,marker,x,y,z,rms_distance");
+  int rows = 0;
+  double worst_m = 0.0;
+  while (std::getline(pts, line)) {
+    std::stringstream ss(line);
+    std::string t, m, x, y, z;
+    std::getline(ss, t, ','), std::getline(ss, m, ','), std::getline(ss, x, ','), std::getline(ss, y, ',');
+    std::getline(ss, z, ',');
+    if (m.rfind("tag", 0) != 0) continue;
+    const Eigen::Vector3d truth = testing::GiantCircleLandmark(std::stoi(m.substr(3)), std::stod(t), false);
+    worst_m = std::max(worst_m, (Eigen::Vector3d(std::stod(x), std::stod(y), std::stod(z)) - truth).norm());
+    ++rows;
+  }
+  EXPECT_GT(rows, 15 * 250);
+  EXPECT_LT(worst_m, 0.01);  // 0.2 px of noise at 9 m: millimetres
+}
+
+}  // namespace
+}  // namespace dltsync
