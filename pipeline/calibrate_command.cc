@@ -37,8 +37,7 @@ int RunCalibrate(const CalibrateArgs& args) {
     return 1;
   }
   if (args.model != 11) {
-    std::cerr << "dltsync calibrate: --model " << args.model
-              << ": only the 11-parameter DLT is implemented so far\n";
+    std::cerr << "dltsync calibrate: --model " << args.model << ": only the 11-parameter DLT is implemented so far\n";
     return 1;
   }
   int first = 0, last = std::numeric_limits<int>::max();
@@ -65,8 +64,8 @@ int RunCalibrate(const CalibrateArgs& args) {
     }
     const DltCalibration cal = CalibrateDlt(points);
     if (!cal.ok()) {
-      std::cerr << "dltsync calibrate: " << args.uv_paths[c] << ": " << cal.message << " ("
-                << points.size() << " of the object's " << object.points.size() << " points were seen)\n";
+      std::cerr << "dltsync calibrate: " << args.uv_paths[c] << ": " << cal.message << " (" << points.size()
+                << " of the object's " << object.points.size() << " points were seen)\n";
       return 1;
     }
     std::printf("%s: %zu control points, reprojection RMS %.3f px (worst %s %.3f px)\n", cameras[c].name.c_str(),
@@ -80,8 +79,8 @@ int RunCalibrate(const CalibrateArgs& args) {
   }
   if (dlts.size() >= 2) {
     const DltErrorReport e = ComputeDltError(dlts, observations);
-    std::printf("DLT error (control points reconstructed from all cameras): %.4f %s RMS over %d points\n",
-                e.rms_error, object.units.c_str(), e.points_used);
+    std::printf("DLT error (control points reconstructed from all cameras): %.4f %s RMS over %d points\n", e.rms_error,
+                object.units.c_str(), e.points_used);
   }
   if (!WriteFileAtomically(args.out_path, FormatDltCsv(dlts), &error)) {
     std::cerr << "dltsync calibrate: " << error << "\n";
@@ -97,8 +96,10 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
   app->add_option("--object", args->object_path, "calibration object JSON (interface.md)")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order")->required();
   app->add_option("--out", args->out_path, "DLT CSV to write (11 lines, one column per --uv)")->required();
-  app->add_option("--frames", args->frames, "frames A:B to take the control points from (default: all); each point at its median position");
-  app->add_option("--model", args->model, "DLT model: 11 (12 and 16, with distortion, are not implemented yet)")->default_val(11);
+  app->add_option("--frames", args->frames,
+                  "frames A:B to take the control points from (default: all); each point at its median position");
+  app->add_option("--model", args->model, "DLT model: 11 (12 and 16, with distortion, are not implemented yet)")
+      ->default_val(11);
   return [args] { return RunCalibrate(*args); };
 }
 

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, help);
     commands.emplace_back(sub, adder(sub));
   };
-  add("calibrate", "DLT coefficients per camera from a calibration object and digitised points", dltsync::AddCalibrateCommand);
+  add("calibrate", "DLT coefficients per camera from a calibration object and digitised points",
+      dltsync::AddCalibrateCommand);
   add("sync", "time offsets between cameras from digitised markers and their DLTs", dltsync::AddSyncCommand);
   add("reconstruct", "3D trajectories from digitised markers, DLTs and a sync report", dltsync::AddReconstructCommand);
   try {

@@ -56,9 +56,9 @@ int RunReconstruct(const ReconstructArgs& args) {
     return 1;
   }
   const double rate_hz = 1.0 / cameras[reference].frame_period_s;
-  const std::string text = ext == ".csv" ? FormatPointsCsv(samples)
-                                         : FormatTrc(samples, rate_hz, args.units,
-                                                     std::filesystem::path(args.out_path).filename().string());
+  const std::string text =
+      ext == ".csv" ? FormatPointsCsv(samples)
+                    : FormatTrc(samples, rate_hz, args.units, std::filesystem::path(args.out_path).filename().string());
   if (!WriteFileAtomically(args.out_path, text, &error)) {
     std::cerr << "dltsync reconstruct: " << error << "\n";
     return 1;
@@ -73,7 +73,8 @@ CommandRunner AddReconstructCommand(CLI::App* app) {
   auto args = std::make_shared<ReconstructArgs>();
   app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order")
-      ->required()->expected(2, 1 << 20);
+      ->required()
+      ->expected(2, 1 << 20);
   app->add_option("--report", args->report_path, "sync report JSON (from dltsync sync)")->required();
   app->add_option("--out", args->out_path, "points3d .csv or .trc to write")->required();
   app->add_option("--units", args->units, "object units, written into the TRC header")->default_val("m");

@@ -32,8 +32,8 @@ void PrintSummary(const SyncResult& r) {
       continue;
     }
     std::printf("%s: offset %+.3f ms (%+.4f frames), 95%% interval [%+.3f, %+.3f] ms, rate %.7f, sigma %.4g, k %.4g\n",
-                c.name.c_str(), c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3,
-                c.ci95_s[1] * 1e3, c.rate, c.sigma, c.k);
+                c.name.c_str(), c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
+                c.rate, c.sigma, c.k);
     if (!c.note.empty()) std::printf("  note: %s\n", c.note.c_str());
   }
   std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
@@ -93,13 +93,23 @@ CommandRunner AddSyncCommand(CLI::App* app) {
   auto args = std::make_shared<SyncArgs>();
   app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order (at least 2)")
-      ->required()->expected(2, 1 << 20);
+      ->required()
+      ->expected(2, 1 << 20);
   app->add_option("--out", args->out_path, "sync report JSON to write")->required();
-  app->add_option("--max-offset", args->max_offset_s, "bound on |offset| of every camera, s (default: all offsets with half of the shorter recording overlapping)")->check(CLI::PositiveNumber);
-  app->add_option("--rate", args->rate, "fixed: clocks run at the same rate; free: estimate each camera's rate")->check(CLI::IsMember({"fixed", "free"}))->default_val("fixed");
-  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")->check(CLI::NonNegativeNumber)->default_val(0.0005);
+  app->add_option(
+         "--max-offset", args->max_offset_s,
+         "bound on |offset| of every camera, s (default: all offsets with half of the shorter recording overlapping)")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--rate", args->rate, "fixed: clocks run at the same rate; free: estimate each camera's rate")
+      ->check(CLI::IsMember({"fixed", "free"}))
+      ->default_val("fixed");
+  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")
+      ->check(CLI::NonNegativeNumber)
+      ->default_val(0.0005);
   app->add_option("--reference", args->reference, "reference camera, 1-based")->default_val(1);
-  app->add_option("--bootstrap", args->bootstrap, "bootstrap replicates for the 95% interval")->check(CLI::Range(50, 100000))->default_val(400);
+  app->add_option("--bootstrap", args->bootstrap, "bootstrap replicates for the 95% interval")
+      ->check(CLI::Range(50, 100000))
+      ->default_val(400);
   app->add_option("--seed", args->seed, "seed of the bootstrap")->default_val(1);
   app->add_option("--uv-columns", args->uv_columns, "the CSV columns to read u and v from")->default_val("u,v");
   return [args] { return RunSync(*args); };

@@ -55,8 +55,8 @@ inline Eigen::Vector3d GiantCircleLandmark(int m, double t, bool exactly_periodi
   // Landmarks in the body frame: the hands on the bar at the origin, the
   // body hanging along -z, spread in y (left/right) and x (front/back).
   static const double body[kNumLandmarks][3] = {
-      {0.05, -0.2, 0.0},  {0.05, 0.2, 0.0},   {0.0, -0.2, -0.3},  {0.0, 0.2, -0.3},  {0.0, -0.2, -0.6},
-      {0.0, 0.2, -0.6},   {0.1, 0.0, -0.45},  {0.0, -0.15, -1.1}, {0.0, 0.15, -1.1}, {0.05, -0.12, -1.55},
+      {0.05, -0.2, 0.0},   {0.05, 0.2, 0.0},   {0.0, -0.2, -0.3},  {0.0, 0.2, -0.3},   {0.0, -0.2, -0.6},
+      {0.0, 0.2, -0.6},    {0.1, 0.0, -0.45},  {0.0, -0.15, -1.1}, {0.0, 0.15, -1.1},  {0.05, -0.12, -1.55},
       {0.05, 0.12, -1.55}, {0.0, -0.1, -1.95}, {0.0, 0.1, -1.95},  {0.1, -0.1, -2.05}, {0.1, 0.1, -2.05}};
   Eigen::Vector3d p(body[m][0], body[m][1], body[m][2]);
   double angle;
@@ -78,14 +78,13 @@ inline Eigen::Vector3d GiantCircleLandmark(int m, double t, bool exactly_periodi
 struct Sampling {
   double fps = 50.0;
   double duration_s = 10.0;
-  double offset_s = 0.0;   // true: camera time t happened at rate * t + offset on the reference clock
+  double offset_s = 0.0;  // true: camera time t happened at rate * t + offset on the reference clock
   double rate = 1.0;
-  double noise_px = 0.0;   // Gaussian, per coordinate
+  double noise_px = 0.0;  // Gaussian, per coordinate
   std::uint32_t seed = 1;
 };
 
-inline CameraData SampleCamera(const std::string& name, const Dlt& dlt, const Motion& motion,
-                               const Sampling& s) {
+inline CameraData SampleCamera(const std::string& name, const Dlt& dlt, const Motion& motion, const Sampling& s) {
   std::mt19937 rng(s.seed);
   std::normal_distribution<double> noise(0.0, s.noise_px);
   std::vector<DigitisedRow> rows;

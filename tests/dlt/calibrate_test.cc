@@ -121,7 +121,8 @@ TEST(CalibrateDlt, CubeDataNoWorseThanThePeerImplementation) {
   ASSERT_TRUE(ReadTextTable(dir + "cube_xyz.csv", &xyz_rows, &error)) << error;
   std::vector<Eigen::Vector3d> xyz;
   for (size_t i = 1; i < xyz_rows.size(); ++i)
-    xyz.emplace_back(std::stod(xyz_rows[i].fields[1]), std::stod(xyz_rows[i].fields[2]), std::stod(xyz_rows[i].fields[3]));
+    xyz.emplace_back(std::stod(xyz_rows[i].fields[1]), std::stod(xyz_rows[i].fields[2]),
+                     std::stod(xyz_rows[i].fields[3]));
   const double peer_rms_px[4] = {2.580, 3.042, 6.168, 2.792};
   std::vector<Dlt> dlts;
   std::vector<std::vector<ControlPointObservation>> observations;
@@ -130,8 +131,8 @@ TEST(CalibrateDlt, CubeDataNoWorseThanThePeerImplementation) {
     ASSERT_TRUE(ReadTextTable(dir + "cube_uv_cam" + std::to_string(c + 1) + ".csv", &uv_rows, &error)) << error;
     std::vector<ControlPointObservation> obs;
     for (size_t i = 1; i < uv_rows.size(); ++i)
-      obs.push_back({uv_rows[i].fields[0], xyz[i - 1],
-                     {std::stod(uv_rows[i].fields[1]), std::stod(uv_rows[i].fields[2])}});
+      obs.push_back(
+          {uv_rows[i].fields[0], xyz[i - 1], {std::stod(uv_rows[i].fields[1]), std::stod(uv_rows[i].fields[2])}});
     const DltCalibration cal = CalibrateDlt(obs);
     ASSERT_TRUE(cal.ok()) << cal.message;
     EXPECT_LE(cal.rms_reprojection_px, peer_rms_px[c] * 1.001) << "camera " << c + 1;

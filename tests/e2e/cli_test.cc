@@ -25,8 +25,8 @@ struct CommandRun {
 
 CommandRun Dltsync(const std::string& args, const fs::path& dir) {
   const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(DLTSYNC_BINARY) + " " + args + " > " + (dir / "stdout.txt").string() + " 2> " +
-                          err.string();
+  const std::string cmd =
+      std::string(DLTSYNC_BINARY) + " " + args + " > " + (dir / "stdout.txt").string() + " 2> " + err.string();
   const int raw = std::system(cmd.c_str());
   std::ifstream in(err);
   std::stringstream ss;
@@ -51,9 +51,9 @@ class Cli : public ::testing::Test {
 const std::string kCaliscope = std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/caliscope/post_optimization/";
 
 TEST_F(Cli, MissingInputFileExitsOneAndNamesIt) {
-  const CommandRun r = Dltsync("sync --dlt " + P("nope.csv") + " --uv " + kCaliscope + "cam1_uv.csv --uv " + kCaliscope +
-                            "cam2_uv.csv --out " + P("r.json"),
-                        dir_);
+  const CommandRun r = Dltsync("sync --dlt " + P("nope.csv") + " --uv " + kCaliscope + "cam1_uv.csv --uv " +
+                                   kCaliscope + "cam2_uv.csv --out " + P("r.json"),
+                               dir_);
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("nope.csv"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(P("r.json")));
@@ -77,22 +77,22 @@ TEST_F(Cli, HelpDescribesEveryCommand) {
 TEST_F(Cli, MalformedCsvNamesTheLine) {
   Write("bad.csv", "frame,time_s,marker,u,v\n0,0.0,tag1,10,20\n1,0.02,tag1,nan,20\n");
   const CommandRun r = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + P("bad.csv") + " --uv " + P("bad.csv") +
-                            " --uv " + P("bad.csv") + " --uv " + P("bad.csv") + " --out " + P("r.json"),
-                        dir_);
+                                   " --uv " + P("bad.csv") + " --uv " + P("bad.csv") + " --out " + P("r.json"),
+                               dir_);
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("bad.csv:3"), std::string::npos) << r.err;
   Write("header.csv", "frame,time,marker,u,v\n");
-  const CommandRun h = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + P("header.csv") + " --uv " + P("header.csv") +
-                            " --out " + P("r.json"),
-                        dir_);
+  const CommandRun h = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + P("header.csv") + " --uv " +
+                                   P("header.csv") + " --out " + P("r.json"),
+                               dir_);
   EXPECT_EQ(h.status, 1);
   EXPECT_NE(h.err.find("header"), std::string::npos) << h.err;
 }
 
 TEST_F(Cli, DltWithTooFewColumnsIsRefused) {
-  const CommandRun r = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + kCaliscope + "cam1_uv.csv --uv " + kCaliscope +
-                            "cam2_uv.csv --out " + P("r.json"),
-                        dir_);
+  const CommandRun r = Dltsync("sync --dlt " + kCaliscope + "dlt.csv --uv " + kCaliscope + "cam1_uv.csv --uv " +
+                                   kCaliscope + "cam2_uv.csv --out " + P("r.json"),
+                               dir_);
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("4 camera columns"), std::string::npos) << r.err;
 }
@@ -107,7 +107,8 @@ TEST_F(Cli, CalibrateSyncReconstructRecoverTheTruth) {
   for (int i = 0; i < 4; ++i)
     for (int k = 0; k < 3; ++k) poles.emplace_back(-3.0 + 2.0 * i, 1.5 * (k % 2), 0.4 + 1.2 * k);
   for (size_t i = 0; i < poles.size(); ++i)
-    object["points"].push_back({{"name", "pole" + std::to_string(i)}, {"xyz", {poles[i].x(), poles[i].y(), poles[i].z()}}});
+    object["points"].push_back(
+        {{"name", "pole" + std::to_string(i)}, {"xyz", {poles[i].x(), poles[i].y(), poles[i].z()}}});
   std::ofstream(P("object.json")) << object.dump();
   std::vector<std::string> uv;
   for (int c = 0; c < 2; ++c) {
@@ -124,19 +125,19 @@ TEST_F(Cli, CalibrateSyncReconstructRecoverTheTruth) {
     uv.push_back(P("cam" + std::to_string(c + 1) + "_uv.csv"));
     std::ofstream(uv.back()) << FormatUvCsv(rows);
   }
-  ASSERT_EQ(Dltsync("calibrate --object " + P("object.json") + " --uv " + uv[0] + " --uv " + uv[1] + " --out " +
-                        P("dlt.csv"),
-                    dir_)
-                .status,
-            0);
+  ASSERT_EQ(
+      Dltsync("calibrate --object " + P("object.json") + " --uv " + uv[0] + " --uv " + uv[1] + " --out " + P("dlt.csv"),
+              dir_)
+          .status,
+      0);
   std::vector<Dlt> calibrated;
   std::string error;
   ASSERT_TRUE(ReadDltCsv(P("dlt.csv"), &calibrated, &error)) << error;
   for (int c = 0; c < 2; ++c)
     EXPECT_LT((calibrated[c].Project({0.2, 0.1, 2.0}) - dlts[c].Project({0.2, 0.1, 2.0})).norm(), 1e-4);
 
-  const CommandRun s = Dltsync("sync --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1] + " --out " + P("r.json"),
-                        dir_);
+  const CommandRun s =
+      Dltsync("sync --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1] + " --out " + P("r.json"), dir_);
   ASSERT_EQ(s.status, 0) << s.err;
   std::ifstream in(P("r.json"));
   const auto report = nlohmann::json::parse(in);
@@ -146,9 +147,9 @@ TEST_F(Cli, CalibrateSyncReconstructRecoverTheTruth) {
     EXPECT_TRUE(report.contains(key)) << key;
   EXPECT_EQ(report["genlock"], "not-genlocked");
 
-  const CommandRun r = Dltsync("reconstruct --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1] + " --report " +
-                            P("r.json") + " --out " + P("points3d.csv"),
-                        dir_);
+  const CommandRun r = Dltsync("reconstruct --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1] +
+                                   " --report " + P("r.json") + " --out " + P("points3d.csv"),
+                               dir_);
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream pts(P("points3d.csv"));
   std::string line;

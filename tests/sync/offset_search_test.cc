@@ -9,16 +9,15 @@ namespace {
 
 using testing::GiantCircleLandmark;
 using testing::GymCameras;
+using testing::Motion;
 using testing::SampleCamera;
 using testing::Sampling;
-using testing::Motion;
 
 Motion Circles(bool periodic = false) {
   return [periodic](int m, double t) { return GiantCircleLandmark(m, t, periodic); };
 }
 
-SyncResult SyncTwo(double offset_s, double noise_px, std::uint32_t seed, SyncOptions options = {},
-                   double rate = 1.0) {
+SyncResult SyncTwo(double offset_s, double noise_px, std::uint32_t seed, SyncOptions options = {}, double rate = 1.0) {
   const auto dlts = GymCameras(2);
   Sampling ref{.noise_px = noise_px, .seed = seed};
   Sampling other{.offset_s = offset_s, .rate = rate, .noise_px = noise_px, .seed = seed + 1000};

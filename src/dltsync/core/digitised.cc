@@ -13,8 +13,8 @@ const Track* CameraData::Find(const std::string& marker) const {
   return (it != tracks.end() && it->marker == marker) ? &*it : nullptr;
 }
 
-bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& rows,
-                     CameraData* camera, DigitisedIssues* issues, std::string* error) {
+bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& rows, CameraData* camera,
+                     DigitisedIssues* issues, std::string* error) {
   *camera = CameraData{};
   *issues = DigitisedIssues{};
   camera->name = name;
@@ -29,8 +29,8 @@ bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& r
     auto [it, inserted] = frame_time_s.emplace(row.frame, row.time_s);
     if (!inserted && std::abs(it->second - row.time_s) > 1e-7) {
       std::ostringstream os;
-      os << name << ": frame " << row.frame << " has two different times (" << it->second
-         << " and " << row.time_s << " s)";
+      os << name << ": frame " << row.frame << " has two different times (" << it->second << " and " << row.time_s
+         << " s)";
       *error = os.str();
       return false;
     }
@@ -44,8 +44,7 @@ bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& r
   }
   if (!issues->non_monotonic_frames.empty()) {
     std::ostringstream os;
-    os << name << ": time_s does not increase with frame at frame "
-       << issues->non_monotonic_frames.front() << " ("
+    os << name << ": time_s does not increase with frame at frame " << issues->non_monotonic_frames.front() << " ("
        << issues->non_monotonic_frames.size() << " such frames)";
     *error = os.str();
     return false;

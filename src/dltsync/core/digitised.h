@@ -32,11 +32,11 @@ struct Track {
 };
 
 struct CameraData {
-  std::string name;               // "cam1", ...
-  std::vector<Track> tracks;      // sorted by marker name
-  double first_time_s = 0.0;      // first and last time of any row: the
-  double last_time_s = 0.0;       // extent of the recording
-  double frame_period_s = 0.0;    // median time step between distinct frames
+  std::string name;             // "cam1", ...
+  std::vector<Track> tracks;    // sorted by marker name
+  double first_time_s = 0.0;    // first and last time of any row: the
+  double last_time_s = 0.0;     // extent of the recording
+  double frame_period_s = 0.0;  // median time step between distinct frames
 
   const Track* Find(const std::string& marker) const;
 };
@@ -53,7 +53,7 @@ struct DigitisedIssues {
 // Groups rows into per-marker tracks. Rows may come in any order. Returns
 // false (with *error set) only when the rows are empty or the times are not
 // increasing with frame index; duplicates are dropped and listed in *issues.
-bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& rows,
-                     CameraData* camera, DigitisedIssues* issues, std::string* error);
+bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& rows, CameraData* camera,
+                     DigitisedIssues* issues, std::string* error);
 
 }  // namespace dltsync

@@ -19,12 +19,9 @@ struct Dlt {
   // The image position of point_in_world. Precondition: the point is not on
   // the camera's principal plane (the denominator is not zero).
   Eigen::Vector2d Project(const Eigen::Vector3d& point_in_world) const {
-    const double w = L[8] * point_in_world.x() + L[9] * point_in_world.y() +
-                     L[10] * point_in_world.z() + 1.0;
-    return {(L[0] * point_in_world.x() + L[1] * point_in_world.y() +
-             L[2] * point_in_world.z() + L[3]) / w,
-            (L[4] * point_in_world.x() + L[5] * point_in_world.y() +
-             L[6] * point_in_world.z() + L[7]) / w};
+    const double w = L[8] * point_in_world.x() + L[9] * point_in_world.y() + L[10] * point_in_world.z() + 1.0;
+    return {(L[0] * point_in_world.x() + L[1] * point_in_world.y() + L[2] * point_in_world.z() + L[3]) / w,
+            (L[4] * point_in_world.x() + L[5] * point_in_world.y() + L[6] * point_in_world.z() + L[7]) / w};
   }
 
   // The 3x4 projection matrix P with P(2,3) = 1, so that [u v 1] ~ P [x y z 1].

@@ -4,9 +4,12 @@ namespace dltsync {
 
 const char* ToString(GenlockVerdict verdict) {
   switch (verdict) {
-    case GenlockVerdict::kGenlocked: return "genlocked";
-    case GenlockVerdict::kNotGenlocked: return "not-genlocked";
-    case GenlockVerdict::kUndetermined: return "undetermined";
+    case GenlockVerdict::kGenlocked:
+      return "genlocked";
+    case GenlockVerdict::kNotGenlocked:
+      return "not-genlocked";
+    case GenlockVerdict::kUndetermined:
+      return "undetermined";
   }
   return "undetermined";
 }

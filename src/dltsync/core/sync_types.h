@@ -39,12 +39,12 @@ struct CameraSync {
 };
 
 struct SyncResult {
-  bool ok = false;           // false: the search could not run (message says why)
+  bool ok = false;  // false: the search could not run (message says why)
   std::string message;
-  std::vector<CameraSync> cameras;  // in input order
-  int reference = 0;                // index into cameras
-  double global_rms_distance = 0.0; // R at the joint optimum, object units
-  int frames_used = 0;              // reference frames that gave points
+  std::vector<CameraSync> cameras;   // in input order
+  int reference = 0;                 // index into cameras
+  double global_rms_distance = 0.0;  // R at the joint optimum, object units
+  int frames_used = 0;               // reference frames that gave points
   int markers_used = 0;
   GenlockVerdict genlock = GenlockVerdict::kUndetermined;
   std::string reason;  // the verdict in a sentence a user understands

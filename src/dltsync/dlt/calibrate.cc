@@ -8,17 +8,21 @@ namespace dltsync {
 
 const char* ToString(DltCalibration::Status status) {
   switch (status) {
-    case DltCalibration::Status::kOk: return "ok";
-    case DltCalibration::Status::kTooFewPoints: return "too few points";
-    case DltCalibration::Status::kCollinear: return "collinear points";
-    case DltCalibration::Status::kCoplanar: return "coplanar points";
-    case DltCalibration::Status::kDegenerate: return "degenerate configuration";
+    case DltCalibration::Status::kOk:
+      return "ok";
+    case DltCalibration::Status::kTooFewPoints:
+      return "too few points";
+    case DltCalibration::Status::kCollinear:
+      return "collinear points";
+    case DltCalibration::Status::kCoplanar:
+      return "coplanar points";
+    case DltCalibration::Status::kDegenerate:
+      return "degenerate configuration";
   }
   return "unknown";
 }
 
-DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points,
-                            const CalibrateOptions& options) {
+DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, const CalibrateOptions& options) {
   DltCalibration result;
   const int n = static_cast<int>(points.size());
   if (n < 6) {
@@ -50,9 +54,8 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points,
   }
   if (spread(2) < options.min_thickness_ratio * spread(0)) {
     std::ostringstream os;
-    os << "the control points lie (nearly) in a plane (thickness " << spread(2) / spread(0)
-       << " of their extent, need " << options.min_thickness_ratio
-       << "); the DLT needs points off the plane";
+    os << "the control points lie (nearly) in a plane (thickness " << spread(2) / spread(0) << " of their extent, need "
+       << options.min_thickness_ratio << "); the DLT needs points off the plane";
     result.status = DltCalibration::Status::kCoplanar;
     result.message = os.str();
     return result;

@@ -42,8 +42,7 @@ struct DltCalibration {
   bool ok() const { return status == Status::kOk; }
 };
 
-DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points,
-                            const CalibrateOptions& options = {});
+DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, const CalibrateOptions& options = {});
 
 const char* ToString(DltCalibration::Status status);
 
@@ -56,7 +55,7 @@ namespace dltsync {
 // position. observations[c] are camera c's observations, matched by name.
 struct DltErrorReport {
   int points_used = 0;
-  double rms_error = 0.0;  // object units
+  double rms_error = 0.0;                                       // object units
   std::vector<std::pair<std::string, double>> error_per_point;  // object units
 };
 DltErrorReport ComputeDltError(const std::vector<Dlt>& dlts,

@@ -24,10 +24,10 @@ struct CameraObservation {
 };
 
 struct PointReconstruction {
-  bool ok = false;                       // false: < 2 cameras or parallel planes
+  bool ok = false;  // false: < 2 cameras or parallel planes
   Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();
-  std::vector<double> plane_distances;   // r_i, 2 per camera (u then v), object units
-  double rms_distance = 0.0;             // r, eq. 4
+  std::vector<double> plane_distances;  // r_i, 2 per camera (u then v), object units
+  double rms_distance = 0.0;            // r, eq. 4
 };
 
 PointReconstruction ReconstructPoint(std::span<const CameraObservation> observations);
@@ -35,8 +35,8 @@ PointReconstruction ReconstructPoint(std::span<const CameraObservation> observat
 // The same solve without allocation: the point and the sum of squared plane
 // distances (the number of planes is 2 * observations.size()). Returns false
 // for < 2 cameras, more than 64, or a singular system.
-bool ReconstructPointFast(std::span<const CameraObservation> observations,
-                          Eigen::Vector3d* point_in_world, double* sum_sq_distance);
+bool ReconstructPointFast(std::span<const CameraObservation> observations, Eigen::Vector3d* point_in_world,
+                          double* sum_sq_distance);
 
 // The 2 normalised planes of one observation: rows [a b c] of unit length,
 // and d, so that the distance of x from plane r is normals.row(r) x - d(r).
@@ -49,7 +49,6 @@ PlanePair ObservationPlanes(const Dlt& dlt, double u_px, double v_px);
 
 // The least-squares point of a set of plane pairs and its sum of squared
 // plane distances. Returns false for < 2 pairs or planes meeting in a line.
-bool SolvePlanes(std::span<const PlanePair> planes, Eigen::Vector3d* point_in_world,
-                 double* sum_sq_distance);
+bool SolvePlanes(std::span<const PlanePair> planes, Eigen::Vector3d* point_in_world, double* sum_sq_distance);
 
 }  // namespace dltsync

@@ -32,8 +32,8 @@ bool ReadObjectJson(const std::string& path, CalibrationObject* object, std::str
   for (size_t i = 0; i < j["points"].size(); ++i) {
     const auto& p = j["points"][i];
     const std::string where = path + ": points[" + std::to_string(i) + "]: ";
-    if (!p.is_object() || !p.contains("name") || !p["name"].is_string() || !p.contains("xyz") ||
-        !p["xyz"].is_array() || p["xyz"].size() != 3) {
+    if (!p.is_object() || !p.contains("name") || !p["name"].is_string() || !p.contains("xyz") || !p["xyz"].is_array() ||
+        p["xyz"].size() != 3) {
       *error = where + "expected {\"name\": \"...\", \"xyz\": [x, y, z]}";
       return false;
     }

@@ -54,7 +54,8 @@ std::string FormatReportJson(const SyncResult& r, const Provenance& provenance) 
                          {"k", Number(c.k)},
                          {"note", c.note}};
     nlohmann::json cc = nlohmann::json::array();
-    for (const auto& k : c.candidates) cc.push_back({{"offset_s", Number(k.offset_s)}, {"R", Number(k.global_rms_distance)}});
+    for (const auto& k : c.candidates)
+      cc.push_back({{"offset_s", Number(k.offset_s)}, {"R", Number(k.global_rms_distance)}});
     cj["candidates"] = cc;
     nlohmann::json curve = nlohmann::json::array();
     for (const auto& [t, rr] : c.curve) curve.push_back({Number(t), Number(rr)});

@@ -36,8 +36,8 @@ bool ReadUvCsv(const std::string& path, const UvCsvOptions& options, std::vector
     const TextRow& r = table[i];
     const auto where = path + ":" + std::to_string(r.line) + ": ";
     if (r.fields.size() != header.size()) {
-      *error = where + "expected " + std::to_string(header.size()) + " fields, found " +
-               std::to_string(r.fields.size());
+      *error =
+          where + "expected " + std::to_string(header.size()) + " fields, found " + std::to_string(r.fields.size());
       return false;
     }
     DigitisedRow row;

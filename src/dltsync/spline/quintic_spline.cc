@@ -81,14 +81,14 @@ BandMatrix BandOfInverse(const BandMatrix& f) {
 
 // Everything about the problem that does not depend on lambda, in scaled time.
 struct Problem {
-  int n = 0;                                   // samples
-  int m = 0;                                   // basis functions, n + 4
+  int n = 0;  // samples
+  int m = 0;  // basis functions, n + 4
   EigenSpline::KnotVectorType knots;
-  std::vector<int> first_basis;                // per sample: index of its first nonzero basis function
-  std::vector<std::array<double, kOrder>> b;   // per sample: the nonzero basis values
-  BandMatrix gram{0};                          // B'B
-  BandMatrix penalty{0};                       // Omega, integral of B_i''' B_j'''
-  std::vector<double> bty;                     // B'y
+  std::vector<int> first_basis;               // per sample: index of its first nonzero basis function
+  std::vector<std::array<double, kOrder>> b;  // per sample: the nonzero basis values
+  BandMatrix gram{0};                         // B'B
+  BandMatrix penalty{0};                      // Omega, integral of B_i''' B_j'''
+  std::vector<double> bty;                    // B'y
   std::vector<double> y;
 };
 
@@ -128,8 +128,8 @@ Problem Setup(const std::vector<double>& s, const std::vector<double>& y) {
     const double mid = 0.5 * (s[j + 1] + s[j]);
     const int span = j + kBand;
     for (int g = 0; g < 3; ++g) {
-      const auto der = EigenSpline::BasisFunctionDerivatives(mid + half * gauss_x[g], 3,
-                                                              QuinticSpline::kDegree, p.knots);
+      const auto der =
+          EigenSpline::BasisFunctionDerivatives(mid + half * gauss_x[g], 3, QuinticSpline::kDegree, p.knots);
       for (int a = 0; a < kOrder; ++a)
         for (int c = 0; c <= a; ++c)
           p.penalty.sym(span - kBand + a, span - kBand + c) += gauss_w[g] * half * der(3, a) * der(3, c);
@@ -236,7 +236,7 @@ bool SplineOptions::IsValid(std::string* error) const {
 }
 
 std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, const std::vector<double>& y,
-                                                 const SplineOptions& options) {
+                                                const SplineOptions& options) {
   const int n = static_cast<int>(t.size());
   if (n < kMinSamples || y.size() != t.size()) return std::nullopt;
   for (int i = 0; i < n; ++i) {

@@ -47,8 +47,7 @@ class QuinticSpline {
   static constexpr int kMinSamples = 3;
 
   // Fits the spline. Returns false if the samples break the preconditions.
-  static std::optional<QuinticSpline> Fit(const std::vector<double>& t,
-                                          const std::vector<double>& y,
+  static std::optional<QuinticSpline> Fit(const std::vector<double>& t, const std::vector<double>& y,
                                           const SplineOptions& options);
 
   double t_begin() const { return breaks_.front(); }

@@ -30,13 +30,12 @@ TrackSpline TrackSpline::Fit(const Track& track, const TrackSplineOptions& optio
 
 const TrackSpline::Run* TrackSpline::RunAt(double t) const {
   // The first run that ends at or after t; it contains t if it starts before it.
-  auto it = std::lower_bound(runs_.begin(), runs_.end(), t,
-                             [](const Run& r, double time) { return r.u.t_end() < time; });
+  auto it =
+      std::lower_bound(runs_.begin(), runs_.end(), t, [](const Run& r, double time) { return r.u.t_end() < time; });
   return (it != runs_.end() && it->u.t_begin() <= t) ? &*it : nullptr;
 }
 
-bool TrackSpline::Evaluate(double t, double* u_px, double* v_px, double* du_px_per_s,
-                           double* dv_px_per_s) const {
+bool TrackSpline::Evaluate(double t, double* u_px, double* v_px, double* du_px_per_s, double* dv_px_per_s) const {
   const Run* run = RunAt(t);
   if (run == nullptr) return false;
   double du, dv;

@@ -25,9 +25,8 @@ void DecideGenlock(double tolerance_s, SyncResult* result) {
     if (c.is_reference) continue;
     const double lo_ms = c.ci95_s[0] * 1e3, hi_ms = c.ci95_s[1] * 1e3;
     if (c.ci95_s[0] > tolerance_s || c.ci95_s[1] < -tolerance_s) {
-      why << std::fixed << c.name << " is offset by " << c.offset_s * 1e3 << " ms (95% interval "
-          << lo_ms << " to " << hi_ms << " ms), outside the tolerance of +/-" << tolerance_s * 1e3
-          << " ms";
+      why << std::fixed << c.name << " is offset by " << c.offset_s * 1e3 << " ms (95% interval " << lo_ms << " to "
+          << hi_ms << " ms), outside the tolerance of +/-" << tolerance_s * 1e3 << " ms";
       result->genlock = GenlockVerdict::kNotGenlocked;
       result->reason = why.str();
       return;

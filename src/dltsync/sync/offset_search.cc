@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <atomic>
-#include <thread>
 #include <cmath>
 #include <map>
 #include <random>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/sync/genlock.h"
@@ -94,13 +94,13 @@ double PairR2(const Scene& scene, const std::vector<int>& point_ids, int cam, do
 // whole window), tabulated per point so that the bootstrap can resample.
 struct Slice {
   int cam = 0;
-  std::vector<double> grid_s;                 // offsets of the varying camera
-  std::vector<int> point_ids;                 // points used
+  std::vector<double> grid_s;                            // offsets of the varying camera
+  std::vector<int> point_ids;                            // points used
   std::vector<std::array<double, kSliceGridPoints>> r2;  // per point, per grid offset
-  std::vector<double> mean_r2;                // per grid offset
+  std::vector<double> mean_r2;                           // per grid offset
   HyperbolaFit fit;
-  double relative_rise = 0.0;                 // (R^2 at the edges - R^2 at the centre) / centre
-  std::string note;                           // set when the offset is not pinned down
+  double relative_rise = 0.0;  // (R^2 at the edges - R^2 at the centre) / centre
+  std::string note;            // set when the offset is not pinned down
 };
 
 Slice TabulateSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::vector<int>& cams, int var,
@@ -180,8 +180,8 @@ Slice FitSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::
   if (slice.point_ids.empty()) {
     note << "no marker is seen by this camera and the reference around the best offset";
   } else if (slice.relative_rise < min_rise_r2 || !slice.fit.ok) {
-    note << "the motion does not pin the offset down: R changes by less than "
-         << 100 * options.min_relative_rise << "% over +/-" << w * 1e3 << " ms";
+    note << "the motion does not pin the offset down: R changes by less than " << 100 * options.min_relative_rise
+         << "% over +/-" << w * 1e3 << " ms";
   } else if (std::abs(slice.fit.t0_s - slice.grid_s[kSliceGridPoints / 2]) > w) {
     note << "the residual curve has no clear minimum near " << centre_s << " s";
   }
@@ -212,8 +212,7 @@ bool BootstrapInterval(const Scene& scene, const Slice& slice, const SyncOptions
   int slot = 0;
   for (auto& [marker, index] : marker_slot) index = slot++;
   const int num_markers = slot;
-  const int num_blocks =
-      std::clamp<int>(static_cast<int>(frames.size()) / kMinBlockFrames, 1, kMaxBootstrapBlocks);
+  const int num_blocks = std::clamp<int>(static_cast<int>(frames.size()) / kMinBlockFrames, 1, kMaxBootstrapBlocks);
   const double block_s = (t_last - t_first) / num_blocks;
   using Row = std::array<double, kSliceGridPoints>;
   std::vector<Row> cell_sum(static_cast<size_t>(num_blocks) * num_markers);
@@ -295,8 +294,8 @@ struct FixedPlanesCost {
   template <typename T>
   bool operator()(const T* x, T* residual) const {
     for (int r = 0; r < 2; ++r)
-      residual[r] = planes.normals(r, 0) * x[0] + planes.normals(r, 1) * x[1] + planes.normals(r, 2) * x[2] -
-                    planes.offsets(r);
+      residual[r] =
+          planes.normals(r, 0) * x[0] + planes.normals(r, 1) * x[1] + planes.normals(r, 2) * x[2] - planes.offsets(r);
     return true;
   }
 };
@@ -355,10 +354,9 @@ bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<M
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedPlanesCost, 2, 3>(new FixedPlanesCost{p.ref_planes}),
                              nullptr, points[id].data());
     for (const auto& [c, run] : others)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<SplinePlanesCost, 2, 1, 1, 3>(
-              new SplinePlanesCost{run, &(*scene.dlts)[c], p.t_ref}),
-          nullptr, &offset[c], &ppm[c], points[id].data());
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SplinePlanesCost, 2, 1, 1, 3>(
+                                   new SplinePlanesCost{run, &(*scene.dlts)[c], p.t_ref}),
+                               nullptr, &offset[c], &ppm[c], points[id].data());
     ++used;
   }
   if (used == 0) {
@@ -396,14 +394,22 @@ double MedianFramePeriod(const CameraData& camera) { return camera.frame_period_
 
 bool SyncOptions::IsValid(std::string* error) const {
   std::ostringstream os;
-  if (!(max_offset_s > 0.0)) os << "max_offset_s must be > 0";
-  else if (!(min_overlap_fraction > 0.0 && min_overlap_fraction <= 1.0)) os << "min_overlap_fraction must be in (0, 1]";
-  else if (!(tolerance_s >= 0.0 && std::isfinite(tolerance_s))) os << "tolerance_s must be a finite number >= 0";
-  else if (!(ambiguity_ratio >= 1.0)) os << "ambiguity_ratio must be >= 1";
-  else if (bootstrap_replicates < 0) os << "bootstrap_replicates must be >= 0";
-  else if (coarse_max_frames < 3) os << "coarse_max_frames must be >= 3";
-  else if (max_window_frames < 1) os << "max_window_frames must be >= 1";
-  else if (!splines.spline.IsValid(error)) return false;
+  if (!(max_offset_s > 0.0))
+    os << "max_offset_s must be > 0";
+  else if (!(min_overlap_fraction > 0.0 && min_overlap_fraction <= 1.0))
+    os << "min_overlap_fraction must be in (0, 1]";
+  else if (!(tolerance_s >= 0.0 && std::isfinite(tolerance_s)))
+    os << "tolerance_s must be a finite number >= 0";
+  else if (!(ambiguity_ratio >= 1.0))
+    os << "ambiguity_ratio must be >= 1";
+  else if (bootstrap_replicates < 0)
+    os << "bootstrap_replicates must be >= 0";
+  else if (coarse_max_frames < 3)
+    os << "coarse_max_frames must be >= 3";
+  else if (max_window_frames < 1)
+    os << "max_window_frames must be >= 1";
+  else if (!splines.spline.IsValid(error))
+    return false;
   if (os.str().empty()) return true;
   *error = os.str();
   return false;
