@@ -303,6 +303,9 @@ struct FixedPlanesCost {
 // Another camera's planes at a point, through its spline at
 // t_cam = (t_ref - offset) / (1 + ppm 1e-6). The spline is linearised at the
 // current t_cam, which gives Ceres the exact value and first derivative.
+// Points are chosen with a frame of margin inside their runs; a trial step
+// that still leaves a run is evaluated on the run's end tangent (a local
+// model for the solver only: the final offsets are re-checked by the slices).
 struct SplinePlanesCost {
   const TrackSpline::Run* run;
   const Dlt* dlt;
@@ -310,8 +313,7 @@ struct SplinePlanesCost {
   template <typename T>
   bool operator()(const T* offset, const T* ppm, const T* x, T* residual) const {
     const T t = (T(t_ref) - offset[0]) / (T(1.0) + ppm[0] * 1e-6);
-    const double t0 = ScalarPart(t);
-    if (!run->u.Contains(t0)) return false;
+    const double t0 = std::clamp(ScalarPart(t), run->u.t_begin(), run->u.t_end());
     double u0, du, v0, dv;
     run->u.EvaluateWithSlope(t0, &u0, &du);
     run->v.EvaluateWithSlope(t0, &v0, &dv);
@@ -374,6 +376,7 @@ bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<M
   solver.gradient_tolerance = 1e-14;
   solver.parameter_tolerance = 1e-12;
   solver.num_threads = 2;
+  solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   if (!summary.IsSolutionUsable()) {
