@@ -33,8 +33,9 @@ int RunReconstruct(const ReconstructArgs& args) {
   std::vector<CameraData> cameras;
   std::vector<Dlt> dlts;
   std::vector<CameraMapping> report;
+  int reference = 0;
   if (!LoadCameras(args.uv_paths, {}, &cameras, &error) || !LoadDlts(args.dlt_path, cameras.size(), &dlts, &error) ||
-      !ReadReportMappings(args.report_path, &report, &error)) {
+      !ReadReportMappings(args.report_path, &report, &reference, &error)) {
     std::cerr << "dltsync reconstruct: " << error << "\n";
     return 1;
   }
@@ -44,11 +45,7 @@ int RunReconstruct(const ReconstructArgs& args) {
     return 1;
   }
   std::vector<ClockMapping> mappings;
-  int reference = 0;
-  for (size_t c = 0; c < report.size(); ++c) {
-    mappings.push_back({report[c].offset_s, report[c].rate});
-    if (report[c].offset_s == 0.0 && report[c].rate == 1.0 && reference == 0) reference = static_cast<int>(c);
-  }
+  for (const CameraMapping& m : report) mappings.push_back({m.offset_s, m.rate});
   const auto splines = FitCameraSplines(cameras, TrackSplineOptions{});
   const auto samples = ReconstructTrajectories(cameras, splines, dlts, mappings, reference);
   if (samples.empty()) {

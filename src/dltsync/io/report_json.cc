@@ -71,7 +71,8 @@ std::string FormatReportJson(const SyncResult& r, const Provenance& provenance) 
   return j.dump(1) + "\n";
 }
 
-bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, std::string* error) {
+bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
+                        std::string* error) {
   mappings->clear();
   std::ifstream in(path);
   if (!in) {
@@ -101,6 +102,14 @@ bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* map
     m.offset_s = c["offset_s"].get<double>();
     m.rate = c.value("rate", 1.0);
     mappings->push_back(m);
+  }
+  const std::string reference_name = j.value("reference", std::string("cam1"));
+  *reference = -1;
+  for (size_t i = 0; i < mappings->size(); ++i)
+    if ((*mappings)[i].name == reference_name) *reference = static_cast<int>(i);
+  if (*reference < 0) {
+    *error = path + ": the reference camera '" + reference_name + "' is not among its cameras";
+    return false;
   }
   return true;
 }

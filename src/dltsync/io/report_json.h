@@ -23,6 +23,8 @@ struct CameraMapping {
   double offset_s = 0.0;
   double rate = 1.0;
 };
-bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, std::string* error);
+// *reference: index of the camera the report names as "reference".
+bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
+                        std::string* error);
 
 }  // namespace dltsync
