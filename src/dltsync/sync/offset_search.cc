@@ -575,12 +575,11 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
     pair_cams = {ref, c};
     struct Refined {
       double t0, sigma;
-      Slice slice;
     };
     std::vector<Refined> refined;
     for (int k : minima) {
       // On the coarse points: enough to rank the minima.
-      Slice s = FitSlice(scene, maps, pair_cams, c, curve_t[k], options, coarse_ids);
+      const Slice s = FitSlice(scene, maps, pair_cams, c, curve_t[k], options, coarse_ids);
       const double t0 = s.note.empty() ? s.fit.t0_s : curve_t[k];
       const double sigma = s.note.empty() ? s.fit.sigma : curve_r[k];
       // The same basin reached from two grid points: keep the better one.
@@ -588,10 +587,10 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
       for (Refined& r : refined)
         if (std::abs(r.t0 - t0) < step) {
           duplicate = true;
-          if (sigma < r.sigma) r = {t0, sigma, std::move(s)};
+          if (sigma < r.sigma) r = {t0, sigma};
           break;
         }
-      if (!duplicate) refined.push_back({t0, sigma, std::move(s)});
+      if (!duplicate) refined.push_back({t0, sigma});
     }
     std::sort(refined.begin(), refined.end(), [](const Refined& a, const Refined& b) { return a.sigma < b.sigma; });
     const double best_sigma = refined.front().sigma;
