@@ -1,26 +1,17 @@
 #include "dltsync/io/object_json.h"
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+
+#include "dltsync/io/json_file.h"
 
 namespace dltsync {
 
 bool ReadObjectJson(const std::string& path, CalibrationObject* object, std::string* error) {
   *object = CalibrationObject{};
-  std::ifstream in(path);
-  if (!in) {
-    *error = path + ": cannot open";
-    return false;
-  }
   nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    *error = path + ": not valid JSON (" + e.what() + ")";
-    return false;
-  }
+  if (!ReadJsonFile(path, &j, error)) return false;
   if (!j.is_object() || !j.contains("points") || !j["points"].is_array()) {
     *error = path + ": expected an object with a \"points\" array (interface.md)";
     return false;

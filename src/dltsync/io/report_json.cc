@@ -1,8 +1,9 @@
 #include "dltsync/io/report_json.h"
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "dltsync/io/json_file.h"
 
 namespace dltsync {
 namespace {
@@ -74,18 +75,8 @@ std::string FormatReportJson(const SyncResult& r, const Provenance& provenance) 
 bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
                         std::string* error) {
   mappings->clear();
-  std::ifstream in(path);
-  if (!in) {
-    *error = path + ": cannot open";
-    return false;
-  }
   nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    *error = path + ": not valid JSON (" + e.what() + ")";
-    return false;
-  }
+  if (!ReadJsonFile(path, &j, error)) return false;
   if (!j.is_object() || !j.contains("cameras") || !j["cameras"].is_array()) {
     *error = path + ": expected a sync report with a \"cameras\" array";
     return false;
