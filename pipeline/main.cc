@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       dltsync::AddCalibrateCommand);
   add("sync", "time offsets between cameras from digitised markers and their DLTs", dltsync::AddSyncCommand);
   add("reconstruct", "3D trajectories from digitised markers, DLTs and a sync report", dltsync::AddReconstructCommand);
+  add("render", "synthetic videos of a scene with known offsets, and their ground truth", dltsync::AddRenderCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

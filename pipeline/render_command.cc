@@ -1,0 +1,183 @@
+// dltsync render SCENE.json --out DIR
+// Renders every camera of a synthetic scene to DIR/cam<N>.mp4 (H.264) or
+// .mkv (FFV1), with DIR/object.json (interface.md) and DIR/truth.json.
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+#include <unistd.h>
+
+#include "dltsync/io/atomic_file.h"
+#include "dltsync/io/json_file.h"
+#include "dltsync/detect/tag_family.h"
+#include "dltsync/synth/renderer.h"
+#include "dltsync/video/video_writer.h"
+#include "pipeline/commands.h"
+
+namespace dltsync {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RenderArgs {
+  std::string scene_path;
+  std::string out_dir;
+  int max_frames = 0;
+  bool force = false;
+};
+
+nlohmann::json CameraTruth(const SynthScene& scene, int c, const Renderer& renderer, int frames) {
+  const SynthCamera& cam = scene.cameras[c];
+  const Dlt dlt = cam.TrueDlt();
+  nlohmann::json j = {{"name", cam.name},
+                      {"fps", cam.fps()},
+                      {"fps_num", cam.fps_num},
+                      {"fps_den", cam.fps_den},
+                      {"offset_s", cam.offset_s},
+                      {"rate", cam.rate()},
+                      {"L", std::vector<double>(dlt.L.begin(), dlt.L.end())},
+                      {"size", {cam.width, cam.height}},
+                      {"k1", cam.k1},
+                      {"k2", cam.k2},
+                      {"scan", cam.scan == SynthCamera::Scan::kProgressive      ? "progressive"
+                               : cam.scan == SynthCamera::Scan::kTopFieldFirst ? "tff"
+                                                                                 : "bff"},
+                      {"exposure_s", cam.exposure_s},
+                      {"line_time_s", cam.line_time_s}};
+  nlohmann::json object_uv = nlohmann::json::object();
+  for (const ObjectTag& t : scene.object) {
+    Eigen::Vector2d uv;
+    if (cam.Project(t.centre, &uv)) object_uv[t.name] = {uv.x(), uv.y()};
+  }
+  j["object_uv"] = object_uv;
+  nlohmann::json samples = nlohmann::json::array();
+  for (int k = 0; k < frames; ++k)
+    for (const RenderSample& s : renderer.Samples(k)) {
+      const Renderer::LandmarkTruth truth = renderer.Truth(s);
+      nlohmann::json marks = nlohmann::json::object();
+      for (int i = 0; i < kNumLandmarks; ++i) {
+        const auto& p = truth.point_in_world[i];
+        marks["tag" + std::to_string(scene.body_first_id + i)] = {{"xyz", {p.x(), p.y(), p.z()}},
+                                                                   {"uv", {truth.uv_px[i].x(), truth.uv_px[i].y()}},
+                                                                   {"visible", truth.visible[i]}};
+      }
+      samples.push_back({{"index", s.index},
+                         {"frame", s.frame},
+                         {"field", s.field_parity},
+                         {"time_s", s.time_s},
+                         {"true_time_s", s.true_time_s},
+                         {"landmarks", marks}});
+    }
+  j["samples"] = samples;
+  return j;
+}
+
+int RunRender(const RenderArgs& args) {
+  std::string error;
+  nlohmann::json scene_json;
+  SynthScene scene;
+  if (!ReadJsonFile(args.scene_path, &scene_json, &error)) {
+    std::cerr << "dltsync render: " << error << "\n";
+    return 1;
+  }
+  if (!SceneFromJson(scene_json, &scene, &error)) {
+    std::cerr << "dltsync render: " << args.scene_path << ": " << error << "\n";
+    return 1;
+  }
+  if (TagFamily(scene.family).ok() == false) {
+    std::cerr << "dltsync render: " << args.scene_path << ": unknown tag family '" << scene.family << "'\n";
+    return 1;
+  }
+  const bool created = !fs::exists(args.out_dir);
+  std::error_code ec;
+  fs::create_directories(args.out_dir, ec);
+  if (ec) {
+    std::cerr << "dltsync render: " << args.out_dir << ": cannot create (" << ec.message() << ")\n";
+    return 1;
+  }
+  if (!args.force && fs::exists(fs::path(args.out_dir) / "truth.json")) {
+    std::cerr << "dltsync render: " << args.out_dir << " already holds a rendering; use --force to replace it\n";
+    return 1;
+  }
+  std::vector<std::string> written;  // final names, renamed from temporaries at the end
+  std::vector<std::string> temporaries;
+  const auto fail = [&](const std::string& message) {
+    std::cerr << "dltsync render: " << message << "\n";
+    for (const auto& t : temporaries) fs::remove(t, ec);
+    if (created) fs::remove_all(args.out_dir, ec);
+    return 1;
+  };
+  const bool tty = isatty(STDERR_FILENO);
+  nlohmann::json truth = {{"scene", args.scene_path},
+                          {"seed", scene.seed},
+                          {"movement", ToString(scene.movement)},
+                          {"family", scene.family},
+                          {"body_tag_size_m", scene.body_tag_size_m},
+                          {"landmark_names", nlohmann::json::object()},
+                          {"cameras", nlohmann::json::array()}};
+  for (int i = 0; i < kNumLandmarks; ++i)
+    truth["landmark_names"]["tag" + std::to_string(scene.body_first_id + i)] = kLandmarkNames[i];
+  for (size_t c = 0; c < scene.cameras.size(); ++c) {
+    const SynthCamera& cam = scene.cameras[c];
+    const Renderer renderer(scene, static_cast<int>(c));
+    int frames = renderer.num_frames();
+    if (args.max_frames > 0) frames = std::min(frames, args.max_frames);
+    const std::string ext = cam.codec == SynthCamera::Codec::kH264 ? ".mp4" : ".mkv";
+    const std::string final_path = (fs::path(args.out_dir) / ("cam" + std::to_string(c + 1) + ext)).string();
+    const std::string temp_path = (fs::path(args.out_dir) / (".cam" + std::to_string(c + 1) + ".partial" + ext)).string();
+    temporaries.push_back(temp_path);
+    VideoWriterOptions vo;
+    vo.codec = cam.codec == SynthCamera::Codec::kH264 ? VideoWriterOptions::Codec::kH264 : VideoWriterOptions::Codec::kFfv1;
+    vo.width = cam.width;
+    vo.height = cam.height;
+    vo.fps_num = cam.fps_num;
+    vo.fps_den = cam.fps_den;
+    vo.crf = cam.crf;
+    vo.scan = cam.scan == SynthCamera::Scan::kProgressive      ? VideoWriterOptions::Scan::kProgressive
+              : cam.scan == SynthCamera::Scan::kTopFieldFirst ? VideoWriterOptions::Scan::kTopFieldFirst
+                                                                : VideoWriterOptions::Scan::kBottomFieldFirst;
+    VideoWriter writer;
+    if (!writer.Open(temp_path, vo, &error)) return fail(error);
+    // Frames are rendered two at a time on the two cores, written in order.
+    const int batch = 2;
+    std::vector<GrayImage> images(batch);
+    for (int k0 = 0; k0 < frames; k0 += batch) {
+      const int n = std::min(batch, frames - k0);
+      std::vector<std::thread> workers;
+      for (int b = 1; b < n; ++b) workers.emplace_back([&, b] { renderer.RenderFrame(k0 + b, &images[b]); });
+      renderer.RenderFrame(k0, &images[0]);
+      for (auto& w : workers) w.join();
+      for (int b = 0; b < n; ++b)
+        if (!writer.Write(images[b].view(), &error)) return fail(error);
+      if (tty) std::fprintf(stderr, "\r%s: frame %d/%d", cam.name.c_str(), k0 + n, frames);
+    }
+    if (!writer.Close(&error)) return fail(error);
+    if (tty) std::fprintf(stderr, "\n");
+    truth["cameras"].push_back(CameraTruth(scene, static_cast<int>(c), renderer, frames));
+    written.push_back(final_path);
+  }
+  for (size_t i = 0; i < written.size(); ++i) fs::rename(temporaries[i], written[i], ec);
+  if (ec) return fail("cannot move the videos into place: " + ec.message());
+  temporaries.clear();
+  if (!WriteFileAtomically((fs::path(args.out_dir) / "object.json").string(), ObjectJson(scene).dump(1) + "\n", &error) ||
+      !WriteFileAtomically((fs::path(args.out_dir) / "truth.json").string(), truth.dump() + "\n", &error))
+    return fail(error);
+  std::cout << "rendered " << scene.cameras.size() << " cameras to " << args.out_dir << "\n";
+  return 0;
+}
+
+}  // namespace
+
+CommandRunner AddRenderCommand(CLI::App* app) {
+  auto args = std::make_shared<RenderArgs>();
+  app->add_option("scene", args->scene_path, "scene JSON (sample_videos/README.md)")->required();
+  app->add_option("--out", args->out_dir, "directory for cam<N>.mp4|.mkv, object.json, truth.json")->required();
+  app->add_option("--frames", args->max_frames, "render at most this many frames per camera (0: the whole duration)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_flag("--force", args->force, "replace a rendering already in --out");
+  return [args] { return RunRender(*args); };
+}
+
+}  // namespace dltsync

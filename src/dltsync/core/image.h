@@ -1,0 +1,30 @@
+// Plain 8-bit gray images: a non-owning view (width, height, stride, buffer)
+// that wraps a decoder's luma plane or a cv::Mat without copying, and an
+// owning buffer for the renderer. Row r starts at data + r * stride_bytes.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace dltsync {
+
+struct GrayView {
+  int width = 0;
+  int height = 0;
+  int stride_bytes = 0;
+  const std::uint8_t* data = nullptr;  // may be null only when width or height is 0
+
+  std::uint8_t at(int u, int v) const { return data[static_cast<long>(v) * stride_bytes + u]; }
+};
+
+struct GrayImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;  // row-major, stride == width
+
+  GrayImage() = default;
+  GrayImage(int w, int h, std::uint8_t fill = 0) : width(w), height(h), pixels(static_cast<size_t>(w) * h, fill) {}
+  GrayView view() const { return {width, height, width, pixels.data()}; }
+};
+
+}  // namespace dltsync

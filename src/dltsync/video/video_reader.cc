@@ -1,0 +1,239 @@
+#include "dltsync/video/video_reader.h"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/display.h>
+#include <libavutil/imgutils.h>
+#include <libswscale/swscale.h>
+}
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace dltsync {
+namespace {
+std::string AvError(int code) {
+  char buffer[AV_ERROR_MAX_STRING_SIZE] = {0};
+  av_strerror(code, buffer, sizeof buffer);
+  return buffer;
+}
+
+// Pixel formats whose first plane is 8-bit luma, usable as gray directly.
+bool HasLumaPlane(int format) {
+  switch (format) {
+    case AV_PIX_FMT_GRAY8:
+    case AV_PIX_FMT_YUV420P:
+    case AV_PIX_FMT_YUVJ420P:
+    case AV_PIX_FMT_YUV422P:
+    case AV_PIX_FMT_YUVJ422P:
+    case AV_PIX_FMT_YUV444P:
+    case AV_PIX_FMT_YUVJ444P:
+    case AV_PIX_FMT_YUV440P:
+    case AV_PIX_FMT_YUV411P:
+    case AV_PIX_FMT_NV12:
+    case AV_PIX_FMT_NV21:
+      return true;
+    default:
+      return false;
+  }
+}
+}  // namespace
+
+struct VideoReader::Impl {
+  AVFormatContext* format = nullptr;
+  AVCodecContext* codec = nullptr;
+  AVFrame* frame = nullptr;
+  AVPacket* packet = nullptr;
+  SwsContext* sws = nullptr;
+  std::vector<uint8_t> converted;
+  int stream_index = -1;
+  AVRational time_base{1, 1};
+  VideoReaderOptions options;
+  DecodeStats stats;
+  std::string error, path;
+  bool eof_sent = false, finished = false;
+  int64_t first_pts = AV_NOPTS_VALUE, last_pts = AV_NOPTS_VALUE;
+  int out_index = 0;
+  std::vector<double> steps_s;
+  // A decoded frame split into fields: the second one is still to be given.
+  bool pending_second_field = false;
+  DecodedFrame second_field;
+
+  ~Impl() {
+    if (sws) sws_freeContext(sws);
+    if (frame) av_frame_free(&frame);
+    if (packet) av_packet_free(&packet);
+    if (codec) avcodec_free_context(&codec);
+    if (format) avformat_close_input(&format);
+  }
+
+  // The next decoded AVFrame; false at the end or on error.
+  bool Decode() {
+    for (;;) {
+      const int r = avcodec_receive_frame(codec, frame);
+      if (r == 0) return true;
+      if (r == AVERROR_EOF) return false;
+      if (r != AVERROR(EAGAIN)) {
+        error = path + ": decoding failed after " + std::to_string(stats.frames) + " frames (" + AvError(r) + ")";
+        stats.truncated = true;
+        return false;
+      }
+      if (eof_sent) return false;
+      const int rr = av_read_frame(format, packet);
+      if (rr < 0) {
+        if (rr != AVERROR_EOF) stats.truncated = true;
+        avcodec_send_packet(codec, nullptr);
+        eof_sent = true;
+        continue;
+      }
+      if (packet->stream_index == stream_index) {
+        const int s = avcodec_send_packet(codec, packet);
+        if (s < 0 && s != AVERROR(EAGAIN) && s != AVERROR_INVALIDDATA) {
+          error = path + ": decoding failed (" + AvError(s) + ")";
+          stats.truncated = true;
+          av_packet_unref(packet);
+          return false;
+        }
+        if (s == AVERROR_INVALIDDATA) stats.truncated = true;
+      }
+      av_packet_unref(packet);
+    }
+  }
+
+  GrayView Gray() {
+    if (HasLumaPlane(frame->format))
+      return {frame->width, frame->height, frame->linesize[0], frame->data[0]};
+    sws = sws_getCachedContext(sws, frame->width, frame->height, static_cast<AVPixelFormat>(frame->format),
+                               frame->width, frame->height, AV_PIX_FMT_GRAY8, SWS_BILINEAR, nullptr, nullptr, nullptr);
+    converted.resize(static_cast<size_t>(frame->width) * frame->height);
+    uint8_t* dst[4] = {converted.data(), nullptr, nullptr, nullptr};
+    int dst_stride[4] = {frame->width, 0, 0, 0};
+    sws_scale(sws, frame->data, frame->linesize, 0, frame->height, dst, dst_stride);
+    return {frame->width, frame->height, frame->width, converted.data()};
+  }
+};
+
+VideoReader::VideoReader() : impl_(std::make_unique<Impl>()) {}
+VideoReader::~VideoReader() = default;
+const std::string& VideoReader::error() const { return impl_->error; }
+const DecodeStats& VideoReader::stats() const { return impl_->stats; }
+int VideoReader::width() const { return impl_->codec ? impl_->codec->width : 0; }
+int VideoReader::height() const { return impl_->codec ? impl_->codec->height : 0; }
+
+bool VideoReader::Open(const std::string& path, const VideoReaderOptions& options, std::string* error) {
+  Impl& m = *impl_;
+  m.path = path;
+  m.options = options;
+  av_log_set_level(AV_LOG_ERROR);
+  int r = avformat_open_input(&m.format, path.c_str(), nullptr, nullptr);
+  if (r < 0) {
+    *error = path + ": cannot open as media (" + AvError(r) + ")";
+    return false;
+  }
+  r = avformat_find_stream_info(m.format, nullptr);
+  if (r < 0) {
+    *error = path + ": cannot read stream information (" + AvError(r) + ")";
+    return false;
+  }
+  const AVCodec* decoder = nullptr;
+  m.stream_index = av_find_best_stream(m.format, AVMEDIA_TYPE_VIDEO, -1, -1, &decoder, 0);
+  if (m.stream_index < 0 || !decoder) {
+    *error = path + ": no video stream";
+    return false;
+  }
+  AVStream* stream = m.format->streams[m.stream_index];
+  m.time_base = stream->time_base;
+  m.codec = avcodec_alloc_context3(decoder);
+  avcodec_parameters_to_context(m.codec, stream->codecpar);
+  m.codec->thread_count = 2;
+  r = avcodec_open2(m.codec, decoder, nullptr);
+  if (r < 0) {
+    *error = path + ": cannot open the decoder (" + AvError(r) + ")";
+    return false;
+  }
+  m.stats.codec_name = decoder->name;
+  m.stats.container_frames = stream->nb_frames;
+  if (stream->avg_frame_rate.num > 0 && stream->avg_frame_rate.den > 0)
+    m.stats.nominal_fps = av_q2d(stream->avg_frame_rate);
+  else if (stream->r_frame_rate.num > 0 && stream->r_frame_rate.den > 0)
+    m.stats.nominal_fps = av_q2d(stream->r_frame_rate);
+  const uint8_t* matrix = av_stream_get_side_data(stream, AV_PKT_DATA_DISPLAYMATRIX, nullptr);
+  if (matrix) m.stats.rotation_deg = -av_display_rotation_get(reinterpret_cast<const int32_t*>(matrix));
+  if (!std::isfinite(m.stats.rotation_deg)) m.stats.rotation_deg = 0.0;
+  const AVFieldOrder order = stream->codecpar->field_order;
+  m.stats.interlaced = order == AV_FIELD_TT || order == AV_FIELD_BB || order == AV_FIELD_TB || order == AV_FIELD_BT;
+  m.frame = av_frame_alloc();
+  m.packet = av_packet_alloc();
+  return true;
+}
+
+bool VideoReader::Next(DecodedFrame* out) {
+  Impl& m = *impl_;
+  if (m.pending_second_field) {
+    m.pending_second_field = false;
+    *out = m.second_field;
+    return true;
+  }
+  if (m.finished || !m.Decode()) {
+    m.finished = true;
+    // Steps between frames: report VFR and gaps once the stream has ended.
+    if (!m.steps_s.empty()) {
+      std::vector<double> s = m.steps_s;
+      std::sort(s.begin(), s.end());
+      const double median = s[s.size() / 2];
+      m.stats.min_step_s = s.front();
+      m.stats.max_step_s = s.back();
+      m.stats.variable_frame_rate = (s.back() - s.front()) > 0.1 * median;
+    }
+    return false;
+  }
+  ++m.stats.frames;
+  int64_t pts = m.frame->best_effort_timestamp;
+  if (pts == AV_NOPTS_VALUE) pts = m.frame->pts;
+  double time_s;
+  if (m.options.fps_override > 0.0 || pts == AV_NOPTS_VALUE) {
+    const double fps = m.options.fps_override > 0.0 ? m.options.fps_override : m.stats.nominal_fps;
+    time_s = fps > 0.0 ? (m.stats.frames - 1) / fps : m.stats.frames - 1;
+  } else {
+    if (m.first_pts == AV_NOPTS_VALUE) m.first_pts = pts;
+    if (m.last_pts != AV_NOPTS_VALUE) {
+      const double step = (pts - m.last_pts) * av_q2d(m.time_base);
+      if (pts == m.last_pts) ++m.stats.repeated_timestamps;
+      if (m.stats.nominal_fps > 0.0 && step > 1.5 / m.stats.nominal_fps) ++m.stats.timestamp_gaps;
+      if (step > 0.0) m.steps_s.push_back(step);
+    }
+    m.last_pts = pts;
+    time_s = (pts - m.first_pts) * av_q2d(m.time_base);
+  }
+  const GrayView gray = m.Gray();
+  const bool flagged = m.frame->interlaced_frame || m.stats.interlaced;
+  bool split = false, top_first = true;
+  switch (m.options.fields) {
+    case VideoReaderOptions::Fields::kAuto:
+      split = flagged;
+      top_first = m.frame->interlaced_frame ? m.frame->top_field_first
+                                            : m.codec->field_order != AV_FIELD_BB && m.codec->field_order != AV_FIELD_BT;
+      break;
+    case VideoReaderOptions::Fields::kOff: split = false; break;
+    case VideoReaderOptions::Fields::kTopFirst: split = true, top_first = true; break;
+    case VideoReaderOptions::Fields::kBottomFirst: split = true, top_first = false; break;
+  }
+  if (!split) {
+    *out = {m.out_index++, time_s, gray, -1};
+    return true;
+  }
+  m.stats.interlaced = true;
+  const double frame_s = m.stats.nominal_fps > 0.0 ? 1.0 / m.stats.nominal_fps : 0.0;
+  const auto field = [&](int parity) {
+    return GrayView{gray.width, gray.height / 2, gray.stride_bytes * 2, gray.data + parity * gray.stride_bytes};
+  };
+  const int first = top_first ? 0 : 1;
+  *out = {m.out_index++, time_s, field(first), first};
+  m.second_field = {m.out_index++, time_s + 0.5 * frame_s, field(1 - first), 1 - first};
+  m.pending_second_field = true;
+  return true;
+}
+
+}  // namespace dltsync
