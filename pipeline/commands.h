@@ -15,6 +15,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app);
 CommandRunner AddSyncCommand(CLI::App* app);
 CommandRunner AddReconstructCommand(CLI::App* app);
 CommandRunner AddRenderCommand(CLI::App* app);
+CommandRunner AddDetectCommand(CLI::App* app);
 
 // The command line as typed, for provenance.
 extern std::string g_command_line;

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, help);
     commands.emplace_back(sub, adder(sub));
   };
+  add("detect", "find and track AprilTags in a video or photo, with true frame times", dltsync::AddDetectCommand);
   add("calibrate", "DLT coefficients per camera from a calibration object and digitised points",
       dltsync::AddCalibrateCommand);
   add("sync", "time offsets between cameras from digitised markers and their DLTs", dltsync::AddSyncCommand);

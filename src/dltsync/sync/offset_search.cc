@@ -393,6 +393,20 @@ bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<M
 
 double MedianFramePeriod(const CameraData& camera) { return camera.frame_period_s; }
 
+// How far a marker travels in the image: the larger of the 5-95% ranges of
+// its u and v, px. Robust to a few outlying detections.
+double ImageMotionPx(const Track& track) {
+  if (track.samples.size() < 2) return 0.0;
+  std::vector<double> u, v;
+  for (const TrackSample& s : track.samples) u.push_back(s.u_px), v.push_back(s.v_px);
+  const auto range = [](std::vector<double>& x) {
+    std::sort(x.begin(), x.end());
+    const size_t lo = x.size() / 20, hi = x.size() - 1 - x.size() / 20;
+    return x[hi] - x[lo];
+  };
+  return std::max(range(u), range(v));
+}
+
 }  // namespace
 
 bool SyncOptions::IsValid(std::string* error) const {
@@ -491,13 +505,24 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
     for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
       if (!splines[c][k].empty()) scene.splines[c][marker_index[cameras[c].tracks[k].marker]] = &splines[c][k];
   }
-  // Reference points: every sample of a reference marker that some other
-  // camera also tracks, at the reference's own frame time.
+  // Markers that stand still in every camera (a calibration object) say
+  // nothing about time and would only dilute R: they are left out.
+  std::vector<bool> moving(scene.markers.size(), false);
+  for (int c = 0; c < nc; ++c)
+    for (const Track& t : cameras[c].tracks)
+      if (ImageMotionPx(t) >= options.min_motion_px) moving[marker_index[t.marker]] = true;
+  int static_markers = 0;
+  // Reference points: every sample of a moving reference marker that some
+  // other camera also tracks, at the reference's own frame time.
   for (const Track& t : cameras[ref].tracks) {
     const int m = marker_index[t.marker];
     bool shared = false;
     for (int c = 0; c < nc; ++c) shared |= (c != ref && scene.splines[c][m] != nullptr);
     if (!shared || scene.splines[ref][m] == nullptr) continue;
+    if (!moving[m]) {
+      ++static_markers;
+      continue;
+    }
     for (const TrackSample& s : t.samples) {
       double u, v;
       if (!scene.splines[ref][m]->Evaluate(s.time_s, &u, &v)) continue;
@@ -506,6 +531,21 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   }
   std::sort(scene.points.begin(), scene.points.end(),
             [](const RefPoint& a, const RefPoint& b) { return a.t_ref < b.t_ref; });
+  if (scene.points.empty() && static_markers > 0) {
+    // An honest answer, not an error: nothing moved, so no offset can be told.
+    result.ok = true;
+    for (CameraSync& cs : result.cameras)
+      if (!cs.is_reference) {
+        cs.note = "no marker moves (" + std::to_string(static_markers) +
+                  " stand still): the offset cannot be told from a static scene";
+        cs.candidates.push_back({0.0, kNaN});
+        cs.ci95_s[0] = -std::numeric_limits<double>::infinity();
+        cs.ci95_s[1] = std::numeric_limits<double>::infinity();
+      }
+    result.global_rms_distance = kNaN;
+    DecideGenlock(options.tolerance_s, &result);
+    return result;
+  }
   if (scene.points.empty()) {
     result.message = "no marker is tracked (in runs of at least " + std::to_string(options.splines.min_run_samples) +
                      " frames) by " + cameras[ref].name + " and another camera";
@@ -581,7 +621,11 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
       // On the coarse points: enough to rank the minima.
       const Slice s = FitSlice(scene, maps, pair_cams, c, curve_t[k], options, coarse_ids);
       const double t0 = s.note.empty() ? s.fit.t0_s : curve_t[k];
-      const double sigma = s.note.empty() ? s.fit.sigma : curve_r[k];
+      // Ranked by R measured at the refined offset, not by the fitted sigma,
+      // which a poor fit (a minimum at the edge of the range) can drive to 0.
+      int count = 0;
+      const double r2_at_t0 = PairR2(scene, coarse_ids, c, t0, &count);
+      const double sigma = std::isnan(r2_at_t0) ? curve_r[k] : std::min(curve_r[k], std::sqrt(r2_at_t0));
       // The same basin reached from two grid points: keep the better one.
       bool duplicate = false;
       for (Refined& r : refined)

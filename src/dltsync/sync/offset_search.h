@@ -58,6 +58,9 @@ struct SyncOptions {
   // min_relative_rise over it, the motion does not pin the offset down.
   int max_window_frames = 16;
   double min_relative_rise = 0.1;
+  // Markers whose image position ranges (5-95%) less than this in every
+  // camera are static (a calibration object) and left out of R, px.
+  double min_motion_px = 2.0;
   TrackSplineOptions splines;
 
   bool IsValid(std::string* error) const;

@@ -1,0 +1,94 @@
+#include "dltsync/detect/apriltag_detector.h"
+
+extern "C" {
+#include <apriltag/apriltag.h>
+#include <apriltag/common/image_u8.h>
+#include <apriltag/common/zarray.h>
+}
+
+#include <algorithm>
+
+#include "dltsync/detect/tag_family.h"
+
+namespace dltsync {
+
+bool AprilTagOptions::IsValid(std::string* error) const {
+  if (!(quad_decimate >= 1.0f)) {
+    *error = "quad_decimate must be >= 1";
+    return false;
+  }
+  if (quad_sigma < 0 || threads < 1 || max_bits_corrected < 0 || max_bits_corrected > 3) {
+    *error = "quad_sigma >= 0, threads >= 1, max_bits_corrected in 0..3";
+    return false;
+  }
+  if (!TagFamily(family).ok()) {
+    *error = "unknown tag family '" + family + "'";
+    return false;
+  }
+  return true;
+}
+
+struct AprilTagDetector::Impl {
+  AprilTagOptions options;
+  std::unique_ptr<TagFamily> family;
+  apriltag_detector_t* td = nullptr;
+  ~Impl() {
+    if (td) apriltag_detector_destroy(td);
+  }
+};
+
+AprilTagDetector::AprilTagDetector(const AprilTagOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  impl_->family = std::make_unique<TagFamily>(options.family);
+  if (!impl_->family->ok()) return;
+  impl_->td = apriltag_detector_create();
+  apriltag_detector_add_family_bits(impl_->td, impl_->family->get(), options.max_bits_corrected);
+  impl_->td->quad_decimate = options.quad_decimate;
+  impl_->td->quad_sigma = options.quad_sigma;
+  impl_->td->refine_edges = options.refine_edges;
+  impl_->td->decode_sharpening = options.decode_sharpening;
+  impl_->td->nthreads = options.threads;
+}
+
+AprilTagDetector::~AprilTagDetector() = default;
+bool AprilTagDetector::ok() const { return impl_->td != nullptr; }
+
+std::vector<TagDetection> AprilTagDetector::Detect(const GrayView& image) const {
+  return DetectInRegion(image, 0, 0, image.width, image.height, impl_->options.quad_decimate);
+}
+
+std::vector<TagDetection> AprilTagDetector::DetectInRegion(const GrayView& image, int u0, int v0, int w, int h,
+                                                           float quad_decimate) const {
+  std::vector<TagDetection> out;
+  if (!ok()) return out;
+  const int x0 = std::clamp(u0, 0, image.width), y0 = std::clamp(v0, 0, image.height);
+  const int x1 = std::clamp(u0 + w, 0, image.width), y1 = std::clamp(v0 + h, 0, image.height);
+  if (x1 - x0 < 8 || y1 - y0 < 8) return out;
+  // A view into the caller's buffer: libapriltag only reads it.
+  image_u8_t view = {x1 - x0, y1 - y0, image.stride_bytes,
+                     const_cast<uint8_t*>(image.data + static_cast<long>(y0) * image.stride_bytes + x0)};
+  impl_->td->quad_decimate = quad_decimate;
+  zarray_t* detections = apriltag_detector_detect(impl_->td, &view);
+  for (int i = 0; i < zarray_size(detections); ++i) {
+    apriltag_detection_t* d;
+    zarray_get(detections, i, &d);
+    if (d->decision_margin < impl_->options.min_decision_margin) continue;
+    TagDetection t;
+    t.id = d->id;
+    t.hamming = d->hamming;
+    t.decision_margin = d->decision_margin;
+    // libapriltag's pixel corner convention to pixel centres: -0.5 px.
+    t.centre_px = Eigen::Vector2d(d->c[0] + x0 - 0.5, d->c[1] + y0 - 0.5);
+    double perimeter = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      t.corners_px[k] = Eigen::Vector2d(d->p[k][0] + x0 - 0.5, d->p[k][1] + y0 - 0.5);
+      perimeter += std::hypot(d->p[k][0] - d->p[(k + 1) % 4][0], d->p[k][1] - d->p[(k + 1) % 4][1]);
+    }
+    t.size_px = perimeter / 4;
+    out.push_back(t);
+  }
+  apriltag_detections_destroy(detections);
+  return out;
+}
+
+}  // namespace dltsync

@@ -1,0 +1,72 @@
+// AprilTag detection through libapriltag, in dltsync's pixel convention.
+//
+// libapriltag puts (0,0) at the top-left corner of the top-left pixel; we put
+// it at that pixel's centre (interface.md), so every coordinate it reports is
+// moved by -0.5 px in u and v. The centre is libapriltag's: the image of the
+// tag's centre through the fitted homography (sub-pixel). Corners in
+// libapriltag's order (counter-clockwise in the image from the tag's
+// bottom-left, as its documentation states). Detection can be restricted to
+// a region of interest without copying the image.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dltsync/core/image.h"
+
+namespace dltsync {
+
+struct AprilTagOptions {
+  std::string family = "tag36h11";
+  // Quads are found on an image decimated by this factor (1: full
+  // resolution). Higher is faster and finds fewer small tags; the pose and
+  // centre are still refined on the full image. 2 is libapriltag's default.
+  float quad_decimate = 2.0f;
+  // Gaussian blur before quad finding, pixels (0: none). Helps noisy images.
+  float quad_sigma = 0.0f;
+  // Snap quad edges to strong gradients: more accurate corners, small cost.
+  bool refine_edges = true;
+  double decode_sharpening = 0.25;
+  // Bit errors corrected per tag: more finds damaged tags, costs memory and
+  // risks false detections. 2 as libapriltag's examples.
+  int max_bits_corrected = 2;
+  // Detections whose decision margin (a quality measure, higher is better)
+  // is below this are dropped. 0 keeps all.
+  double min_decision_margin = 15.0;
+  int threads = 2;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct TagDetection {
+  int id = 0;
+  Eigen::Vector2d centre_px;                 // OpenCV convention
+  std::array<Eigen::Vector2d, 4> corners_px;
+  double decision_margin = 0.0;
+  int hamming = 0;
+  double size_px = 0.0;                      // mean edge length of the quad
+};
+
+class AprilTagDetector {
+ public:
+  explicit AprilTagDetector(const AprilTagOptions& options);
+  ~AprilTagDetector();
+  AprilTagDetector(const AprilTagDetector&) = delete;
+  AprilTagDetector& operator=(const AprilTagDetector&) = delete;
+
+  bool ok() const;  // false if the family is unknown
+  // Detections in the whole image, or in the region [u0, u0 + w) x [v0, v0 + h)
+  // (clamped to the image); coordinates are always full-image.
+  std::vector<TagDetection> Detect(const GrayView& image) const;
+  std::vector<TagDetection> DetectInRegion(const GrayView& image, int u0, int v0, int w, int h,
+                                           float quad_decimate) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dltsync
