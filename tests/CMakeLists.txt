@@ -20,3 +20,4 @@ dltsync_test(realdata_test SOURCES e2e/realdata_test.cc LIBS dltsync_sync dltsyn
 dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io nlohmann_json::nlohmann_json)
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc LIBS dltsync_core)
+dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc LIBS dltsync_detect dltsync_video)
