@@ -21,3 +21,4 @@ dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io nlohmann_json::nlo
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc LIBS dltsync_core)
 dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc LIBS dltsync_detect dltsync_video)
+dltsync_test(synth_test SOURCES synth/render_test.cc LIBS dltsync_synth dltsync_video dltsync_detect)

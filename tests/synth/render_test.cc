@@ -1,0 +1,170 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "dltsync/detect/apriltag_detector.h"
+#include "dltsync/synth/renderer.h"
+#include "dltsync/video/video_reader.h"
+#include "dltsync/video/video_writer.h"
+
+namespace dltsync {
+namespace {
+
+namespace fs = std::filesystem;
+
+SynthScene SmallScene() {
+  nlohmann::json j = {{"seed", 5},
+                      {"duration_s", 0.2},
+                      {"movement", "giant_circle"},
+                      {"background", "plain"},
+                      {"body_tag_size_m", 0.3},
+                      {"cameras",
+                       {{{"size", {640, 360}}, {"focal_px", 480}, {"position", {-1, -7, 2}}, {"look_at", {0.3, 0, 2.7}},
+                         {"fps", 50}, {"codec", "ffv1"}, {"noise_sigma", 1.0}},
+                        {{"size", {640, 360}}, {"focal_px", 480}, {"position", {3, -7, 2}}, {"look_at", {0.3, 0, 2.7}},
+                         {"fps", 59.94}, {"offset_s", 0.0123}, {"codec", "h264"}, {"scan", "tff"}}}}};
+  SynthScene scene;
+  std::string error;
+  EXPECT_TRUE(SceneFromJson(j, &scene, &error)) << error;
+  return scene;
+}
+
+TEST(SynthCamera, ProjectedTruthEqualsTheDltProjection) {
+  const SynthScene scene = SmallScene();
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> x(-3, 3), z(0, 5);
+  for (const SynthCamera& cam : scene.cameras) {
+    const Dlt dlt = cam.TrueDlt();
+    for (int i = 0; i < 100; ++i) {
+      const Eigen::Vector3d p(x(rng), x(rng) * 0.3, z(rng));
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(cam.Project(p, &uv));
+      EXPECT_LT((uv - dlt.Project(p)).norm(), 1e-9);
+    }
+  }
+}
+
+TEST(SynthCamera, UndistortInvertsTheDistortion) {
+  SynthCamera cam;
+  cam.k1 = -0.25;
+  cam.k2 = 0.08;
+  for (double u : {0.0, 200.0, 639.5, 1100.0, 1279.0})
+    for (double v : {0.0, 359.5, 719.0}) {
+      const Eigen::Vector2d xy = cam.Undistort({u, v});
+      const double r2 = xy.squaredNorm(), d = 1 + cam.k1 * r2 + cam.k2 * r2 * r2;
+      EXPECT_NEAR(cam.focal_px * xy.x() * d + cam.principal_point.x(), u, 1e-9);
+      EXPECT_NEAR(cam.focal_px * xy.y() * d + cam.principal_point.y(), v, 1e-9);
+    }
+}
+
+std::string RenderTo(const SynthScene& scene, int c, const fs::path& path, int frames) {
+  const Renderer renderer(scene, c);
+  const SynthCamera& cam = scene.cameras[c];
+  VideoWriterOptions o;
+  o.codec = cam.codec == SynthCamera::Codec::kFfv1 ? VideoWriterOptions::Codec::kFfv1 : VideoWriterOptions::Codec::kH264;
+  o.width = cam.width;
+  o.height = cam.height;
+  o.fps_num = cam.fps_num;
+  o.fps_den = cam.fps_den;
+  o.scan = cam.scan == SynthCamera::Scan::kTopFieldFirst ? VideoWriterOptions::Scan::kTopFieldFirst
+                                                         : VideoWriterOptions::Scan::kProgressive;
+  VideoWriter writer;
+  std::string error;
+  EXPECT_TRUE(writer.Open(path.string(), o, &error)) << error;
+  GrayImage image;
+  for (int k = 0; k < frames; ++k) {
+    renderer.RenderFrame(k, &image);
+    EXPECT_TRUE(writer.Write(image.view(), &error)) << error;
+  }
+  EXPECT_TRUE(writer.Close(&error)) << error;
+  return path.string();
+}
+
+TEST(Render, VideoDecodesToTheRightFramesAndTimestamps) {
+  const SynthScene scene = SmallScene();
+  const fs::path dir = fs::temp_directory_path() / "dltsync_render_test";
+  fs::create_directories(dir);
+  // 50 fps progressive FFV1 in MKV, and 59.94 fps interlaced (top field
+  // first) H.264 in MP4: Matroska keeps timestamps to the millisecond only,
+  // which would round 59.94 fps frame times by up to 0.5 ms.
+  const std::string a = RenderTo(scene, 0, dir / "a.mkv", 8);
+  const std::string b = RenderTo(scene, 1, dir / "b.mp4", 6);
+  VideoReader reader;
+  std::string error;
+  ASSERT_TRUE(reader.Open(a, {}, &error)) << error;
+  DecodedFrame f;
+  int n = 0;
+  while (reader.Next(&f)) {
+    EXPECT_EQ(f.index, n);
+    EXPECT_NEAR(f.time_s, n / 50.0, 1e-6);
+    EXPECT_EQ(f.field_parity, -1);
+    ++n;
+  }
+  EXPECT_EQ(n, 8);
+  VideoReader fields;
+  ASSERT_TRUE(fields.Open(b, {}, &error)) << error;
+  n = 0;
+  while (fields.Next(&f)) {
+    EXPECT_NEAR(f.time_s, n * 0.5 * 1001.0 / 60000.0, 1e-6) << n;
+    EXPECT_EQ(f.field_parity, n % 2);  // top field first
+    EXPECT_EQ(f.gray.height, 180);
+    ++n;
+  }
+  EXPECT_EQ(n, 12);
+  EXPECT_TRUE(fields.stats().interlaced);
+  fs::remove_all(dir);
+}
+
+TEST(Render, FfV1OutputIsBitIdenticalAcrossRuns) {
+  const SynthScene scene = SmallScene();
+  const fs::path dir = fs::temp_directory_path() / "dltsync_render_determinism";
+  fs::create_directories(dir);
+  const auto read_all = [](const std::string& path) {
+    VideoReader r;
+    std::string error;
+    EXPECT_TRUE(r.Open(path, {}, &error)) << error;
+    std::vector<std::uint8_t> bytes;
+    DecodedFrame f;
+    while (r.Next(&f))
+      for (int v = 0; v < f.gray.height; ++v)
+        for (int u = 0; u < f.gray.width; ++u) bytes.push_back(f.gray.at(u, v));
+    return bytes;
+  };
+  const auto first = read_all(RenderTo(scene, 0, dir / "1.mkv", 4));
+  const auto second = read_all(RenderTo(scene, 0, dir / "2.mkv", 4));
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first, second);
+  fs::remove_all(dir);
+}
+
+// A clean render (no noise, no blur, lossless): libapriltag's centre lands
+// on the true centre to about a tenth of a pixel, and the truth is visible.
+TEST(Render, DetectedTagCentresMatchTheTruth) {
+  SynthScene scene = SmallScene();
+  scene.cameras[0].noise_sigma = 0.0;
+  scene.cameras[0].focal_px = 560;  // tags of about 24 px, the whole circle in view
+  scene.cameras[0].look_at = Eigen::Vector3d(0.3, 0, 2.8);
+  const Renderer renderer(scene, 0);
+  GrayImage image;
+  renderer.RenderFrame(3, &image);
+  AprilTagOptions options;
+  options.quad_decimate = 1.0f;
+  AprilTagDetector detector(options);
+  const auto found = detector.Detect(image.view());
+  const auto truth = renderer.Truth(renderer.Samples(3)[0]);
+  int matched = 0;
+  double sum_sq = 0.0;
+  for (const TagDetection& d : found) {
+    const int landmark = d.id - scene.body_first_id;
+    if (landmark < 0 || landmark >= kNumLandmarks) continue;
+    EXPECT_TRUE(truth.visible[landmark]);
+    sum_sq += (d.centre_px - truth.uv_px[landmark]).squaredNorm();
+    ++matched;
+  }
+  ASSERT_GE(matched, 3);  // the right-side plates hide the left ones in this view
+  EXPECT_LT(std::sqrt(sum_sq / matched), 0.15);
+}
+
+}  // namespace
+}  // namespace dltsync
