@@ -11,6 +11,7 @@
 #include "dltsync/io/object_json.h"
 #include "pipeline/commands.h"
 #include "pipeline/inputs.h"
+#include "pipeline/stages.h"
 
 namespace dltsync {
 namespace {
@@ -22,12 +23,6 @@ struct CalibrateArgs {
   std::string frames;
   int model = 11;
 };
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 int RunCalibrate(const CalibrateArgs& args) {
   std::string error;
@@ -50,39 +45,13 @@ int RunCalibrate(const CalibrateArgs& args) {
     std::cerr << "dltsync calibrate: " << error << "\n";
     return 1;
   }
-  std::vector<Dlt> dlts;
-  std::vector<std::vector<ControlPointObservation>> observations;
-  for (size_t c = 0; c < cameras.size(); ++c) {
-    std::vector<ControlPointObservation> points;
-    for (const auto& p : object.points) {
-      const Track* t = cameras[c].Find(p.name);
-      if (t == nullptr) continue;
-      std::vector<double> u, v;
-      for (const auto& s : t->samples)
-        if (s.frame >= first && s.frame <= last) u.push_back(s.u_px), v.push_back(s.v_px);
-      if (!u.empty()) points.push_back({p.name, p.xyz, {Median(u), Median(v)}});
-    }
-    const DltCalibration cal = CalibrateDlt(points);
-    if (!cal.ok()) {
-      std::cerr << "dltsync calibrate: " << args.uv_paths[c] << ": " << cal.message << " (" << points.size()
-                << " of the object's " << object.points.size() << " points were seen)\n";
-      return 1;
-    }
-    std::printf("%s: %zu control points, reprojection RMS %.3f px (worst %s %.3f px)\n", cameras[c].name.c_str(),
-                points.size(), cal.rms_reprojection_px,
-                points[std::max_element(cal.reprojection_error_px.begin(), cal.reprojection_error_px.end()) -
-                       cal.reprojection_error_px.begin()]
-                    .name.c_str(),
-                *std::max_element(cal.reprojection_error_px.begin(), cal.reprojection_error_px.end()));
-    dlts.push_back(cal.dlt);
-    observations.push_back(points);
+  CalibrationResult calibration;
+  if (!CalibrateCameras(object, cameras, first, last, &calibration, &error)) {
+    std::cerr << "dltsync calibrate: " << error << "\n";
+    return 1;
   }
-  if (dlts.size() >= 2) {
-    const DltErrorReport e = ComputeDltError(dlts, observations);
-    std::printf("DLT error (control points reconstructed from all cameras): %.4f %s RMS over %d points\n", e.rms_error,
-                object.units.c_str(), e.points_used);
-  }
-  if (!WriteFileAtomically(args.out_path, FormatDltCsv(dlts), &error)) {
+  PrintCalibration(calibration, cameras, object.units);
+  if (!WriteFileAtomically(args.out_path, FormatDltCsv(calibration.dlts), &error)) {
     std::cerr << "dltsync calibrate: " << error << "\n";
     return 1;
   }

@@ -16,6 +16,8 @@ CommandRunner AddSyncCommand(CLI::App* app);
 CommandRunner AddReconstructCommand(CLI::App* app);
 CommandRunner AddRenderCommand(CLI::App* app);
 CommandRunner AddDetectCommand(CLI::App* app);
+CommandRunner AddRunCommand(CLI::App* app);
+CommandRunner AddCheckGenlockCommand(CLI::App* app);
 
 // The command line as typed, for provenance.
 extern std::string g_command_line;

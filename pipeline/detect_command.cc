@@ -12,6 +12,7 @@
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/video/video_reader.h"
 #include "pipeline/commands.h"
+#include "pipeline/stages.h"
 
 namespace dltsync {
 namespace {
@@ -47,64 +48,26 @@ int RunDetect(const DetectArgs& args) {
               : args.fields == "tff" ? VideoReaderOptions::Fields::kTopFirst
               : args.fields == "bff" ? VideoReaderOptions::Fields::kBottomFirst
                                      : VideoReaderOptions::Fields::kAuto;
-  VideoReader reader;
-  if (!reader.Open(args.media, vo, &error)) {
-    std::cerr << "dltsync detect: " << error << "\n";
-    return 1;
-  }
-  TagTracker tracker(options);
   const bool tty = isatty(STDERR_FILENO);
-  std::string csv = "frame,time_s,marker,u,v,id,decision_margin,hamming\n";
-  char line[256];
-  DecodedFrame frame;
-  long detections = 0;
-  const long long expected = reader.stats().container_frames;
-  while (reader.Next(&frame)) {
-    for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
-      // Field rows back to full-frame rows: field row j is frame row 2 j + parity.
-      const double v = frame.field_parity < 0 ? d.centre_px.y() : 2.0 * d.centre_px.y() + frame.field_parity;
-      std::snprintf(line, sizeof line, "%d,%.9f,tag%d,%.4f,%.4f,%d,%.2f,%d\n", frame.index, frame.time_s, d.id,
-                    d.centre_px.x(), v, d.id, d.decision_margin, d.hamming);
-      csv += line;
-      ++detections;
-    }
-    if (tty && frame.index % 10 == 0)
-      std::fprintf(stderr, "\rdetect: frame %d%s%lld, %ld detections", frame.index + 1, expected ? "/" : "",
-                   expected, detections);
-  }
+  DetectResult result;
+  const auto progress = [&](int frames) {
+    if (tty) std::fprintf(stderr, "\rdetect: frame %d", frames);
+  };
+  const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error);
   if (tty) std::fprintf(stderr, "\n");
-  const DecodeStats& s = reader.stats();
-  if (!reader.error().empty() || s.truncated) {
-    std::cerr << "dltsync detect: " << args.media << ": the video is damaged or truncated: decoded " << s.frames
-              << " frames" << (reader.error().empty() ? "" : " (" + reader.error() + ")") << "; nothing written\n";
+  if (!ok) {
+    std::cerr << "dltsync detect: " << error << "; nothing written\n";
     return 1;
   }
-  if (s.frames == 0) {
-    std::cerr << "dltsync detect: " << args.media << ": no frame could be decoded\n";
-    return 1;
-  }
-  if (detections == 0) {
-    std::cerr << "dltsync detect: " << args.media << ": no " << args.family << " marker found in " << s.frames
-              << " frames; nothing written\n";
-    return 1;
-  }
-  // What users trip over, said before it bites.
-  if (s.repeated_timestamps) std::cerr << "warning: " << s.repeated_timestamps << " frames repeat the previous timestamp\n";
-  if (s.timestamp_gaps) std::cerr << "warning: " << s.timestamp_gaps << " timestamp gaps longer than 1.5 frames (dropped frames?)\n";
-  if (s.variable_frame_rate)
-    std::cerr << "warning: variable frame rate: steps from " << s.min_step_s * 1e3 << " to " << s.max_step_s * 1e3
-              << " ms; the CSV keeps the true times\n";
-  if (s.container_frames > 0 && s.container_frames != s.frames)
-    std::cerr << "warning: the container claims " << s.container_frames << " frames, " << s.frames << " were decoded\n";
-  if (s.rotation_deg != 0.0)
-    std::cerr << "warning: rotation metadata of " << s.rotation_deg << " degrees: coordinates are of the stored (unrotated) frames\n";
-  if (!WriteFileAtomically(args.out_path, csv, &error)) {
+  for (const std::string& w : result.warnings) std::cerr << "warning: " << args.media << ": " << w << "\n";
+  if (!WriteFileAtomically(args.out_path, FormatDetections(result), &error)) {
     std::cerr << "dltsync detect: " << error << "\n";
     return 1;
   }
-  std::printf("%s: %d frames%s, %ld detections (%d full-frame and %d region passes) -> %s\n", args.media.c_str(),
-              s.frames, s.interlaced ? " (split into fields)" : "", detections, tracker.full_frame_passes(),
-              tracker.roi_passes(), args.out_path.c_str());
+  const DecodeStats& s = result.stats;
+  std::printf("%s: %d frames%s, %zu detections (%d full-frame and %d region passes) -> %s\n", args.media.c_str(),
+              s.frames, s.interlaced ? " (split into fields)" : "", result.rows.size(), result.full_frame_passes,
+              result.roi_passes, args.out_path.c_str());
   return 0;
 }
 

@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
       dltsync::AddCalibrateCommand);
   add("sync", "time offsets between cameras from digitised markers and their DLTs", dltsync::AddSyncCommand);
   add("reconstruct", "3D trajectories from digitised markers, DLTs and a sync report", dltsync::AddReconstructCommand);
+  add("run", "decode, digitise, calibrate, synchronise and reconstruct, in one go", dltsync::AddRunCommand);
+  add("check-genlock", "are these cameras genlocked? exit 0 yes, 3 no or cannot tell", dltsync::AddCheckGenlockCommand);
   add("render", "synthetic videos of a scene with known offsets, and their ground truth", dltsync::AddRenderCommand);
   try {
     app.parse(argc, argv);

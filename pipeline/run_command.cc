@@ -1,0 +1,269 @@
+// dltsync run VIDEO1 VIDEO2 [...] --object OBJECT.json --out DIR
+// dltsync check-genlock VIDEO1 VIDEO2 [...] --object OBJECT.json
+// Decode and digitise every video (two at a time, one per core), calibrate
+// each camera from the object's points, synchronise, and (run) reconstruct;
+// run writes into DIR, each file whole, and removes what it wrote if a
+// stage fails.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <thread>
+#include <unistd.h>
+
+#include "dltsync/io/atomic_file.h"
+#include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/points_csv.h"
+#include "dltsync/io/report_json.h"
+#include "dltsync/io/uv_csv.h"
+#include "dltsync/sync/offset_search.h"
+#include "dltsync/sync/trajectories.h"
+#include "pipeline/commands.h"
+#include "pipeline/inputs.h"
+#include "pipeline/stages.h"
+
+namespace dltsync {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunArgs {
+  std::vector<std::string> videos;
+  std::string object_path;
+  std::string out_dir;
+  std::string dlt_path;
+  std::string calib_frames;
+  std::string family = "tag36h11";
+  std::string fields = "auto";
+  double max_offset_s = std::numeric_limits<double>::infinity();
+  std::string rate = "fixed";
+  double tolerance_s = 0.0005;
+  int reference = 1;
+  int model = 11;
+  bool force = false;
+};
+
+void AddCommonOptions(CLI::App* app, RunArgs* args) {
+  app->add_option("videos", args->videos, "the videos, one per camera, in order (at least 2)")->required()->expected(2, 1 << 20);
+  app->add_option("--object", args->object_path, "calibration object JSON (interface.md)")->required();
+  app->add_option("--dlt", args->dlt_path, "use these DLTs instead of calibrating from the videos");
+  app->add_option("--calib-frames", args->calib_frames, "calibrate from frames A:B (default: every frame, the object standing still)");
+  app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
+  app->add_option("--fields", args->fields, "split interlaced video into fields: auto, off, tff, bff")
+      ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))->default_val("auto");
+  app->add_option("--max-offset", args->max_offset_s, "bound on |offset| of every camera, s")->check(CLI::PositiveNumber);
+  app->add_option("--rate", args->rate, "fixed or free (estimate each camera's clock rate)")->check(CLI::IsMember({"fixed", "free"}))->default_val("fixed");
+  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")->check(CLI::NonNegativeNumber)->default_val(0.0005);
+  app->add_option("--reference", args->reference, "reference camera, 1-based")->default_val(1);
+  app->add_option("--model", args->model, "DLT model: 11 (12 and 16 are not implemented yet)")->default_val(11);
+}
+
+struct Digitised {
+  std::vector<CameraData> cameras;
+  std::vector<DetectResult> detections;
+};
+
+bool DigitiseAll(const RunArgs& args, Digitised* out, std::string* error) {
+  TagTrackerOptions tags;
+  tags.detector.family = args.family;
+  tags.detector.threads = 1;  // one video per core instead
+  if (!tags.detector.IsValid(error)) return false;
+  VideoReaderOptions video;
+  video.fields = args.fields == "off"   ? VideoReaderOptions::Fields::kOff
+                 : args.fields == "tff" ? VideoReaderOptions::Fields::kTopFirst
+                 : args.fields == "bff" ? VideoReaderOptions::Fields::kBottomFirst
+                                        : VideoReaderOptions::Fields::kAuto;
+  const size_t n = args.videos.size();
+  out->detections.assign(n, {});
+  std::vector<std::string> errors(n);
+  std::vector<char> ok(n, 0);
+  std::vector<std::atomic<int>> done(n);
+  const bool tty = isatty(STDERR_FILENO);
+  std::atomic<size_t> next{0};
+  const auto work = [&] {
+    for (size_t i = next++; i < n; i = next++)
+      ok[i] = DetectVideo(args.videos[i], video, tags, [&, i](int f) { done[i] = f; }, &out->detections[i], &errors[i]);
+  };
+  std::vector<std::thread> pool;
+  const unsigned threads = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
+  for (unsigned t = 0; t < threads; ++t) pool.emplace_back(work);
+  while (tty && next.load() <= n) {
+    std::string line = "\rdigitising:";
+    for (size_t i = 0; i < n; ++i) line += " cam" + std::to_string(i + 1) + " " + std::to_string(done[i].load());
+    std::fprintf(stderr, "%s frames", line.c_str());
+    if (next.load() >= n + threads) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (auto& t : pool) t.join();
+  if (tty) std::fprintf(stderr, "\n");
+  for (size_t i = 0; i < n; ++i) {
+    if (!ok[i]) {
+      *error = errors[i];
+      return false;
+    }
+    for (const std::string& w : out->detections[i].warnings) std::cerr << "warning: " << args.videos[i] << ": " << w << "\n";
+    CameraData cam;
+    DigitisedIssues issues;
+    if (!BuildCameraData("cam" + std::to_string(i + 1), out->detections[i].rows, &cam, &issues, error)) {
+      *error = args.videos[i] + ": " + *error;
+      return false;
+    }
+    out->cameras.push_back(std::move(cam));
+  }
+  return true;
+}
+
+// Everything run and check-genlock share: digitise, calibrate, synchronise.
+struct Synchronised {
+  Digitised digitised;
+  CalibrationObject object;
+  CalibrationResult calibration;
+  SyncResult sync;
+  SyncOptions options;
+};
+
+bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
+  if (args.model != 11) {
+    *error = "--model " + std::to_string(args.model) + ": only the 11-parameter DLT is implemented so far";
+    return false;
+  }
+  if (!ReadObjectJson(args.object_path, &s->object, error)) return false;
+  int first = 0, last = std::numeric_limits<int>::max();
+  if (!args.calib_frames.empty() && !ParseFrameRange(args.calib_frames, &first, &last)) {
+    *error = "--calib-frames '" + args.calib_frames + "': expected A:B with 0 <= A <= B";
+    return false;
+  }
+  if (args.reference < 1 || args.reference > static_cast<int>(args.videos.size())) {
+    *error = "--reference " + std::to_string(args.reference) + ": there are " + std::to_string(args.videos.size()) + " videos";
+    return false;
+  }
+  if (!DigitiseAll(args, &s->digitised, error)) return false;
+  const auto& cameras = s->digitised.cameras;
+  if (!args.dlt_path.empty()) {
+    if (!LoadDlts(args.dlt_path, cameras.size(), &s->calibration.dlts, error)) return false;
+  } else {
+    // The object's points must be what the videos show.
+    for (const CameraData& cam : cameras) {
+      int seen = 0;
+      for (const auto& p : s->object.points) seen += cam.Find(p.name) != nullptr;
+      if (seen == 0) {
+        *error = cam.name + ": none of the object's " + std::to_string(s->object.points.size()) +
+                 " points (" + s->object.points.front().name + ", ...) is among the markers found; check the object file and --family";
+        return false;
+      }
+    }
+    if (!CalibrateCameras(s->object, cameras, first, last, &s->calibration, error)) return false;
+  }
+  s->options.reference = args.reference - 1;
+  s->options.max_offset_s = args.max_offset_s;
+  s->options.free_rate = args.rate == "free";
+  s->options.tolerance_s = args.tolerance_s;
+  s->sync = FindOffsets(cameras, s->calibration.dlts, s->options);
+  if (!s->sync.ok) {
+    *error = s->sync.message;
+    return false;
+  }
+  return true;
+}
+
+void PrintSummary(const Synchronised& s) {
+  for (const CameraSync& c : s.sync.cameras) {
+    if (c.is_reference) continue;
+    std::printf("%s: offset %+.3f ms = %+.4f frames, 95%% interval [%+.3f, %+.3f] ms%s\n", c.name.c_str(),
+                c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
+                c.note.empty() ? "" : (" (" + c.note + ")").c_str());
+  }
+  std::printf("genlock: %s: %s\n", ToString(s.sync.genlock), s.sync.reason.c_str());
+  if (!s.calibration.per_camera.empty()) {
+    std::printf("DLT: reprojection RMS");
+    for (const auto& c : s.calibration.per_camera) std::printf(" %.3f", c.rms_reprojection_px);
+    std::printf(" px; DLT error %.4f %s over %d points\n", s.calibration.dlt_error.rms_error, s.object.units.c_str(),
+                s.calibration.dlt_error.points_used);
+  }
+  std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used,
+              s.sync.frames_used, s.sync.global_rms_distance, s.object.units.c_str());
+}
+
+int RunRun(const RunArgs& args) {
+  std::string error;
+  const fs::path dir(args.out_dir);
+  if (fs::exists(dir / "report.json") && !args.force) {
+    std::cerr << "dltsync run: " << args.out_dir << " already holds a run; use --force to replace it\n";
+    return 1;
+  }
+  Synchronised s;
+  if (!Synchronise(args, &s, &error)) {
+    std::cerr << "dltsync run: " << error << "\n";
+    return 1;
+  }
+  const auto& cameras = s.digitised.cameras;
+  std::vector<ClockMapping> mappings;
+  for (const CameraSync& c : s.sync.cameras) mappings.push_back({c.offset_s, c.rate});
+  const auto splines = FitCameraSplines(cameras, s.options.splines);
+  const auto points = ReconstructTrajectories(cameras, splines, s.calibration.dlts, mappings, s.sync.reference);
+
+  const bool created = !fs::exists(dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "dltsync run: " << args.out_dir << ": cannot create (" << ec.message() << ")\n";
+    return 1;
+  }
+  std::vector<std::pair<std::string, std::string>> files;
+  for (size_t c = 0; c < cameras.size(); ++c)
+    files.emplace_back("cam" + std::to_string(c + 1) + "_uv.csv", FormatDetections(s.digitised.detections[c]));
+  files.emplace_back("dlt.csv", FormatDltCsv(s.calibration.dlts));
+  Provenance provenance{g_command_line, args.videos};
+  provenance.inputs.push_back(args.object_path);
+  files.emplace_back("report.json", FormatReportJson(s.sync, provenance));
+  files.emplace_back("points3d.csv", FormatPointsCsv(points));
+  const double rate_hz = 1.0 / cameras[s.sync.reference].frame_period_s;
+  files.emplace_back("points3d.trc", FormatTrc(points, rate_hz, s.object.units, "points3d.trc"));
+  std::vector<fs::path> written;
+  for (const auto& [name, content] : files) {
+    if (!WriteFileAtomically((dir / name).string(), content, &error)) {
+      std::cerr << "dltsync run: " << error << "; removing what this run wrote\n";
+      for (const auto& p : written) fs::remove(p, ec);
+      if (created) fs::remove_all(dir, ec);
+      return 1;
+    }
+    written.push_back(dir / name);
+  }
+  PrintSummary(s);
+  std::printf("%zu 3D points; results in %s\n", points.size(), args.out_dir.c_str());
+  return 0;
+}
+
+int RunCheckGenlock(const RunArgs& args) {
+  std::string error;
+  Synchronised s;
+  if (!Synchronise(args, &s, &error)) {
+    std::cerr << "dltsync check-genlock: " << error << "\n";
+    return 1;
+  }
+  const CameraSync* worst = nullptr;
+  for (const CameraSync& c : s.sync.cameras)
+    if (!c.is_reference && (!worst || std::abs(c.offset_s) > std::abs(worst->offset_s))) worst = &c;
+  std::printf("%s: %s offset %+.3f ms, 95%% interval [%+.3f, %+.3f] ms; %s\n", ToString(s.sync.genlock),
+              worst->name.c_str(), worst->offset_s * 1e3, worst->ci95_s[0] * 1e3, worst->ci95_s[1] * 1e3,
+              s.sync.reason.c_str());
+  return s.sync.genlock == GenlockVerdict::kGenlocked ? 0 : 3;
+}
+
+}  // namespace
+
+CommandRunner AddRunCommand(CLI::App* app) {
+  auto args = std::make_shared<RunArgs>();
+  AddCommonOptions(app, args.get());
+  app->add_option("--out", args->out_dir, "directory for the results")->required();
+  app->add_flag("--force", args->force, "replace a run already in --out");
+  return [args] { return RunRun(*args); };
+}
+
+CommandRunner AddCheckGenlockCommand(CLI::App* app) {
+  auto args = std::make_shared<RunArgs>();
+  AddCommonOptions(app, args.get());
+  return [args] { return RunCheckGenlock(*args); };
+}
+
+}  // namespace dltsync

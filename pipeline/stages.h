@@ -1,0 +1,45 @@
+// The stages of the pipeline as functions over plain data, shared by the
+// commands: digitising a video, calibrating every camera from an object.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dltsync/core/digitised.h"
+#include "dltsync/detect/tag_tracker.h"
+#include "dltsync/dlt/calibrate.h"
+#include "dltsync/io/object_json.h"
+#include "dltsync/video/video_reader.h"
+
+namespace dltsync {
+
+// Decodes media and digitises its AprilTags (marker "tag<ID>"), fields back
+// in full-frame rows. progress(frames_done) is called now and then. Returns
+// false with *error for undecodable, truncated or marker-less media.
+struct DetectResult {
+  std::vector<DigitisedRow> rows;
+  std::vector<double> decision_margin;  // per row
+  std::vector<int> hamming;             // per row
+  DecodeStats stats;
+  int full_frame_passes = 0, roi_passes = 0;
+  std::vector<std::string> warnings;    // what users trip over (VFR, gaps, ...)
+};
+bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
+                 const std::function<void(int)>& progress, DetectResult* result, std::string* error);
+std::string FormatDetections(const DetectResult& result);
+
+// Calibrates each camera from the object's points: each point at its median
+// position over frames [first, last]. Fails (with a message naming the
+// camera) when a camera sees too few or degenerate points.
+struct CalibrationResult {
+  std::vector<Dlt> dlts;
+  std::vector<DltCalibration> per_camera;
+  std::vector<std::vector<ControlPointObservation>> observations;
+  DltErrorReport dlt_error;
+};
+bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraData>& cameras, int first, int last,
+                      CalibrationResult* result, std::string* error);
+void PrintCalibration(const CalibrationResult& result, const std::vector<CameraData>& cameras,
+                      const std::string& units);
+
+}  // namespace dltsync
