@@ -1,14 +1,11 @@
 #!/usr/bin/env bash
-# The main job on the bundled sample: four webcams of a caliscope session
-# (real data, BSD-2; their true offsets come from capture timestamps, see
-# tests/data/realdata/README.md), synchronised by dltsync sync.
+# The main job on a bundled sample: two rendered cameras filming giant
+# circles on a high bar, cam2 started 13.7 ms (0.685 frames) after cam1 (see
+# sample_videos/README.md): decode, digitise, calibrate, synchronise and
+# reconstruct into out/giant_circles/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
-data=tests/data/realdata/caliscope/post_optimization
-mkdir -p out
-build/pipeline/dltsync sync --dlt "$data/dlt.csv" \
-  --uv "$data/cam1_uv.csv" --uv "$data/cam2_uv.csv" --uv "$data/cam3_uv.csv" --uv "$data/cam4_uv.csv" \
-  --out out/sample_report.json
-echo "true offsets (from the capture timestamps): $(tr -d ' \n' < "$data/truth.json" | sed 's/.*"offsets_s":\[\([^]]*\)\].*/\1/') s"
-echo "report written to out/sample_report.json"
+s=sample_videos/giant_circles
+build/pipeline/dltsync run "$s/cam1.mp4" "$s/cam2.mp4" --object "$s/object.json" --out out/giant_circles --force
+echo "true offset of cam2: +13.700 ms (sample_videos/README.md)"

@@ -1,0 +1,133 @@
+// The whole tool on the committed sample videos (sample_videos/): dltsync run
+// recovers the true offset to well under 1/20 of a frame and the landmarks to
+// millimetres; check-genlock says genlocked for the genlocked pair (exit 0)
+// and not genlocked for the other (exit 3); bad input exits 1 leaving nothing.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace dltsync {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSamples = fs::path(DLTSYNC_TEST_DATA_DIR) / ".." / ".." / "sample_videos";
+
+int Dltsync(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(DLTSYNC_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+nlohmann::json Json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+std::string Videos(const std::string& name) {
+  const fs::path d = kSamples / name;
+  return (d / "cam1.mp4").string() + " " + (d / "cam2.mp4").string() + " --object " + (d / "object.json").string();
+}
+
+class VideoPipeline : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("dltsync_video_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
+  const fs::path out = dir_ / "run";
+  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "log.txt"), 0);
+  for (const char* f : {"cam1_uv.csv", "cam2_uv.csv", "dlt.csv", "report.json", "points3d.csv", "points3d.trc"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto truth = Json(kSamples / "giant_circles" / "truth.json");
+  const auto report = Json(out / "report.json");
+  const double true_offset = truth["cameras"][1]["offset_s"].get<double>();
+  const double frame_s = 1.0 / truth["cameras"][1]["fps"].get<double>();
+  EXPECT_NEAR(report["offset_s"].get<double>(), true_offset, frame_s / 20);
+  EXPECT_LE(report["ci95_s"][0].get<double>(), true_offset);
+  EXPECT_GE(report["ci95_s"][1].get<double>(), true_offset);
+  EXPECT_EQ(report["genlock"], "not-genlocked");
+  // Landmarks against the truth at the reference frames: millimetres.
+  std::map<long, nlohmann::json> by_time;
+  for (const auto& s : truth["cameras"][0]["samples"])
+    by_time[std::lround(s["time_s"].get<double>() * 1e6)] = s["landmarks"];
+  std::ifstream points(out / "points3d.csv");
+  std::string line;
+  std::getline(points, line);
+  double sum_sq = 0.0;
+  int n = 0;
+  while (std::getline(points, line)) {
+    std::stringstream ss(line);
+    std::string t, m, x, y, z;
+    std::getline(ss, t, ','), std::getline(ss, m, ','), std::getline(ss, x, ','), std::getline(ss, y, ',');
+    std::getline(ss, z, ',');
+    const auto it = by_time.find(std::lround(std::stod(t) * 1e6));
+    if (it == by_time.end() || !it->second.contains(m)) continue;
+    const auto& p = it->second[m]["xyz"];
+    const double dx = std::stod(x) - p[0].get<double>(), dy = std::stod(y) - p[1].get<double>(),
+                 dz = std::stod(z) - p[2].get<double>();
+    sum_sq += dx * dx + dy * dy + dz * dz;
+    ++n;
+  }
+  ASSERT_GT(n, 500);
+  EXPECT_LT(std::sqrt(sum_sq / n), 0.004);  // measured 1.1 mm
+  // A second run into the same directory needs --force.
+  EXPECT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "log2.txt"), 1);
+}
+
+TEST_F(VideoPipeline, CheckGenlockTellsTheGenlockedPairFromTheOther) {
+  EXPECT_EQ(Dltsync("check-genlock " + Videos("genlocked"), dir_ / "a.txt"), 0);
+  EXPECT_EQ(Dltsync("check-genlock " + Videos("giant_circles"), dir_ / "b.txt"), 3);
+  std::ifstream in(dir_ / "a.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("genlocked"), std::string::npos) << ss.str();
+}
+
+TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
+  const fs::path out = dir_ / "run";
+  // A file that is not a video.
+  std::ofstream(dir_ / "not_video.mp4") << "this is text, not a video";
+  EXPECT_EQ(Dltsync("run " + (dir_ / "not_video.mp4").string() + " " + Videos("genlocked") + " --out " + out.string(),
+                dir_ / "log.txt"),
+            1);
+  EXPECT_FALSE(fs::exists(out));
+  // An object whose point names the videos do not show.
+  std::ofstream(dir_ / "object.json") << R"({"points": [{"name": "pole1", "xyz": [0, 0, 0]}]})";
+  const fs::path d = kSamples / "genlocked";
+  EXPECT_EQ(Dltsync("run " + (d / "cam1.mp4").string() + " " + (d / "cam2.mp4").string() + " --object " +
+                    (dir_ / "object.json").string() + " --out " + out.string(),
+                dir_ / "log2.txt"),
+            1);
+  EXPECT_FALSE(fs::exists(out));
+  std::ifstream in(dir_ / "log2.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("none of the object"), std::string::npos) << ss.str();
+  // A truncated video: what decoded is reported, nothing is written.
+  const auto size = fs::file_size(d / "cam1.mp4");
+  {
+    std::ifstream src(d / "cam1.mp4", std::ios::binary);
+    std::string bytes(size / 2, '\0');
+    src.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    std::ofstream(dir_ / "truncated.mp4", std::ios::binary) << bytes;
+  }
+  EXPECT_EQ(Dltsync("detect " + (dir_ / "truncated.mp4").string() + " --out " + (dir_ / "uv.csv").string(),
+                dir_ / "log3.txt"),
+            1);
+  EXPECT_FALSE(fs::exists(dir_ / "uv.csv"));
+}
+
+}  // namespace
+}  // namespace dltsync
