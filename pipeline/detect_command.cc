@@ -3,10 +3,11 @@
 // tracks AprilTags, and writes the digitised CSV of interface.md with each
 // frame's (or field's) true time and the extra columns id, decision_margin,
 // hamming.
+#include <unistd.h>
+
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <unistd.h>
 
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/io/atomic_file.h"
@@ -79,14 +80,19 @@ CommandRunner AddDetectCommand(CLI::App* app) {
   app->add_option("--out", args->out_path, "digitised CSV to write")->required();
   app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
   app->add_option("--fields", args->fields, "split interlaced video into fields: auto (as flagged), off, tff, bff")
-      ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))->default_val("auto");
-  app->add_option("--fps", args->fps, "ignore the timestamps: time = frame / FPS (for broken containers)")->check(CLI::PositiveNumber);
+      ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
+      ->default_val("auto");
+  app->add_option("--fps", args->fps, "ignore the timestamps: time = frame / FPS (for broken containers)")
+      ->check(CLI::PositiveNumber);
   app->add_option("--full-frame-every", args->full_frame_interval, "search the whole frame every N frames for new tags")
-      ->check(CLI::Range(1, 10000))->default_val(10);
+      ->check(CLI::Range(1, 10000))
+      ->default_val(10);
   app->add_flag("--no-tracking", args->no_tracking, "search the whole frame every frame (slower)");
   app->add_option("--quad-decimate", args->quad_decimate, "decimation of the whole-frame search (1: full resolution)")
-      ->check(CLI::Range(1.0, 8.0))->default_val(2.0);
-  app->add_option("--min-margin", args->min_margin, "drop detections with a decision margin below this")->default_val(15.0);
+      ->check(CLI::Range(1.0, 8.0))
+      ->default_val(2.0);
+  app->add_option("--min-margin", args->min_margin, "drop detections with a decision margin below this")
+      ->default_val(15.0);
   return [args] { return RunDetect(*args); };
 }
 

@@ -1,17 +1,18 @@
 // dltsync render SCENE.json --out DIR
 // Renders every camera of a synthetic scene to DIR/cam<N>.mp4 (H.264) or
 // .mkv (FFV1), with DIR/object.json (interface.md) and DIR/truth.json.
+#include <unistd.h>
+
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <thread>
-#include <unistd.h>
 
+#include "dltsync/detect/tag_family.h"
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/io/json_file.h"
-#include "dltsync/detect/tag_family.h"
 #include "dltsync/synth/renderer.h"
 #include "dltsync/video/video_writer.h"
 #include "pipeline/commands.h"
@@ -41,9 +42,9 @@ nlohmann::json CameraTruth(const SynthScene& scene, int c, const Renderer& rende
                       {"size", {cam.width, cam.height}},
                       {"k1", cam.k1},
                       {"k2", cam.k2},
-                      {"scan", cam.scan == SynthCamera::Scan::kProgressive      ? "progressive"
+                      {"scan", cam.scan == SynthCamera::Scan::kProgressive     ? "progressive"
                                : cam.scan == SynthCamera::Scan::kTopFieldFirst ? "tff"
-                                                                                 : "bff"},
+                                                                               : "bff"},
                       {"exposure_s", cam.exposure_s},
                       {"line_time_s", cam.line_time_s}};
   nlohmann::json object_uv = nlohmann::json::object();
@@ -60,8 +61,8 @@ nlohmann::json CameraTruth(const SynthScene& scene, int c, const Renderer& rende
       for (int i = 0; i < kNumLandmarks; ++i) {
         const auto& p = truth.point_in_world[i];
         marks["tag" + std::to_string(scene.body_first_id + i)] = {{"xyz", {p.x(), p.y(), p.z()}},
-                                                                   {"uv", {truth.uv_px[i].x(), truth.uv_px[i].y()}},
-                                                                   {"visible", truth.visible[i]}};
+                                                                  {"uv", {truth.uv_px[i].x(), truth.uv_px[i].y()}},
+                                                                  {"visible", truth.visible[i]}};
       }
       samples.push_back({{"index", s.index},
                          {"frame", s.frame},
@@ -126,18 +127,20 @@ int RunRender(const RenderArgs& args) {
     if (args.max_frames > 0) frames = std::min(frames, args.max_frames);
     const std::string ext = cam.codec == SynthCamera::Codec::kH264 ? ".mp4" : ".mkv";
     const std::string final_path = (fs::path(args.out_dir) / ("cam" + std::to_string(c + 1) + ext)).string();
-    const std::string temp_path = (fs::path(args.out_dir) / (".cam" + std::to_string(c + 1) + ".partial" + ext)).string();
+    const std::string temp_path =
+        (fs::path(args.out_dir) / (".cam" + std::to_string(c + 1) + ".partial" + ext)).string();
     temporaries.push_back(temp_path);
     VideoWriterOptions vo;
-    vo.codec = cam.codec == SynthCamera::Codec::kH264 ? VideoWriterOptions::Codec::kH264 : VideoWriterOptions::Codec::kFfv1;
+    vo.codec =
+        cam.codec == SynthCamera::Codec::kH264 ? VideoWriterOptions::Codec::kH264 : VideoWriterOptions::Codec::kFfv1;
     vo.width = cam.width;
     vo.height = cam.height;
     vo.fps_num = cam.fps_num;
     vo.fps_den = cam.fps_den;
     vo.crf = cam.crf;
-    vo.scan = cam.scan == SynthCamera::Scan::kProgressive      ? VideoWriterOptions::Scan::kProgressive
+    vo.scan = cam.scan == SynthCamera::Scan::kProgressive     ? VideoWriterOptions::Scan::kProgressive
               : cam.scan == SynthCamera::Scan::kTopFieldFirst ? VideoWriterOptions::Scan::kTopFieldFirst
-                                                                : VideoWriterOptions::Scan::kBottomFieldFirst;
+                                                              : VideoWriterOptions::Scan::kBottomFieldFirst;
     VideoWriter writer;
     if (!writer.Open(temp_path, vo, &error)) return fail(error);
     // Frames are rendered two at a time on the two cores, written in order.
@@ -161,7 +164,8 @@ int RunRender(const RenderArgs& args) {
   for (size_t i = 0; i < written.size(); ++i) fs::rename(temporaries[i], written[i], ec);
   if (ec) return fail("cannot move the videos into place: " + ec.message());
   temporaries.clear();
-  if (!WriteFileAtomically((fs::path(args.out_dir) / "object.json").string(), ObjectJson(scene).dump(1) + "\n", &error) ||
+  if (!WriteFileAtomically((fs::path(args.out_dir) / "object.json").string(), ObjectJson(scene).dump(1) + "\n",
+                           &error) ||
       !WriteFileAtomically((fs::path(args.out_dir) / "truth.json").string(), truth.dump() + "\n", &error))
     return fail(error);
   std::cout << "rendered " << scene.cameras.size() << " cameras to " << args.out_dir << "\n";

@@ -4,12 +4,13 @@
 // each camera from the object's points, synchronise, and (run) reconstruct;
 // run writes into DIR, each file whole, and removes what it wrote if a
 // stage fails.
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <thread>
-#include <unistd.h>
 
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/io/dlt_csv.h"
@@ -44,16 +45,25 @@ struct RunArgs {
 };
 
 void AddCommonOptions(CLI::App* app, RunArgs* args) {
-  app->add_option("videos", args->videos, "the videos, one per camera, in order (at least 2)")->required()->expected(2, 1 << 20);
+  app->add_option("videos", args->videos, "the videos, one per camera, in order (at least 2)")
+      ->required()
+      ->expected(2, 1 << 20);
   app->add_option("--object", args->object_path, "calibration object JSON (interface.md)")->required();
   app->add_option("--dlt", args->dlt_path, "use these DLTs instead of calibrating from the videos");
-  app->add_option("--calib-frames", args->calib_frames, "calibrate from frames A:B (default: every frame, the object standing still)");
+  app->add_option("--calib-frames", args->calib_frames,
+                  "calibrate from frames A:B (default: every frame, the object standing still)");
   app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
   app->add_option("--fields", args->fields, "split interlaced video into fields: auto, off, tff, bff")
-      ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))->default_val("auto");
-  app->add_option("--max-offset", args->max_offset_s, "bound on |offset| of every camera, s")->check(CLI::PositiveNumber);
-  app->add_option("--rate", args->rate, "fixed or free (estimate each camera's clock rate)")->check(CLI::IsMember({"fixed", "free"}))->default_val("fixed");
-  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")->check(CLI::NonNegativeNumber)->default_val(0.0005);
+      ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
+      ->default_val("auto");
+  app->add_option("--max-offset", args->max_offset_s, "bound on |offset| of every camera, s")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--rate", args->rate, "fixed or free (estimate each camera's clock rate)")
+      ->check(CLI::IsMember({"fixed", "free"}))
+      ->default_val("fixed");
+  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")
+      ->check(CLI::NonNegativeNumber)
+      ->default_val(0.0005);
   app->add_option("--reference", args->reference, "reference camera, 1-based")->default_val(1);
   app->add_option("--model", args->model, "DLT model: 11 (12 and 16 are not implemented yet)")->default_val(11);
 }
@@ -82,7 +92,8 @@ bool DigitiseAll(const RunArgs& args, Digitised* out, std::string* error) {
   std::atomic<size_t> next{0};
   const auto work = [&] {
     for (size_t i = next++; i < n; i = next++)
-      ok[i] = DetectVideo(args.videos[i], video, tags, [&, i](int f) { done[i] = f; }, &out->detections[i], &errors[i]);
+      ok[i] = DetectVideo(
+          args.videos[i], video, tags, [&, i](int f) { done[i] = f; }, &out->detections[i], &errors[i]);
   };
   std::vector<std::thread> pool;
   const unsigned threads = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
@@ -101,7 +112,8 @@ bool DigitiseAll(const RunArgs& args, Digitised* out, std::string* error) {
       *error = errors[i];
       return false;
     }
-    for (const std::string& w : out->detections[i].warnings) std::cerr << "warning: " << args.videos[i] << ": " << w << "\n";
+    for (const std::string& w : out->detections[i].warnings)
+      std::cerr << "warning: " << args.videos[i] << ": " << w << "\n";
     CameraData cam;
     DigitisedIssues issues;
     if (!BuildCameraData("cam" + std::to_string(i + 1), out->detections[i].rows, &cam, &issues, error)) {
@@ -134,7 +146,8 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
     return false;
   }
   if (args.reference < 1 || args.reference > static_cast<int>(args.videos.size())) {
-    *error = "--reference " + std::to_string(args.reference) + ": there are " + std::to_string(args.videos.size()) + " videos";
+    *error = "--reference " + std::to_string(args.reference) + ": there are " + std::to_string(args.videos.size()) +
+             " videos";
     return false;
   }
   if (!DigitiseAll(args, &s->digitised, error)) return false;
@@ -147,8 +160,9 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
       int seen = 0;
       for (const auto& p : s->object.points) seen += cam.Find(p.name) != nullptr;
       if (seen == 0) {
-        *error = cam.name + ": none of the object's " + std::to_string(s->object.points.size()) +
-                 " points (" + s->object.points.front().name + ", ...) is among the markers found; check the object file and --family";
+        *error = cam.name + ": none of the object's " + std::to_string(s->object.points.size()) + " points (" +
+                 s->object.points.front().name +
+                 ", ...) is among the markers found; check the object file and --family";
         return false;
       }
     }
@@ -180,8 +194,8 @@ void PrintSummary(const Synchronised& s) {
     std::printf(" px; DLT error %.4f %s over %d points\n", s.calibration.dlt_error.rms_error, s.object.units.c_str(),
                 s.calibration.dlt_error.points_used);
   }
-  std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used,
-              s.sync.frames_used, s.sync.global_rms_distance, s.object.units.c_str());
+  std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used, s.sync.frames_used,
+              s.sync.global_rms_distance, s.object.units.c_str());
 }
 
 int RunRun(const RunArgs& args) {

@@ -22,7 +22,7 @@ struct DetectResult {
   std::vector<int> hamming;             // per row
   DecodeStats stats;
   int full_frame_passes = 0, roi_passes = 0;
-  std::vector<std::string> warnings;    // what users trip over (VFR, gaps, ...)
+  std::vector<std::string> warnings;  // what users trip over (VFR, gaps, ...)
 };
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error);

@@ -100,15 +100,15 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
   // A file that is not a video.
   std::ofstream(dir_ / "not_video.mp4") << "this is text, not a video";
   EXPECT_EQ(Dltsync("run " + (dir_ / "not_video.mp4").string() + " " + Videos("genlocked") + " --out " + out.string(),
-                dir_ / "log.txt"),
+                    dir_ / "log.txt"),
             1);
   EXPECT_FALSE(fs::exists(out));
   // An object whose point names the videos do not show.
   std::ofstream(dir_ / "object.json") << R"({"points": [{"name": "pole1", "xyz": [0, 0, 0]}]})";
   const fs::path d = kSamples / "genlocked";
   EXPECT_EQ(Dltsync("run " + (d / "cam1.mp4").string() + " " + (d / "cam2.mp4").string() + " --object " +
-                    (dir_ / "object.json").string() + " --out " + out.string(),
-                dir_ / "log2.txt"),
+                        (dir_ / "object.json").string() + " --out " + out.string(),
+                    dir_ / "log2.txt"),
             1);
   EXPECT_FALSE(fs::exists(out));
   std::ifstream in(dir_ / "log2.txt");
@@ -124,7 +124,7 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
     std::ofstream(dir_ / "truncated.mp4", std::ios::binary) << bytes;
   }
   EXPECT_EQ(Dltsync("detect " + (dir_ / "truncated.mp4").string() + " --out " + (dir_ / "uv.csv").string(),
-                dir_ / "log3.txt"),
+                    dir_ / "log3.txt"),
             1);
   EXPECT_FALSE(fs::exists(dir_ / "uv.csv"));
 }

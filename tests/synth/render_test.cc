@@ -20,10 +20,21 @@ SynthScene SmallScene() {
                       {"background", "plain"},
                       {"body_tag_size_m", 0.3},
                       {"cameras",
-                       {{{"size", {640, 360}}, {"focal_px", 480}, {"position", {-1, -7, 2}}, {"look_at", {0.3, 0, 2.7}},
-                         {"fps", 50}, {"codec", "ffv1"}, {"noise_sigma", 1.0}},
-                        {{"size", {640, 360}}, {"focal_px", 480}, {"position", {3, -7, 2}}, {"look_at", {0.3, 0, 2.7}},
-                         {"fps", 59.94}, {"offset_s", 0.0123}, {"codec", "h264"}, {"scan", "tff"}}}}};
+                       {{{"size", {640, 360}},
+                         {"focal_px", 480},
+                         {"position", {-1, -7, 2}},
+                         {"look_at", {0.3, 0, 2.7}},
+                         {"fps", 50},
+                         {"codec", "ffv1"},
+                         {"noise_sigma", 1.0}},
+                        {{"size", {640, 360}},
+                         {"focal_px", 480},
+                         {"position", {3, -7, 2}},
+                         {"look_at", {0.3, 0, 2.7}},
+                         {"fps", 59.94},
+                         {"offset_s", 0.0123},
+                         {"codec", "h264"},
+                         {"scan", "tff"}}}}};
   SynthScene scene;
   std::string error;
   EXPECT_TRUE(SceneFromJson(j, &scene, &error)) << error;
@@ -62,7 +73,8 @@ std::string RenderTo(const SynthScene& scene, int c, const fs::path& path, int f
   const Renderer renderer(scene, c);
   const SynthCamera& cam = scene.cameras[c];
   VideoWriterOptions o;
-  o.codec = cam.codec == SynthCamera::Codec::kFfv1 ? VideoWriterOptions::Codec::kFfv1 : VideoWriterOptions::Codec::kH264;
+  o.codec =
+      cam.codec == SynthCamera::Codec::kFfv1 ? VideoWriterOptions::Codec::kFfv1 : VideoWriterOptions::Codec::kH264;
   o.width = cam.width;
   o.height = cam.height;
   o.fps_num = cam.fps_num;

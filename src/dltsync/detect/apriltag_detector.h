@@ -43,11 +43,11 @@ struct AprilTagOptions {
 
 struct TagDetection {
   int id = 0;
-  Eigen::Vector2d centre_px;                 // OpenCV convention
+  Eigen::Vector2d centre_px;  // OpenCV convention
   std::array<Eigen::Vector2d, 4> corners_px;
   double decision_margin = 0.0;
   int hamming = 0;
-  double size_px = 0.0;                      // mean edge length of the quad
+  double size_px = 0.0;  // mean edge length of the quad
 };
 
 class AprilTagDetector {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <vector>
 
 #include "dltsync/detect/apriltag_detector.h"
@@ -15,14 +16,17 @@ namespace dltsync {
 struct TagTrackerOptions {
   AprilTagOptions detector;
   // Full-frame pass every this many frames (1: every frame, no tracking gain).
-  int full_frame_interval = 10;
+  int full_frame_interval = 20;
   // Decimation of the full-frame pass; ROI passes run at roi_decimate.
   float full_frame_decimate = 2.0f;
-  float roi_decimate = 1.0f;
+  float roi_decimate = 2.0f;
   // ROI half-width, in tag sizes, around the prediction (plus the motion).
   double roi_half_width_tags = 1.5;
   // Frames a tag may be missing before its track is dropped.
   int max_missing_frames = 5;
+  // Search the whole frame at once when a tracked tag is lost (better
+  // recall after fast motion, costs a pass per loss).
+  bool full_pass_when_lost = true;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
 };
 
@@ -42,8 +46,14 @@ class TagTracker {
     double size_px = 0.0, time_s = 0.0;
     int missing = 0;
   };
+  struct Region {
+    int u0, v0, u1, v1;  // inclusive-exclusive pixel box
+  };
   TagTrackerOptions options_;
-  AprilTagDetector detector_;
+  AprilTagDetector detector_;  // the whole-frame passes, on every thread
+  // Region passes: one single-threaded detector per worker, regions shared
+  // out between them (small images gain nothing from libapriltag's pool).
+  std::vector<std::unique_ptr<AprilTagDetector>> region_detectors_;
   std::map<int, TrackState> tracks_;
   int frame_ = 0;
   bool lost_since_full_pass_ = false;

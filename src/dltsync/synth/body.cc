@@ -25,11 +25,11 @@ double Smooth(double x) {
 // Sagittal joint state: absolute segment angles (from +z towards +x).
 struct Posture {
   Eigen::Vector3d hip_centre;
-  double trunk = 0;             // hip -> shoulder
-  double arm[2] = {kPi, kPi};   // shoulder -> elbow, left and right
+  double trunk = 0;            // hip -> shoulder
+  double arm[2] = {kPi, kPi};  // shoulder -> elbow, left and right
   double elbow_flex[2] = {0, 0};
-  double thigh[2] = {kPi, kPi}; // hip -> knee
-  double knee_flex[2] = {0, 0}; // shank = thigh + knee_flex
+  double thigh[2] = {kPi, kPi};  // hip -> knee
+  double knee_flex[2] = {0, 0};  // shank = thigh + knee_flex
 };
 
 std::array<LandmarkPose, kNumLandmarks> Build(const Posture& p) {
@@ -179,10 +179,14 @@ Posture Tumble(double t) {
 
 std::array<LandmarkPose, kNumLandmarks> BodyAt(SynthScene::Movement movement, double t, double duration_s) {
   switch (movement) {
-    case SynthScene::Movement::kVault: return Build(Vault(t));
-    case SynthScene::Movement::kTumble: return Build(Tumble(t));
-    case SynthScene::Movement::kRings: return Build(Rings(t, duration_s));
-    case SynthScene::Movement::kGiantCircle: break;
+    case SynthScene::Movement::kVault:
+      return Build(Vault(t));
+    case SynthScene::Movement::kTumble:
+      return Build(Tumble(t));
+    case SynthScene::Movement::kRings:
+      return Build(Rings(t, duration_s));
+    case SynthScene::Movement::kGiantCircle:
+      break;
   }
   return Build(GiantCircle(t));
 }

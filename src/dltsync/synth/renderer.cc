@@ -14,8 +14,8 @@ namespace {
 constexpr float kBlack = 25.0f, kWhite = 230.0f;
 
 struct Pattern {
-  int total = 0;          // cells across the whole plate (white margin included)
-  double cell_m = 0.0;    // cell size
+  int total = 0;        // cells across the whole plate (white margin included)
+  double cell_m = 0.0;  // cell size
   std::vector<unsigned char> cells;
 };
 
@@ -24,7 +24,7 @@ struct PlacedPlate {
   const Pattern* pattern = nullptr;
   Eigen::Vector3d centre, axis_x, axis_y, normal;  // camera frame
   double depth = 0.0;
-  int u0 = 0, u1 = -1, v0 = 0, v1 = -1;            // pixel bounding box
+  int u0 = 0, u1 = -1, v0 = 0, v1 = -1;  // pixel bounding box
 };
 
 std::uint64_t Mix(std::uint64_t x) {
@@ -81,13 +81,15 @@ struct Renderer::Impl {
   }
 
   Eigen::Vector2d Normalised(double u, double v) const {
-    if (undistort.empty()) return {(u - cam.principal_point.x()) / cam.focal_px, (v - cam.principal_point.y()) / cam.focal_px};
+    if (undistort.empty())
+      return {(u - cam.principal_point.x()) / cam.focal_px, (v - cam.principal_point.y()) / cam.focal_px};
     const double gu = std::clamp(u + 1.0, 0.0, cam.width + 0.999), gv = std::clamp(v + 1.0, 0.0, cam.height + 0.999);
     const int iu = std::min(static_cast<int>(gu), cam.width), iv = std::min(static_cast<int>(gv), cam.height);
     const double fu = gu - iu, fv = gv - iv;
     const int w = cam.width + 2;
     const auto at = [&](int a, int b) { return undistort[static_cast<size_t>(b) * w + a].cast<double>(); };
-    return (1 - fv) * ((1 - fu) * at(iu, iv) + fu * at(iu + 1, iv)) + fv * ((1 - fu) * at(iu, iv + 1) + fu * at(iu + 1, iv + 1));
+    return (1 - fv) * ((1 - fu) * at(iu, iv) + fu * at(iu + 1, iv)) +
+           fv * ((1 - fu) * at(iu, iv + 1) + fu * at(iu + 1, iv + 1));
   }
 
   std::vector<float> MakeBackground() const {
@@ -96,7 +98,9 @@ struct Renderer::Impl {
     std::mt19937 rng(static_cast<std::uint32_t>(Mix(scene.seed * 131 + camera_index)));
     std::uniform_real_distribution<double> uni(0.0, 1.0);
     // A smooth texture: a few dozen random low-frequency waves.
-    struct Wave { double ku, kv, phase, amp; };
+    struct Wave {
+      double ku, kv, phase, amp;
+    };
     std::vector<Wave> waves;
     for (int i = 0; i < 24; ++i)
       waves.push_back({(uni(rng) - 0.5) * 0.08, (uni(rng) - 0.5) * 0.08, uni(rng) * 6.283, 4.0 + 6.0 * uni(rng)});
@@ -113,7 +117,8 @@ struct Renderer::Impl {
         const float grey = static_cast<float>(30 + 190 * uni(rng));
         const bool ellipse = uni(rng) < 0.5;
         for (int v = std::max(0, static_cast<int>(cv - rv)); v < std::min(cam.height, static_cast<int>(cv + rv)); ++v)
-          for (int u = std::max(0, static_cast<int>(cu - ru)); u < std::min(cam.width, static_cast<int>(cu + ru)); ++u) {
+          for (int u = std::max(0, static_cast<int>(cu - ru)); u < std::min(cam.width, static_cast<int>(cu + ru));
+               ++u) {
             const double du = (u - cu) / ru, dv = (v - cv) / rv;
             if (!ellipse || du * du + dv * dv <= 1.0) bg[static_cast<size_t>(v) * cam.width + u] = grey;
           }
@@ -154,7 +159,8 @@ struct Renderer::Impl {
   // lets the caller re-place plates per row (rolling shutter); here unused.
   template <typename Hook>
   void Paint(std::vector<PlacedPlate>* plates, std::vector<float>* image, Hook) const {
-    std::sort(plates->begin(), plates->end(), [](const PlacedPlate& a, const PlacedPlate& b) { return a.depth > b.depth; });
+    std::sort(plates->begin(), plates->end(),
+              [](const PlacedPlate& a, const PlacedPlate& b) { return a.depth > b.depth; });
     for (const PlacedPlate& p : *plates) PaintRows(p, p.v0, p.v1, image);
   }
 
@@ -217,7 +223,8 @@ struct Renderer::Impl {
     // Rolling shutter: each row at its own instant.
     for (int v = 0; v < cam.height; ++v) {
       auto plates = BodyPlates(true_time + cam.line_time_s * cam.rate() * (v - half_row));
-      std::sort(plates.begin(), plates.end(), [](const PlacedPlate& a, const PlacedPlate& b) { return a.depth > b.depth; });
+      std::sort(plates.begin(), plates.end(),
+                [](const PlacedPlate& a, const PlacedPlate& b) { return a.depth > b.depth; });
       for (const PlacedPlate& p : plates) PaintRows(p, v, v, out);
     }
   }

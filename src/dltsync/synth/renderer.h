@@ -22,10 +22,10 @@ namespace dltsync {
 
 // One sample of a camera's clock: a frame, or a field of an interlaced frame.
 struct RenderSample {
-  int index = 0;           // 0-based, fields counted separately (as detect splits them)
-  int frame = 0;           // the video frame it belongs to
-  int field_parity = -1;   // -1 progressive; else 0 (even rows) or 1 (odd rows)
-  double time_s = 0.0;     // on the camera's own clock
+  int index = 0;             // 0-based, fields counted separately (as detect splits them)
+  int frame = 0;             // the video frame it belongs to
+  int field_parity = -1;     // -1 progressive; else 0 (even rows) or 1 (odd rows)
+  double time_s = 0.0;       // on the camera's own clock
   double true_time_s = 0.0;  // on the reference clock
 };
 

@@ -61,10 +61,14 @@ Eigen::Vector2d SynthCamera::Undistort(const Eigen::Vector2d& uv) const {
 
 const char* ToString(SynthScene::Movement m) {
   switch (m) {
-    case SynthScene::Movement::kVault: return "vault";
-    case SynthScene::Movement::kTumble: return "tumble";
-    case SynthScene::Movement::kGiantCircle: return "giant_circle";
-    case SynthScene::Movement::kRings: return "rings";
+    case SynthScene::Movement::kVault:
+      return "vault";
+    case SynthScene::Movement::kTumble:
+      return "tumble";
+    case SynthScene::Movement::kGiantCircle:
+      return "giant_circle";
+    case SynthScene::Movement::kRings:
+      return "rings";
   }
   return "giant_circle";
 }
@@ -92,10 +96,9 @@ std::vector<ObjectTag> PoleFrame() {
 // and 4 on poles at its top corners.
 std::vector<ObjectTag> LabCube() {
   std::vector<ObjectTag> tags;
-  const std::vector<Eigen::Vector3d> centres = {{-0.2, -0.3, 0.15}, {0.2, -0.3, 0.3}, {-0.1, -0.3, 0.5},
-                                                {0.3, -0.3, 0.55},  {-0.3, 0.3, 0.9}, {0.3, 0.3, 0.9},
-                                                {-0.3, -0.3, 0.9},  {0.3, -0.3, 1.1}, {0.0, 0.0, 0.7},
-                                                {0.0, 0.3, 0.3}};
+  const std::vector<Eigen::Vector3d> centres = {
+      {-0.2, -0.3, 0.15}, {0.2, -0.3, 0.3},  {-0.1, -0.3, 0.5}, {0.3, -0.3, 0.55}, {-0.3, 0.3, 0.9},
+      {0.3, 0.3, 0.9},    {-0.3, -0.3, 0.9}, {0.3, -0.3, 1.1},  {0.0, 0.0, 0.7},   {0.0, 0.3, 0.3}};
   for (size_t i = 0; i < centres.size(); ++i)
     tags.push_back({"tag" + std::to_string(i), static_cast<int>(i), centres[i], {0, -1, 0}});
   return tags;
@@ -141,8 +144,8 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
       !ReadNumber(j, "k2", &c->k2, error) || !ReadVector3(j, "position", &c->position, error) ||
       !ReadVector3(j, "look_at", &c->look_at, error) || !ReadNumber(j, "offset_s", &c->offset_s, error) ||
       !ReadNumber(j, "rate_ppm", &c->rate_ppm, error) || !ReadNumber(j, "exposure_s", &c->exposure_s, error) ||
-      !ReadNumber(j, "line_time_s", &c->line_time_s, error) ||
-      !ReadNumber(j, "noise_sigma", &c->noise_sigma, error) || !ReadNumber(j, "crf", &c->crf, error))
+      !ReadNumber(j, "line_time_s", &c->line_time_s, error) || !ReadNumber(j, "noise_sigma", &c->noise_sigma, error) ||
+      !ReadNumber(j, "crf", &c->crf, error))
     return false;
   if (j.contains("fps")) {
     if (!j["fps"].is_number()) {
@@ -164,24 +167,30 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
     }
   }
   const std::string scan = j.value("scan", "progressive");
-  if (scan == "progressive") c->scan = SynthCamera::Scan::kProgressive;
-  else if (scan == "tff") c->scan = SynthCamera::Scan::kTopFieldFirst;
-  else if (scan == "bff") c->scan = SynthCamera::Scan::kBottomFieldFirst;
+  if (scan == "progressive")
+    c->scan = SynthCamera::Scan::kProgressive;
+  else if (scan == "tff")
+    c->scan = SynthCamera::Scan::kTopFieldFirst;
+  else if (scan == "bff")
+    c->scan = SynthCamera::Scan::kBottomFieldFirst;
   else {
     *error = "scan: expected progressive, tff or bff";
     return false;
   }
   const std::string codec = j.value("codec", "h264");
-  if (codec == "h264") c->codec = SynthCamera::Codec::kH264;
-  else if (codec == "ffv1") c->codec = SynthCamera::Codec::kFfv1;
+  if (codec == "h264")
+    c->codec = SynthCamera::Codec::kH264;
+  else if (codec == "ffv1")
+    c->codec = SynthCamera::Codec::kFfv1;
   else {
     *error = "codec: expected h264 or ffv1";
     return false;
   }
   if (c->width <= 0 || c->height <= 0 || c->width % 2 || c->height % 2 || c->focal_px <= 0 || c->fps_num <= 0 ||
       c->exposure_s < 0 || c->noise_sigma < 0 || c->line_time_s < 0 || (c->look_at - c->position).norm() == 0) {
-    *error = "size (even), focal_px, fps must be positive; exposure_s, noise_sigma, line_time_s >= 0; "
-             "look_at must differ from position";
+    *error =
+        "size (even), focal_px, fps must be positive; exposure_s, noise_sigma, line_time_s >= 0; "
+        "look_at must differ from position";
     return false;
   }
   return true;
@@ -204,18 +213,25 @@ bool SceneFromJson(const nlohmann::json& j, SynthScene* s, std::string* error) {
     return false;
   s->family = j.value("family", "tag36h11");
   const std::string movement = j.value("movement", "giant_circle");
-  if (movement == "vault") s->movement = SynthScene::Movement::kVault;
-  else if (movement == "tumble") s->movement = SynthScene::Movement::kTumble;
-  else if (movement == "giant_circle") s->movement = SynthScene::Movement::kGiantCircle;
-  else if (movement == "rings") s->movement = SynthScene::Movement::kRings;
+  if (movement == "vault")
+    s->movement = SynthScene::Movement::kVault;
+  else if (movement == "tumble")
+    s->movement = SynthScene::Movement::kTumble;
+  else if (movement == "giant_circle")
+    s->movement = SynthScene::Movement::kGiantCircle;
+  else if (movement == "rings")
+    s->movement = SynthScene::Movement::kRings;
   else {
     *error = "movement: expected vault, tumble, giant_circle or rings";
     return false;
   }
   const std::string background = j.value("background", "textured");
-  if (background == "plain") s->background = SynthScene::Background::kPlain;
-  else if (background == "textured") s->background = SynthScene::Background::kTextured;
-  else if (background == "cluttered") s->background = SynthScene::Background::kCluttered;
+  if (background == "plain")
+    s->background = SynthScene::Background::kPlain;
+  else if (background == "textured")
+    s->background = SynthScene::Background::kTextured;
+  else if (background == "cluttered")
+    s->background = SynthScene::Background::kCluttered;
   else {
     *error = "background: expected plain, textured or cluttered";
     return false;
@@ -226,8 +242,10 @@ bool SceneFromJson(const nlohmann::json& j, SynthScene* s, std::string* error) {
   if (!ReadNumber(object, "tag_size_m", &s->object_tag_size_m, error) ||
       !ReadNumber(object, "visible_until_s", &s->object_visible_until_s, error))
     return false;
-  if (kind == "frame") s->object = PoleFrame();
-  else if (kind == "cube") s->object = LabCube();
+  if (kind == "frame")
+    s->object = PoleFrame();
+  else if (kind == "cube")
+    s->object = LabCube();
   else if (kind == "points") {
     for (const auto& p : object.value("points", nlohmann::json::array())) {
       ObjectTag t;

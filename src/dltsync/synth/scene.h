@@ -31,11 +31,11 @@ struct SynthCamera {
   int fps_num = 50, fps_den = 1;  // frame rate fps_num / fps_den
   double offset_s = 0.0;
   double rate_ppm = 0.0;
-  double exposure_s = 0.0;      // 0: an instantaneous shutter (no motion blur)
+  double exposure_s = 0.0;  // 0: an instantaneous shutter (no motion blur)
   enum class Scan { kProgressive, kTopFieldFirst, kBottomFieldFirst };
   Scan scan = Scan::kProgressive;
-  double line_time_s = 0.0;     // rolling shutter; 0: global shutter
-  double noise_sigma = 1.0;     // sensor noise, grey levels (of 255)
+  double line_time_s = 0.0;  // rolling shutter; 0: global shutter
+  double noise_sigma = 1.0;  // sensor noise, grey levels (of 255)
   enum class Codec { kH264, kFfv1 };
   Codec codec = Codec::kH264;
   int crf = 18;

@@ -103,8 +103,7 @@ struct VideoReader::Impl {
   }
 
   GrayView Gray() {
-    if (HasLumaPlane(frame->format))
-      return {frame->width, frame->height, frame->linesize[0], frame->data[0]};
+    if (HasLumaPlane(frame->format)) return {frame->width, frame->height, frame->linesize[0], frame->data[0]};
     sws = sws_getCachedContext(sws, frame->width, frame->height, static_cast<AVPixelFormat>(frame->format),
                                frame->width, frame->height, AV_PIX_FMT_GRAY8, SWS_BILINEAR, nullptr, nullptr, nullptr);
     converted.resize(static_cast<size_t>(frame->width) * frame->height);
@@ -213,12 +212,19 @@ bool VideoReader::Next(DecodedFrame* out) {
   switch (m.options.fields) {
     case VideoReaderOptions::Fields::kAuto:
       split = flagged;
-      top_first = m.frame->interlaced_frame ? m.frame->top_field_first
-                                            : m.codec->field_order != AV_FIELD_BB && m.codec->field_order != AV_FIELD_BT;
+      top_first = m.frame->interlaced_frame
+                      ? m.frame->top_field_first
+                      : m.codec->field_order != AV_FIELD_BB && m.codec->field_order != AV_FIELD_BT;
       break;
-    case VideoReaderOptions::Fields::kOff: split = false; break;
-    case VideoReaderOptions::Fields::kTopFirst: split = true, top_first = true; break;
-    case VideoReaderOptions::Fields::kBottomFirst: split = true, top_first = false; break;
+    case VideoReaderOptions::Fields::kOff:
+      split = false;
+      break;
+    case VideoReaderOptions::Fields::kTopFirst:
+      split = true, top_first = true;
+      break;
+    case VideoReaderOptions::Fields::kBottomFirst:
+      split = true, top_first = false;
+      break;
   }
   if (!split) {
     *out = {m.out_index++, time_s, gray, -1};

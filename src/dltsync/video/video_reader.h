@@ -27,24 +27,24 @@ struct VideoReaderOptions {
 };
 
 struct DecodedFrame {
-  int index = 0;       // 0-based decoded frame (or field) index
+  int index = 0;  // 0-based decoded frame (or field) index
   double time_s = 0.0;
-  GrayView gray;       // valid until the next call to Next
+  GrayView gray;          // valid until the next call to Next
   int field_parity = -1;  // -1 progressive; else the field's first full-frame row (0 or 1)
 };
 
 // What the decoding saw, for the user: problems that break naive timing.
 struct DecodeStats {
-  int frames = 0;                 // decoded frames (not fields)
+  int frames = 0;                  // decoded frames (not fields)
   long long container_frames = 0;  // what the container claims, 0 if unknown
-  double nominal_fps = 0.0;       // the stream's average frame rate
-  int repeated_timestamps = 0;    // frames whose pts equals the previous one
-  int timestamp_gaps = 0;         // steps over 1.5 nominal periods (dropped frames)
+  double nominal_fps = 0.0;        // the stream's average frame rate
+  int repeated_timestamps = 0;     // frames whose pts equals the previous one
+  int timestamp_gaps = 0;          // steps over 1.5 nominal periods (dropped frames)
   double min_step_s = 0.0, max_step_s = 0.0;
   bool variable_frame_rate = false;  // steps differ by more than 10% of the median
-  double rotation_deg = 0.0;      // display-matrix rotation metadata
+  double rotation_deg = 0.0;         // display-matrix rotation metadata
   bool interlaced = false;
-  bool truncated = false;         // decoding stopped at a damaged packet
+  bool truncated = false;  // decoding stopped at a damaged packet
   std::string codec_name;
 };
 

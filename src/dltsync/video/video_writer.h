@@ -15,7 +15,7 @@ namespace dltsync {
 struct VideoWriterOptions {
   enum class Codec { kH264, kFfv1 };
   Codec codec = Codec::kH264;
-  int width = 0, height = 0;  // even, for yuv420p
+  int width = 0, height = 0;      // even, for yuv420p
   int fps_num = 50, fps_den = 1;  // frame rate fps_num / fps_den (59.94: 60000 / 1001)
   int crf = 18;                   // H.264 quality: 0 lossless .. 51 worst; 18 is visually lossless
   enum class Scan { kProgressive, kTopFieldFirst, kBottomFieldFirst };
