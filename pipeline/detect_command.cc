@@ -13,6 +13,7 @@
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/video/video_reader.h"
 #include "pipeline/commands.h"
+#include "pipeline/inputs.h"
 #include "pipeline/stages.h"
 
 namespace dltsync {
@@ -24,7 +25,7 @@ struct DetectArgs {
   std::string family = "tag36h11";
   std::string fields = "auto";
   double fps = 0.0;
-  int full_frame_interval = 10;
+  int full_frame_interval = 20;
   bool no_tracking = false;
   float quad_decimate = 2.0f;
   double min_margin = 15.0;
@@ -45,10 +46,7 @@ int RunDetect(const DetectArgs& args) {
   }
   VideoReaderOptions vo;
   vo.fps_override = args.fps;
-  vo.fields = args.fields == "off"   ? VideoReaderOptions::Fields::kOff
-              : args.fields == "tff" ? VideoReaderOptions::Fields::kTopFirst
-              : args.fields == "bff" ? VideoReaderOptions::Fields::kBottomFirst
-                                     : VideoReaderOptions::Fields::kAuto;
+  vo.fields = ParseFields(args.fields);
   const bool tty = isatty(STDERR_FILENO);
   DetectResult result;
   const auto progress = [&](int frames) {

@@ -38,6 +38,13 @@ bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>
   return true;
 }
 
+VideoReaderOptions::Fields ParseFields(const std::string& word) {
+  if (word == "off") return VideoReaderOptions::Fields::kOff;
+  if (word == "tff") return VideoReaderOptions::Fields::kTopFirst;
+  if (word == "bff") return VideoReaderOptions::Fields::kBottomFirst;
+  return VideoReaderOptions::Fields::kAuto;
+}
+
 bool ParseFrameRange(const std::string& text, int* first, int* last) {
   const size_t colon = text.find(':');
   if (colon == std::string::npos) return false;

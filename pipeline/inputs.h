@@ -8,6 +8,7 @@
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
 #include "dltsync/io/uv_csv.h"
+#include "dltsync/video/video_reader.h"
 
 namespace dltsync {
 
@@ -17,6 +18,9 @@ bool LoadCameras(const std::vector<std::string>& uv_paths, const UvCsvOptions& o
                  std::vector<CameraData>* cameras, std::string* error);
 
 bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>* dlts, std::string* error);
+
+// --fields auto|off|tff|bff (CLI11 has checked the word).
+VideoReaderOptions::Fields ParseFields(const std::string& word);
 
 // "A:B" -> [A, B], both included, A <= B, both >= 0.
 bool ParseFrameRange(const std::string& text, int* first, int* last);

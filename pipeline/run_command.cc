@@ -79,10 +79,7 @@ bool DigitiseAll(const RunArgs& args, Digitised* out, std::string* error) {
   tags.detector.threads = 1;  // one video per core instead
   if (!tags.detector.IsValid(error)) return false;
   VideoReaderOptions video;
-  video.fields = args.fields == "off"   ? VideoReaderOptions::Fields::kOff
-                 : args.fields == "tff" ? VideoReaderOptions::Fields::kTopFirst
-                 : args.fields == "bff" ? VideoReaderOptions::Fields::kBottomFirst
-                                        : VideoReaderOptions::Fields::kAuto;
+  video.fields = ParseFields(args.fields);
   const size_t n = args.videos.size();
   out->detections.assign(n, {});
   std::vector<std::string> errors(n);

@@ -24,3 +24,4 @@ dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc LIBS dltsync_det
 dltsync_test(synth_test SOURCES synth/render_test.cc LIBS dltsync_synth dltsync_video dltsync_detect)
 dltsync_test(video_pipeline_test SOURCES e2e/video_pipeline_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(video_pipeline_test dltsync)
+dltsync_test(video_test SOURCES video/video_reader_test.cc LIBS dltsync_video)

@@ -154,7 +154,7 @@ bool VideoWriter::Open(const std::string& path, const VideoWriterOptions& o, std
   return true;
 }
 
-bool VideoWriter::Write(const GrayView& image, std::string* error) {
+bool VideoWriter::Write(const GrayView& image, std::string* error, long long pts) {
   Impl& m = *impl_;
   if (!m.codec || image.width != m.codec->width || image.height != m.codec->height) {
     *error = m.path + ": frame size does not match the video";
@@ -172,6 +172,7 @@ bool VideoWriter::Write(const GrayView& image, std::string* error) {
     for (int p = 1; p < 3; ++p)
       for (int y = 0; y < image.height / 2; ++y)
         std::memset(m.frame->data[p] + static_cast<long>(y) * m.frame->linesize[p], 128, image.width / 2);
+  if (pts >= 0) m.next_pts = pts;
   m.frame->pts = m.next_pts++;
   const int r = avcodec_send_frame(m.codec, m.frame);
   if (r < 0) {

@@ -33,8 +33,10 @@ class VideoWriter {
   VideoWriter& operator=(const VideoWriter&) = delete;
 
   bool Open(const std::string& path, const VideoWriterOptions& options, std::string* error);
-  // Appends the next frame (the image must be width x height).
-  bool Write(const GrayView& image, std::string* error);
+  // Appends the next frame (the image must be width x height), stamped with
+  // pts (in frames of the nominal rate; increasing), or with the previous pts
+  // + 1 when pts < 0. Explicit pts make dropped frames and variable rates.
+  bool Write(const GrayView& image, std::string* error, long long pts = -1);
   // Flushes the encoder and writes the trailer. Called by the destructor too.
   bool Close(std::string* error);
 
