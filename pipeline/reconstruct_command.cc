@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "dltsync/io/atomic_file.h"
+#include "dltsync/io/c3d.h"
 #include "dltsync/io/points_csv.h"
 #include "dltsync/io/report_json.h"
 #include "dltsync/sync/offset_search.h"
@@ -20,15 +21,20 @@ struct ReconstructArgs {
   std::string report_path;
   std::string out_path;
   std::string units = "m";
+  std::string markers_path;
 };
 
 int RunReconstruct(const ReconstructArgs& args) {
   std::string error;
   const std::string ext = std::filesystem::path(args.out_path).extension().string();
-  if (ext != ".csv" && ext != ".trc") {
-    std::cerr << "dltsync reconstruct: --out " << args.out_path
-              << ": give a .csv or .trc file (C3D output is not implemented yet)\n";
+  if (ext != ".csv" && ext != ".trc" && ext != ".c3d") {
+    std::cerr << "dltsync reconstruct: --out " << args.out_path << ": give a .csv, .trc or .c3d file\n";
     return 2;
+  }
+  std::map<std::string, std::string> labels;
+  if (!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &labels, &error)) {
+    std::cerr << "dltsync reconstruct: " << error << "\n";
+    return 1;
   }
   std::vector<CameraData> cameras;
   std::vector<Dlt> dlts;
@@ -53,9 +59,10 @@ int RunReconstruct(const ReconstructArgs& args) {
     return 1;
   }
   const double rate_hz = 1.0 / cameras[reference].frame_period_s;
-  const std::string text =
-      ext == ".csv" ? FormatPointsCsv(samples)
-                    : FormatTrc(samples, rate_hz, args.units, std::filesystem::path(args.out_path).filename().string());
+  const std::string name = std::filesystem::path(args.out_path).filename().string();
+  const std::string text = ext == ".csv"   ? FormatPointsCsv(samples)
+                           : ext == ".trc" ? FormatTrc(samples, rate_hz, args.units, name, labels)
+                                           : FormatC3d(samples, rate_hz, args.units, labels);
   if (!WriteFileAtomically(args.out_path, text, &error)) {
     std::cerr << "dltsync reconstruct: " << error << "\n";
     return 1;
@@ -73,8 +80,9 @@ CommandRunner AddReconstructCommand(CLI::App* app) {
       ->required()
       ->expected(2, 1 << 20);
   app->add_option("--report", args->report_path, "sync report JSON (from dltsync sync)")->required();
-  app->add_option("--out", args->out_path, "points3d .csv or .trc to write")->required();
-  app->add_option("--units", args->units, "object units, written into the TRC header")->default_val("m");
+  app->add_option("--out", args->out_path, "points3d .csv, .trc or .c3d to write")->required();
+  app->add_option("--units", args->units, "object units, written into the TRC and C3D")->default_val("m");
+  app->add_option("--markers", args->markers_path, "marker set JSON: labels for the TRC and C3D");
   return [args] { return RunReconstruct(*args); };
 }
 

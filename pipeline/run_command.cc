@@ -6,6 +6,7 @@
 // stage fails.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -13,7 +14,9 @@
 #include <thread>
 
 #include "dltsync/io/atomic_file.h"
+#include "dltsync/io/c3d.h"
 #include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/html_report.h"
 #include "dltsync/io/points_csv.h"
 #include "dltsync/io/report_json.h"
 #include "dltsync/io/uv_csv.h"
@@ -42,6 +45,7 @@ struct RunArgs {
   int reference = 1;
   int model = 11;
   bool force = false;
+  std::string markers_path;
 };
 
 void AddCommonOptions(CLI::App* app, RunArgs* args) {
@@ -195,11 +199,50 @@ void PrintSummary(const Synchronised& s) {
               s.sync.global_rms_distance, s.object.units.c_str());
 }
 
+// What report.html shows beyond report.json.
+nlohmann::json HtmlData(const Synchronised& s, const nlohmann::json& report,
+                        const std::vector<TrajectorySample>& points, const std::map<std::string, std::string>& labels) {
+  nlohmann::json data = {{"report", report}, {"units", s.object.units}};
+  nlohmann::json calibration = nlohmann::json::array();
+  for (size_t c = 0; c < s.calibration.per_camera.size(); ++c) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (size_t i = 0; i < s.calibration.observations[c].size(); ++i)
+      pts.push_back({{"name", s.calibration.observations[c][i].name},
+                     {"error_px", s.calibration.per_camera[c].reprojection_error_px[i]}});
+    calibration.push_back({{"camera", s.digitised.cameras[c].name}, {"points", pts}});
+  }
+  data["calibration"] = calibration;
+  std::map<std::string, std::pair<double, int>> per_marker;
+  nlohmann::json trajectories = nlohmann::json::object();
+  for (const TrajectorySample& p : points) {
+    auto& [sum_sq, n] = per_marker[p.marker];
+    sum_sq += p.rms_distance * p.rms_distance;
+    ++n;
+    trajectories[p.marker].push_back({p.time_s, p.point_in_world.x(), p.point_in_world.y(), p.point_in_world.z()});
+  }
+  nlohmann::json markers = nlohmann::json::array();
+  for (const auto& [m, acc] : per_marker) {
+    const auto label = labels.find(m);
+    markers.push_back({{"marker", m},
+                       {"label", label == labels.end() ? "" : label->second},
+                       {"points", acc.second},
+                       {"rms_distance", std::sqrt(acc.first / acc.second)}});
+  }
+  data["markers"] = markers;
+  data["trajectories"] = trajectories;
+  return data;
+}
+
 int RunRun(const RunArgs& args) {
   std::string error;
   const fs::path dir(args.out_dir);
   if (fs::exists(dir / "report.json") && !args.force) {
     std::cerr << "dltsync run: " << args.out_dir << " already holds a run; use --force to replace it\n";
+    return 1;
+  }
+  std::map<std::string, std::string> labels;
+  if (!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &labels, &error)) {
+    std::cerr << "dltsync run: " << error << "\n";
     return 1;
   }
   Synchronised s;
@@ -226,10 +269,13 @@ int RunRun(const RunArgs& args) {
   files.emplace_back("dlt.csv", FormatDltCsv(s.calibration.dlts));
   Provenance provenance{g_command_line, args.videos};
   provenance.inputs.push_back(args.object_path);
-  files.emplace_back("report.json", FormatReportJson(s.sync, provenance));
+  const std::string report_json = FormatReportJson(s.sync, provenance);
+  files.emplace_back("report.json", report_json);
   files.emplace_back("points3d.csv", FormatPointsCsv(points));
   const double rate_hz = 1.0 / cameras[s.sync.reference].frame_period_s;
-  files.emplace_back("points3d.trc", FormatTrc(points, rate_hz, s.object.units, "points3d.trc"));
+  files.emplace_back("points3d.trc", FormatTrc(points, rate_hz, s.object.units, "points3d.trc", labels));
+  files.emplace_back("points3d.c3d", FormatC3d(points, rate_hz, s.object.units, labels));
+  files.emplace_back("report.html", FormatHtmlReport(HtmlData(s, nlohmann::json::parse(report_json), points, labels)));
   std::vector<fs::path> written;
   for (const auto& [name, content] : files) {
     if (!WriteFileAtomically((dir / name).string(), content, &error)) {
@@ -268,6 +314,8 @@ CommandRunner AddRunCommand(CLI::App* app) {
   AddCommonOptions(app, args.get());
   app->add_option("--out", args->out_dir, "directory for the results")->required();
   app->add_flag("--force", args->force, "replace a run already in --out");
+  app->add_option("--markers", args->markers_path,
+                  "marker set JSON: labels for the TRC and C3D, {\"tag0\": \"head\", ...}");
   return [args] { return RunRun(*args); };
 }
 

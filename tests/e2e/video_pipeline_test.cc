@@ -48,7 +48,8 @@ class VideoPipeline : public ::testing::Test {
 TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   const fs::path out = dir_ / "run";
   ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "log.txt"), 0);
-  for (const char* f : {"cam1_uv.csv", "cam2_uv.csv", "dlt.csv", "report.json", "points3d.csv", "points3d.trc"})
+  for (const char* f : {"cam1_uv.csv", "cam2_uv.csv", "dlt.csv", "report.json", "points3d.csv", "points3d.trc",
+                        "points3d.c3d", "report.html"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const auto truth = Json(kSamples / "giant_circles" / "truth.json");
   const auto report = Json(out / "report.json");
@@ -82,6 +83,24 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   }
   ASSERT_GT(n, 500);
   EXPECT_LT(std::sqrt(sum_sq / n), 0.004);  // measured 1.1 mm
+  // report.html in a real headless browser (Debian's chromium): its script
+  // ran to the end and shows report.json's numbers.
+  ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "install chromium (scripts/install-deps.sh)";
+  const fs::path dom = dir_ / "dom.html";
+  const std::string chromium =
+      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
+      (dir_ / "chromium-profile").string() + " --dump-dom file://" + (out / "report.html").string() + " > " +
+      dom.string() + " 2> " + (dir_ / "chromium.log").string();
+  ASSERT_EQ(std::system(chromium.c_str()), 0);
+  std::ifstream dom_in(dom);
+  std::stringstream page;
+  page << dom_in.rdbuf();
+  EXPECT_NE(page.str().find("data-status=\"ok\""), std::string::npos) << page.str().substr(0, 2000);
+  char offset_ms[32];
+  std::snprintf(offset_ms, sizeof offset_ms, "id=\"offset-ms\">%.3f<", report["offset_s"].get<double>() * 1e3);
+  EXPECT_NE(page.str().find(offset_ms), std::string::npos) << offset_ms;
+  EXPECT_NE(page.str().find(report["genlock"].get<std::string>() + ": "), std::string::npos);
   // A second run into the same directory needs --force.
   EXPECT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "log2.txt"), 1);
 }

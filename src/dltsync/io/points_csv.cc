@@ -5,6 +5,8 @@
 #include <map>
 #include <set>
 
+#include "dltsync/io/json_file.h"
+
 namespace dltsync {
 
 std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
@@ -22,7 +24,7 @@ std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
 }
 
 std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::string& file_name) {
+                      const std::string& file_name, const std::map<std::string, std::string>& labels) {
   std::set<std::string> marker_set;
   std::map<double, std::map<std::string, const TrajectorySample*>> by_time;
   for (const auto& s : samples) {
@@ -38,7 +40,10 @@ std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame
                 by_time.size(), markers.size(), units.c_str(), frame_rate_hz, by_time.size());
   out += buffer;
   out += "Frame#\tTime";
-  for (const auto& m : markers) out += "\t" + m + "\t\t";
+  for (const auto& m : markers) {
+    const auto label = labels.find(m);
+    out += "\t" + (label == labels.end() ? m : label->second) + "\t\t";
+  }
   out += "\n\t";
   for (size_t i = 0; i < markers.size(); ++i) {
     std::snprintf(buffer, sizeof buffer, "\tX%zu\tY%zu\tZ%zu", i + 1, i + 1, i + 1);
@@ -62,6 +67,28 @@ std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame
     out += "\n";
   }
   return out;
+}
+
+}  // namespace dltsync
+
+namespace dltsync {
+
+bool ReadMarkerSet(const std::string& path, std::map<std::string, std::string>* labels, std::string* error) {
+  labels->clear();
+  nlohmann::json j;
+  if (!ReadJsonFile(path, &j, error)) return false;
+  if (!j.is_object()) {
+    *error = path + ": expected an object of marker names to labels, {\"tag0\": \"head\", ...}";
+    return false;
+  }
+  for (const auto& [marker, label] : j.items()) {
+    if (!label.is_string() || label.get<std::string>().empty()) {
+      *error = path + ": the label of " + marker + " must be a non-empty string";
+      return false;
+    }
+    (*labels)[marker] = label.get<std::string>();
+  }
+  return true;
 }
 
 }  // namespace dltsync

@@ -3,6 +3,7 @@
 // frame, X Y Z per marker; absent markers left blank), at frame_rate_hz.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -12,8 +13,11 @@ namespace dltsync {
 
 std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples);
 
-// marker_labels: label per marker name (empty: the marker names themselves).
+// labels: marker name -> label (markers without one keep their name).
 std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::string& file_name);
+                      const std::string& file_name, const std::map<std::string, std::string>& labels = {});
+
+// The marker set file (interface.md): {"tag0": "head", ...}.
+bool ReadMarkerSet(const std::string& path, std::map<std::string, std::string>* labels, std::string* error);
 
 }  // namespace dltsync

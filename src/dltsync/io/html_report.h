@@ -1,0 +1,22 @@
+// report.html: one self-contained page (no network) showing a run: the R
+// against offset curve of each camera with its fitted hyperbola
+// R^2 = sigma^2 + k^2 (t - t0)^2, the offset and its 95% interval marked;
+// the genlock verdict; per-marker RMS plane distances; the DLT reprojection
+// errors per control point per camera; and the trajectories projected on the
+// x-z and x-y planes. The data is embedded as JSON and drawn as SVG by the
+// page's own script, which sets <body data-status="ok"> when it has drawn
+// everything (or "error: ..." when it failed), so a headless browser can
+// check it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace dltsync {
+
+// data: {"report": <the report.json object>, "calibration": [{"camera", "points":
+// [{"name", "error_px"}]}], "markers": [{"marker", "label", "rms_distance",
+// "points"}], "trajectories": {marker: [[t, x, y, z], ...]}, "units": "m"}.
+std::string FormatHtmlReport(const nlohmann::json& data);
+
+}  // namespace dltsync
