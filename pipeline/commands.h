@@ -18,6 +18,7 @@ CommandRunner AddRenderCommand(CLI::App* app);
 CommandRunner AddDetectCommand(CLI::App* app);
 CommandRunner AddRunCommand(CLI::App* app);
 CommandRunner AddCheckGenlockCommand(CLI::App* app);
+CommandRunner AddTagsCommand(CLI::App* app);
 
 // The command line as typed, for provenance.
 extern std::string g_command_line;

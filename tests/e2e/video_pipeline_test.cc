@@ -148,5 +148,26 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "uv.csv"));
 }
 
+// A printed sheet closes the loop: the SVG rasterised by Chromium, decoded
+// by FFmpeg, read back by libapriltag with the ids it was made for.
+TEST_F(VideoPipeline, TagSheetsDecodeToTheirIds) {
+  const fs::path sheet = dir_ / "sheet.svg";
+  ASSERT_EQ(Dltsync("tags --ids 100:105 --size-mm 50 --out " + sheet.string(), dir_ / "tags.txt"), 0);
+  ASSERT_TRUE(fs::exists(sheet));
+  const fs::path png = dir_ / "sheet.png";
+  const std::string chromium =
+      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
+      (dir_ / "profile").string() + " --window-size=800,1130 --screenshot=" + png.string() + " file://" +
+      sheet.string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(chromium.c_str()), 0);
+  ASSERT_EQ(Dltsync("detect " + png.string() + " --out " + (dir_ / "uv.csv").string(), dir_ / "detect.txt"), 0);
+  std::ifstream in(dir_ / "uv.csv");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  for (int id = 100; id <= 105; ++id)
+    EXPECT_NE(ss.str().find(",tag" + std::to_string(id) + ","), std::string::npos) << id;
+}
+
 }  // namespace
 }  // namespace dltsync
