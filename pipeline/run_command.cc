@@ -20,6 +20,7 @@
 #include "dltsync/io/points_csv.h"
 #include "dltsync/io/report_json.h"
 #include "dltsync/io/uv_csv.h"
+#include "dltsync/sync/drift.h"
 #include "dltsync/sync/offset_search.h"
 #include "dltsync/sync/trajectories.h"
 #include "pipeline/commands.h"
@@ -291,6 +292,9 @@ int RunRun(const RunArgs& args) {
   return 0;
 }
 
+// The shortest window in which check-genlock looks for drift, s.
+constexpr double kMinWindowS = 0.8;
+
 int RunCheckGenlock(const RunArgs& args) {
   std::string error;
   Synchronised s;
@@ -301,10 +305,26 @@ int RunCheckGenlock(const RunArgs& args) {
   const CameraSync* worst = nullptr;
   for (const CameraSync& c : s.sync.cameras)
     if (!c.is_reference && (!worst || std::abs(c.offset_s) > std::abs(worst->offset_s))) worst = &c;
-  std::printf("%s: %s offset %+.3f ms, 95%% interval [%+.3f, %+.3f] ms; %s\n", ToString(s.sync.genlock),
-              worst->name.c_str(), worst->offset_s * 1e3, worst->ci95_s[0] * 1e3, worst->ci95_s[1] * 1e3,
-              s.sync.reason.c_str());
-  return s.sync.genlock == GenlockVerdict::kGenlocked ? 0 : 3;
+  GenlockVerdict verdict = s.sync.genlock;
+  std::string reason = s.sync.reason;
+  // Drift and dropped fields: the offset in windows along the recording.
+  const auto& ref = s.digitised.cameras[s.sync.reference];
+  const int windows = (ref.last_time_s - ref.first_time_s) >= 3 * kMinWindowS ? 3 : 0;
+  std::string drift;
+  if (windows > 0) {
+    const DriftReport d = OffsetsInWindows(s.digitised.cameras, s.calibration.dlts, s.sync, s.options, windows);
+    drift = d.summary;
+    if (d.moves && verdict == GenlockVerdict::kGenlocked) {
+      verdict = GenlockVerdict::kNotGenlocked;
+      reason = "the offset moves along the recording";
+    }
+  } else {
+    drift = "recording too short to look for drift in windows";
+  }
+  std::printf("%s: %s offset %+.3f ms, 95%% interval [%+.3f, %+.3f] ms; %s\n", ToString(verdict), worst->name.c_str(),
+              worst->offset_s * 1e3, worst->ci95_s[0] * 1e3, worst->ci95_s[1] * 1e3, reason.c_str());
+  std::printf("%s\n", drift.c_str());
+  return verdict == GenlockVerdict::kGenlocked ? 0 : 3;
 }
 
 }  // namespace

@@ -1,0 +1,102 @@
+#include "dltsync/sync/drift.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace dltsync {
+namespace {
+
+CameraData Restrict(const CameraData& cam, double t0, double t1) {
+  CameraData out = cam;
+  out.tracks.clear();
+  out.first_time_s = t1;
+  out.last_time_s = t0;
+  for (const Track& t : cam.tracks) {
+    Track kept;
+    kept.marker = t.marker;
+    for (const TrackSample& s : t.samples)
+      if (s.time_s >= t0 && s.time_s <= t1) kept.samples.push_back(s);
+    if (kept.samples.empty()) continue;
+    out.first_time_s = std::min(out.first_time_s, kept.samples.front().time_s);
+    out.last_time_s = std::max(out.last_time_s, kept.samples.back().time_s);
+    out.tracks.push_back(std::move(kept));
+  }
+  return out;
+}
+
+}  // namespace
+
+DriftReport OffsetsInWindows(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
+                             const SyncResult& whole, const SyncOptions& options, int num_windows) {
+  DriftReport report;
+  const int ref = whole.reference;
+  const double a = cameras[ref].first_time_s, b = cameras[ref].last_time_s;
+  const double span = (b - a) / num_windows;
+  SyncOptions window_options = options;
+  window_options.max_offset_s = std::numeric_limits<double>::infinity();
+  for (int w = 0; w < num_windows; ++w) {
+    WindowOffsets win;
+    win.begin_s = a + w * span;
+    win.end_s = a + (w + 1) * span;
+    std::vector<CameraData> restricted;
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      const CameraSync& m = whole.cameras[c];
+      const double margin = 2 * m.frame_period_s;
+      restricted.push_back(Restrict(cameras[c], (win.begin_s - m.offset_s) / m.rate - margin,
+                                    (win.end_s - m.offset_s) / m.rate + margin));
+    }
+    const SyncResult r = FindOffsets(restricted, dlts, window_options);
+    win.ok = r.ok;
+    win.message = r.ok ? "" : r.message;
+    win.cameras = r.cameras;
+    report.windows.push_back(win);
+  }
+  // Does an offset move? Between two windows that pinned it, by more than
+  // their intervals allow and more than the tolerance.
+  std::ostringstream os;
+  os.precision(3);
+  os << std::fixed;
+  double worst_move_s = 0.0;
+  std::string worst_camera;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    if (static_cast<int>(c) == ref) continue;
+    for (size_t i = 0; i < report.windows.size(); ++i)
+      for (size_t j = i + 1; j < report.windows.size(); ++j) {
+        const auto& wi = report.windows[i];
+        const auto& wj = report.windows[j];
+        if (!wi.ok || !wj.ok || !wi.cameras[c].note.empty() || !wj.cameras[c].note.empty()) continue;
+        const CameraSync& x = wi.cameras[c];
+        const CameraSync& y = wj.cameras[c];
+        const bool apart = x.ci95_s[1] < y.ci95_s[0] || y.ci95_s[1] < x.ci95_s[0];
+        const double move = std::abs(x.offset_s - y.offset_s);
+        if (apart && move > options.tolerance_s && move > worst_move_s) {
+          worst_move_s = move;
+          worst_camera = cameras[c].name;
+        }
+      }
+  }
+  os << "offset in " << num_windows << " windows:";
+  for (const auto& w : report.windows) {
+    os << " [" << w.begin_s << "-" << w.end_s << " s:";
+    if (!w.ok) {
+      os << " none]";
+      continue;
+    }
+    for (size_t c = 0; c < w.cameras.size(); ++c)
+      if (static_cast<int>(c) != ref)
+        os << " " << w.cameras[c].name << " " << w.cameras[c].offset_s * 1e3 << " ms"
+           << (w.cameras[c].note.empty() ? "" : "?");
+    os << "]";
+  }
+  report.moves = worst_move_s > 0.0;
+  if (report.moves)
+    os << "; " << worst_camera << "'s offset moves by " << worst_move_s * 1e3
+       << " ms along the recording: a drifting clock, or dropped or repeated fields";
+  else
+    os << "; steady";
+  report.summary = os.str();
+  return report;
+}
+
+}  // namespace dltsync

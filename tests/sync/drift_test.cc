@@ -1,0 +1,46 @@
+#include "dltsync/sync/drift.h"
+
+#include <gtest/gtest.h>
+
+#include "synthetic_motion.h"
+
+namespace dltsync {
+namespace {
+
+std::vector<CameraData> Pair(double rate, const std::vector<Dlt>& dlts) {
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  return {testing::SampleCamera("cam1", dlts[0], motion, {.noise_px = 0.3, .seed = 1}),
+          testing::SampleCamera("cam2", dlts[1], motion, {.offset_s = 0.0, .rate = rate, .noise_px = 0.3, .seed = 2})};
+}
+
+TEST(OffsetsInWindows, GenlockedCamerasAreSteady) {
+  const auto dlts = testing::GymCameras(2);
+  const auto cams = Pair(1.0, dlts);
+  const SyncResult whole = FindOffsets(cams, dlts, {});
+  ASSERT_TRUE(whole.ok);
+  const DriftReport d = OffsetsInWindows(cams, dlts, whole, {}, 3);
+  ASSERT_EQ(d.windows.size(), 3u);
+  for (const auto& w : d.windows) {
+    ASSERT_TRUE(w.ok) << w.message;
+    EXPECT_NEAR(w.cameras[1].offset_s, 0.0, 0.0005);
+  }
+  EXPECT_FALSE(d.moves) << d.summary;
+}
+
+TEST(OffsetsInWindows, ADriftingClockIsSeen) {
+  // 1000 ppm fast: over 10 s cam2's offset moves by 10 ms.
+  const auto dlts = testing::GymCameras(2);
+  const auto cams = Pair(1.0 + 1000e-6, dlts);
+  const SyncResult whole = FindOffsets(cams, dlts, {});
+  ASSERT_TRUE(whole.ok);
+  const DriftReport d = OffsetsInWindows(cams, dlts, whole, {}, 3);
+  ASSERT_TRUE(d.windows.front().ok && d.windows.back().ok);
+  // Window centres at about 1.7, 5 and 8.3 s: offsets of about 1.7 and 8.3 ms.
+  EXPECT_NEAR(d.windows.front().cameras[1].offset_s, 0.0017, 0.0007);
+  EXPECT_NEAR(d.windows.back().cameras[1].offset_s, 0.0083, 0.0007);
+  EXPECT_TRUE(d.moves) << d.summary;
+  EXPECT_NE(d.summary.find("moves"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace dltsync
