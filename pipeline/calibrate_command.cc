@@ -8,6 +8,7 @@
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/interop.h"
 #include "dltsync/io/object_json.h"
 #include "pipeline/commands.h"
 #include "pipeline/inputs.h"
@@ -22,6 +23,7 @@ struct CalibrateArgs {
   std::string out_path;
   std::string frames;
   int model = 11;
+  std::string dltdv;
 };
 
 int RunCalibrate(const CalibrateArgs& args) {
@@ -51,6 +53,15 @@ int RunCalibrate(const CalibrateArgs& args) {
     return 1;
   }
   PrintCalibration(calibration, cameras, object.units);
+  std::vector<double> heights;
+  if (!args.dltdv.empty()) {
+    if (!ParseHeights(args.dltdv, &heights) || (heights.size() != 1 && heights.size() != calibration.dlts.size())) {
+      std::cerr << "dltsync calibrate: --dltdv '" << args.dltdv << "': expected one image height, or one per camera\n";
+      return 2;
+    }
+    for (size_t c = 0; c < calibration.dlts.size(); ++c)
+      calibration.dlts[c] = DltToDltdv(calibration.dlts[c], heights.size() == 1 ? heights[0] : heights[c]);
+  }
   if (!WriteFileAtomically(args.out_path, FormatDltCsv(calibration.dlts), &error)) {
     std::cerr << "dltsync calibrate: " << error << "\n";
     return 1;
@@ -69,6 +80,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
                   "frames A:B to take the control points from (default: all); each point at its median position");
   app->add_option("--model", args->model, "DLT model: 11 (12 and 16, with distortion, are not implemented yet)")
       ->default_val(11);
+  app->add_option("--dltdv", args->dltdv, "write the DLT in DLTdv/Argus's convention; the images' heights, px");
   return [args] { return RunCalibrate(*args); };
 }
 

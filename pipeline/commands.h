@@ -19,6 +19,7 @@ CommandRunner AddDetectCommand(CLI::App* app);
 CommandRunner AddRunCommand(CLI::App* app);
 CommandRunner AddCheckGenlockCommand(CLI::App* app);
 CommandRunner AddTagsCommand(CLI::App* app);
+CommandRunner AddImportCommand(CLI::App* app);
 
 // The command line as typed, for provenance.
 extern std::string g_command_line;

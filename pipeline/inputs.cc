@@ -1,8 +1,10 @@
 #include "pipeline/inputs.h"
 
 #include <iostream>
+#include <sstream>
 
 #include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/interop.h"
 #include "dltsync/io/text_table.h"
 
 namespace dltsync {
@@ -28,14 +30,35 @@ bool LoadCameras(const std::vector<std::string>& uv_paths, const UvCsvOptions& o
   return true;
 }
 
-bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>* dlts, std::string* error) {
+bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>* dlts, std::string* error,
+              const std::vector<double>& dltdv_heights) {
   if (!ReadDltCsv(path, dlts, error)) return false;
   if (dlts->size() != expected_cameras) {
     *error = path + ": holds " + std::to_string(dlts->size()) + " camera columns but " +
-             std::to_string(expected_cameras) + " --uv files were given";
+             std::to_string(expected_cameras) + " cameras were given";
     return false;
   }
+  if (!dltdv_heights.empty()) {
+    if (dltdv_heights.size() != 1 && dltdv_heights.size() != dlts->size()) {
+      *error = "--dltdv: give one image height, or one per camera (" + std::to_string(dlts->size()) + ")";
+      return false;
+    }
+    for (size_t c = 0; c < dlts->size(); ++c)
+      (*dlts)[c] = DltFromDltdv((*dlts)[c], dltdv_heights.size() == 1 ? dltdv_heights[0] : dltdv_heights[c]);
+  }
   return true;
+}
+
+bool ParseHeights(const std::string& text, std::vector<double>* heights) {
+  heights->clear();
+  std::stringstream ss(text);
+  std::string field;
+  while (std::getline(ss, field, ',')) {
+    double h;
+    if (!ParseFiniteDouble(field, &h) || h <= 0) return false;
+    heights->push_back(h);
+  }
+  return !heights->empty();
 }
 
 VideoReaderOptions::Fields ParseFields(const std::string& word) {

@@ -17,7 +17,14 @@ namespace dltsync {
 bool LoadCameras(const std::vector<std::string>& uv_paths, const UvCsvOptions& options,
                  std::vector<CameraData>* cameras, std::string* error);
 
-bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>* dlts, std::string* error);
+// dltdv_heights: empty for a file in dltsync's pixel convention; else the
+// file is in DLTdv's (--dltdv) and these are the image heights, px (one for
+// every camera, or one each).
+bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>* dlts, std::string* error,
+              const std::vector<double>& dltdv_heights = {});
+
+// "1080" or "1080,720" -> heights; false on anything else.
+bool ParseHeights(const std::string& text, std::vector<double>* heights);
 
 // --fields auto|off|tff|bff (CLI11 has checked the word).
 VideoReaderOptions::Fields ParseFields(const std::string& word);

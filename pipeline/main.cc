@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add("run", "decode, digitise, calibrate, synchronise and reconstruct, in one go", dltsync::AddRunCommand);
   add("check-genlock", "are these cameras genlocked? exit 0 yes, 3 no or cannot tell", dltsync::AddCheckGenlockCommand);
   add("tags", "printable AprilTag sheets at true size (SVG)", dltsync::AddTagsCommand);
+  add("import", "digitised data from DLTdv/Argus (xypts) or OpenPose (keypoint JSON)", dltsync::AddImportCommand);
   add("render", "synthetic videos of a scene with known offsets, and their ground truth", dltsync::AddRenderCommand);
   try {
     app.parse(argc, argv);

@@ -22,6 +22,7 @@ struct ReconstructArgs {
   std::string out_path;
   std::string units = "m";
   std::string markers_path;
+  std::string dltdv;
 };
 
 int RunReconstruct(const ReconstructArgs& args) {
@@ -36,11 +37,17 @@ int RunReconstruct(const ReconstructArgs& args) {
     std::cerr << "dltsync reconstruct: " << error << "\n";
     return 1;
   }
+  std::vector<double> heights;
+  if (!args.dltdv.empty() && !ParseHeights(args.dltdv, &heights)) {
+    std::cerr << "dltsync reconstruct: --dltdv '" << args.dltdv << "': expected image heights in px\n";
+    return 2;
+  }
   std::vector<CameraData> cameras;
   std::vector<Dlt> dlts;
   std::vector<CameraMapping> report;
   int reference = 0;
-  if (!LoadCameras(args.uv_paths, {}, &cameras, &error) || !LoadDlts(args.dlt_path, cameras.size(), &dlts, &error) ||
+  if (!LoadCameras(args.uv_paths, {}, &cameras, &error) ||
+      !LoadDlts(args.dlt_path, cameras.size(), &dlts, &error, heights) ||
       !ReadReportMappings(args.report_path, &report, &reference, &error)) {
     std::cerr << "dltsync reconstruct: " << error << "\n";
     return 1;
@@ -83,6 +90,7 @@ CommandRunner AddReconstructCommand(CLI::App* app) {
   app->add_option("--out", args->out_path, "points3d .csv, .trc or .c3d to write")->required();
   app->add_option("--units", args->units, "object units, written into the TRC and C3D")->default_val("m");
   app->add_option("--markers", args->markers_path, "marker set JSON: labels for the TRC and C3D");
+  app->add_option("--dltdv", args->dltdv, "the DLT file is in DLTdv/Argus's convention; the images' heights, px");
   return [args] { return RunReconstruct(*args); };
 }
 

@@ -47,6 +47,7 @@ struct RunArgs {
   int model = 11;
   bool force = false;
   std::string markers_path;
+  std::string dltdv;
 };
 
 void AddCommonOptions(CLI::App* app, RunArgs* args) {
@@ -71,6 +72,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
       ->default_val(0.0005);
   app->add_option("--reference", args->reference, "reference camera, 1-based")->default_val(1);
   app->add_option("--model", args->model, "DLT model: 11 (12 and 16 are not implemented yet)")->default_val(11);
+  app->add_option("--dltdv", args->dltdv, "the --dlt file is in DLTdv/Argus's convention; the images' heights, px");
 }
 
 struct Digitised {
@@ -155,7 +157,12 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
   if (!DigitiseAll(args, &s->digitised, error)) return false;
   const auto& cameras = s->digitised.cameras;
   if (!args.dlt_path.empty()) {
-    if (!LoadDlts(args.dlt_path, cameras.size(), &s->calibration.dlts, error)) return false;
+    std::vector<double> heights;
+    if (!args.dltdv.empty() && !ParseHeights(args.dltdv, &heights)) {
+      *error = "--dltdv '" + args.dltdv + "': expected image heights in px";
+      return false;
+    }
+    if (!LoadDlts(args.dlt_path, cameras.size(), &s->calibration.dlts, error, heights)) return false;
   } else {
     // The object's points must be what the videos show.
     for (const CameraData& cam : cameras) {

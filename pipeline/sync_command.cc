@@ -23,6 +23,7 @@ struct SyncArgs {
   int bootstrap = 400;
   unsigned seed = 1;
   std::string uv_columns = "u,v";
+  std::string dltdv;
 };
 
 void PrintSummary(const SyncResult& r) {
@@ -51,9 +52,15 @@ int RunSync(const SyncArgs& args) {
   }
   uv.u_column = args.uv_columns.substr(0, comma);
   uv.v_column = args.uv_columns.substr(comma + 1);
+  std::vector<double> heights;
+  if (!args.dltdv.empty() && !ParseHeights(args.dltdv, &heights)) {
+    std::cerr << "dltsync sync: --dltdv '" << args.dltdv << "': expected image heights in px, H or H1,H2,...\n";
+    return 2;
+  }
   std::vector<CameraData> cameras;
   std::vector<Dlt> dlts;
-  if (!LoadCameras(args.uv_paths, uv, &cameras, &error) || !LoadDlts(args.dlt_path, cameras.size(), &dlts, &error)) {
+  if (!LoadCameras(args.uv_paths, uv, &cameras, &error) ||
+      !LoadDlts(args.dlt_path, cameras.size(), &dlts, &error, heights)) {
     std::cerr << "dltsync sync: " << error << "\n";
     return 1;
   }
@@ -112,6 +119,8 @@ CommandRunner AddSyncCommand(CLI::App* app) {
       ->default_val(400);
   app->add_option("--seed", args->seed, "seed of the bootstrap")->default_val(1);
   app->add_option("--uv-columns", args->uv_columns, "the CSV columns to read u and v from")->default_val("u,v");
+  app->add_option("--dltdv", args->dltdv,
+                  "the DLT file is in DLTdv/Argus's convention; the images' heights, px (H or H1,H2,...)");
   return [args] { return RunSync(*args); };
 }
 

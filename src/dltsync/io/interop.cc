@@ -1,0 +1,176 @@
+#include "dltsync/io/interop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <regex>
+
+#include "dltsync/io/json_file.h"
+#include "dltsync/io/text_table.h"
+
+namespace dltsync {
+
+// x' = u + 1 and y' = H - v, written into the DLT's numerators.
+Dlt DltToDltdv(const Dlt& d, double h) {
+  Dlt o = d;
+  const auto& L = d.L;
+  o.L[0] = L[0] + L[8], o.L[1] = L[1] + L[9], o.L[2] = L[2] + L[10], o.L[3] = L[3] + 1.0;
+  o.L[4] = h * L[8] - L[4], o.L[5] = h * L[9] - L[5], o.L[6] = h * L[10] - L[6], o.L[7] = h - L[7];
+  return o;
+}
+
+Dlt DltFromDltdv(const Dlt& d, double h) {
+  Dlt o = d;
+  const auto& L = d.L;
+  o.L[0] = L[0] - L[8], o.L[1] = L[1] - L[9], o.L[2] = L[2] - L[10], o.L[3] = L[3] - 1.0;
+  // v = H - y' has the same form as y' = H - v.
+  o.L[4] = h * L[8] - L[4], o.L[5] = h * L[9] - L[5], o.L[6] = h * L[10] - L[6], o.L[7] = h - L[7];
+  return o;
+}
+
+bool ReadXyptsCsv(const std::string& path, const std::vector<double>& heights, double fps,
+                  std::vector<std::vector<DigitisedRow>>* rows, std::string* error) {
+  rows->clear();
+  std::vector<TextRow> table;
+  if (!ReadTextTable(path, &table, error)) return false;
+  if (table.empty()) {
+    *error = path + ": empty file; expected a DLTdv/Argus xypts header (<track>_cam<N>_X,...)";
+    return false;
+  }
+  if (!(fps > 0.0)) {
+    *error = path + ": xypts files carry no times: give the frame rate";
+    return false;
+  }
+  const std::regex column(R"((.+)_cam([0-9]+)_([XY]))");
+  struct Column {
+    std::string track;
+    int camera;
+    bool is_x;
+  };
+  std::vector<Column> columns;
+  int cameras = 0;
+  for (const std::string& h : table.front().fields) {
+    std::smatch m;
+    std::string name = h;
+    name.erase(std::remove(name.begin(), name.end(), '"'), name.end());
+    if (!std::regex_match(name, m, column)) {
+      *error = path + ":1: column '" + h + "' is not <track>_cam<N>_X or _Y";
+      return false;
+    }
+    columns.push_back({m[1], std::stoi(m[2]), m[3] == "X"});
+    cameras = std::max(cameras, columns.back().camera);
+  }
+  if (heights.empty() || (heights.size() != 1 && static_cast<int>(heights.size()) != cameras)) {
+    *error =
+        path + ": give one image height for every camera, or one for all (" + std::to_string(cameras) + " cameras)";
+    return false;
+  }
+  rows->assign(cameras, {});
+  for (size_t r = 1; r < table.size(); ++r) {
+    const auto& f = table[r].fields;
+    if (f.size() != columns.size()) {
+      *error = path + ":" + std::to_string(table[r].line) + ": expected " + std::to_string(columns.size()) + " fields";
+      return false;
+    }
+    const int frame = static_cast<int>(r - 1);
+    std::map<std::pair<int, std::string>, std::pair<double, double>> xy;
+    for (size_t k = 0; k < columns.size(); ++k) {
+      if (f[k] == "NaN" || f[k] == "nan" || f[k].empty()) continue;
+      double value;
+      if (!ParseFiniteDouble(f[k], &value)) {
+        *error = path + ":" + std::to_string(table[r].line) + ": '" + f[k] + "' is not a number or NaN";
+        return false;
+      }
+      auto& p = xy.try_emplace({columns[k].camera, columns[k].track}, NAN, NAN).first->second;
+      (columns[k].is_x ? p.first : p.second) = value;
+    }
+    for (const auto& [key, p] : xy) {
+      if (std::isnan(p.first) || std::isnan(p.second)) continue;
+      const double h = heights.size() == 1 ? heights[0] : heights[key.first - 1];
+      (*rows)[key.first - 1].push_back({frame, frame / fps, key.second, p.first - 1.0, h - p.second});
+    }
+  }
+  return true;
+}
+
+const std::vector<std::string>& Body25Names() {
+  static const std::vector<std::string> names = {
+      "Nose", "Neck",    "RShoulder", "RElbow", "RWrist",  "LShoulder", "LElbow", "LWrist", "MidHip",
+      "RHip", "RKnee",   "RAnkle",    "LHip",   "LKnee",   "LAnkle",    "REye",   "LEye",   "REar",
+      "LEar", "LBigToe", "LSmallToe", "LHeel",  "RBigToe", "RSmallToe", "RHeel"};
+  return names;
+}
+
+const std::vector<std::string>& Body25bNames() {
+  static const std::vector<std::string> names = {
+      "Nose",   "LEye",    "REye",      "LEar",  "REar",    "LShoulder", "RShoulder", "LElbow", "RElbow",
+      "LWrist", "RWrist",  "LHip",      "RHip",  "LKnee",   "RKnee",     "LAnkle",    "RAnkle", "Neck",
+      "Head",   "LBigToe", "LSmallToe", "LHeel", "RBigToe", "RSmallToe", "RHeel"};
+  return names;
+}
+
+bool ReadOpenPoseDirectory(const std::string& dir, double fps, double min_confidence,
+                           const std::vector<std::string>& keypoint_names, std::vector<DigitisedRow>* rows,
+                           std::string* error) {
+  rows->clear();
+  if (!(fps > 0.0)) {
+    *error = dir + ": OpenPose files carry no times: give the frame rate";
+    return false;
+  }
+  const auto& names = keypoint_names.empty() ? Body25Names() : keypoint_names;
+  std::error_code ec;
+  std::vector<std::pair<int, std::string>> files;
+  // OpenPose writes <name>_<frame>_keypoints.json; Pose2Sim's tools <name>.<frame>.json.
+  const std::regex pattern(R"(.*?([0-9]+)(_keypoints)?\.json)");
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    std::smatch m;
+    const std::string name = entry.path().filename().string();
+    if (std::regex_match(name, m, pattern)) files.emplace_back(std::stoi(m[1]), entry.path().string());
+  }
+  if (ec) {
+    *error = dir + ": cannot read the directory (" + ec.message() + ")";
+    return false;
+  }
+  if (files.empty()) {
+    *error = dir + ": no *_<frame>_keypoints.json (or *.<frame>.json) files";
+    return false;
+  }
+  std::sort(files.begin(), files.end());
+  const int first = files.front().first;
+  for (const auto& [number, path] : files) {
+    nlohmann::json j;
+    if (!ReadJsonFile(path, &j, error)) return false;
+    if (!j.contains("people") || !j["people"].is_array()) {
+      *error = path + ": expected {\"people\": [...]}";
+      return false;
+    }
+    const nlohmann::json* best = nullptr;
+    double best_score = -1.0;
+    for (const auto& person : j["people"]) {
+      if (!person.contains("pose_keypoints_2d") || !person["pose_keypoints_2d"].is_array()) continue;
+      double score = 0.0;
+      const auto& k = person["pose_keypoints_2d"];
+      for (size_t i = 2; i < k.size(); i += 3) score += k[i].is_number() ? k[i].get<double>() : 0.0;
+      if (score > best_score) best_score = score, best = &k;
+    }
+    if (best == nullptr) continue;
+    const int frame = number - first;
+    for (size_t i = 0; i + 2 < best->size(); i += 3) {
+      const auto& x = (*best)[i];
+      const auto& y = (*best)[i + 1];
+      const auto& c = (*best)[i + 2];
+      if (!x.is_number() || !y.is_number() || !c.is_number() || c.get<double>() < min_confidence) continue;
+      const size_t index = i / 3;
+      rows->push_back({frame, frame / fps, index < names.size() ? names[index] : "kp" + std::to_string(index),
+                       x.get<double>(), y.get<double>()});
+    }
+  }
+  if (rows->empty()) {
+    *error = dir + ": no keypoint above confidence " + std::to_string(min_confidence);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace dltsync
