@@ -24,4 +24,8 @@ CommandRunner AddImportCommand(CLI::App* app);
 // The command line as typed, for provenance.
 extern std::string g_command_line;
 
+// Every option of a parsed (sub)command with the value it had, defaults
+// included: what a report records as "the options used".
+std::vector<std::pair<std::string, std::string>> OptionsUsed(const CLI::App& app);
+
 }  // namespace dltsync

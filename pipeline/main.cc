@@ -9,7 +9,19 @@
 
 namespace dltsync {
 std::string g_command_line;
+
+std::vector<std::pair<std::string, std::string>> OptionsUsed(const CLI::App& app) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->get_name() == "--help" || o->get_name().empty()) continue;
+    std::string value;
+    for (const std::string& r : o->results()) value += (value.empty() ? "" : " ") + r;
+    if (value.empty()) value = o->get_default_str();
+    out.emplace_back(o->get_name(), value);
+  }
+  return out;
 }
+}  // namespace dltsync
 
 int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) dltsync::g_command_line += (i ? " " : "") + std::string(argv[i]);

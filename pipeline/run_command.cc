@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "dltsync/io/atomic_file.h"
@@ -33,6 +34,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunArgs {
+  const CLI::App* app = nullptr;  // for the options used, in the report
   std::vector<std::string> videos;
   std::string object_path;
   std::string out_dir;
@@ -48,6 +50,9 @@ struct RunArgs {
   bool force = false;
   std::string markers_path;
   std::string dltdv;
+  int fill_gaps = 0;
+  bool smooth = false;
+  std::vector<std::string> calib_videos;
 };
 
 void AddCommonOptions(CLI::App* app, RunArgs* args) {
@@ -56,6 +61,8 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
       ->expected(2, 1 << 20);
   app->add_option("--object", args->object_path, "calibration object JSON (interface.md)")->required();
   app->add_option("--dlt", args->dlt_path, "use these DLTs instead of calibrating from the videos");
+  app->add_option("--calib-video", args->calib_videos,
+                  "calibrate from these videos of the object, one per camera, in order");
   app->add_option("--calib-frames", args->calib_frames,
                   "calibrate from frames A:B (default: every frame, the object standing still)");
   app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
@@ -80,14 +87,14 @@ struct Digitised {
   std::vector<DetectResult> detections;
 };
 
-bool DigitiseAll(const RunArgs& args, Digitised* out, std::string* error) {
+bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Digitised* out, std::string* error) {
   TagTrackerOptions tags;
   tags.detector.family = args.family;
   tags.detector.threads = 1;  // one video per core instead
   if (!tags.detector.IsValid(error)) return false;
   VideoReaderOptions video;
   video.fields = ParseFields(args.fields);
-  const size_t n = args.videos.size();
+  const size_t n = videos.size();
   out->detections.assign(n, {});
   std::vector<std::string> errors(n);
   std::vector<char> ok(n, 0);
@@ -121,7 +128,7 @@ bool DigitiseAll(const RunArgs& args, Digitised* out, std::string* error) {
     CameraData cam;
     DigitisedIssues issues;
     if (!BuildCameraData("cam" + std::to_string(i + 1), out->detections[i].rows, &cam, &issues, error)) {
-      *error = args.videos[i] + ": " + *error;
+      *error = videos[i] + ": " + *error;
       return false;
     }
     out->cameras.push_back(std::move(cam));
@@ -154,7 +161,11 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
              " videos";
     return false;
   }
-  if (!DigitiseAll(args, &s->digitised, error)) return false;
+  if (!args.calib_videos.empty() && (args.calib_videos.size() != args.videos.size() || !args.dlt_path.empty())) {
+    *error = "--calib-video: give one per camera (" + std::to_string(args.videos.size()) + "), and not with --dlt";
+    return false;
+  }
+  if (!DigitiseAll(args, args.videos, &s->digitised, error)) return false;
   const auto& cameras = s->digitised.cameras;
   if (!args.dlt_path.empty()) {
     std::vector<double> heights;
@@ -166,6 +177,7 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
   } else {
     // The object's points must be what the videos show.
     for (const CameraData& cam : cameras) {
+      if (!args.calib_videos.empty()) break;  // checked by the calibration itself
       int seen = 0;
       for (const auto& p : s->object.points) seen += cam.Find(p.name) != nullptr;
       if (seen == 0) {
@@ -175,7 +187,13 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
         return false;
       }
     }
-    if (!CalibrateCameras(s->object, cameras, first, last, &s->calibration, error)) return false;
+    if (!args.calib_videos.empty()) {
+      Digitised calib;
+      if (!DigitiseAll(args, args.calib_videos, &calib, error)) return false;
+      if (!CalibrateCameras(s->object, calib.cameras, first, last, &s->calibration, error)) return false;
+    } else if (!CalibrateCameras(s->object, cameras, first, last, &s->calibration, error)) {
+      return false;
+    }
   }
   s->options.reference = args.reference - 1;
   s->options.max_offset_s = args.max_offset_s;
@@ -262,7 +280,13 @@ int RunRun(const RunArgs& args) {
   std::vector<ClockMapping> mappings;
   for (const CameraSync& c : s.sync.cameras) mappings.push_back({c.offset_s, c.rate});
   const auto splines = FitCameraSplines(cameras, s.options.splines);
-  const auto points = ReconstructTrajectories(cameras, splines, s.calibration.dlts, mappings, s.sync.reference);
+  auto points = ReconstructTrajectories(cameras, splines, s.calibration.dlts, mappings, s.sync.reference);
+  if (args.fill_gaps > 0 || args.smooth) {
+    std::set<double> times;
+    for (const Track& t : cameras[s.sync.reference].tracks)
+      for (const TrackSample& x : t.samples) times.insert(x.time_s);
+    points = FillAndSmooth(points, std::vector<double>(times.begin(), times.end()), args.fill_gaps, args.smooth);
+  }
 
   const bool created = !fs::exists(dir);
   std::error_code ec;
@@ -275,7 +299,7 @@ int RunRun(const RunArgs& args) {
   for (size_t c = 0; c < cameras.size(); ++c)
     files.emplace_back("cam" + std::to_string(c + 1) + "_uv.csv", FormatDetections(s.digitised.detections[c]));
   files.emplace_back("dlt.csv", FormatDltCsv(s.calibration.dlts));
-  Provenance provenance{g_command_line, args.videos};
+  Provenance provenance{g_command_line, args.videos, OptionsUsed(*args.app)};
   provenance.inputs.push_back(args.object_path);
   const std::string report_json = FormatReportJson(s.sync, provenance);
   files.emplace_back("report.json", report_json);
@@ -338,9 +362,14 @@ int RunCheckGenlock(const RunArgs& args) {
 
 CommandRunner AddRunCommand(CLI::App* app) {
   auto args = std::make_shared<RunArgs>();
+  args->app = app;
   AddCommonOptions(app, args.get());
   app->add_option("--out", args->out_dir, "directory for the results")->required();
   app->add_flag("--force", args->force, "replace a run already in --out");
+  app->add_option("--fill-gaps", args->fill_gaps,
+                  "fill 3D gaps of up to N reference frames with the splines (marked filled)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_flag("--smooth", args->smooth, "smooth the 3D trajectories with GCV quintic splines");
   app->add_option("--markers", args->markers_path,
                   "marker set JSON: labels for the TRC and C3D, {\"tag0\": \"head\", ...}");
   return [args] { return RunRun(*args); };
@@ -348,6 +377,7 @@ CommandRunner AddRunCommand(CLI::App* app) {
 
 CommandRunner AddCheckGenlockCommand(CLI::App* app) {
   auto args = std::make_shared<RunArgs>();
+  args->app = app;
   AddCommonOptions(app, args.get());
   return [args] { return RunCheckGenlock(*args); };
 }

@@ -13,6 +13,7 @@ namespace dltsync {
 namespace {
 
 struct SyncArgs {
+  const CLI::App* app = nullptr;  // for the options used, in the report
   std::string dlt_path;
   std::vector<std::string> uv_paths;
   std::string out_path;
@@ -84,7 +85,7 @@ int RunSync(const SyncArgs& args) {
     std::cerr << "dltsync sync: " << result.message << "\n";
     return 1;
   }
-  Provenance provenance{g_command_line, args.uv_paths};
+  Provenance provenance{g_command_line, args.uv_paths, OptionsUsed(*args.app)};
   provenance.inputs.insert(provenance.inputs.begin(), args.dlt_path);
   if (!WriteFileAtomically(args.out_path, FormatReportJson(result, provenance), &error)) {
     std::cerr << "dltsync sync: " << error << "\n";
@@ -98,6 +99,7 @@ int RunSync(const SyncArgs& args) {
 
 CommandRunner AddSyncCommand(CLI::App* app) {
   auto args = std::make_shared<SyncArgs>();
+  args->app = app;
   app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order (at least 2)")
       ->required()

@@ -148,6 +148,52 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "uv.csv"));
 }
 
+// Short gaps in the 3D trajectories filled with the splines, marked filled,
+// land within millimetres of the truth; calibration from separate videos.
+TEST_F(VideoPipeline, FilledGapsAreMarkedAndClose) {
+  const fs::path out = dir_ / "run";
+  const fs::path calib = kSamples / "genlocked";  // the same cameras, filmed again
+  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string() + " --fill-gaps 10 --calib-video " +
+                        (calib / "cam1.mp4").string() + " --calib-video " + (calib / "cam2.mp4").string(),
+                    dir_ / "log.txt"),
+            0);
+  const auto truth = Json(kSamples / "giant_circles" / "truth.json");
+  std::map<long, nlohmann::json> by_time;
+  for (const auto& x : truth["cameras"][0]["samples"])
+    by_time[std::lround(x["time_s"].get<double>() * 1e6)] = x["landmarks"];
+  std::ifstream points(out / "points3d.csv");
+  std::string line;
+  std::getline(points, line);
+  ASSERT_EQ(line, "time_s,marker,x,y,z,rms_distance,filled");
+  int filled = 0;
+  double worst = 0.0;
+  while (std::getline(points, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 7u) << line;
+    if (f[6] != "1") continue;
+    ++filled;
+    const auto it = by_time.find(std::lround(std::stod(f[0]) * 1e6));
+    if (it == by_time.end() || !it->second.contains(f[1])) continue;
+    const auto& p = it->second[f[1]]["xyz"];
+    worst = std::max(worst, std::hypot(std::stod(f[2]) - p[0].get<double>(), std::stod(f[3]) - p[1].get<double>(),
+                                       std::stod(f[4]) - p[2].get<double>()));
+  }
+  EXPECT_GT(filled, 0);
+  EXPECT_LT(worst, 0.01);  // measured 3 mm
+}
+
+TEST_F(VideoPipeline, UnwritableDirectoryExitsOne) {
+  std::ofstream(dir_ / "a_file") << "x";
+  EXPECT_EQ(Dltsync("run " + Videos("genlocked") + " --out " + (dir_ / "a_file" / "run").string(), dir_ / "log.txt"),
+            1);
+  std::ifstream in(dir_ / "log.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("cannot create"), std::string::npos) << ss.str();
+}
+
 // A printed sheet closes the loop: the SVG rasterised by Chromium, decoded
 // by FFmpeg, read back by libapriltag with the ids it was made for.
 TEST_F(VideoPipeline, TagSheetsDecodeToTheirIds) {

@@ -21,7 +21,7 @@ TEST(Dltdv, ConversionMovesTheOriginAndRoundTrips) {
   const Dlt ours = SomeDlt();
   const double h = 720;
   const Dlt theirs = DltToDltdv(ours, h);
-  for (const Eigen::Vector3d p : {Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(-1, 2, 0.5)}) {
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(-1, 2, 0.5)}) {
     const Eigen::Vector2d uv = ours.Project(p), xy = theirs.Project(p);
     EXPECT_NEAR(xy.x(), uv.x() + 1.0, 1e-9);
     EXPECT_NEAR(xy.y(), h - uv.y(), 1e-9);

@@ -14,7 +14,8 @@ struct TrajectorySample {
   std::string marker;
   Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();
   double rms_distance = 0.0;
-  int cameras = 0;  // how many cameras saw it
+  int cameras = 0;      // how many cameras saw it
+  bool filled = false;  // interpolated across a gap, not reconstructed (rms_distance is then NaN)
 };
 
 }  // namespace dltsync

@@ -1,5 +1,6 @@
 #include "dltsync/io/points_csv.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -10,15 +11,22 @@
 namespace dltsync {
 
 std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
-  std::string out = "time_s,marker,x,y,z,rms_distance\n";
+  // A filled column only when gaps were filled: the interface's six columns otherwise.
+  const bool any_filled = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.filled; });
+  std::string out = any_filled ? "time_s,marker,x,y,z,rms_distance,filled\n" : "time_s,marker,x,y,z,rms_distance\n";
   char buffer[160];
   for (const auto& s : samples) {
     std::snprintf(buffer, sizeof buffer, "%.9f,", s.time_s);
     out += buffer;
     out += s.marker;
-    std::snprintf(buffer, sizeof buffer, ",%.6f,%.6f,%.6f,%.6f\n", s.point_in_world.x(), s.point_in_world.y(),
-                  s.point_in_world.z(), s.rms_distance);
+    std::snprintf(buffer, sizeof buffer, ",%.6f,%.6f,%.6f,", s.point_in_world.x(), s.point_in_world.y(),
+                  s.point_in_world.z());
     out += buffer;
+    if (std::isfinite(s.rms_distance)) {
+      std::snprintf(buffer, sizeof buffer, "%.6f", s.rms_distance);
+      out += buffer;
+    }
+    out += any_filled ? (s.filled ? ",1\n" : ",0\n") : "\n";
   }
   return out;
 }

@@ -1,4 +1,6 @@
-// 3D output, points3d.csv (interface.md): header time_s,marker,x,y,z,rms_distance.
+// 3D output, points3d.csv (interface.md): header time_s,marker,x,y,z,rms_distance
+// (and a seventh column, filled 0/1, when gaps were filled; rms_distance is
+// then empty for the filled points).
 // And the same data as OpenSim's TRC (tab-separated, one row per reference
 // frame, X Y Z per marker; absent markers left blank), at frame_rate_hz.
 #pragma once

@@ -68,7 +68,12 @@ std::string FormatReportJson(const SyncResult& r, const Provenance& provenance) 
   if (second)
     for (const auto& [t, rr] : second->curve) curve.push_back({Number(t), Number(rr)});
   j["curve"] = curve;
-  j["provenance"] = {{"version", DLTSYNC_VERSION}, {"command", provenance.command}, {"inputs", provenance.inputs}};
+  nlohmann::json options = nlohmann::json::object();
+  for (const auto& [name, value] : provenance.options) options[name] = value;
+  j["provenance"] = {{"version", DLTSYNC_VERSION},
+                     {"command", provenance.command},
+                     {"inputs", provenance.inputs},
+                     {"options", options}};
   return j.dump(1) + "\n";
 }
 

@@ -11,8 +11,9 @@
 namespace dltsync {
 
 struct Provenance {
-  std::string command;              // the command line as given
-  std::vector<std::string> inputs;  // input files
+  std::string command;                                       // the command line as given
+  std::vector<std::string> inputs;                           // input files
+  std::vector<std::pair<std::string, std::string>> options;  // every option's value, defaults included
 };
 
 std::string FormatReportJson(const SyncResult& result, const Provenance& provenance);

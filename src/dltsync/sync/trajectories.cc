@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <optional>
 
 #include "dltsync/dlt/reconstruct.h"
+#include "dltsync/spline/quintic_spline.h"
 
 namespace dltsync {
 
@@ -32,6 +35,66 @@ std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraDa
       const PointReconstruction r = ReconstructPoint(obs);
       if (!r.ok) continue;
       out.push_back({s.time_s, track.marker, r.point_in_world, r.rms_distance, static_cast<int>(obs.size())});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const TrajectorySample& a, const TrajectorySample& b) {
+    return a.time_s != b.time_s ? a.time_s < b.time_s : a.marker < b.marker;
+  });
+  return out;
+}
+
+std::vector<TrajectorySample> FillAndSmooth(const std::vector<TrajectorySample>& samples,
+                                            const std::vector<double>& frame_times_s, int max_gap_frames, bool smooth) {
+  std::map<std::string, std::vector<const TrajectorySample*>> by_marker;
+  for (const auto& s : samples) by_marker[s.marker].push_back(&s);
+  const auto frame_of = [&](double t) {
+    return static_cast<int>(std::lower_bound(frame_times_s.begin(), frame_times_s.end(), t - 1e-9) -
+                            frame_times_s.begin());
+  };
+  SplineOptions options;
+  if (!smooth) {
+    options.mode = SplineOptions::Mode::kFixedLambda;
+    options.lambda = 0.0;
+  }
+  std::vector<TrajectorySample> out;
+  for (auto& [marker, list] : by_marker) {
+    std::sort(list.begin(), list.end(), [](auto* a, auto* b) { return a->time_s < b->time_s; });
+    size_t begin = 0;
+    while (begin < list.size()) {
+      // A run: consecutive samples at most max_gap_frames frames apart.
+      size_t end = begin + 1;
+      while (end < list.size() && frame_of(list[end]->time_s) - frame_of(list[end - 1]->time_s) <= max_gap_frames + 1)
+        ++end;
+      std::vector<double> t, x[3];
+      for (size_t i = begin; i < end; ++i) {
+        t.push_back(list[i]->time_s);
+        for (int k = 0; k < 3; ++k) x[k].push_back(list[i]->point_in_world(k));
+      }
+      std::optional<QuinticSpline> fit[3];
+      bool ok = t.size() >= 6;
+      for (int k = 0; ok && k < 3; ++k) ok = (fit[k] = QuinticSpline::Fit(t, x[k], options)).has_value();
+      if (!ok) {
+        for (size_t i = begin; i < end; ++i) out.push_back(*list[i]);
+        begin = end;
+        continue;
+      }
+      size_t next = begin;
+      for (int f = frame_of(t.front()); f <= frame_of(t.back()) && f < static_cast<int>(frame_times_s.size()); ++f) {
+        const double time = frame_times_s[f];
+        TrajectorySample s;
+        if (next < end && std::abs(list[next]->time_s - time) < 1e-9) {
+          s = *list[next++];
+        } else {
+          s.time_s = time;
+          s.marker = marker;
+          s.filled = true;
+          s.rms_distance = std::numeric_limits<double>::quiet_NaN();
+        }
+        if (s.filled || smooth)
+          for (int k = 0; k < 3; ++k) s.point_in_world(k) = fit[k]->Evaluate(time);
+        out.push_back(s);
+      }
+      begin = end;
     }
   }
   std::sort(out.begin(), out.end(), [](const TrajectorySample& a, const TrajectorySample& b) {

@@ -25,4 +25,12 @@ std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraDa
                                                       const std::vector<Dlt>& dlts,
                                                       const std::vector<ClockMapping>& mappings, int reference);
 
+// Optional post-processing of the 3D trajectories with the same quintic
+// splines: gaps of up to max_gap_frames reference frames are filled (the new
+// samples marked filled), and with smooth the positions are replaced by a
+// GCV-smoothed spline (otherwise the spline interpolates the points exactly).
+// frame_times_s: the reference camera's frame times, ascending.
+std::vector<TrajectorySample> FillAndSmooth(const std::vector<TrajectorySample>& samples,
+                                            const std::vector<double>& frame_times_s, int max_gap_frames, bool smooth);
+
 }  // namespace dltsync
