@@ -72,9 +72,9 @@ int main(int argc, char** argv) {
     std::printf("rendered %d frames at 1080p in %.1f s (%.1f frames/s, one thread, encoding included)\n", frames, t,
                 frames / t);
   }
-  double decode_s = 1e30, tracked_s = 1e30, full_s = 1e30;
-  long tracked_n = 0, full_n = 0;
-  int tracked_passes = 0, full_passes = 0;
+  double decode_s = 1e30, tracked_s = 1e30, full_s = 1e30, full1_s = 1e30;
+  long tracked_n = 0, full_n = 0, full1_n = 0;
+  int tracked_passes = 0, full_passes = 0, full1_passes = 0;
   for (int rep = 0; rep < 3; ++rep) {
     decode_s = std::min(decode_s, Seconds([&] {
                           VideoReader reader;
@@ -88,11 +88,20 @@ int main(int argc, char** argv) {
     TagTrackerOptions full;
     full.tracking = false;
     full_s = std::min(full_s, Seconds([&] { full_n = DetectAll(path, full, &full_passes); }));
+    // Full frame at full resolution: the accuracy the tracker's regions have.
+    TagTrackerOptions full1 = full;
+    full1.detector.quad_decimate = 1.0f;
+    full1_s = std::min(full1_s, Seconds([&] { full1_n = DetectAll(path, full1, &full1_passes); }));
   }
   std::printf("decode only: %.3f s (%.1f frames/s)\n", decode_s, frames / decode_s);
   std::printf("detect, tracker: %.3f s, %ld detections, %d full-frame passes\n", tracked_s, tracked_n, tracked_passes);
   std::printf("detect, full frame every frame: %.3f s, %ld detections\n", full_s, full_n);
+  std::printf("detect, full frame at full resolution every frame: %.3f s, %ld detections\n", full1_s, full1_n);
   std::printf("ratio detect(tracker) / decode = %.2f\n", tracked_s / decode_s);
+  std::printf(
+      "ratio full-frame at full resolution / tracker = %.2f (detection only: %.2f); recall tracker / it = %.3f\n",
+      full1_s / tracked_s, (full1_s - decode_s) / std::max(1e-9, tracked_s - decode_s),
+      static_cast<double>(tracked_n) / std::max(1L, full1_n));
   std::printf("ratio full-frame / tracker = %.2f (detection only: %.2f); recall tracker / full = %.3f\n",
               full_s / tracked_s, (full_s - decode_s) / std::max(1e-9, tracked_s - decode_s),
               static_cast<double>(tracked_n) / std::max(1L, full_n));

@@ -134,6 +134,25 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
   std::stringstream ss;
   ss << in.rdbuf();
   EXPECT_NE(ss.str().find("none of the object"), std::string::npos) << ss.str();
+  // An object with fewer than 6 of its points in view: the DLT is refused.
+  {
+    const auto object = Json(d / "object.json");
+    nlohmann::json five = object;
+    five["points"] = nlohmann::json::array();
+    for (int i = 0; i < 5; ++i) five["points"].push_back(object["points"][i]);
+    std::ofstream(dir_ / "five.json") << five.dump();
+  }
+  EXPECT_EQ(Dltsync("run " + (d / "cam1.mp4").string() + " " + (d / "cam2.mp4").string() + " --object " +
+                        (dir_ / "five.json").string() + " --out " + out.string(),
+                    dir_ / "log5.txt"),
+            1);
+  EXPECT_FALSE(fs::exists(out));
+  {
+    std::ifstream five_log(dir_ / "log5.txt");
+    std::stringstream text;
+    text << five_log.rdbuf();
+    EXPECT_NE(text.str().find("at least 6"), std::string::npos) << text.str();
+  }
   // A truncated video: what decoded is reported, nothing is written.
   const auto size = fs::file_size(d / "cam1.mp4");
   {
@@ -193,6 +212,29 @@ TEST_F(VideoPipeline, UnwritableDirectoryExitsOne) {
   ss << in.rdbuf();
   EXPECT_NE(ss.str().find("cannot create"), std::string::npos) << ss.str();
 }
+
+// The scenes not committed as videos: rendered here, then run and
+// check-genlock as a user would. Each recovers its true offset to within
+// 1/20 of a frame and is called not genlocked.
+class RenderedScenes : public VideoPipeline, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(RenderedScenes, RunRecoversTheTrueOffset) {
+  const fs::path rendered = dir_ / "scene";
+  ASSERT_EQ(
+      Dltsync("render " + (kSamples / (std::string(GetParam()) + ".json")).string() + " --out " + rendered.string(),
+              dir_ / "render.txt"),
+      0);
+  const auto truth = Json(rendered / "truth.json");
+  const std::string videos = (rendered / "cam1.mp4").string() + " " + (rendered / "cam2.mp4").string() + " --object " +
+                             (rendered / "object.json").string();
+  ASSERT_EQ(Dltsync("run " + videos + " --out " + (dir_ / "run").string(), dir_ / "run.txt"), 0);
+  const auto report = Json(dir_ / "run" / "report.json");
+  const double frame_s = 1.0 / truth["cameras"][1]["fps"].get<double>();
+  EXPECT_NEAR(report["offset_s"].get<double>(), truth["cameras"][1]["offset_s"].get<double>(), frame_s / 20);
+  EXPECT_EQ(Dltsync("check-genlock " + videos, dir_ / "genlock.txt"), 3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, RenderedScenes, ::testing::Values("vault", "tumble", "rings", "mixed_rates"));
 
 // A printed sheet closes the loop: the SVG rasterised by Chromium, decoded
 // by FFmpeg, read back by libapriltag with the ids it was made for.

@@ -17,9 +17,11 @@ struct TagTrackerOptions {
   AprilTagOptions detector;
   // Full-frame pass every this many frames (1: every frame, no tracking gain).
   int full_frame_interval = 20;
-  // Decimation of the full-frame pass; ROI passes run at roi_decimate.
+  // Decimation of the full-frame pass; region passes run at roi_decimate.
+  // Regions at full resolution (1) measure centres better than at 2: on the
+  // giant-circles sample, body tags 0.065 against 0.07-0.09 px RMS.
   float full_frame_decimate = 2.0f;
-  float roi_decimate = 2.0f;
+  float roi_decimate = 1.0f;
   // ROI half-width, in tag sizes, around the prediction (plus the motion).
   double roi_half_width_tags = 1.5;
   // Frames a tag may be missing before its track is dropped.

@@ -103,15 +103,42 @@ Posture Rings(double t, double duration_s) {
   return p;
 }
 
-// Vault: a run-up at 7.5 m/s, take-off at 1.1 s, a flight of one straight
-// somersault, landing; the figure then stands.
-Posture Vault(double t) {
-  const double take_off = 1.1, flight = 0.85;
+// Phases of a movement meet smoothly: over 2 * half_s around a boundary the
+// posture moves from one phase's to the next's (angles and position blended),
+// so that no joint jumps between frames, as none does in a real body.
+Posture Blend(const Posture& a, const Posture& b, double w) {
   Posture p;
-  const double x0 = -7.0 + 7.5 * take_off;
-  if (t < take_off) {
-    const double stride = 2 * kPi * 1.6 * t;
-    p.hip_centre = Eigen::Vector3d(-7.0 + 7.5 * t, 0, 0.95 + 0.04 * std::sin(2 * stride));
+  const auto mix = [w](double x, double y) { return (1 - w) * x + w * y; };
+  p.hip_centre = (1 - w) * a.hip_centre + w * b.hip_centre;
+  p.trunk = mix(a.trunk, b.trunk);
+  for (int s = 0; s < 2; ++s) {
+    p.arm[s] = mix(a.arm[s], b.arm[s]);
+    p.elbow_flex[s] = mix(a.elbow_flex[s], b.elbow_flex[s]);
+    p.thigh[s] = mix(a.thigh[s], b.thigh[s]);
+    p.knee_flex[s] = mix(a.knee_flex[s], b.knee_flex[s]);
+  }
+  return p;
+}
+
+template <typename Before, typename After>
+Posture Across(double t, double boundary, double half_s, Before before, After after) {
+  if (t <= boundary - half_s) return before(t);
+  if (t >= boundary + half_s) return after(t);
+  return Blend(before(t), after(t), Smooth((t - (boundary - half_s)) / (2 * half_s)));
+}
+
+// Vault: a run-up at 7.5 m/s, take-off at 1.1 s, a flight of one straight
+// somersault (0.85 s), a landing that settles into a stand.
+constexpr double kVaultTakeOff = 1.1, kVaultFlight = 0.85;
+constexpr double kTumbleTakeOff = 0.8, kTumbleFlight = 0.72;
+
+Posture Vault(double t) {
+  constexpr double kTakeOff = kVaultTakeOff, kFlight = kVaultFlight;
+  const double x0 = -7.0 + 7.5 * kTakeOff;
+  const auto run = [](double time) {
+    Posture p;
+    const double stride = 2 * kPi * 1.6 * time;
+    p.hip_centre = Eigen::Vector3d(-7.0 + 7.5 * time, 0, 0.95 + 0.04 * std::sin(2 * stride));
     p.trunk = 0.15;
     for (int s = 0; s < 2; ++s) {
       const double phase = s ? kPi : 0.0;
@@ -121,58 +148,76 @@ Posture Vault(double t) {
       p.elbow_flex[s] = -1.3;
     }
     return p;
-  }
-  const double tau = std::min(t - take_off, flight);
-  const double rotation = 2 * kPi * Smooth(tau / flight);
-  p.hip_centre = Eigen::Vector3d(x0 + 4.5 * tau, 0, 0.95 + 4.17 * tau - 4.905 * tau * tau);
-  p.trunk = 0.15 + rotation;
-  for (int s = 0; s < 2; ++s) {
-    p.arm[s] = p.trunk + (t - take_off < flight ? 0.0 : kPi);
-    p.thigh[s] = p.trunk + kPi + 0.1 * std::sin(3 * tau + s);
-  }
-  if (t - take_off > flight) {  // landed: drift to a stand
-    p.trunk = 0.15 * std::exp(-(t - take_off - flight) * 4);
-    for (int s = 0; s < 2; ++s) p.arm[s] = p.trunk + kPi - 2.6, p.thigh[s] = kPi;
-  }
-  return p;
+  };
+  const auto flight = [x0](double time) {
+    Posture p;
+    const double tau = std::clamp(time - kVaultTakeOff, -0.2, kVaultFlight);
+    p.hip_centre = Eigen::Vector3d(x0 + 4.5 * tau, 0, 0.95 + 4.17 * tau - 4.905 * tau * tau);
+    p.trunk = 0.15 + 2 * kPi * Smooth(tau / kFlight);
+    for (int s = 0; s < 2; ++s) {
+      p.arm[s] = p.trunk;  // overhead
+      p.thigh[s] = p.trunk + kPi + 0.1 * std::sin(3 * tau + s);
+    }
+    return p;
+  };
+  const auto landed = [x0](double time) {
+    Posture p;
+    const double after = std::max(0.0, time - kTakeOff - kFlight);
+    p.hip_centre = Eigen::Vector3d(x0 + 4.5 * kFlight + 0.3 * (1 - std::exp(-4 * after)), 0, 0.95);
+    p.trunk = 2 * kPi + 0.15 * std::exp(-4 * after);
+    for (int s = 0; s < 2; ++s) {
+      p.arm[s] = p.trunk + kPi - 2.6;
+      p.thigh[s] = 3 * kPi;
+    }
+    return p;
+  };
+  return Across(t, kTakeOff, 0.08, run,
+                [&](double time) { return Across(time, kTakeOff + kFlight, 0.08, flight, landed); });
 }
 
 // Tumble: an arm swing and knee bend, a tucked back somersault (take-off at
-// 0.8 s, 0.72 s of flight), landing with the arms up.
+// 0.8 s, 0.72 s of flight), a landing that straightens with the arms up.
 Posture Tumble(double t) {
-  const double take_off = 0.8, flight = 0.72;
-  Posture p;
-  if (t < take_off) {
-    const double prep = Smooth(t / take_off);
+  constexpr double kTakeOff = kTumbleTakeOff, kFlight = kTumbleFlight;
+  const auto prepare = [](double time) {
+    Posture p;
+    const double prep = Smooth(time / kTakeOff);
     p.hip_centre = Eigen::Vector3d(0, 0, 0.95 - 0.2 * std::sin(kPi * prep));
     p.trunk = 0.3 * std::sin(kPi * prep);
     for (int s = 0; s < 2; ++s) {
-      p.arm[s] = kPi + 2.8 * prep * prep + 0.02 * s;
+      p.arm[s] = kPi - 0.3 * prep - 1.2 * std::sin(kPi * prep) + 0.02 * s;  // back, then forward and up
       p.thigh[s] = kPi - 0.6 * std::sin(kPi * prep);
       p.knee_flex[s] = 1.2 * std::sin(kPi * prep);
     }
     return p;
-  }
-  const double tau = std::min(t - take_off, flight);
-  const double rotation = -2 * kPi * Smooth(tau / flight);
-  const double tuck = std::sin(kPi * tau / flight);
-  p.hip_centre = Eigen::Vector3d(-1.3 * tau, 0, 0.95 + 3.53 * tau - 4.905 * tau * tau);
-  p.trunk = rotation;
-  for (int s = 0; s < 2; ++s) {
-    p.arm[s] = p.trunk + kPi - 0.3 - 1.5 * tuck;
-    p.thigh[s] = p.trunk + kPi - 2.1 * tuck - 0.03 * s;
-    p.knee_flex[s] = 2.2 * tuck;
-  }
-  if (t - take_off > flight) {
-    const double after = t - take_off - flight;
-    p.trunk = 0.0;
+  };
+  const auto flight = [](double time) {
+    Posture p;
+    const double tau = std::clamp(time - kTumbleTakeOff, 0.0, kTumbleFlight);
+    const double tuck = std::sin(kPi * tau / kFlight);
+    p.hip_centre = Eigen::Vector3d(-1.3 * tau, 0, 0.95 + 3.53 * tau - 4.905 * tau * tau);
+    p.trunk = -2 * kPi * Smooth(tau / kFlight);
     for (int s = 0; s < 2; ++s) {
-      p.arm[s] = kPi - 2.9 + 0.2 * std::sin(2 * after);
-      p.thigh[s] = kPi;
-      p.knee_flex[s] = 0.3 * std::exp(-3 * after);
+      p.arm[s] = p.trunk + kPi - 0.3 - 1.5 * tuck + 0.02 * s;
+      p.thigh[s] = p.trunk + kPi - 2.1 * tuck - 0.03 * s;
+      p.knee_flex[s] = 2.2 * tuck;
     }
-  }
-  return p;
+    return p;
+  };
+  const auto landed = [](double time) {
+    Posture p;
+    const double after = std::max(0.0, time - kTakeOff - kFlight);
+    p.hip_centre = Eigen::Vector3d(-1.3 * kFlight, 0, 0.95 - 0.1 * std::sin(kPi * std::min(after / 0.6, 1.0)));
+    p.trunk = -2 * kPi;
+    for (int s = 0; s < 2; ++s) {
+      p.arm[s] = p.trunk + kPi - 0.3 - 2.6 * Smooth(after / 0.5) + 0.02 * s;
+      p.thigh[s] = p.trunk + kPi - 0.03 * s;
+      p.knee_flex[s] = 0.3 * std::sin(kPi * std::min(after / 0.6, 1.0));
+    }
+    return p;
+  };
+  return Across(t, kTakeOff, 0.06, prepare,
+                [&](double time) { return Across(time, kTakeOff + kFlight, 0.06, flight, landed); });
 }
 
 }  // namespace
