@@ -134,6 +134,28 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
   std::stringstream ss;
   ss << in.rdbuf();
   EXPECT_NE(ss.str().find("none of the object"), std::string::npos) << ss.str();
+  // One video without markers (a camera looking away from everything).
+  {
+    nlohmann::json scene = {
+        {"duration_s", 0.2},
+        {"background", "cluttered"},
+        {"cameras",
+         {{{"size", {320, 240}}, {"focal_px", 300}, {"position", {0, -8, 1.5}}, {"look_at", {0, -20, 1.5}}}}}};
+    std::ofstream(dir_ / "away.json") << scene.dump();
+  }
+  ASSERT_EQ(
+      Dltsync("render " + (dir_ / "away.json").string() + " --out " + (dir_ / "away").string(), dir_ / "away.txt"), 0);
+  EXPECT_EQ(
+      Dltsync("run " + (dir_ / "away" / "cam1.mp4").string() + " " + Videos("genlocked") + " --out " + out.string(),
+              dir_ / "log4.txt"),
+      1);
+  EXPECT_FALSE(fs::exists(out));
+  {
+    std::ifstream away_log(dir_ / "log4.txt");
+    std::stringstream text;
+    text << away_log.rdbuf();
+    EXPECT_NE(text.str().find("no tag36h11 marker found"), std::string::npos) << text.str();
+  }
   // An object with fewer than 6 of its points in view: the DLT is refused.
   {
     const auto object = Json(d / "object.json");
