@@ -29,6 +29,8 @@ struct DetectArgs {
   bool no_tracking = false;
   float quad_decimate = 2.0f;
   double min_margin = 15.0;
+  std::string charuco;
+  std::string aruco;
 };
 
 int RunDetect(const DetectArgs& args) {
@@ -52,7 +54,18 @@ int RunDetect(const DetectArgs& args) {
   const auto progress = [&](int frames) {
     if (tty) std::fprintf(stderr, "\rdetect: frame %d", frames);
   };
-  const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error);
+  CharucoBoardSpec board;
+  if (!args.charuco.empty() && !CharucoBoardSpec::Parse(args.charuco, &board, &error)) {
+    std::cerr << "dltsync detect: --charuco " << error << "\n";
+    return 2;
+  }
+  if (!args.aruco.empty()) board.dictionary = args.aruco;  // markers only
+  if (!args.aruco.empty() && !CharucoDetector(board).ok()) {
+    std::cerr << "dltsync detect: --aruco '" << args.aruco << "': not an OpenCV dictionary (DICT_4X4_50, ...)\n";
+    return 2;
+  }
+  const bool use_aruco = !args.charuco.empty() || !args.aruco.empty();
+  const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr);
   if (tty) std::fprintf(stderr, "\n");
   if (!ok) {
     std::cerr << "dltsync detect: " << error << "; nothing written\n";
@@ -89,6 +102,9 @@ CommandRunner AddDetectCommand(CLI::App* app) {
   app->add_option("--quad-decimate", args->quad_decimate, "decimation of the whole-frame search (1: full resolution)")
       ->check(CLI::Range(1.0, 8.0))
       ->default_val(2.0);
+  app->add_option("--charuco", args->charuco,
+                  "a ChArUco board instead of AprilTags: COLSxROWS:SQUARE_M:MARKER_M:DICT[:inverted]");
+  app->add_option("--aruco", args->aruco, "ArUco markers of this OpenCV dictionary instead of AprilTags");
   app->add_option("--min-margin", args->min_margin, "drop detections with a decision margin below this")
       ->default_val(15.0);
   return [args] { return RunDetect(*args); };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 
 namespace dltsync {
 namespace {
@@ -13,7 +14,8 @@ double Median(std::vector<double> v) {
 }  // namespace
 
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
-                 const std::function<void(int)>& progress, DetectResult* result, std::string* error) {
+                 const std::function<void(int)>& progress, DetectResult* result, std::string* error,
+                 const CharucoBoardSpec* aruco) {
   *result = DetectResult{};
   VideoReader reader;
   if (!reader.Open(media, video, error)) return false;
@@ -22,8 +24,20 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
     *error = "unknown tag family '" + tags.detector.family + "'";
     return false;
   }
+  std::unique_ptr<CharucoDetector> charuco;
+  if (aruco) charuco = std::make_unique<CharucoDetector>(*aruco);
   DecodedFrame frame;
   while (reader.Next(&frame)) {
+    if (charuco) {
+      for (const ArucoPoint& p : charuco->Detect(frame.gray)) {
+        const double v = frame.field_parity < 0 ? p.uv_px.y() : 2.0 * p.uv_px.y() + frame.field_parity;
+        result->rows.push_back({frame.index, frame.time_s, p.name, p.uv_px.x(), v});
+        result->decision_margin.push_back(0.0);
+        result->hamming.push_back(0);
+      }
+      if (progress && frame.index % 10 == 0) progress(frame.index + 1);
+      continue;
+    }
     for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
       // Field rows back to full-frame rows: field row j is frame row 2 j + parity.
       const double v = frame.field_parity < 0 ? d.centre_px.y() : 2.0 * d.centre_px.y() + frame.field_parity;
@@ -46,7 +60,8 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
     return false;
   }
   if (result->rows.empty()) {
-    *error = media + ": no " + tags.detector.family + " marker found in " + std::to_string(s.frames) + " frames";
+    *error = media + ": no " + (aruco ? aruco->dictionary : tags.detector.family) + " marker found in " +
+             std::to_string(s.frames) + " frames";
     return false;
   }
   char line[256];

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dltsync/core/digitised.h"
+#include "dltsync/detect/charuco_detector.h"
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/io/object_json.h"
@@ -24,8 +25,10 @@ struct DetectResult {
   int full_frame_passes = 0, roi_passes = 0;
   std::vector<std::string> warnings;  // what users trip over (VFR, gaps, ...)
 };
+// aruco: when given, ArUco markers and ChArUco corners instead of AprilTags.
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
-                 const std::function<void(int)>& progress, DetectResult* result, std::string* error);
+                 const std::function<void(int)>& progress, DetectResult* result, std::string* error,
+                 const CharucoBoardSpec* aruco = nullptr);
 std::string FormatDetections(const DetectResult& result);
 
 // Calibrates each camera from the object's points: each point at its median

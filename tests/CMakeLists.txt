@@ -1,4 +1,5 @@
 include(GoogleTest)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco)
 
 # dltsync_test(NAME SOURCES... LIBS libs...): one GoogleTest binary, its tests
 # registered with CTest one by one.
@@ -10,6 +11,7 @@ function(dltsync_test name)
   target_compile_definitions(${name} PRIVATE
     DLTSYNC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
     DLTSYNC_BINARY="$<TARGET_FILE:dltsync>")
+  target_include_directories(${name} PRIVATE ${OpenCV_INCLUDE_DIRS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -20,7 +22,8 @@ dltsync_test(realdata_test SOURCES e2e/realdata_test.cc LIBS dltsync_sync dltsyn
 dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io nlohmann_json::nlohmann_json)
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc LIBS dltsync_core)
-dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc LIBS dltsync_detect dltsync_video)
+dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/charuco_test.cc
+             LIBS dltsync_detect dltsync_video opencv_core opencv_imgproc opencv_aruco)
 dltsync_test(synth_test SOURCES synth/render_test.cc LIBS dltsync_synth dltsync_video dltsync_detect)
 dltsync_test(video_pipeline_test SOURCES e2e/video_pipeline_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(video_pipeline_test dltsync)
