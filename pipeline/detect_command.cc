@@ -31,6 +31,7 @@ struct DetectArgs {
   double min_margin = 15.0;
   std::string charuco;
   std::string aruco;
+  std::string overlay;
 };
 
 int RunDetect(const DetectArgs& args) {
@@ -65,7 +66,8 @@ int RunDetect(const DetectArgs& args) {
     return 2;
   }
   const bool use_aruco = !args.charuco.empty() || !args.aruco.empty();
-  const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr);
+  const bool ok =
+      DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr, args.overlay);
   if (tty) std::fprintf(stderr, "\n");
   if (!ok) {
     std::cerr << "dltsync detect: " << error << "; nothing written\n";
@@ -104,6 +106,7 @@ CommandRunner AddDetectCommand(CLI::App* app) {
       ->default_val(2.0);
   app->add_option("--charuco", args->charuco,
                   "a ChArUco board instead of AprilTags: COLSxROWS:SQUARE_M:MARKER_M:DICT[:inverted]");
+  app->add_option("--overlay", args->overlay, "also write an MP4 showing every detection and its track");
   app->add_option("--aruco", args->aruco, "ArUco markers of this OpenCV dictionary instead of AprilTags");
   app->add_option("--min-margin", args->min_margin, "drop detections with a decision margin below this")
       ->default_val(15.0);

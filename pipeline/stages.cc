@@ -2,7 +2,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <map>
 #include <memory>
+#include <opencv2/imgproc.hpp>
+
+#include "dltsync/video/video_writer.h"
 
 namespace dltsync {
 namespace {
@@ -13,9 +19,41 @@ double Median(std::vector<double> v) {
 }
 }  // namespace
 
+// One frame of the overlay video: the frame, its detections, their trails.
+bool DrawOverlay(const DecodedFrame& frame, const DetectResult& result, size_t first_row, const std::string& path,
+                 std::unique_ptr<VideoWriter>* writer, std::map<std::string, std::deque<cv::Point2f>>* trails,
+                 std::string* error) {
+  const int w = frame.gray.width & ~1, h = frame.gray.height & ~1;
+  if (!*writer) {
+    VideoWriterOptions o;
+    o.width = w;
+    o.height = h;
+    o.crf = 23;
+    *writer = std::make_unique<VideoWriter>();
+    if (!(*writer)->Open(path, o, error)) return false;
+  }
+  cv::Mat image(h, w, CV_8UC1);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) image.at<std::uint8_t>(v, u) = frame.gray.at(u, v);
+  for (size_t i = first_row; i < result.rows.size(); ++i) {
+    const DigitisedRow& r = result.rows[i];
+    // Rows are in full-frame coordinates; a field's image is half height.
+    const cv::Point2f p(static_cast<float>(r.u_px),
+                        static_cast<float>(frame.field_parity < 0 ? r.v_px : (r.v_px - frame.field_parity) / 2));
+    auto& trail = (*trails)[r.marker];
+    trail.push_back(p);
+    while (trail.size() > 50) trail.pop_front();
+    for (size_t k = 1; k < trail.size(); ++k) cv::line(image, trail[k - 1], trail[k], cv::Scalar(255), 1);
+    cv::circle(image, p, 6, cv::Scalar(255), 2);
+    cv::circle(image, p, 7, cv::Scalar(0), 1);
+    cv::putText(image, r.marker, p + cv::Point2f(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255), 1);
+  }
+  return (*writer)->Write({w, h, static_cast<int>(image.step), image.data}, error);
+}
+
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error,
-                 const CharucoBoardSpec* aruco) {
+                 const CharucoBoardSpec* aruco, const std::string& overlay_path) {
   *result = DetectResult{};
   VideoReader reader;
   if (!reader.Open(media, video, error)) return false;
@@ -26,8 +64,12 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   }
   std::unique_ptr<CharucoDetector> charuco;
   if (aruco) charuco = std::make_unique<CharucoDetector>(*aruco);
+  std::unique_ptr<VideoWriter> overlay;
+  const std::string overlay_temp = overlay_path + ".partial.mp4";
+  std::map<std::string, std::deque<cv::Point2f>> trails;
   DecodedFrame frame;
   while (reader.Next(&frame)) {
+    const size_t first_row = result->rows.size();
     if (charuco) {
       for (const ArucoPoint& p : charuco->Detect(frame.gray)) {
         const double v = frame.field_parity < 0 ? p.uv_px.y() : 2.0 * p.uv_px.y() + frame.field_parity;
@@ -36,6 +78,8 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
         result->hamming.push_back(0);
       }
       if (progress && frame.index % 10 == 0) progress(frame.index + 1);
+      if (!overlay_path.empty() && !DrawOverlay(frame, *result, first_row, overlay_temp, &overlay, &trails, error))
+        return false;
       continue;
     }
     for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
@@ -46,6 +90,17 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
       result->hamming.push_back(d.hamming);
     }
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);
+    if (!overlay_path.empty() && !DrawOverlay(frame, *result, first_row, overlay_temp, &overlay, &trails, error))
+      return false;
+  }
+  if (overlay) {
+    if (!overlay->Close(error)) return false;
+    std::error_code ec;
+    std::filesystem::rename(overlay_temp, overlay_path, ec);
+    if (ec) {
+      *error = overlay_path + ": " + ec.message();
+      return false;
+    }
   }
   const DecodeStats& s = result->stats = reader.stats();
   result->full_frame_passes = tracker.full_frame_passes();

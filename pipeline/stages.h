@@ -26,9 +26,12 @@ struct DetectResult {
   std::vector<std::string> warnings;  // what users trip over (VFR, gaps, ...)
 };
 // aruco: when given, ArUco markers and ChArUco corners instead of AprilTags.
+// overlay_path: when not empty, an H.264 video of the frames with every
+// detection circled and named and each marker's last second of track drawn,
+// so a user can see what was digitised (written whole, or not at all).
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error,
-                 const CharucoBoardSpec* aruco = nullptr);
+                 const CharucoBoardSpec* aruco = nullptr, const std::string& overlay_path = "");
 std::string FormatDetections(const DetectResult& result);
 
 // Calibrates each camera from the object's points: each point at its median

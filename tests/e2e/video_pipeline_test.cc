@@ -258,6 +258,23 @@ TEST_P(RenderedScenes, RunRecoversTheTrueOffset) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, RenderedScenes, ::testing::Values("vault", "tumble", "rings", "mixed_rates"));
 
+// detect --overlay writes a video of what was digitised, frame for frame.
+TEST_F(VideoPipeline, OverlayVideoHasEveryFrame) {
+  const fs::path overlay = dir_ / "overlay.mp4";
+  ASSERT_EQ(Dltsync("detect " + (kSamples / "genlocked" / "cam1.mp4").string() + " --out " +
+                        (dir_ / "uv.csv").string() + " --overlay " + overlay.string(),
+                    dir_ / "log.txt"),
+            0);
+  ASSERT_TRUE(fs::exists(overlay));
+  EXPECT_FALSE(fs::exists(overlay.string() + ".partial.mp4"));
+  // Its frames decode: detect it in turn (the circles do not hide the tags).
+  ASSERT_EQ(Dltsync("detect " + overlay.string() + " --out " + (dir_ / "uv2.csv").string(), dir_ / "log2.txt"), 0);
+  std::ifstream in(dir_ / "log2.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find(": 150 frames"), std::string::npos) << ss.str();
+}
+
 // A printed sheet closes the loop: the SVG rasterised by Chromium, decoded
 // by FFmpeg, read back by libapriltag with the ids it was made for.
 TEST_F(VideoPipeline, TagSheetsDecodeToTheirIds) {
