@@ -61,6 +61,20 @@ bool ParseHeights(const std::string& text, std::vector<double>* heights) {
   return !heights->empty();
 }
 
+void AddSyncCliOptions(CLI::App* app, SyncCliOptions* o) {
+  app->add_option(
+         "--max-offset", o->max_offset_s,
+         "bound on |offset| of every camera, s (default: all offsets with half of the shorter recording overlapping)")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--rate", o->rate, "fixed: clocks run at the same rate; free: estimate each camera's rate")
+      ->check(CLI::IsMember({"fixed", "free"}))
+      ->default_val("fixed");
+  app->add_option("--tolerance", o->tolerance_s, "genlock tolerance, s")
+      ->check(CLI::NonNegativeNumber)
+      ->default_val(0.0005);
+  app->add_option("--reference", o->reference, "reference camera, 1-based")->default_val(1);
+}
+
 VideoReaderOptions::Fields ParseFields(const std::string& word) {
   if (word == "off") return VideoReaderOptions::Fields::kOff;
   if (word == "tff") return VideoReaderOptions::Fields::kTopFirst;

@@ -2,6 +2,8 @@
 // with the warnings a user should see (duplicated markers left out).
 #pragma once
 
+#include <CLI/CLI.hpp>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,16 @@ bool LoadDlts(const std::string& path, size_t expected_cameras, std::vector<Dlt>
 
 // "1080" or "1080,720" -> heights; false on anything else.
 bool ParseHeights(const std::string& text, std::vector<double>* heights);
+
+// The options sync, run and check-genlock share (interface.md: "run and
+// check-genlock take sync's options"), on one app.
+struct SyncCliOptions {
+  double max_offset_s = std::numeric_limits<double>::infinity();
+  std::string rate = "fixed";
+  double tolerance_s = 0.0005;
+  int reference = 1;  // 1-based
+};
+void AddSyncCliOptions(CLI::App* app, SyncCliOptions* options);
 
 // --fields auto|off|tff|bff (CLI11 has checked the word).
 VideoReaderOptions::Fields ParseFields(const std::string& word);

@@ -42,10 +42,7 @@ struct RunArgs {
   std::string calib_frames;
   std::string family = "tag36h11";
   std::string fields = "auto";
-  double max_offset_s = std::numeric_limits<double>::infinity();
-  std::string rate = "fixed";
-  double tolerance_s = 0.0005;
-  int reference = 1;
+  SyncCliOptions sync;
   int model = 11;
   bool force = false;
   std::string markers_path;
@@ -69,15 +66,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
   app->add_option("--fields", args->fields, "split interlaced video into fields: auto, off, tff, bff")
       ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
       ->default_val("auto");
-  app->add_option("--max-offset", args->max_offset_s, "bound on |offset| of every camera, s")
-      ->check(CLI::PositiveNumber);
-  app->add_option("--rate", args->rate, "fixed or free (estimate each camera's clock rate)")
-      ->check(CLI::IsMember({"fixed", "free"}))
-      ->default_val("fixed");
-  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")
-      ->check(CLI::NonNegativeNumber)
-      ->default_val(0.0005);
-  app->add_option("--reference", args->reference, "reference camera, 1-based")->default_val(1);
+  AddSyncCliOptions(app, &args->sync);
   app->add_option("--model", args->model, "DLT model: 11 (12 and 16 are not implemented yet)")->default_val(11);
   app->add_option("--dltdv", args->dltdv, "the --dlt file is in DLTdv/Argus's convention; the images' heights, px");
 }
@@ -156,9 +145,9 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
     *error = "--calib-frames '" + args.calib_frames + "': expected A:B with 0 <= A <= B";
     return false;
   }
-  if (args.reference < 1 || args.reference > static_cast<int>(args.videos.size())) {
-    *error = "--reference " + std::to_string(args.reference) + ": there are " + std::to_string(args.videos.size()) +
-             " videos";
+  if (args.sync.reference < 1 || args.sync.reference > static_cast<int>(args.videos.size())) {
+    *error = "--reference " + std::to_string(args.sync.reference) + ": there are " +
+             std::to_string(args.videos.size()) + " videos";
     return false;
   }
   if (!args.calib_videos.empty() && (args.calib_videos.size() != args.videos.size() || !args.dlt_path.empty())) {
@@ -195,10 +184,10 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
       return false;
     }
   }
-  s->options.reference = args.reference - 1;
-  s->options.max_offset_s = args.max_offset_s;
-  s->options.free_rate = args.rate == "free";
-  s->options.tolerance_s = args.tolerance_s;
+  s->options.reference = args.sync.reference - 1;
+  s->options.max_offset_s = args.sync.max_offset_s;
+  s->options.free_rate = args.sync.rate == "free";
+  s->options.tolerance_s = args.sync.tolerance_s;
   s->sync = FindOffsets(cameras, s->calibration.dlts, s->options);
   if (!s->sync.ok) {
     *error = s->sync.message;

@@ -17,10 +17,7 @@ struct SyncArgs {
   std::string dlt_path;
   std::vector<std::string> uv_paths;
   std::string out_path;
-  double max_offset_s = std::numeric_limits<double>::infinity();
-  std::string rate = "fixed";
-  double tolerance_s = 0.0005;
-  int reference = 1;
+  SyncCliOptions sync;
   int bootstrap = 400;
   unsigned seed = 1;
   std::string uv_columns = "u,v";
@@ -65,15 +62,16 @@ int RunSync(const SyncArgs& args) {
     std::cerr << "dltsync sync: " << error << "\n";
     return 1;
   }
-  if (args.reference < 1 || args.reference > static_cast<int>(cameras.size())) {
-    std::cerr << "dltsync sync: --reference " << args.reference << ": there are " << cameras.size() << " cameras\n";
+  if (args.sync.reference < 1 || args.sync.reference > static_cast<int>(cameras.size())) {
+    std::cerr << "dltsync sync: --reference " << args.sync.reference << ": there are " << cameras.size()
+              << " cameras\n";
     return 2;
   }
   SyncOptions options;
-  options.reference = args.reference - 1;
-  options.max_offset_s = args.max_offset_s;
-  options.free_rate = args.rate == "free";
-  options.tolerance_s = args.tolerance_s;
+  options.reference = args.sync.reference - 1;
+  options.max_offset_s = args.sync.max_offset_s;
+  options.free_rate = args.sync.rate == "free";
+  options.tolerance_s = args.sync.tolerance_s;
   options.bootstrap_replicates = args.bootstrap;
   options.seed = args.seed;
   if (!options.IsValid(&error)) {
@@ -105,17 +103,7 @@ CommandRunner AddSyncCommand(CLI::App* app) {
       ->required()
       ->expected(2, 1 << 20);
   app->add_option("--out", args->out_path, "sync report JSON to write")->required();
-  app->add_option(
-         "--max-offset", args->max_offset_s,
-         "bound on |offset| of every camera, s (default: all offsets with half of the shorter recording overlapping)")
-      ->check(CLI::PositiveNumber);
-  app->add_option("--rate", args->rate, "fixed: clocks run at the same rate; free: estimate each camera's rate")
-      ->check(CLI::IsMember({"fixed", "free"}))
-      ->default_val("fixed");
-  app->add_option("--tolerance", args->tolerance_s, "genlock tolerance, s")
-      ->check(CLI::NonNegativeNumber)
-      ->default_val(0.0005);
-  app->add_option("--reference", args->reference, "reference camera, 1-based")->default_val(1);
+  AddSyncCliOptions(app, &args->sync);
   app->add_option("--bootstrap", args->bootstrap, "bootstrap replicates for the 95% interval")
       ->check(CLI::Range(50, 100000))
       ->default_val(400);

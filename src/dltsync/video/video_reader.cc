@@ -1,5 +1,7 @@
 #include "dltsync/video/video_reader.h"
 
+#include "dltsync/video/av_error.h"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
@@ -13,13 +15,9 @@ extern "C" {
 #include <vector>
 
 namespace dltsync {
-namespace {
-std::string AvError(int code) {
-  char buffer[AV_ERROR_MAX_STRING_SIZE] = {0};
-  av_strerror(code, buffer, sizeof buffer);
-  return buffer;
-}
 
+using internal::AvError;
+namespace {
 // Pixel formats whose first plane is 8-bit luma, usable as gray directly.
 bool HasLumaPlane(int format) {
   switch (format) {

@@ -1,5 +1,7 @@
 #include "dltsync/video/video_writer.h"
 
+#include "dltsync/video/av_error.h"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
@@ -9,13 +11,8 @@ extern "C" {
 #include <cstring>
 
 namespace dltsync {
-namespace {
-std::string AvError(int code) {
-  char buffer[AV_ERROR_MAX_STRING_SIZE] = {0};
-  av_strerror(code, buffer, sizeof buffer);
-  return buffer;
-}
-}  // namespace
+
+using internal::AvError;
 
 bool VideoWriterOptions::IsValid(std::string* error) const {
   if (width <= 0 || height <= 0 || width % 2 || height % 2) {
