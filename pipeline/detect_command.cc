@@ -79,9 +79,10 @@ int RunDetect(const DetectArgs& args) {
     return 1;
   }
   const DecodeStats& s = result.stats;
-  std::printf("%s: %d frames%s, %zu detections (%d full-frame and %d region passes) -> %s\n", args.media.c_str(),
-              s.frames, s.interlaced ? " (split into fields)" : "", result.rows.size(), result.full_frame_passes,
-              result.roi_passes, args.out_path.c_str());
+  std::printf("%s: %d frames%s, %zu detections", args.media.c_str(), s.frames,
+              s.interlaced ? " (split into fields)" : "", result.rows.size());
+  if (!use_aruco) std::printf(" (%d full-frame and %d region passes)", result.full_frame_passes, result.roi_passes);
+  std::printf(" -> %s\n", args.out_path.c_str());
   return 0;
 }
 

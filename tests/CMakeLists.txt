@@ -16,10 +16,10 @@ function(dltsync_test name)
 endfunction()
 
 dltsync_test(spline_test SOURCES spline/quintic_spline_test.cc spline/track_spline_test.cc LIBS dltsync_spline)
-dltsync_test(sync_test SOURCES sync/offset_search_test.cc sync/drift_test.cc LIBS dltsync_sync)
-dltsync_test(dlt_test SOURCES dlt/calibrate_test.cc LIBS dltsync_dlt dltsync_io)
+dltsync_test(sync_test SOURCES sync/offset_search_test.cc sync/drift_test.cc LIBS dltsync_sync dltsync_synth)
+dltsync_test(dlt_test SOURCES dlt/calibrate_test.cc LIBS dltsync_dlt dltsync_io dltsync_synth)
 dltsync_test(realdata_test SOURCES e2e/realdata_test.cc LIBS dltsync_sync dltsync_io)
-dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io nlohmann_json::nlohmann_json)
+dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io dltsync_synth nlohmann_json::nlohmann_json)
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc LIBS dltsync_core)
 dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/charuco_test.cc

@@ -12,28 +12,19 @@
 
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
+#include "dltsync/synth/scene.h"
 
 namespace dltsync::testing {
 
-// A pinhole camera at centre_in_world looking at target, as a DLT (pixels,
-// OpenCV convention, principal point at the image centre of 1280 x 720).
+// A pinhole camera at centre_in_world looking at target, as a DLT: the
+// renderer's camera model (synth/scene.h), 1280 x 720, principal point at
+// the image centre.
 inline Dlt LookAtDlt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, double focal_px = 1400.0) {
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d cam_from_world;
-  cam_from_world.row(0) = x.transpose();
-  cam_from_world.row(1) = y.transpose();
-  cam_from_world.row(2) = z.transpose();
-  Eigen::Matrix3d k;
-  k << focal_px, 0, 639.5, 0, focal_px, 359.5, 0, 0, 1;
-  Eigen::Matrix<double, 3, 4> rt;
-  rt << cam_from_world, -cam_from_world * centre;
-  Eigen::Matrix<double, 3, 4> p = k * rt;
-  p /= p(2, 3);
-  Dlt dlt;
-  for (int i = 0; i < 11; ++i) dlt.L[i] = p(i / 4, i % 4);
-  return dlt;
+  SynthCamera camera;
+  camera.position = centre;
+  camera.look_at = target;
+  camera.focal_px = focal_px;
+  return camera.TrueDlt();
 }
 
 // Cameras around a high bar at 2.5 m, 7-9 m away.

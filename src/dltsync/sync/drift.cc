@@ -90,11 +90,19 @@ DriftReport OffsetsInWindows(const std::vector<CameraData>& cameras, const std::
     os << "]";
   }
   report.moves = worst_move_s > 0.0;
+  int pinned = 0;
+  for (const auto& w : report.windows) {
+    bool all = w.ok;
+    for (size_t c = 0; all && c < w.cameras.size(); ++c) all = w.cameras[c].is_reference || w.cameras[c].note.empty();
+    pinned += all;
+  }
   if (report.moves)
     os << "; " << worst_camera << "'s offset moves by " << worst_move_s * 1e3
        << " ms along the recording: a drifting clock, or dropped or repeated fields";
-  else
+  else if (pinned >= 2)
     os << "; steady";
+  else
+    os << "; too few windows pin the offset down to tell whether it moves";
   report.summary = os.str();
   return report;
 }
