@@ -1,4 +1,4 @@
-// dltsync calibrate --object OBJECT.json --uv UV1.csv [--uv UV2.csv ...] --out DLT.csv
+// dltsync calibrate --object OBJECT.json --uv UV1.csv [--uv UV2.csv ...] --out DLT.csv [--model 11|12|16|auto]
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -33,10 +33,6 @@ int RunCalibrate(const CalibrateArgs& args) {
     std::cerr << "dltsync calibrate: " << error << "\n";
     return 1;
   }
-  if (args.model != 11) {
-    std::cerr << "dltsync calibrate: --model " << args.model << ": only the 11-parameter DLT is implemented so far\n";
-    return 1;
-  }
   int first = 0, last = std::numeric_limits<int>::max();
   if (!args.frames.empty() && !ParseFrameRange(args.frames, &first, &last)) {
     std::cerr << "dltsync calibrate: --frames '" << args.frames << "': expected A:B with 0 <= A <= B\n";
@@ -48,7 +44,7 @@ int RunCalibrate(const CalibrateArgs& args) {
     return 1;
   }
   CalibrationResult calibration;
-  if (!CalibrateCameras(object, cameras, first, last, &calibration, &error)) {
+  if (!CalibrateCameras(object, cameras, first, last, args.model, &calibration, &error)) {
     std::cerr << "dltsync calibrate: " << error << "\n";
     return 1;
   }
@@ -75,11 +71,10 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
   auto args = std::make_shared<CalibrateArgs>();
   app->add_option("--object", args->object_path, "calibration object JSON (interface.md)")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order")->required();
-  app->add_option("--out", args->out_path, "DLT CSV to write (11 lines, one column per --uv)")->required();
+  app->add_option("--out", args->out_path, "DLT CSV to write (11, 12 or 16 lines by --model, one column per --uv)")->required();
   app->add_option("--frames", args->frames,
                   "frames A:B to take the control points from (default: all); each point at its median position");
-  app->add_option("--model", args->model, "DLT model: 11 (12 and 16, with distortion, are not implemented yet)")
-      ->default_val(11);
+  AddDltModelOption(app, &args->model);
   app->add_option("--dltdv", args->dltdv, "write the DLT in DLTdv/Argus's convention; the images' heights, px");
   return [args] { return RunCalibrate(*args); };
 }

@@ -1,6 +1,7 @@
 #include "pipeline/inputs.h"
 
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "dltsync/io/dlt_csv.h"
@@ -73,6 +74,15 @@ void AddSyncCliOptions(CLI::App* app, SyncCliOptions* o) {
       ->check(CLI::NonNegativeNumber)
       ->default_val(0.0005);
   app->add_option("--reference", o->reference, "reference camera, 1-based")->default_val(1);
+}
+
+void AddDltModelOption(CLI::App* app, int* parameters) {
+  const std::map<std::string, int> models = {{"11", 11}, {"12", 12}, {"16", 16}, {"auto", 0}};
+  app->add_option("--model", *parameters,
+                  "DLT model: 11, 12 (one radial distortion term) or 16 (three radial, two decentering), or auto "
+                  "(per camera, the one that predicts held-out control points best)")
+      ->transform(CLI::CheckedTransformer(models))
+      ->default_str("11");
 }
 
 VideoReaderOptions::Fields ParseFields(const std::string& word) {

@@ -38,6 +38,11 @@ struct SyncCliOptions {
 };
 void AddSyncCliOptions(CLI::App* app, SyncCliOptions* options);
 
+// --model 11|12|16|auto: the DLT that calibrate, run and check-genlock fit
+// (auto: for each camera the one whose held-out error is lowest, see
+// RecommendDltModel). Stored as the parameter count, 0 for auto.
+void AddDltModelOption(CLI::App* app, int* parameters);
+
 // --fields auto|off|tff|bff (CLI11 has checked the word).
 VideoReaderOptions::Fields ParseFields(const std::string& word);
 

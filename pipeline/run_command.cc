@@ -67,7 +67,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
       ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
       ->default_val("auto");
   AddSyncCliOptions(app, &args->sync);
-  app->add_option("--model", args->model, "DLT model: 11 (12 and 16 are not implemented yet)")->default_val(11);
+  AddDltModelOption(app, &args->model);
   app->add_option("--dltdv", args->dltdv, "the --dlt file is in DLTdv/Argus's convention; the images' heights, px");
 }
 
@@ -135,10 +135,6 @@ struct Synchronised {
 };
 
 bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
-  if (args.model != 11) {
-    *error = "--model " + std::to_string(args.model) + ": only the 11-parameter DLT is implemented so far";
-    return false;
-  }
   if (!ReadObjectJson(args.object_path, &s->object, error)) return false;
   int first = 0, last = std::numeric_limits<int>::max();
   if (!args.calib_frames.empty() && !ParseFrameRange(args.calib_frames, &first, &last)) {
@@ -179,8 +175,8 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
     if (!args.calib_videos.empty()) {
       Digitised calib;
       if (!DigitiseAll(args, args.calib_videos, &calib, error)) return false;
-      if (!CalibrateCameras(s->object, calib.cameras, first, last, &s->calibration, error)) return false;
-    } else if (!CalibrateCameras(s->object, cameras, first, last, &s->calibration, error)) {
+      if (!CalibrateCameras(s->object, calib.cameras, first, last, args.model, &s->calibration, error)) return false;
+    } else if (!CalibrateCameras(s->object, cameras, first, last, args.model, &s->calibration, error)) {
       return false;
     }
   }
@@ -205,7 +201,9 @@ void PrintSummary(const Synchronised& s) {
   }
   std::printf("genlock: %s: %s\n", ToString(s.sync.genlock), s.sync.reason.c_str());
   if (!s.calibration.per_camera.empty()) {
-    std::printf("DLT: reprojection RMS");
+    std::printf("DLT parameters");
+    for (const Dlt& d : s.calibration.dlts) std::printf(" %d", d.parameter_count());
+    std::printf("; reprojection RMS");
     for (const auto& c : s.calibration.per_camera) std::printf(" %.3f", c.rms_reprojection_px);
     std::printf(" px; DLT error %.4f %s over %d points\n", s.calibration.dlt_error.rms_error, s.object.units.c_str(),
                 s.calibration.dlt_error.points_used);
@@ -224,7 +222,17 @@ nlohmann::json HtmlData(const Synchronised& s, const nlohmann::json& report,
     for (size_t i = 0; i < s.calibration.observations[c].size(); ++i)
       pts.push_back({{"name", s.calibration.observations[c][i].name},
                      {"error_px", s.calibration.per_camera[c].reprojection_error_px[i]}});
-    calibration.push_back({{"camera", s.digitised.cameras[c].name}, {"points", pts}});
+    nlohmann::json models = nlohmann::json::array();
+    for (const DltModelAssessment& m : s.calibration.models[c])
+      if (m.calibration.ok())
+        models.push_back({{"parameters", m.parameters},
+                          {"rms_reprojection_px", m.calibration.rms_reprojection_px},
+                          {"rms_held_out_px", m.rms_held_out_px}});
+    calibration.push_back({{"camera", s.digitised.cameras[c].name},
+                           {"parameters", s.calibration.dlts[c].parameter_count()},
+                           {"recommended", s.calibration.recommended[c]},
+                           {"models", models},
+                           {"points", pts}});
   }
   data["calibration"] = calibration;
   std::map<std::string, std::pair<double, int>> per_marker;

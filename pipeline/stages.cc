@@ -158,7 +158,7 @@ std::string FormatDetections(const DetectResult& r) {
 }
 
 bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraData>& cameras, int first, int last,
-                      CalibrationResult* result, std::string* error) {
+                      int parameters, CalibrationResult* result, std::string* error) {
   *result = CalibrationResult{};
   for (const CameraData& cam : cameras) {
     std::vector<ControlPointObservation> points;
@@ -170,7 +170,10 @@ bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraD
         if (s.frame >= first && s.frame <= last) u.push_back(s.u_px), v.push_back(s.v_px);
       if (!u.empty()) points.push_back({p.name, p.xyz, {Median(u), Median(v)}});
     }
-    const DltCalibration cal = CalibrateDlt(points);
+    std::vector<DltModelAssessment> models = AssessDltModels(points);
+    const int recommended = RecommendDltModel(models);
+    const int used = parameters == 0 && recommended != 0 ? recommended : (parameters == 0 ? 11 : parameters);
+    const DltCalibration& cal = models[used == 11 ? 0 : used == 12 ? 1 : 2].calibration;
     if (!cal.ok()) {
       *error = cam.name + ": " + cal.message + " (" + std::to_string(points.size()) + " of the object's " +
                std::to_string(object.points.size()) + " points were seen)";
@@ -178,6 +181,8 @@ bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraD
     }
     result->dlts.push_back(cal.dlt);
     result->per_camera.push_back(cal);
+    result->models.push_back(std::move(models));
+    result->recommended.push_back(recommended);
     result->observations.push_back(points);
   }
   if (result->dlts.size() >= 2) result->dlt_error = ComputeDltError(result->dlts, result->observations);
@@ -188,9 +193,21 @@ void PrintCalibration(const CalibrationResult& r, const std::vector<CameraData>&
   for (size_t c = 0; c < r.per_camera.size(); ++c) {
     const DltCalibration& cal = r.per_camera[c];
     const auto worst = std::max_element(cal.reprojection_error_px.begin(), cal.reprojection_error_px.end());
-    std::printf("%s: %zu control points, reprojection RMS %.3f px (worst %s %.3f px)\n", cameras[c].name.c_str(),
-                r.observations[c].size(), cal.rms_reprojection_px,
+    std::printf("%s: %zu control points; model: reprojection RMS, held-out RMS (px)\n", cameras[c].name.c_str(),
+                r.observations[c].size());
+    for (const DltModelAssessment& m : r.models[c]) {
+      const bool used = m.parameters == r.dlts[c].parameter_count();
+      if (m.calibration.ok())
+        std::printf("  %2d: %.3f, %.3f%s%s\n", m.parameters, m.calibration.rms_reprojection_px, m.rms_held_out_px,
+                    m.parameters == r.recommended[c] ? "  recommended" : "", used ? "  used" : "");
+      else
+        std::printf("  %2d: %s\n", m.parameters, m.calibration.message.c_str());
+    }
+    std::printf("  worst point under the DLT used: %s %.3f px\n",
                 r.observations[c][worst - cal.reprojection_error_px.begin()].name.c_str(), *worst);
+    if (r.recommended[c] != 0 && r.recommended[c] != r.dlts[c].parameter_count())
+      std::printf("  note: the held-out errors favour the %d-parameter DLT here (--model %d)\n", r.recommended[c],
+                  r.recommended[c]);
   }
   if (r.dlts.size() >= 2)
     std::printf("DLT error (control points reconstructed from all cameras): %.4f %s RMS over %d points\n",

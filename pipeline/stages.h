@@ -35,16 +35,23 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
 std::string FormatDetections(const DetectResult& result);
 
 // Calibrates each camera from the object's points: each point at its median
-// position over frames [first, last]. Fails (with a message naming the
-// camera) when a camera sees too few or degenerate points.
+// position over frames [first, last], with the DLT of `parameters` (11, 12,
+// 16; 0: the model RecommendDltModel picks for that camera). Every model is
+// assessed on the way (reprojection and held-out errors), for the report.
+// Fails (with a message naming the camera) when a camera sees too few or
+// degenerate points.
 struct CalibrationResult {
   std::vector<Dlt> dlts;
   std::vector<DltCalibration> per_camera;
+  std::vector<std::vector<DltModelAssessment>> models;  // per camera: 11, 12, 16
+  std::vector<int> recommended;                         // per camera, parameters
   std::vector<std::vector<ControlPointObservation>> observations;
   DltErrorReport dlt_error;
 };
 bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraData>& cameras, int first, int last,
-                      CalibrationResult* result, std::string* error);
+                      int parameters, CalibrationResult* result, std::string* error);
+// Per camera: the points, each model's reprojection and held-out RMS, the
+// one recommended and the one used; then the DLT error.
 void PrintCalibration(const CalibrationResult& result, const std::vector<CameraData>& cameras,
                       const std::string& units);
 

@@ -75,7 +75,11 @@ struct Sampling {
   std::uint32_t seed = 1;
 };
 
-inline CameraData SampleCamera(const std::string& name, const Dlt& dlt, const Motion& motion, const Sampling& s) {
+// Where a camera sees a world point, px.
+using Projection = std::function<Eigen::Vector2d(const Eigen::Vector3d&)>;
+
+inline CameraData SampleCamera(const std::string& name, const Projection& project, const Motion& motion,
+                               const Sampling& s) {
   std::mt19937 rng(s.seed);
   std::normal_distribution<double> noise(0.0, s.noise_px);
   std::vector<DigitisedRow> rows;
@@ -84,7 +88,7 @@ inline CameraData SampleCamera(const std::string& name, const Dlt& dlt, const Mo
     const double t = f / s.fps;
     const double t_true = s.rate * t + s.offset_s;
     for (int m = 0; m < kNumLandmarks; ++m) {
-      const Eigen::Vector2d uv = dlt.Project(motion(m, t_true));
+      const Eigen::Vector2d uv = project(motion(m, t_true));
       rows.push_back({f, t, "tag" + std::to_string(m), uv.x() + (s.noise_px > 0 ? noise(rng) : 0.0),
                       uv.y() + (s.noise_px > 0 ? noise(rng) : 0.0)});
     }
@@ -94,6 +98,11 @@ inline CameraData SampleCamera(const std::string& name, const Dlt& dlt, const Mo
   std::string error;
   BuildCameraData(name, rows, &cam, &issues, &error);
   return cam;
+}
+
+inline CameraData SampleCamera(const std::string& name, const Dlt& dlt, const Motion& motion, const Sampling& s) {
+  return SampleCamera(
+      name, [&dlt](const Eigen::Vector3d& x) { return dlt.Project(x); }, motion, s);
 }
 
 }  // namespace dltsync::testing

@@ -90,7 +90,9 @@ TEST_P(Pose2SimShift, IntervalCoversTheKnownOffset) {
   EXPECT_NEAR(c.offset_s, truth, 3.0 / 60) << "within 3 frames";
   EXPECT_LE(c.ci95_s[0], truth);
   EXPECT_GE(c.ci95_s[1], truth);
-  if (k == 0) EXPECT_NE(r.genlock, GenlockVerdict::kNotGenlocked) << r.reason;
+  if (k == 0) {
+    EXPECT_NE(r.genlock, GenlockVerdict::kNotGenlocked) << r.reason;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(DroppedFrames, Pose2SimShift, ::testing::Values(0, 7, 20));

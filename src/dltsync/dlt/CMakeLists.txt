@@ -1,2 +1,2 @@
 add_library(dltsync_dlt calibrate.cc reconstruct.cc)
-target_link_libraries(dltsync_dlt PUBLIC dltsync_core)
+target_link_libraries(dltsync_dlt PUBLIC dltsync_core PRIVATE Ceres::ceres)

@@ -1,10 +1,64 @@
 #include "dltsync/dlt/calibrate.h"
 
+#include <ceres/ceres.h>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <sstream>
 
 namespace dltsync {
+namespace {
+
+// One control point's reprojection residual in normalised coordinates, for
+// the DLT with distortion: p[0..10] are L1..L11 of the normalised problem,
+// d the kTerms distortion terms (1 or 5).
+template <int kTerms>
+struct ReprojectionCost {
+  Eigen::Vector3d x;   // normalised world point
+  Eigen::Vector2d uv;  // normalised observed image point
+  template <typename T>
+  bool operator()(const T* p, const T* d, T* residual) const {
+    const T w = p[8] * x.x() + p[9] * x.y() + p[10] * x.z() + T(1.0);
+    const T u_ideal = (p[0] * x.x() + p[1] * x.y() + p[2] * x.z() + p[3]) / w;
+    const T v_ideal = (p[4] * x.x() + p[5] * x.y() + p[6] * x.z() + p[7]) / w;
+    T all_terms[5] = {d[0], T(0.0), T(0.0), T(0.0), T(0.0)};
+    if constexpr (kTerms == 5)
+      for (int k = 1; k < 5; ++k) all_terms[k] = d[k];
+    T u, v;
+    DltDistort(p, all_terms, kTerms, u_ideal, v_ideal, &u, &v);
+    residual[0] = u - uv.x();
+    residual[1] = v - uv.y();
+    return true;
+  }
+};
+
+// Refines the normalised DLT l (11) and distortion terms d (terms) by
+// Levenberg-Marquardt on the reprojection error. Returns false when the
+// solver does not converge.
+bool RefineWithDistortion(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector2d>& uv, int terms,
+                          double* l, double* d) {
+  ceres::Problem problem;
+  for (size_t i = 0; i < x.size(); ++i) {
+    ceres::CostFunction* cost = nullptr;
+    if (terms == 1)
+      cost = new ceres::AutoDiffCostFunction<ReprojectionCost<1>, 2, 11, 1>(new ReprojectionCost<1>{x[i], uv[i]});
+    else
+      cost = new ceres::AutoDiffCostFunction<ReprojectionCost<5>, 2, 11, 5>(new ReprojectionCost<5>{x[i], uv[i]});
+    problem.AddResidualBlock(cost, nullptr, l, d);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 200;
+  options.function_tolerance = 1e-14;
+  options.gradient_tolerance = 1e-14;
+  options.parameter_tolerance = 1e-12;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  return summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
+}
+
+}  // namespace
 
 const char* ToString(DltCalibration::Status status) {
   switch (status) {
@@ -25,9 +79,18 @@ const char* ToString(DltCalibration::Status status) {
 DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, const CalibrateOptions& options) {
   DltCalibration result;
   const int n = static_cast<int>(points.size());
-  if (n < 6) {
+  const int parameters = options.parameters;
+  if (parameters != 11 && parameters != 12 && parameters != 16) {
+    result.status = DltCalibration::Status::kDegenerate;
+    result.message = "unknown DLT model " + std::to_string(parameters) + "; the models are 11, 12 and 16";
+    return result;
+  }
+  const int terms = parameters - 11;
+  const int min_points = parameters / 2 + 1;  // more equations than unknowns
+  if (n < min_points) {
     result.status = DltCalibration::Status::kTooFewPoints;
-    result.message = "the DLT needs at least 6 control points, got " + std::to_string(n);
+    result.message = "the " + std::to_string(parameters) + "-parameter DLT needs at least " +
+                     std::to_string(min_points) + " control points, got " + std::to_string(n);
     return result;
   }
 
@@ -92,7 +155,21 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, 
     result.message = "the control points do not determine the 11 DLT coefficients";
     return result;
   }
-  const Eigen::VectorXd l = svd.solve(b);
+  Eigen::VectorXd l = svd.solve(b);
+  double d_normalised[5] = {0, 0, 0, 0, 0};
+  if (terms > 0) {
+    std::vector<Eigen::Vector3d> x(n);
+    std::vector<Eigen::Vector2d> uv(n);
+    for (int i = 0; i < n; ++i) {
+      x[i] = s3 * (points[i].point_in_world - centroid);
+      uv[i] = s2 * (points[i].uv_px - centroid_uv);
+    }
+    if (!RefineWithDistortion(x, uv, terms, l.data(), d_normalised)) {
+      result.status = DltCalibration::Status::kDegenerate;
+      result.message = "the " + std::to_string(parameters) + "-parameter DLT did not converge";
+      return result;
+    }
+  }
   Eigen::Matrix<double, 3, 4> p_normalised;
   p_normalised << l(0), l(1), l(2), l(3), l(4), l(5), l(6), l(7), l(8), l(9), l(10), 1.0;
   Eigen::Matrix<double, 3, 4> p = t2.inverse() * p_normalised * t3;
@@ -103,6 +180,11 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, 
   }
   p /= p(2, 3);
   for (int k = 0; k < 11; ++k) result.dlt.L[k] = p(k / 4, k % 4);
+  // Normalised image coordinates are s2 (u - centroid): a term of degree n
+  // in r scales by s2^n (the distortion centre maps with the similarity).
+  result.dlt.distortion_terms = terms;
+  const double scale[5] = {s2 * s2, std::pow(s2, 4), std::pow(s2, 6), s2, s2};
+  for (int k = 0; k < terms; ++k) result.dlt.D[k] = d_normalised[k] * scale[k];
 
   double sum_sq = 0.0;
   for (const auto& pt : points) {
@@ -145,6 +227,45 @@ DltErrorReport ComputeDltError(const std::vector<Dlt>& dlts,
   }
   if (report.points_used > 0) report.rms_error = std::sqrt(sum_sq / report.points_used);
   return report;
+}
+
+}  // namespace dltsync
+
+namespace dltsync {
+
+std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointObservation>& points,
+                                                const CalibrateOptions& options) {
+  std::vector<DltModelAssessment> models;
+  for (int parameters : {11, 12, 16}) {
+    DltModelAssessment m;
+    m.parameters = parameters;
+    CalibrateOptions o = options;
+    o.parameters = parameters;
+    m.calibration = CalibrateDlt(points, o);
+    if (m.calibration.ok()) {
+      double sum_sq = 0.0;
+      std::vector<ControlPointObservation> others(points.begin() + 1, points.end());
+      for (size_t i = 0; i < points.size(); ++i) {
+        if (i > 0) others[i - 1] = points[i - 1];  // others = points without point i
+        const DltCalibration held_out = CalibrateDlt(others, o);
+        if (!held_out.ok()) continue;
+        sum_sq += (held_out.dlt.Project(points[i].point_in_world) - points[i].uv_px).squaredNorm();
+        ++m.held_out_points;
+      }
+      if (m.held_out_points > 0) m.rms_held_out_px = std::sqrt(sum_sq / m.held_out_points);
+    }
+    models.push_back(m);
+  }
+  return models;
+}
+
+int RecommendDltModel(const std::vector<DltModelAssessment>& models) {
+  const DltModelAssessment* best = nullptr;
+  for (const DltModelAssessment& m : models) {
+    if (!m.calibration.ok() || m.held_out_points == 0) continue;
+    if (best == nullptr || m.rms_held_out_px < 0.9 * best->rms_held_out_px) best = &m;
+  }
+  return best ? best->parameters : 0;
 }
 
 }  // namespace dltsync

@@ -1,12 +1,19 @@
 // DLT calibration of one camera from control points of known 3D position.
 //
-// Solves, by linear least squares, the 2 equations per point
+// The 11-parameter DLT solves, by linear least squares, the 2 equations per
+// point
 //   L1 x + L2 y + L3 z + L4 - u (L9 x + L10 y + L11 z) = u
 //   L5 x + L6 y + L7 z + L8 - v (L9 x + L10 y + L11 z) = v
 // (L12 = 1) in coordinates normalised for conditioning (Hartley 1997: centroid
 // at the origin, mean distance sqrt(3) in 3D and sqrt(2) in the image), and
 // maps the result back to L1..L11 in the caller's units. Abdel-Aziz & Karara
 // (1971). Needs >= 6 points that are neither (nearly) coplanar nor collinear.
+//
+// The 12- and 16-parameter DLTs (distortion terms, dlt_types.h) start from
+// that linear solution with no distortion and minimise the reprojection
+// error in the observed image, sum |Project(x_i) - (u_i, v_i)|^2, over all
+// 12 or 16 parameters by Levenberg-Marquardt (Ceres), in the same normalised
+// coordinates. They need >= 7 and >= 9 points (more equations than unknowns).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +36,9 @@ struct CalibrateOptions {
   // points) are "coplanar"; below it in the second direction, "collinear".
   // A 12 x 3 x 5 m frame of poles scores about 0.3; a wall of tags 0.001.
   double min_thickness_ratio = 0.01;
+  // The model: 11 (no distortion), 12 (one radial term) or 16 (three radial
+  // and two decentering terms).
+  int parameters = 11;
 };
 
 struct DltCalibration {
@@ -45,6 +55,22 @@ struct DltCalibration {
 DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, const CalibrateOptions& options = {});
 
 const char* ToString(DltCalibration::Status status);
+
+// Each of the 11-, 12- and 16-parameter DLTs fitted to the same points, with
+// its reprojection RMS and its held-out error: the RMS over points of each
+// point's reprojection error under the DLT calibrated without it (leave one
+// out). A model that only fits noise lowers the first and not the second.
+struct DltModelAssessment {
+  int parameters = 11;
+  DltCalibration calibration;  // from all the points
+  double rms_held_out_px = 0.0;
+  int held_out_points = 0;  // points whose leave-one-out calibration succeeded
+};
+std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointObservation>& points,
+                                                const CalibrateOptions& options = {});
+// The recommended model's parameter count: the fewest parameters unless more
+// lower the held-out error by over 10% (0 when no model calibrated).
+int RecommendDltModel(const std::vector<DltModelAssessment>& models);
 
 }  // namespace dltsync
 

@@ -5,7 +5,10 @@
 
 namespace dltsync {
 
-PlanePair ObservationPlanes(const Dlt& dlt, double u, double v) {
+PlanePair ObservationPlanes(const Dlt& dlt, double observed_u, double observed_v) {
+  // The planes pass through the ideal (undistorted) image position.
+  const Eigen::Vector2d ideal = dlt.Undistort({observed_u, observed_v});
+  const double u = ideal.x(), v = ideal.y();
   const auto& L = dlt.L;
   PlanePair p;
   p.normals << L[0] - L[8] * u, L[1] - L[9] * u, L[2] - L[10] * u,  //

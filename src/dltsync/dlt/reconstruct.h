@@ -3,6 +3,8 @@
 //
 // Each camera gives 2 planes a x + b y + c z = d:
 //   (L1 - L9 u) x + (L2 - L10 u) y + (L3 - L11 u) z = u - L4   (and v with L5..L8)
+// with (u, v) the ideal image position (the observed one corrected for the
+// DLT's distortion terms, when it has them: dlt_types.h),
 // each divided by sqrt(a^2 + b^2 + c^2), so that its residual is the point's
 // distance from the plane in object units. The point solves the planes by
 // least squares; r_i are its plane distances and r = sqrt(mean r_i^2) its RMS
@@ -38,7 +40,8 @@ PointReconstruction ReconstructPoint(std::span<const CameraObservation> observat
 bool ReconstructPointFast(std::span<const CameraObservation> observations, Eigen::Vector3d* point_in_world,
                           double* sum_sq_distance);
 
-// The 2 normalised planes of one observation: rows [a b c] of unit length,
+// The 2 normalised planes of one observation at its observed (distorted)
+// image position: rows [a b c] of unit length,
 // and d, so that the distance of x from plane r is normals.row(r) x - d(r).
 struct PlanePair {
   Eigen::Matrix<double, 2, 3> normals;

@@ -11,9 +11,12 @@
 
 namespace dltsync {
 
-// x' = u + 1 and y' = H - v, written into the DLT's numerators.
+// x' = u + 1 and y' = H - v, written into the DLT's numerators. The
+// distortion centre follows from L1..L11, and xi' = xi, eta' = -eta, so of
+// the distortion terms only L16 (Brown's second decentering term) changes sign.
 Dlt DltToDltdv(const Dlt& d, double h) {
   Dlt o = d;
+  o.D[4] = -d.D[4];
   const auto& L = d.L;
   o.L[0] = L[0] + L[8], o.L[1] = L[1] + L[9], o.L[2] = L[2] + L[10], o.L[3] = L[3] + 1.0;
   o.L[4] = h * L[8] - L[4], o.L[5] = h * L[9] - L[5], o.L[6] = h * L[10] - L[6], o.L[7] = h - L[7];
@@ -22,6 +25,7 @@ Dlt DltToDltdv(const Dlt& d, double h) {
 
 Dlt DltFromDltdv(const Dlt& d, double h) {
   Dlt o = d;
+  o.D[4] = -d.D[4];
   const auto& L = d.L;
   o.L[0] = L[0] - L[8], o.L[1] = L[1] - L[9], o.L[2] = L[2] - L[10], o.L[3] = L[3] - 1.0;
   // v = H - y' has the same form as y' = H - v.

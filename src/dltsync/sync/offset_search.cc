@@ -277,7 +277,9 @@ double ScalarPart(const ceres::Jet<T, N>& x) {
 }
 
 template <typename T>
-void PlaneResiduals(const Dlt& dlt, const T& u, const T& v, const T* x, T* residual) {
+void PlaneResiduals(const Dlt& dlt, const T& observed_u, const T& observed_v, const T* x, T* residual) {
+  T u, v;
+  dlt.Undistort(observed_u, observed_v, &u, &v);
   const auto& L = dlt.L;
   const T a[2][3] = {{L[0] - L[8] * u, L[1] - L[9] * u, L[2] - L[10] * u},
                      {L[4] - L[8] * v, L[5] - L[9] * v, L[6] - L[10] * v}};

@@ -1,0 +1,97 @@
+// The offset search through lenses that distort: with the DLT that models
+// the distortion (16 parameters), the offset is found as well as with
+// distortion-free cameras; the search runs on undistorted positions because
+// the DLT's planes undistort each observation (dlt/reconstruct.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dltsync/dlt/calibrate.h"
+#include "dltsync/sync/offset_search.h"
+#include "synthetic_motion.h"
+
+namespace dltsync {
+namespace {
+
+using testing::GiantCircleLandmark;
+using testing::SampleCamera;
+using testing::Sampling;
+
+// The gym cameras of synthetic_motion.h with the renderer's lens model.
+std::vector<SynthCamera> LensCameras(double k1, double k2) {
+  std::vector<SynthCamera> cameras(2);
+  cameras[0].position = {0.5, -9, 1.6};
+  cameras[1].position = {7, -6, 1.4};
+  for (SynthCamera& c : cameras) {
+    c.look_at = {0, 0, 2.0};
+    c.focal_px = 1000.0;
+    c.k1 = k1;
+    c.k2 = k2;
+  }
+  return cameras;
+}
+
+// Control points filling both views: a lattice around the bar.
+Dlt Calibrate(const SynthCamera& camera, int parameters, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<ControlPointObservation> obs;
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 6; ++k) {
+        const Eigen::Vector3d x(-5.4 + 1.8 * i, -3.0 + 2.0 * j, -1.0 + 1.2 * k);
+        Eigen::Vector2d uv;
+        if (!camera.Project(x, &uv) || uv.x() < 0 || uv.y() < 0 || uv.x() > 1279 || uv.y() > 719) continue;
+        obs.push_back({"p" + std::to_string(obs.size()), x, uv + Eigen::Vector2d(noise(rng), noise(rng))});
+      }
+  CalibrateOptions options;
+  options.parameters = parameters;
+  const DltCalibration cal = CalibrateDlt(obs, options);
+  EXPECT_TRUE(cal.ok()) << cal.message;
+  return cal.dlt;
+}
+
+// The absolute offset error, s, over a few seeds (mean).
+double MeanOffsetError(double k1, double k2, int parameters) {
+  const double truth = 0.37 / 50;
+  const std::vector<SynthCamera> cameras = LensCameras(k1, k2);
+  double sum = 0.0;
+  const int seeds = 4;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    std::vector<Dlt> dlts;
+    std::vector<CameraData> data;
+    for (size_t c = 0; c < 2; ++c) {
+      dlts.push_back(Calibrate(cameras[c], parameters, 100 * seed + c));
+      Sampling s{.offset_s = c == 1 ? truth : 0.0, .noise_px = 0.3, .seed = static_cast<std::uint32_t>(seed + 10 * c)};
+      const SynthCamera& camera = cameras[c];
+      data.push_back(SampleCamera(
+          "cam" + std::to_string(c + 1),
+          [&camera](const Eigen::Vector3d& x) {
+            Eigen::Vector2d uv;
+            camera.Project(x, &uv);
+            return uv;
+          },
+          [](int m, double t) { return GiantCircleLandmark(m, t, false); }, s));
+    }
+    const SyncResult r = FindOffsets(data, dlts, {});
+    EXPECT_TRUE(r.ok) << r.message;
+    if (!r.ok) return INFINITY;
+    sum += std::abs(r.cameras[1].offset_s - truth);
+  }
+  return sum / seeds;
+}
+
+TEST(SyncWithDistortion, SixteenParameterDltFindsTheOffsetAsWellAsWithoutDistortion) {
+  const double without = MeanOffsetError(0.0, 0.0, 11);
+  const double with16 = MeanOffsetError(-0.2, 0.05, 16);
+  const double with11 = MeanOffsetError(-0.2, 0.05, 11);
+  std::printf("mean |offset error| over 4 seeds: no distortion, 11 parameters %.4f ms; k1 -0.2 k2 0.05: "
+              "16 parameters %.4f ms, 11 parameters %.4f ms\n",
+              without * 1e3, with16 * 1e3, with11 * 1e3);
+  EXPECT_LT(with16, 1.0 / 50 / 50) << "under 1/50 of a frame";
+  EXPECT_LT(with16, 1.5 * without + 5e-6);
+  EXPECT_GT(with11, 3 * with16) << "the 11-parameter DLT leaves the lens in the offset";
+}
+
+}  // namespace
+}  // namespace dltsync
