@@ -1,5 +1,5 @@
 include(GoogleTest)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco)
 
 # dltsync_test(NAME SOURCES... LIBS libs...): one GoogleTest binary, its tests
 # registered with CTest one by one.
@@ -18,7 +18,8 @@ endfunction()
 dltsync_test(spline_test SOURCES spline/quintic_spline_test.cc spline/track_spline_test.cc LIBS dltsync_spline)
 dltsync_test(sync_test SOURCES sync/offset_search_test.cc sync/drift_test.cc sync/distortion_sync_test.cc LIBS dltsync_sync dltsync_synth)
 dltsync_test(dlt_test SOURCES dlt/calibrate_test.cc dlt/distortion_test.cc LIBS dltsync_dlt dltsync_io dltsync_synth)
-dltsync_test(realdata_test SOURCES e2e/realdata_test.cc LIBS dltsync_sync dltsync_io)
+dltsync_test(realdata_test SOURCES e2e/realdata_test.cc e2e/caliscope_distortion_test.cc
+             LIBS dltsync_sync dltsync_io opencv_core opencv_calib3d nlohmann_json::nlohmann_json)
 dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io dltsync_synth nlohmann_json::nlohmann_json)
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc LIBS dltsync_core)
