@@ -4,6 +4,8 @@
 // and not genlocked for the other (exit 3); bad input exits 1 leaving nothing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -33,6 +35,33 @@ std::string Videos(const std::string& name) {
   return (d / "cam1.mp4").string() + " " + (d / "cam2.mp4").string() + " --object " + (d / "object.json").string();
 }
 
+// The RMS distance, object units, of points3d.csv's landmarks from the
+// truth at the reference camera's frames; *n: the points compared.
+double LandmarkRms(const nlohmann::json& truth, const fs::path& points3d, int* n) {
+  std::map<long, nlohmann::json> by_time;
+  for (const auto& s : truth["cameras"][0]["samples"])
+    by_time[std::lround(s["time_s"].get<double>() * 1e6)] = s["landmarks"];
+  std::ifstream points(points3d);
+  std::string line;
+  std::getline(points, line);
+  double sum_sq = 0.0;
+  *n = 0;
+  while (std::getline(points, line)) {
+    std::stringstream ss(line);
+    std::string t, m, x, y, z;
+    std::getline(ss, t, ','), std::getline(ss, m, ','), std::getline(ss, x, ','), std::getline(ss, y, ',');
+    std::getline(ss, z, ',');
+    const auto it = by_time.find(std::lround(std::stod(t) * 1e6));
+    if (it == by_time.end() || !it->second.contains(m)) continue;
+    const auto& p = it->second[m]["xyz"];
+    const double dx = std::stod(x) - p[0].get<double>(), dy = std::stod(y) - p[1].get<double>(),
+                 dz = std::stod(z) - p[2].get<double>();
+    sum_sq += dx * dx + dy * dy + dz * dz;
+    ++*n;
+  }
+  return *n > 0 ? std::sqrt(sum_sq / *n) : INFINITY;
+}
+
 class VideoPipeline : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -60,29 +89,10 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   EXPECT_GE(report["ci95_s"][1].get<double>(), true_offset);
   EXPECT_EQ(report["genlock"], "not-genlocked");
   // Landmarks against the truth at the reference frames: millimetres.
-  std::map<long, nlohmann::json> by_time;
-  for (const auto& s : truth["cameras"][0]["samples"])
-    by_time[std::lround(s["time_s"].get<double>() * 1e6)] = s["landmarks"];
-  std::ifstream points(out / "points3d.csv");
-  std::string line;
-  std::getline(points, line);
-  double sum_sq = 0.0;
   int n = 0;
-  while (std::getline(points, line)) {
-    std::stringstream ss(line);
-    std::string t, m, x, y, z;
-    std::getline(ss, t, ','), std::getline(ss, m, ','), std::getline(ss, x, ','), std::getline(ss, y, ',');
-    std::getline(ss, z, ',');
-    const auto it = by_time.find(std::lround(std::stod(t) * 1e6));
-    if (it == by_time.end() || !it->second.contains(m)) continue;
-    const auto& p = it->second[m]["xyz"];
-    const double dx = std::stod(x) - p[0].get<double>(), dy = std::stod(y) - p[1].get<double>(),
-                 dz = std::stod(z) - p[2].get<double>();
-    sum_sq += dx * dx + dy * dy + dz * dz;
-    ++n;
-  }
+  const double rms = LandmarkRms(truth, out / "points3d.csv", &n);
   ASSERT_GT(n, 500);
-  EXPECT_LT(std::sqrt(sum_sq / n), 0.004);  // measured 1.1 mm
+  EXPECT_LT(rms, 0.004);  // measured 1.1 mm
   // report.html in a real headless browser (Debian's chromium): its script
   // ran to the end and shows report.json's numbers.
   ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "install chromium (scripts/install-deps.sh)";
@@ -257,6 +267,58 @@ TEST_P(RenderedScenes, RunRecoversTheTrueOffset) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, RenderedScenes, ::testing::Values("vault", "tumble", "rings", "mixed_rates"));
+
+// A wide-angle lens with strong barrel distortion (action_cam.json: k1 -0.22,
+// k2 0.05 at 800 px focal length, about 17 px at the image edges): run
+// --model auto picks the 16-parameter DLT, which finds the offset and the
+// landmarks as well as the same scene without distortion does with 11
+// parameters; the 11-parameter DLT leaves a systematic error of centimetres.
+TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
+  nlohmann::json scene = Json(kSamples / "action_cam.json");
+  nlohmann::json undistorted = scene;
+  for (auto& camera : undistorted["cameras"]) camera["k1"] = 0.0, camera["k2"] = 0.0;
+  std::ofstream(dir_ / "undistorted.json") << undistorted.dump();
+  struct Case {
+    const char* name;
+    fs::path scene;
+    const char* model;
+    double offset_error_s = 0.0, landmark_rms = 0.0;
+    long dlt_lines = 0;
+  };
+  std::vector<Case> cases = {{"distorted, --model 11", kSamples / "action_cam.json", "11"},
+                             {"distorted, --model auto", kSamples / "action_cam.json", "auto"},
+                             {"undistorted, --model auto", dir_ / "undistorted.json", "auto"}};
+  for (size_t i = 0; i < cases.size(); ++i) {
+    Case& c = cases[i];
+    const fs::path rendered = dir_ / c.scene.stem();
+    if (!fs::exists(rendered))
+      ASSERT_EQ(Dltsync("render " + c.scene.string() + " --out " + rendered.string(), dir_ / "render.txt"), 0);
+    const auto truth = Json(rendered / "truth.json");
+    const fs::path out = dir_ / ("run" + std::to_string(i));
+    ASSERT_EQ(Dltsync("run " + (rendered / "cam1.mp4").string() + " " + (rendered / "cam2.mp4").string() +
+                          " --object " + (rendered / "object.json").string() + " --out " + out.string() +
+                          " --model " + c.model,
+                      dir_ / "run.txt"),
+              0);
+    int n = 0;
+    c.landmark_rms = LandmarkRms(truth, out / "points3d.csv", &n);
+    EXPECT_GT(n, 500) << c.name;
+    std::ifstream dlt(out / "dlt.csv");
+    c.dlt_lines = std::count(std::istreambuf_iterator<char>(dlt), std::istreambuf_iterator<char>(), '\n');
+    c.offset_error_s =
+        Json(out / "report.json")["offset_s"].get<double>() - truth["cameras"][1]["offset_s"].get<double>();
+    std::printf("%s: %ld-line DLT, offset error %+.4f ms, landmark RMS %.2f mm over %d points\n", c.name, c.dlt_lines,
+                c.offset_error_s * 1e3, c.landmark_rms * 1e3, n);
+  }
+  const Case &with11 = cases[0], &with_auto = cases[1], &reference = cases[2];
+  EXPECT_EQ(with_auto.dlt_lines, 16);
+  EXPECT_EQ(reference.dlt_lines, 11) << "no distortion: the held-out error prefers 11 parameters";
+  const double frame_s = 0.02;
+  EXPECT_LT(std::abs(with_auto.offset_error_s), frame_s / 100);
+  EXPECT_LT(std::abs(with_auto.offset_error_s), 2 * std::abs(reference.offset_error_s) + 0.05e-3);
+  EXPECT_LT(with_auto.landmark_rms, 1.3 * reference.landmark_rms + 0.0005);
+  EXPECT_GT(with11.landmark_rms, 0.05) << "centimetres of systematic error";
+}
 
 // detect --overlay writes a video of what was digitised, frame for frame.
 TEST_F(VideoPipeline, OverlayVideoHasEveryFrame) {

@@ -30,7 +30,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace dltsync {
 
@@ -62,23 +64,78 @@ void DltDistortionCorrection(const T* L, const T* D, int terms, const T& u, cons
   }
 }
 
-// The observed position whose corrected position is the ideal (u*, v*):
-// Newton's method on (u, v) + correction(u, v) = (u*, v*), from (u*, v*).
-// Converges where the correction is invertible (inside the calibrated part
-// of the image); a fixed number of steps, so that T may be a Ceres Jet.
-template <typename T>
-void DltDistort(const T* L, const T* D, int terms, const T& u_ideal, const T& v_ideal, T* u, T* v) {
+// The observed position (u, v) whose corrected position is the ideal
+// (u*, v*): Newton's method on (u, v) + correction(u, v) = (u*, v*) from
+// a start on the branch nearest the distortion centre, each step halved
+// until it reduces the mismatch. Returns false when the mismatch does not
+// fall below 1e-9 px: (u*, v*) lies where the correction is not invertible
+// (far outside the calibrated part of the image); (u, v) is then the best
+// position found.
+inline bool DltDistort(const double* L, const double* D, int terms, double u_ideal, double v_ideal, double* u,
+                       double* v) {
+  const auto mismatch = [&](double uu, double vv, double* fu, double* fv, double* j) {
+    double du, dv;
+    DltDistortionCorrection(L, D, terms, uu, vv, &du, &dv, j);
+    *fu = uu + du - u_ideal;
+    *fv = vv + dv - v_ideal;
+    return *fu * *fu + *fv * *fv;
+  };
+  // Start on the branch nearest the distortion centre: march out along the
+  // ray from the centre through (u*, v*) to where the corrected point first
+  // reaches (u*, v*)'s distance. A fitted polynomial turns over outside the
+  // calibrated part of the image, which gives (u*, v*) a second, spurious
+  // preimage further out; Newton from (u*, v*) itself can land on it.
+  const double n2 = L[8] * L[8] + L[9] * L[9] + L[10] * L[10];
+  const double u0 = (L[0] * L[8] + L[1] * L[9] + L[2] * L[10]) / n2;
+  const double v0 = (L[4] * L[8] + L[5] * L[9] + L[6] * L[10]) / n2;
+  const double ray_u = u_ideal - u0, ray_v = v_ideal - v0, ray2 = ray_u * ray_u + ray_v * ray_v;
+  double fu, fv, j[4];
   *u = u_ideal;
   *v = v_ideal;
-  for (int step = 0; step < 8; ++step) {
-    T du, dv, j[4];
-    DltDistortionCorrection(L, D, terms, *u, *v, &du, &dv, j);
-    const T fu = *u + du - u_ideal, fv = *v + dv - v_ideal;
-    const T a = T(1.0) + j[0], b = j[1], c = j[2], d = T(1.0) + j[3];
-    const T det = a * d - b * c;
-    *u -= (d * fu - b * fv) / det;
-    *v -= (a * fv - c * fu) / det;
+  if (ray2 > 0.0) {
+    // reach(s): how far along the ray, as a fraction of (u*, v*)'s distance,
+    // the point at fraction s lands once corrected.
+    const auto reach = [&](double s) {
+      double du, dv;
+      DltDistortionCorrection(L, D, terms, u0 + s * ray_u, v0 + s * ray_v, &du, &dv);
+      return ((s * ray_u + du) * ray_u + (s * ray_v + dv) * ray_v) / ray2;
+    };
+    double previous_s = 0.0, previous_reach = 0.0;
+    bool bracketed = false;
+    for (double s = 0.05; s <= 4.0 && !bracketed; s += 0.05) {
+      const double r = reach(s);
+      if (r >= 1.0) {
+        const double t = previous_s + (s - previous_s) * (1.0 - previous_reach) / (r - previous_reach);
+        *u = u0 + t * ray_u;
+        *v = v0 + t * ray_v;
+        bracketed = true;
+      }
+      previous_s = s;
+      previous_reach = r;
+    }
+    if (!bracketed) return false;
   }
+  double f2 = mismatch(*u, *v, &fu, &fv, j);
+  for (int iteration = 0; iteration < 100 && f2 > 1e-18; ++iteration) {
+    const double a = 1.0 + j[0], b = j[1], c = j[2], d = 1.0 + j[3];
+    const double det = a * d - b * c;
+    if (det == 0.0) return false;
+    const double step_u = -(d * fu - b * fv) / det, step_v = -(a * fv - c * fu) / det;
+    bool reduced = false;
+    for (double t = 1.0; t > 1e-6 && !reduced; t *= 0.5) {
+      double gu, gv, k[4];
+      const double g2 = mismatch(*u + t * step_u, *v + t * step_v, &gu, &gv, k);
+      if (g2 < f2) {
+        *u += t * step_u, *v += t * step_v;
+        fu = gu, fv = gv, f2 = g2;
+        std::copy(k, k + 4, j);
+        reduced = true;
+      }
+    }
+    if (!reduced) break;
+  }
+  // On the centre's branch the map is orientation-preserving.
+  return f2 <= 1e-18 && (1.0 + j[0]) * (1.0 + j[3]) - j[1] * j[2] > 0.0;
 }
 
 struct Dlt {

@@ -11,7 +11,12 @@ namespace {
 
 // One control point's reprojection residual in normalised coordinates, for
 // the DLT with distortion: p[0..10] are L1..L11 of the normalised problem,
-// d the kTerms distortion terms (1 or 5).
+// d the kTerms distortion terms (1 or 5). The residual in the ideal image,
+// (u + du) - u*, mapped back to the observed image by the inverse of the
+// correction's Jacobian at the observed point, (I + J)^-1: the reprojection
+// error to first order in its own size (sub-pixel), without inverting the
+// correction, whose inverse (a Newton solve) can stall a solver near the
+// image edges where the correction is barely invertible.
 template <int kTerms>
 struct ReprojectionCost {
   Eigen::Vector3d x;   // normalised world point
@@ -24,10 +29,13 @@ struct ReprojectionCost {
     T all_terms[5] = {d[0], T(0.0), T(0.0), T(0.0), T(0.0)};
     if constexpr (kTerms == 5)
       for (int k = 1; k < 5; ++k) all_terms[k] = d[k];
-    T u, v;
-    DltDistort(p, all_terms, kTerms, u_ideal, v_ideal, &u, &v);
-    residual[0] = u - uv.x();
-    residual[1] = v - uv.y();
+    T du, dv, j[4];
+    DltDistortionCorrection(p, all_terms, kTerms, T(uv.x()), T(uv.y()), &du, &dv, j);
+    const T eu = T(uv.x()) + du - u_ideal, ev = T(uv.y()) + dv - v_ideal;
+    const T a = T(1.0) + j[0], b = j[1], c = j[2], e = T(1.0) + j[3];
+    const T det = a * e - b * c;
+    residual[0] = (e * eu - b * ev) / det;
+    residual[1] = (a * ev - c * eu) / det;
     return true;
   }
 };
@@ -156,6 +164,10 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, 
     return result;
   }
   Eigen::VectorXd l = svd.solve(b);
+  // Normalised image coordinates are s2 (u - centroid): a distortion term of
+  // degree n in r scales by s2^n (the distortion centre maps with the
+  // similarity, so it stays the principal point).
+  const double scale[5] = {s2 * s2, std::pow(s2, 4), std::pow(s2, 6), s2, s2};
   double d_normalised[5] = {0, 0, 0, 0, 0};
   if (terms > 0) {
     std::vector<Eigen::Vector3d> x(n);
@@ -164,7 +176,18 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, 
       x[i] = s3 * (points[i].point_in_world - centroid);
       uv[i] = s2 * (points[i].uv_px - centroid_uv);
     }
-    if (!RefineWithDistortion(x, uv, terms, l.data(), d_normalised)) {
+    bool converged = true;
+    if (options.start && options.start->distortion_terms == terms) {
+      Eigen::Matrix<double, 3, 4> start = t2 * options.start->Matrix() * t3.inverse();
+      start /= start(2, 3);
+      for (int k = 0; k < 11; ++k) l(k) = start(k / 4, k % 4);
+      for (int k = 0; k < terms; ++k) d_normalised[k] = options.start->D[k] / scale[k];
+    } else if (terms == 5) {
+      // The 16 parameters from the 12-parameter solution: from the linear
+      // one their valley is long and flat, and the solver can stall in it.
+      converged = RefineWithDistortion(x, uv, 1, l.data(), d_normalised);
+    }
+    if (!converged || !RefineWithDistortion(x, uv, terms, l.data(), d_normalised)) {
       result.status = DltCalibration::Status::kDegenerate;
       result.message = "the " + std::to_string(parameters) + "-parameter DLT did not converge";
       return result;
@@ -180,10 +203,7 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, 
   }
   p /= p(2, 3);
   for (int k = 0; k < 11; ++k) result.dlt.L[k] = p(k / 4, k % 4);
-  // Normalised image coordinates are s2 (u - centroid): a term of degree n
-  // in r scales by s2^n (the distortion centre maps with the similarity).
   result.dlt.distortion_terms = terms;
-  const double scale[5] = {s2 * s2, std::pow(s2, 4), std::pow(s2, 6), s2, s2};
   for (int k = 0; k < terms; ++k) result.dlt.D[k] = d_normalised[k] * scale[k];
 
   double sum_sq = 0.0;
@@ -243,6 +263,8 @@ std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointOb
     o.parameters = parameters;
     m.calibration = CalibrateDlt(points, o);
     if (m.calibration.ok()) {
+      // Each held-out fit starts from the fit to all the points.
+      o.start = m.calibration.dlt;
       double sum_sq = 0.0;
       std::vector<ControlPointObservation> others(points.begin() + 1, points.end());
       for (size_t i = 0; i < points.size(); ++i) {

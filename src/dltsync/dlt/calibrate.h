@@ -10,13 +10,16 @@
 // (1971). Needs >= 6 points that are neither (nearly) coplanar nor collinear.
 //
 // The 12- and 16-parameter DLTs (distortion terms, dlt_types.h) start from
-// that linear solution with no distortion and minimise the reprojection
-// error in the observed image, sum |Project(x_i) - (u_i, v_i)|^2, over all
+// that linear solution with no distortion (16: from the 12-parameter
+// solution) and minimise the reprojection error in the observed image,
+// sum |Project(x_i) - (u_i, v_i)|^2 to first order (calibrate.cc), over all
 // 12 or 16 parameters by Levenberg-Marquardt (Ceres), in the same normalised
 // coordinates. They need >= 7 and >= 9 points (more equations than unknowns).
+// The errors reported are exact: Project inverts the correction.
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +42,10 @@ struct CalibrateOptions {
   // The model: 11 (no distortion), 12 (one radial term) or 16 (three radial
   // and two decentering terms).
   int parameters = 11;
+  // A DLT of the same model to start the non-linear refinement from; by
+  // default the linear 11-parameter solution with no distortion (and for 16
+  // parameters, the 12-parameter solution from it).
+  std::optional<Dlt> start;
 };
 
 struct DltCalibration {
