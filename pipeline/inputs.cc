@@ -1,7 +1,6 @@
 #include "pipeline/inputs.h"
 
 #include <iostream>
-#include <map>
 #include <sstream>
 
 #include "dltsync/io/dlt_csv.h"
@@ -77,11 +76,12 @@ void AddSyncCliOptions(CLI::App* app, SyncCliOptions* o) {
 }
 
 void AddDltModelOption(CLI::App* app, int* parameters) {
-  const std::map<std::string, int> models = {{"11", 11}, {"12", 12}, {"16", 16}, {"auto", 0}};
-  app->add_option("--model", *parameters,
-                  "DLT model: 11, 12 (one radial distortion term) or 16 (three radial, two decentering), or auto "
-                  "(per camera, the one that predicts held-out control points best)")
-      ->transform(CLI::CheckedTransformer(models))
+  app->add_option_function<std::string>(
+         "--model", [parameters](const std::string& word) { *parameters = word == "auto" ? 0 : std::stoi(word); },
+         "DLT model: 11, 12 (one radial distortion term), 16 (three radial, two decentering), or auto (per camera, "
+         "the one that predicts held-out control points best)")
+      ->check(CLI::IsMember({"11", "12", "16", "auto"}))
+      ->type_name("11|12|16|auto")
       ->default_str("11");
 }
 

@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 struct CommandRun {
   int status;
-  std::string err;
+  std::string err, out;
 };
 
 CommandRun Dltsync(const std::string& args, const fs::path& dir) {
@@ -28,10 +28,13 @@ CommandRun Dltsync(const std::string& args, const fs::path& dir) {
   const std::string cmd =
       std::string(DLTSYNC_BINARY) + " " + args + " > " + (dir / "stdout.txt").string() + " 2> " + err.string();
   const int raw = std::system(cmd.c_str());
-  std::ifstream in(err);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ss.str()};
+  const auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, text(err), text(dir / "stdout.txt")};
 }
 
 class Cli : public ::testing::Test {
@@ -95,6 +98,41 @@ TEST_F(Cli, DltWithTooFewColumnsIsRefused) {
                                dir_);
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("4 camera columns"), std::string::npos) << r.err;
+}
+
+// calibrate --model: a camera whose DLT has distortion terms (noiseless
+// points), written with 12 or 16 lines; auto recommends and writes 16.
+TEST_F(Cli, CalibrateModelWritesTheDistortionTerms) {
+  Dlt truth = testing::GymCameras(1)[0];
+  truth.distortion_terms = 5;
+  truth.D = {4e-8, 1e-14, 0, 2e-6, -1e-6};
+  nlohmann::json object = {{"name", "lattice"}, {"units", "m"}, {"points", nlohmann::json::array()}};
+  std::vector<DigitisedRow> rows;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d x(-4.0 + 2.0 * i, -1.5 + 1.5 * j, 0.2 + 1.2 * k);
+        const std::string name = "p" + std::to_string(object["points"].size());
+        object["points"].push_back({{"name", name}, {"xyz", {x.x(), x.y(), x.z()}}});
+        const Eigen::Vector2d uv = truth.Project(x);
+        rows.push_back({0, 0.0, name, uv.x(), uv.y()});
+      }
+  std::ofstream(P("object.json")) << object.dump();
+  std::ofstream(P("uv.csv")) << FormatUvCsv(rows);
+  for (const char* model : {"12", "16", "auto"}) {
+    const CommandRun r = Dltsync(std::string("calibrate --object ") + P("object.json") + " --uv " + P("uv.csv") +
+                                     " --out " + P("dlt.csv") + " --model " + model,
+                                 dir_);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("16: 0.000, 0.000  recommended"), std::string::npos) << r.out;
+    std::vector<Dlt> dlts;
+    std::string error;
+    ASSERT_TRUE(ReadDltCsv(P("dlt.csv"), &dlts, &error)) << error;
+    ASSERT_EQ(dlts.size(), 1u);
+    EXPECT_EQ(dlts[0].parameter_count(), std::string(model) == "12" ? 12 : 16) << model;
+    if (dlts[0].parameter_count() == 16)
+      EXPECT_LT((dlts[0].Project({1.0, 0.5, 3.3}) - truth.Project({1.0, 0.5, 3.3})).norm(), 1e-4);
+  }
 }
 
 // Analytic truth through every command: calibrate from a pole frame seen by
