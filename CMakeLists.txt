@@ -11,8 +11,19 @@ endif()
 
 option(DLTSYNC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DLTSYNC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(DLTSYNC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DLTSYNC_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(DLTSYNC_SANITIZE OR DLTSYNC_FUZZ)
+  # Any report is an error: UBSan does not carry on past one.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(DLTSYNC_FUZZ)
+  # Coverage feedback from every library the fuzz targets reach.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -33,4 +44,7 @@ endif()
 if(DLTSYNC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(DLTSYNC_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "dltsync/core/check.h"
+#include "dltsync/io/interrupt_cleanup.h"
 #include "pipeline/commands.h"
 
 namespace dltsync {
@@ -24,6 +25,7 @@ std::vector<std::pair<std::string, std::string>> OptionsUsed(const CLI::App& app
 }  // namespace dltsync
 
 int main(int argc, char** argv) {
+  dltsync::InstallInterruptCleanup();
   for (int i = 0; i < argc; ++i) dltsync::g_command_line += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{"dltsync: synchronise cameras to a fraction of a frame by the DLT reconstruction residual"};
   app.set_version_flag("--version", std::string(DLTSYNC_VERSION));

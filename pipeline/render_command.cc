@@ -12,6 +12,7 @@
 
 #include "dltsync/detect/tag_family.h"
 #include "dltsync/io/atomic_file.h"
+#include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/json_file.h"
 #include "dltsync/synth/renderer.h"
 #include "dltsync/video/video_writer.h"
@@ -104,6 +105,9 @@ int RunRender(const RenderArgs& args) {
   }
   std::vector<std::string> written;  // final names, renamed from temporaries at the end
   std::vector<std::string> temporaries;
+  // Interrupted: the temporaries go, and what this rendering has put in place.
+  InterruptGuard unfinished;
+  if (created) unfinished.Add(args.out_dir, true);
   const auto fail = [&](const std::string& message) {
     std::cerr << "dltsync render: " << message << "\n";
     for (const auto& t : temporaries) fs::remove(t, ec);
@@ -130,6 +134,7 @@ int RunRender(const RenderArgs& args) {
     const std::string temp_path =
         (fs::path(args.out_dir) / (".cam" + std::to_string(c + 1) + ".partial" + ext)).string();
     temporaries.push_back(temp_path);
+    unfinished.Add(temp_path);
     VideoWriterOptions vo;
     vo.codec =
         cam.codec == SynthCamera::Codec::kH264 ? VideoWriterOptions::Codec::kH264 : VideoWriterOptions::Codec::kFfv1;
@@ -161,9 +166,13 @@ int RunRender(const RenderArgs& args) {
     truth["cameras"].push_back(CameraTruth(scene, static_cast<int>(c), renderer, frames));
     written.push_back(final_path);
   }
-  for (size_t i = 0; i < written.size(); ++i) fs::rename(temporaries[i], written[i], ec);
+  for (size_t i = 0; i < written.size(); ++i) {
+    fs::rename(temporaries[i], written[i], ec);
+    unfinished.Add(written[i]);
+  }
   if (ec) return fail("cannot move the videos into place: " + ec.message());
   temporaries.clear();
+  unfinished.Add((fs::path(args.out_dir) / "object.json").string());
   if (!WriteFileAtomically((fs::path(args.out_dir) / "object.json").string(), ObjectJson(scene).dump(1) + "\n",
                            &error) ||
       !WriteFileAtomically((fs::path(args.out_dir) / "truth.json").string(), truth.dump() + "\n", &error))

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "dltsync/io/atomic_file.h"
+#include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/c3d.h"
 #include "dltsync/io/dlt_csv.h"
 #include "dltsync/io/html_report.h"
@@ -292,6 +293,9 @@ int RunRun(const RunArgs& args) {
     std::cerr << "dltsync run: " << args.out_dir << ": cannot create (" << ec.message() << ")\n";
     return 1;
   }
+  // Interrupted while writing: no file of this run is left, nor the directory.
+  InterruptGuard unfinished;
+  if (created) unfinished.Add(dir.string(), true);
   std::vector<std::pair<std::string, std::string>> files;
   for (size_t c = 0; c < cameras.size(); ++c)
     files.emplace_back("cam" + std::to_string(c + 1) + "_uv.csv", FormatDetections(s.digitised.detections[c]));
@@ -314,7 +318,9 @@ int RunRun(const RunArgs& args) {
       return 1;
     }
     written.push_back(dir / name);
+    unfinished.Add((dir / name).string());
   }
+  unfinished.Release();
   PrintSummary(s);
   std::printf("%zu 3D points; results in %s\n", points.size(), args.out_dir.c_str());
   return 0;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <opencv2/imgproc.hpp>
 
+#include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/video/video_writer.h"
 
 namespace dltsync {
@@ -66,6 +67,8 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   if (aruco) charuco = std::make_unique<CharucoDetector>(*aruco);
   std::unique_ptr<VideoWriter> overlay;
   const std::string overlay_temp = overlay_path + ".partial.mp4";
+  InterruptGuard unfinished;
+  if (!overlay_path.empty()) unfinished.Add(overlay_temp);
   std::map<std::string, std::deque<cv::Point2f>> trails;
   DecodedFrame frame;
   while (reader.Next(&frame)) {
@@ -78,8 +81,11 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
         result->hamming.push_back(0);
       }
       if (progress && frame.index % 10 == 0) progress(frame.index + 1);
-      if (!overlay_path.empty() && !DrawOverlay(frame, *result, first_row, overlay_temp, &overlay, &trails, error))
+      if (!overlay_path.empty() && !DrawOverlay(frame, *result, first_row, overlay_temp, &overlay, &trails, error)) {
+        std::error_code ignored;
+        std::filesystem::remove(overlay_temp, ignored);
         return false;
+      }
       continue;
     }
     for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
@@ -90,34 +96,34 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
       result->hamming.push_back(d.hamming);
     }
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);
-    if (!overlay_path.empty() && !DrawOverlay(frame, *result, first_row, overlay_temp, &overlay, &trails, error))
-      return false;
-  }
-  if (overlay) {
-    if (!overlay->Close(error)) return false;
-    std::error_code ec;
-    std::filesystem::rename(overlay_temp, overlay_path, ec);
-    if (ec) {
-      *error = overlay_path + ": " + ec.message();
+    if (!overlay_path.empty() && !DrawOverlay(frame, *result, first_row, overlay_temp, &overlay, &trails, error)) {
+      std::error_code ignored;
+      std::filesystem::remove(overlay_temp, ignored);
       return false;
     }
   }
+  // The overlay is kept only if the digitisation succeeded.
+  std::error_code ec;
+  const auto fail = [&](const std::string& message) {
+    *error = message;
+    overlay.reset();
+    if (!overlay_path.empty()) std::filesystem::remove(overlay_temp, ec);
+    return false;
+  };
   const DecodeStats& s = result->stats = reader.stats();
   result->full_frame_passes = tracker.full_frame_passes();
   result->roi_passes = tracker.roi_passes();
-  if (!reader.error().empty() || s.truncated) {
-    *error = media + ": the video is damaged or truncated: decoded " + std::to_string(s.frames) + " frames" +
-             (reader.error().empty() ? "" : " (" + reader.error() + ")");
-    return false;
-  }
-  if (s.frames == 0) {
-    *error = media + ": no frame could be decoded";
-    return false;
-  }
-  if (result->rows.empty()) {
-    *error = media + ": no " + (aruco ? aruco->dictionary : tags.detector.family) + " marker found in " +
-             std::to_string(s.frames) + " frames";
-    return false;
+  if (!reader.error().empty() || s.truncated)
+    return fail(media + ": the video is damaged or truncated: decoded " + std::to_string(s.frames) + " frames" +
+                (reader.error().empty() ? "" : " (" + reader.error() + ")"));
+  if (s.frames == 0) return fail(media + ": no frame could be decoded");
+  if (result->rows.empty())
+    return fail(media + ": no " + (aruco ? aruco->dictionary : tags.detector.family) + " marker found in " +
+                std::to_string(s.frames) + " frames");
+  if (overlay) {
+    if (!overlay->Close(error)) return fail(*error);
+    std::filesystem::rename(overlay_temp, overlay_path, ec);
+    if (ec) return fail(overlay_path + ": " + ec.message());
   }
   char line[256];
   if (s.repeated_timestamps) {

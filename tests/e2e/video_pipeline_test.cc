@@ -320,6 +320,55 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
   EXPECT_GT(with11.landmark_rms, 0.05) << "centimetres of systematic error";
 }
 
+// Failures lose nothing: an interrupted render or run (SIGINT) exits 130
+// and leaves no file; a file-size limit (a full disk, as write(2) sees it)
+// and an output under a regular file exit 1 and leave nothing; rerunning
+// after the fix gives the result of a run that never failed.
+TEST_F(VideoPipeline, InterruptedOrFailedWritesLeaveNothing) {
+  const auto interrupted = [&](const std::string& args, double after_s) {
+    const std::string cmd = "sh -c '" + std::string(DLTSYNC_BINARY) + " " + args + " > " + (dir_ / "i.txt").string() +
+                            " 2>&1 & p=$!; sleep " + std::to_string(after_s) + "; kill -INT $p; wait $p'";
+    const int raw = std::system(cmd.c_str());
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  };
+  const fs::path rendering = dir_ / "rendering";
+  EXPECT_EQ(interrupted("render " + (kSamples / "vault.json").string() + " --out " + rendering.string(), 3.0), 130);
+  EXPECT_FALSE(fs::exists(rendering)) << "the half-rendered videos and their directory are gone";
+  std::ifstream log(dir_ / "i.txt");
+  std::stringstream ss;
+  ss << log.rdbuf();
+  EXPECT_NE(ss.str().find("interrupted"), std::string::npos) << ss.str();
+  const fs::path out = dir_ / "run";
+  EXPECT_EQ(interrupted("run " + Videos("giant_circles") + " --out " + out.string(), 1.0), 130);
+  EXPECT_FALSE(fs::exists(out));
+  // Files over 64 KiB fail to write, as on a full disk.
+  const std::string limited = "sh -c 'ulimit -f 64; " + std::string(DLTSYNC_BINARY) + " run " + Videos("giant_circles") +
+                              " --out " + out.string() + "' > " + (dir_ / "full.txt").string() + " 2>&1";
+  const int raw = std::system(limited.c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
+  EXPECT_FALSE(fs::exists(out));
+  std::ifstream full_log(dir_ / "full.txt");
+  std::stringstream full;
+  full << full_log.rdbuf();
+  EXPECT_NE(full.str().find("File too large"), std::string::npos) << full.str();
+  // An output path under a regular file.
+  std::ofstream(dir_ / "a_file") << "x";
+  EXPECT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + (dir_ / "a_file" / "run").string(),
+                    dir_ / "notdir.txt"),
+            1);
+  // After the fix, the same result as a run that never failed.
+  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "ok.txt"), 0);
+  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + (dir_ / "again").string(), dir_ / "ok2.txt"), 0);
+  EXPECT_EQ(Json(out / "report.json")["offset_s"], Json(dir_ / "again" / "report.json")["offset_s"]);
+  for (const char* f : {"points3d.csv", "dlt.csv", "cam1_uv.csv"}) {
+    std::ifstream a(out / f), b(dir_ / "again" / f);
+    std::stringstream sa, sb;
+    sa << a.rdbuf();
+    sb << b.rdbuf();
+    EXPECT_EQ(sa.str(), sb.str()) << f;
+  }
+}
+
 // detect --overlay writes a video of what was digitised, frame for frame.
 TEST_F(VideoPipeline, OverlayVideoHasEveryFrame) {
   const fs::path overlay = dir_ / "overlay.mp4";

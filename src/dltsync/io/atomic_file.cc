@@ -9,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "dltsync/io/interrupt_cleanup.h"
+
 namespace dltsync {
 
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
@@ -20,6 +22,8 @@ bool WriteFileAtomically(const std::string& path, const std::string& content, st
     *error = path + ": cannot write (" + std::strerror(errno) + ")";
     return false;
   }
+  InterruptGuard guard;  // an interrupt leaves no temporary behind
+  guard.Add(temp);
   size_t written = 0;
   while (written < content.size()) {
     const ssize_t n = ::write(fd, content.data() + written, content.size() - written);

@@ -130,7 +130,13 @@ bool ReadOpenPoseDirectory(const std::string& dir, double fps, double min_confid
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     std::smatch m;
     const std::string name = entry.path().filename().string();
-    if (std::regex_match(name, m, pattern)) files.emplace_back(std::stoi(m[1]), entry.path().string());
+    int frame = 0;
+    if (!std::regex_match(name, m, pattern)) continue;
+    if (!ParseInt(m[1], &frame)) {
+      *error = entry.path().string() + ": the frame number in the name is out of range";
+      return false;
+    }
+    files.emplace_back(frame, entry.path().string());
   }
   if (ec) {
     *error = dir + ": cannot read the directory (" + ec.message() + ")";

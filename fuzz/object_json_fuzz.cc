@@ -1,0 +1,16 @@
+// Fuzzes the calibration object reader and the marker set reader (both JSON).
+#include <map>
+
+#include "dltsync/io/object_json.h"
+#include "dltsync/io/points_csv.h"
+#include "fuzz_input.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string path = dltsync::fuzz::WriteInput(data, size, ".json");
+  dltsync::CalibrationObject object;
+  std::string error;
+  dltsync::ReadObjectJson(path, &object, &error);
+  std::map<std::string, std::string> labels;
+  dltsync::ReadMarkerSet(path, &labels, &error);
+  return 0;
+}
