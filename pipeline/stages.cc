@@ -115,6 +115,10 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   result->roi_passes = tracker.roi_passes();
   if (!reader.error().empty() || s.truncated)
     return fail(media + ": the video is damaged or truncated: decoded " + std::to_string(s.frames) + " frames" +
+                (s.container_duration_s > 0 ? " of the " + std::to_string(static_cast<int>(std::lround(
+                                                               s.container_duration_s * s.nominal_fps))) +
+                                                  " its container declares"
+                                            : std::string()) +
                 (reader.error().empty() ? "" : " (" + reader.error() + ")"));
   if (s.frames == 0) return fail(media + ": no frame could be decoded");
   if (result->rows.empty())

@@ -11,12 +11,16 @@ extern "C" {
 }
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <vector>
 
 namespace dltsync {
 
 using internal::AvError;
+using internal::AvErrorWithLog;
+using internal::LastAvLogError;
+using internal::QuietAvLog;
 namespace {
 // Pixel formats whose first plane is 8-bit luma, usable as gray directly.
 bool HasLumaPlane(int format) {
@@ -74,7 +78,7 @@ struct VideoReader::Impl {
       if (r == 0) return true;
       if (r == AVERROR_EOF) return false;
       if (r != AVERROR(EAGAIN)) {
-        error = path + ": decoding failed after " + std::to_string(stats.frames) + " frames (" + AvError(r) + ")";
+        error = path + ": decoding failed after " + std::to_string(stats.frames) + " frames (" + AvErrorWithLog(r) + ")";
         stats.truncated = true;
         return false;
       }
@@ -89,7 +93,7 @@ struct VideoReader::Impl {
       if (packet->stream_index == stream_index) {
         const int s = avcodec_send_packet(codec, packet);
         if (s < 0 && s != AVERROR(EAGAIN) && s != AVERROR_INVALIDDATA) {
-          error = path + ": decoding failed (" + AvError(s) + ")";
+          error = path + ": decoding failed (" + AvErrorWithLog(s) + ")";
           stats.truncated = true;
           av_packet_unref(packet);
           return false;
@@ -123,15 +127,24 @@ bool VideoReader::Open(const std::string& path, const VideoReaderOptions& option
   Impl& m = *impl_;
   m.path = path;
   m.options = options;
-  av_log_set_level(AV_LOG_ERROR);
+  QuietAvLog();
+  LastAvLogError().clear();
   int r = avformat_open_input(&m.format, path.c_str(), nullptr, nullptr);
   if (r < 0) {
-    *error = path + ": cannot open as media (" + AvError(r) + ")";
+    *error = path + ": cannot open as media (" + AvErrorWithLog(r) + ")";
+    // An MP4 (an 'ftyp' box first) without its index: the recording was cut.
+    char head[8] = {0};
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      if (std::fread(head, 1, sizeof head, f) != sizeof head) head[4] = 0;
+      std::fclose(f);
+    }
+    if (error->find("moov atom not found") != std::string::npos && std::string(head + 4, 4) == "ftyp")
+      *error += "; an MP4 without its index was cut short before the camera finished writing it";
     return false;
   }
   r = avformat_find_stream_info(m.format, nullptr);
   if (r < 0) {
-    *error = path + ": cannot read stream information (" + AvError(r) + ")";
+    *error = path + ": cannot read stream information (" + AvErrorWithLog(r) + ")";
     return false;
   }
   const AVCodec* decoder = nullptr;
@@ -147,11 +160,15 @@ bool VideoReader::Open(const std::string& path, const VideoReaderOptions& option
   m.codec->thread_count = 2;
   r = avcodec_open2(m.codec, decoder, nullptr);
   if (r < 0) {
-    *error = path + ": cannot open the decoder (" + AvError(r) + ")";
+    *error = path + ": cannot open the decoder (" + AvErrorWithLog(r) + ")";
     return false;
   }
   m.stats.codec_name = decoder->name;
   m.stats.container_frames = stream->nb_frames;
+  if (stream->duration != AV_NOPTS_VALUE && stream->duration > 0)
+    m.stats.container_duration_s = stream->duration * av_q2d(stream->time_base);
+  else if (m.format->duration != AV_NOPTS_VALUE && m.format->duration > 0)
+    m.stats.container_duration_s = static_cast<double>(m.format->duration) / AV_TIME_BASE;
   if (stream->avg_frame_rate.num > 0 && stream->avg_frame_rate.den > 0)
     m.stats.nominal_fps = av_q2d(stream->avg_frame_rate);
   else if (stream->r_frame_rate.num > 0 && stream->r_frame_rate.den > 0)
@@ -184,6 +201,8 @@ bool VideoReader::Next(DecodedFrame* out) {
       m.stats.max_step_s = s.back();
       m.stats.variable_frame_rate = (s.back() - s.front()) > 0.1 * median;
     }
+    const double declared_frames = m.stats.container_duration_s * m.stats.nominal_fps;
+    if (declared_frames > 0.0 && m.stats.frames < 0.9 * declared_frames - 2.0) m.stats.truncated = true;
     return false;
   }
   ++m.stats.frames;

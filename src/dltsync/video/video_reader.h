@@ -44,7 +44,10 @@ struct DecodeStats {
   bool variable_frame_rate = false;  // steps differ by more than 10% of the median
   double rotation_deg = 0.0;         // display-matrix rotation metadata
   bool interlaced = false;
-  bool truncated = false;  // decoding stopped at a damaged packet
+  double container_duration_s = 0.0;  // the video stream's (or the file's) declared duration, 0 if unknown
+  // Decoding stopped at a damaged packet, or the frames end well before the
+  // declared duration (under 90% of its frames, 2 frames' slack).
+  bool truncated = false;
   std::string codec_name;
 };
 

@@ -13,6 +13,9 @@ extern "C" {
 namespace dltsync {
 
 using internal::AvError;
+using internal::AvErrorWithLog;
+using internal::LastAvLogError;
+using internal::QuietAvLog;
 
 bool VideoWriterOptions::IsValid(std::string* error) const {
   if (width <= 0 || height <= 0 || width % 2 || height % 2) {
@@ -45,14 +48,14 @@ struct VideoWriter::Impl {
       const int r = avcodec_receive_packet(codec, packet);
       if (r == AVERROR(EAGAIN) || (flushing && r == AVERROR_EOF)) return true;
       if (r < 0) {
-        *error = path + ": encoding failed (" + AvError(r) + ")";
+        *error = path + ": encoding failed (" + AvErrorWithLog(r) + ")";
         return false;
       }
       av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
       packet->stream_index = stream->index;
       const int w = av_interleaved_write_frame(format, packet);
       if (w < 0) {
-        *error = path + ": cannot write (" + AvError(w) + ")";
+        *error = path + ": cannot write (" + AvErrorWithLog(w) + ")";
         return false;
       }
     }
@@ -78,7 +81,7 @@ VideoWriter::~VideoWriter() {
 
 bool VideoWriter::Open(const std::string& path, const VideoWriterOptions& o, std::string* error) {
   if (!o.IsValid(error)) return false;
-  av_log_set_level(AV_LOG_ERROR);  // the encoders' statistics are not for users
+  QuietAvLog();  // the encoders' statistics are not for users; errors come back in messages
   Impl& m = *impl_;
   m.path = path;
   const bool h264 = o.codec == VideoWriterOptions::Codec::kH264;
@@ -89,7 +92,7 @@ bool VideoWriter::Open(const std::string& path, const VideoWriterOptions& o, std
   }
   int r = avformat_alloc_output_context2(&m.format, nullptr, h264 ? "mp4" : "matroska", path.c_str());
   if (r < 0 || !m.format) {
-    *error = path + ": cannot create the container (" + AvError(r) + ")";
+    *error = path + ": cannot create the container (" + AvErrorWithLog(r) + ")";
     return false;
   }
   m.stream = avformat_new_stream(m.format, nullptr);
@@ -120,7 +123,7 @@ bool VideoWriter::Open(const std::string& path, const VideoWriterOptions& o, std
   r = avcodec_open2(m.codec, encoder, &opts);
   av_dict_free(&opts);
   if (r < 0) {
-    *error = path + ": cannot open the encoder (" + AvError(r) + ")";
+    *error = path + ": cannot open the encoder (" + AvErrorWithLog(r) + ")";
     return false;
   }
   avcodec_parameters_from_context(m.stream->codecpar, m.codec);
@@ -129,12 +132,12 @@ bool VideoWriter::Open(const std::string& path, const VideoWriterOptions& o, std
   if (o.scan != VideoWriterOptions::Scan::kProgressive) m.stream->codecpar->field_order = m.codec->field_order;
   r = avio_open(&m.format->pb, path.c_str(), AVIO_FLAG_WRITE);
   if (r < 0) {
-    *error = path + ": cannot open for writing (" + AvError(r) + ")";
+    *error = path + ": cannot open for writing (" + AvErrorWithLog(r) + ")";
     return false;
   }
   r = avformat_write_header(m.format, nullptr);
   if (r < 0) {
-    *error = path + ": cannot write the header (" + AvError(r) + ")";
+    *error = path + ": cannot write the header (" + AvErrorWithLog(r) + ")";
     return false;
   }
   m.header_written = true;
@@ -159,7 +162,7 @@ bool VideoWriter::Write(const GrayView& image, std::string* error, long long pts
   }
   const int r0 = av_frame_make_writable(m.frame);
   if (r0 < 0) {
-    *error = m.path + ": " + AvError(r0);
+    *error = m.path + ": " + AvErrorWithLog(r0);
     return false;
   }
   for (int y = 0; y < image.height; ++y)
@@ -173,7 +176,7 @@ bool VideoWriter::Write(const GrayView& image, std::string* error, long long pts
   m.frame->pts = m.next_pts++;
   const int r = avcodec_send_frame(m.codec, m.frame);
   if (r < 0) {
-    *error = m.path + ": encoding failed (" + AvError(r) + ")";
+    *error = m.path + ": encoding failed (" + AvErrorWithLog(r) + ")";
     return false;
   }
   return m.Drain(false, error);
@@ -187,7 +190,7 @@ bool VideoWriter::Close(std::string* error) {
     ok = m.Drain(true, error);
     const int r = av_write_trailer(m.format);
     if (r < 0 && ok) {
-      *error = m.path + ": cannot write the trailer (" + AvError(r) + ")";
+      *error = m.path + ": cannot write the trailer (" + AvErrorWithLog(r) + ")";
       ok = false;
     }
     m.header_written = false;

@@ -1,0 +1,182 @@
+// Every bad input we know users bring, and what dltsync says to each: one
+// table, one test per row. Each row runs the real binary and checks the exit
+// status (1: bad input, 2: bad usage, 0: accepted with a warning), that the
+// message names the problem, and that no output file was left.
+//
+// The table in docs/bad_inputs.md is this one, with the messages as printed:
+//   DLTSYNC_BAD_INPUT_TABLE=docs/bad_inputs.md build/tests/bad_input_test
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace dltsync {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kData = DLTSYNC_TEST_DATA_DIR;
+const std::string kCaliscope = kData + "/realdata/caliscope/post_optimization/";
+const std::string kSamples = kData + "/../../sample_videos/";
+
+struct BadInput {
+  const char* what;                                       // the row's first column
+  std::vector<std::pair<std::string, std::string>> files;  // written into the scratch directory
+  std::string command;                                     // {D}: scratch directory, {C}: caliscope, {S}: samples
+  int status;
+  std::string message;  // a part of stderr that says what is wrong
+};
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string kHeader = "frame,time_s,marker,u,v\n";
+const std::string kTwoCameraDlt = [] {
+  // The first two cameras of the caliscope session's DLT.
+  std::stringstream in(Read(kCaliscope + "dlt.csv")), out;
+  for (std::string line; std::getline(in, line);) {
+    std::stringstream fields(line);
+    std::string a, b;
+    std::getline(fields, a, ',');
+    std::getline(fields, b, ',');
+    out << a << "," << b << "\n";
+  }
+  return out.str();
+}();
+const std::string kSync2 = "sync --dlt {D}/dlt2.csv --out {D}/out.json --uv {C}cam1_uv.csv --uv ";
+const std::string kCalibrate = "calibrate --uv {C}cam1_uv.csv --out {D}/out.csv --object ";
+std::string Points(int n, bool coplanar) {
+  std::string json = R"({"units": "m", "points": [)";
+  for (int i = 0; i < n; ++i)
+    json += (i ? "," : "") + std::string(R"({"name": "charuco)") + std::to_string(i) + R"(", "xyz": [)" +
+            std::to_string(0.1 * (i % 3)) + "," + std::to_string(0.1 * (i / 3)) + "," +
+            (coplanar ? "0" : std::to_string(0.07 * ((i * 7) % 5))) + "]}";
+  return json + "]}";
+}
+
+const std::vector<BadInput> kBadInputs = {
+    {"missing file", {}, "sync --dlt {D}/missing.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv --out {D}/out.json", 1,
+     "missing.csv"},
+    {"empty digitised CSV", {{"dlt2.csv", kTwoCameraDlt}, {"empty.csv", ""}}, kSync2 + "{D}/empty.csv", 1,
+     "empty.csv"},
+    {"binary file given as a CSV", {{"dlt2.csv", kTwoCameraDlt}, {"bin.csv", std::string("\x89PNG\r\n\x1a\n\0\0", 10)}},
+     kSync2 + "{D}/bin.csv", 1, "bin.csv"},
+    {"wrong header", {{"dlt2.csv", kTwoCameraDlt}, {"h.csv", "frame,time,marker,x,y\n0,0,a,1,2\n"}},
+     kSync2 + "{D}/h.csv", 1, "header"},
+    {"a row cut short", {{"dlt2.csv", kTwoCameraDlt}, {"short.csv", kHeader + "0,0.0,tag1,10\n"}},
+     kSync2 + "{D}/short.csv", 1, "short.csv:2"},
+    {"NaN coordinate", {{"dlt2.csv", kTwoCameraDlt}, {"nan.csv", kHeader + "0,0.0,tag1,10,20\n1,0.02,tag1,nan,20\n"}},
+     kSync2 + "{D}/nan.csv", 1, "nan.csv:3"},
+    {"infinite time", {{"dlt2.csv", kTwoCameraDlt}, {"inf.csv", kHeader + "0,inf,tag1,10,20\n"}},
+     kSync2 + "{D}/inf.csv", 1, "inf.csv:2"},
+    {"times going backwards",
+     {{"dlt2.csv", kTwoCameraDlt}, {"back.csv", kHeader + "0,0.04,tag1,10,20\n1,0.02,tag1,11,20\n"}},
+     kSync2 + "{D}/back.csv", 1, "back.csv"},
+    {"a marker twice in one frame (left out of that frame, with a warning)",
+     {{"dlt2.csv", kTwoCameraDlt}}, kSync2 + "{D}/dup.csv", 0, "dup.csv"},
+    {"DLT file of 13 lines", {{"dlt13.csv", [] {
+       std::string text;
+       for (int i = 0; i < 13; ++i) text += "1,1\n";
+       return text;
+     }()}},
+     "sync --dlt {D}/dlt13.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv --out {D}/out.json", 1, "found 13"},
+    {"DLT coefficient that is text", {{"dltx.csv", "1,1\n2,2\nabc,3\n4,4\n5,5\n6,6\n7,7\n8,8\n9,9\n1,1\n2,2\n"}},
+     "sync --dlt {D}/dltx.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv --out {D}/out.json", 1, "dltx.csv:3"},
+    {"DLT cameras and --uv files that do not match", {},
+     "sync --dlt {C}dlt.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv --out {D}/out.json", 1, "4 camera columns"},
+    {"object file that is not JSON", {{"object.json", "name,x,y,z\npole1,0,0,0\n"}}, kCalibrate + "{D}/object.json", 1,
+     "object.json"},
+    {"object with too few points", {{"object.json", Points(5, false)}}, kCalibrate + "{D}/object.json", 1,
+     "at least 6"},
+    {"coplanar object", {{"object.json", Points(12, true)}}, kCalibrate + "{D}/object.json", 1, "plane"},
+    {"object whose point names the digitised file lacks",
+     {{"object.json", R"({"units": "m", "points": [{"name": "pole1", "xyz": [0, 0, 0]}]})"}},
+     kCalibrate + "{D}/object.json", 1, "of the object's"},
+    {"recordings that do not overlap (cam2 an hour later, --max-offset 1)", {{"dlt2.csv", kTwoCameraDlt}},
+     kSync2 + "{D}/late.csv --max-offset 1", 1, "overlap"},
+    {"report of other cameras given to reconstruct",
+     {{"dlt2.csv", kTwoCameraDlt},
+      {"report.json", R"({"reference": "cam1", "cameras": [{"name": "cam1", "offset_s": 0, "rate": 1}]})"}},
+     "reconstruct --dlt {D}/dlt2.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv --report {D}/report.json --out "
+     "{D}/out.csv",
+     1, "report.json"},
+    {"file that is not a video", {{"text.mp4", "this is text, not a video"}}, "detect {D}/text.mp4 --out {D}/out.csv",
+     1, "text.mp4"},
+    {"MP4 cut short (a camera stopped before writing its index)", {}, "detect {D}/cut.mp4 --out {D}/out.csv", 1,
+     "cut short"},
+    {"Matroska video cut short (what was decodable is reported)", {}, "detect {D}/cut.mkv --out {D}/out.csv", 1,
+     "truncated"},
+    {"video with no markers", {}, "detect {D}/plain.mp4 --out {D}/out.csv", 1, "no tag36h11 marker"},
+    {"unknown DLT model", {}, "calibrate --object {D}/o.json --uv {D}/u.csv --out {D}/out.csv --model 13", 2,
+     "--model"},
+    {"unknown tag family", {}, "detect {S}genlocked/cam1.mp4 --out {D}/out.csv --family tag99h99", 2, "tag99h99"},
+};
+
+class BadInputs : public ::testing::TestWithParam<size_t> {};
+
+std::string Expand(std::string s, const fs::path& dir) {
+  for (const auto& [key, value] :
+       {std::pair<std::string, std::string>{"{D}", dir.string()}, {"{C}", kCaliscope}, {"{S}", kSamples}})
+    for (size_t at; (at = s.find(key)) != std::string::npos;) s.replace(at, key.size(), value);
+  return s;
+}
+
+TEST_P(BadInputs, ExitStatusAndMessage) {
+  const BadInput& c = kBadInputs[GetParam()];
+  const fs::path dir = fs::temp_directory_path() / ("dltsync_bad_input_" + std::to_string(GetParam()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& [name, content] : c.files) std::ofstream(dir / name, std::ios::binary) << content;
+  // Inputs built from the shipped data.
+  {
+    std::string dup = Read(kCaliscope + "cam2_uv.csv");
+    const size_t second_line = dup.find('\n') + 1, third_line = dup.find('\n', second_line) + 1;
+    dup.insert(third_line, dup.substr(second_line, third_line - second_line));  // row 2 again
+    std::ofstream(dir / "dup.csv") << dup;
+    std::stringstream in(Read(kCaliscope + "cam2_uv.csv"));
+    std::ofstream late(dir / "late.csv");
+    std::string line;
+    std::getline(in, line);
+    late << line << "\n";
+    while (std::getline(in, line)) {  // frame,time_s,... with time_s + 3600
+      const size_t a = line.find(','), b = line.find(',', a + 1);
+      late << line.substr(0, a + 1) << std::stod(line.substr(a + 1, b - a - 1)) + 3600.0 << line.substr(b) << "\n";
+    }
+    const std::string video = Read(kSamples + "genlocked/cam1.mp4");
+    std::ofstream(dir / "cut.mp4", std::ios::binary) << video.substr(0, video.size() / 2);
+    fs::copy_file(kData + "/../../fuzz/corpus/video/tiny_h264.mp4", dir / "plain.mp4");
+    const std::string mkv = Read(kData + "/../../fuzz/corpus/video/tiny_ffv1_interlaced.mkv");
+    std::ofstream(dir / "cut.mkv", std::ios::binary) << mkv.substr(0, mkv.size() * 2 / 5);
+  }
+  const std::string command = Expand(c.command, dir);
+  const int raw = std::system((std::string(DLTSYNC_BINARY) + " " + command + " > " + (dir / "stdout.txt").string() +
+                               " 2> " + (dir / "stderr.txt").string())
+                                  .c_str());
+  const int status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::string err = Read(dir / "stderr.txt");
+  EXPECT_EQ(status, c.status) << command << "\n" << err;
+  EXPECT_NE(err.find(Expand(c.message, dir)), std::string::npos) << command << "\n" << err;
+  if (c.status != 0) {
+    for (const char* out : {"out.json", "out.csv"}) EXPECT_FALSE(fs::exists(dir / out)) << out;
+  }
+  if (const char* table = std::getenv("DLTSYNC_BAD_INPUT_TABLE")) {
+    // One Markdown row: what, the command, the exit status, the message.
+    std::string shown = err.substr(0, err.find_last_not_of('\n') + 1);
+    shown = shown.substr(shown.find_last_of('\n') + 1);
+    for (size_t at; (at = shown.find(dir.string())) != std::string::npos;) shown.replace(at, dir.string().size(), ".");
+    for (size_t at; (at = shown.find(kCaliscope)) != std::string::npos;) shown.replace(at, kCaliscope.size(), "");
+    for (size_t at; (at = shown.find('|')) != std::string::npos;) shown.replace(at, 1, "/");
+    std::ofstream(table, std::ios::app) << "| " << c.what << " | " << status << " | " << shown << " |\n";
+  }
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadInputs, ::testing::Range<size_t>(0, kBadInputs.size()));
+
+}  // namespace
+}  // namespace dltsync
