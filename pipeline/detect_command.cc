@@ -66,21 +66,29 @@ int RunDetect(const DetectArgs& args) {
     return 2;
   }
   const bool use_aruco = !args.charuco.empty() || !args.aruco.empty();
-  const bool ok =
-      DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr, args.overlay);
+  // The rows stream into the CSV's temporary as they are found (memory stays
+  // flat over long videos); it replaces --out only once all went well.
+  AtomicFileWriter out;
+  if (!out.Open(args.out_path, &error) || !out.Write(DetectionsCsvHeader(), &error)) {
+    std::cerr << "dltsync detect: " << error << "\n";
+    return 1;
+  }
+  const DetectionStream stream = [&out](const std::string& lines, std::string* e) { return out.Write(lines, e); };
+  const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr,
+                              args.overlay, stream);
   if (tty) std::fprintf(stderr, "\n");
   if (!ok) {
     std::cerr << "dltsync detect: " << error << "; nothing written\n";
     return 1;
   }
   for (const std::string& w : result.warnings) std::cerr << "warning: " << args.media << ": " << w << "\n";
-  if (!WriteFileAtomically(args.out_path, FormatDetections(result), &error)) {
+  if (!out.Commit(&error)) {
     std::cerr << "dltsync detect: " << error << "\n";
     return 1;
   }
   const DecodeStats& s = result.stats;
-  std::printf("%s: %d frames%s, %zu detections", args.media.c_str(), s.frames,
-              s.interlaced ? " (split into fields)" : "", result.rows.size());
+  std::printf("%s: %d frames%s, %lld detections", args.media.c_str(), s.frames,
+              s.interlaced ? " (split into fields)" : "", result.detections);
   if (!use_aruco) std::printf(" (%d full-frame and %d region passes)", result.full_frame_passes, result.roi_passes);
   std::printf(" -> %s\n", args.out_path.c_str());
   return 0;

@@ -54,7 +54,7 @@ bool DrawOverlay(const DecodedFrame& frame, const DetectResult& result, size_t f
 
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error,
-                 const CharucoBoardSpec* aruco, const std::string& overlay_path) {
+                 const CharucoBoardSpec* aruco, const std::string& overlay_path, const DetectionStream& stream) {
   *result = DetectResult{};
   VideoReader reader;
   if (!reader.Open(media, video, error)) return false;
@@ -71,6 +71,16 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   if (!overlay_path.empty()) unfinished.Add(overlay_temp);
   std::map<std::string, std::deque<cv::Point2f>> trails;
   DecodedFrame frame;
+  // Hands this frame's rows to the stream (and forgets them) when there is one.
+  const auto pass_on = [&](size_t first_row) {
+    result->detections += static_cast<long long>(result->rows.size() - first_row);
+    if (!stream) return true;
+    const bool ok = stream(FormatDetectionLines(*result, first_row), error);
+    result->rows.clear();
+    result->decision_margin.clear();
+    result->hamming.clear();
+    return ok;
+  };
   while (reader.Next(&frame)) {
     const size_t first_row = result->rows.size();
     if (charuco) {
@@ -86,6 +96,7 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
         std::filesystem::remove(overlay_temp, ignored);
         return false;
       }
+      if (!pass_on(first_row)) return false;
       continue;
     }
     for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
@@ -101,6 +112,7 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
       std::filesystem::remove(overlay_temp, ignored);
       return false;
     }
+    if (!pass_on(first_row)) return false;
   }
   // The overlay is kept only if the digitisation succeeded.
   std::error_code ec;
@@ -121,7 +133,7 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
                                             : std::string()) +
                 (reader.error().empty() ? "" : " (" + reader.error() + ")"));
   if (s.frames == 0) return fail(media + ": no frame could be decoded");
-  if (result->rows.empty())
+  if (result->detections == 0)
     return fail(media + ": no " + (aruco ? aruco->dictionary : tags.detector.family) + " marker found in " +
                 std::to_string(s.frames) + " frames");
   if (overlay) {
@@ -155,10 +167,12 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   return true;
 }
 
-std::string FormatDetections(const DetectResult& r) {
-  std::string csv = "frame,time_s,marker,u,v,decision_margin,hamming\n";
+std::string DetectionsCsvHeader() { return "frame,time_s,marker,u,v,decision_margin,hamming\n"; }
+
+std::string FormatDetectionLines(const DetectResult& r, size_t first) {
+  std::string csv;
   char line[256];
-  for (size_t i = 0; i < r.rows.size(); ++i) {
+  for (size_t i = first; i < r.rows.size(); ++i) {
     const DigitisedRow& row = r.rows[i];
     std::snprintf(line, sizeof line, "%d,%.9f,%s,%.4f,%.4f,%.2f,%d\n", row.frame, row.time_s, row.marker.c_str(),
                   row.u_px, row.v_px, r.decision_margin[i], r.hamming[i]);
@@ -166,6 +180,8 @@ std::string FormatDetections(const DetectResult& r) {
   }
   return csv;
 }
+
+std::string FormatDetections(const DetectResult& r) { return DetectionsCsvHeader() + FormatDetectionLines(r); }
 
 bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraData>& cameras, int first, int last,
                       int parameters, CalibrationResult* result, std::string* error) {

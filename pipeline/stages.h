@@ -24,15 +24,26 @@ struct DetectResult {
   DecodeStats stats;
   int full_frame_passes = 0, roi_passes = 0;
   std::vector<std::string> warnings;  // what users trip over (VFR, gaps, ...)
+  long long detections = 0;           // rows found, kept in rows or streamed
 };
+// Receives each frame's detections as CSV lines as soon as they are found.
+using DetectionStream = std::function<bool(const std::string& csv_lines, std::string* error)>;
 // aruco: when given, ArUco markers and ChArUco corners instead of AprilTags.
 // overlay_path: when not empty, an H.264 video of the frames with every
 // detection circled and named and each marker's last second of track drawn,
 // so a user can see what was digitised (written whole, or not at all).
+// stream: when given, the rows go to it frame by frame (as
+// FormatDetectionLines) and are not kept in result->rows, so memory stays
+// flat however long the video.
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error,
-                 const CharucoBoardSpec* aruco = nullptr, const std::string& overlay_path = "");
+                 const CharucoBoardSpec* aruco = nullptr, const std::string& overlay_path = "",
+                 const DetectionStream& stream = nullptr);
+// The digitised CSV of detect: a header, then FormatDetectionLines.
 std::string FormatDetections(const DetectResult& result);
+std::string DetectionsCsvHeader();
+// result's rows from `first` on, one CSV line each.
+std::string FormatDetectionLines(const DetectResult& result, size_t first = 0);
 
 // Calibrates each camera from the object's points: each point at its median
 // position over frames [first, last], with the DLT of `parameters` (11, 12,

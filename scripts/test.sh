@@ -1,6 +1,19 @@
 #!/usr/bin/env bash
-# Builds and runs the whole test suite (GoogleTest through CTest).
+# The test suite, as CI runs it:
+#   1. the release build (build/): every test;
+#   2. the same tests built with clang under AddressSanitizer and
+#      UndefinedBehaviorSanitizer (build-sanitize/, scripts/build-sanitized.sh),
+#      all but the rendered-scene runs (vault, tumble, rings, mixed rates,
+#      the distorting lens): they take minutes each under the sanitizers and
+#      exercise the same code as the sample-video tests that do run there;
+#   3. every fuzz target replayed over its corpus (fuzz/corpus), in that build.
+# DLTSYNC_TESTS=release runs the first only (a quick check while working).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+if [ "${DLTSYNC_TESTS:-all}" = release ]; then exit 0; fi
+scripts/build-sanitized.sh
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens'
+scripts/fuzz.sh replay

@@ -5,50 +5,81 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
-#include "dltsync/io/interrupt_cleanup.h"
-
 namespace dltsync {
 
-bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
+AtomicFileWriter::~AtomicFileWriter() { Abandon(); }
+
+void AtomicFileWriter::Abandon() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(temp_.c_str());
+    fd_ = -1;
+  }
+  guard_.Release();
+}
+
+bool AtomicFileWriter::Open(const std::string& path, std::string* error) {
+  Abandon();
+  path_ = path;
   const std::filesystem::path target(path);
   const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
-  std::string temp = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  const int fd = mkstemp(temp.data());
-  if (fd < 0) {
+  temp_ = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
+  fd_ = mkstemp(temp_.data());
+  if (fd_ < 0) {
     *error = path + ": cannot write (" + std::strerror(errno) + ")";
     return false;
   }
-  InterruptGuard guard;  // an interrupt leaves no temporary behind
-  guard.Add(temp);
+  guard_.Add(temp_);  // an interrupt leaves no temporary behind
+  return true;
+}
+
+bool AtomicFileWriter::Write(const std::string& text, std::string* error) {
+  if (fd_ < 0) {
+    *error = path_ + ": not open for writing";
+    return false;
+  }
   size_t written = 0;
-  while (written < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+  while (written < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + written, text.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      *error = path + ": write failed (" + std::strerror(errno) + ")";
-      ::close(fd);
-      ::unlink(temp.c_str());
+      *error = path_ + ": write failed (" + std::strerror(errno) + ")";
+      Abandon();
       return false;
     }
     written += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::fchmod(fd, 0644) != 0) {
-    *error = path + ": cannot flush (" + std::strerror(errno) + ")";
-    ::close(fd);
-    ::unlink(temp.c_str());
-    return false;
-  }
-  ::close(fd);
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    *error = path + ": cannot rename into place (" + std::strerror(errno) + ")";
-    ::unlink(temp.c_str());
-    return false;
-  }
   return true;
+}
+
+bool AtomicFileWriter::Commit(std::string* error) {
+  if (fd_ < 0) {
+    *error = path_ + ": not open for writing";
+    return false;
+  }
+  if (::fsync(fd_) != 0 || ::fchmod(fd_, 0644) != 0) {
+    *error = path_ + ": cannot flush (" + std::strerror(errno) + ")";
+    Abandon();
+    return false;
+  }
+  ::close(fd_);
+  fd_ = -1;
+  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    *error = path_ + ": cannot rename into place (" + std::strerror(errno) + ")";
+    ::unlink(temp_.c_str());
+    guard_.Release();
+    return false;
+  }
+  guard_.Release();
+  return true;
+}
+
+bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
+  AtomicFileWriter writer;
+  return writer.Open(path, error) && writer.Write(content, error) && writer.Commit(error);
 }
 
 }  // namespace dltsync

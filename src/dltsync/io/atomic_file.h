@@ -4,10 +4,34 @@
 // while writing removes the temporary (interrupt_cleanup.h).
 #pragma once
 
+#include <cstdio>
 #include <string>
+
+#include "dltsync/io/interrupt_cleanup.h"
 
 namespace dltsync {
 
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error);
+
+// The same, streamed: Open, Write as often as needed, then Commit. Until
+// Commit succeeds the target is untouched; destroying the writer without a
+// Commit (or after a failed Write) removes the temporary.
+class AtomicFileWriter {
+ public:
+  AtomicFileWriter() = default;
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  ~AtomicFileWriter();
+
+  bool Open(const std::string& path, std::string* error);
+  bool Write(const std::string& text, std::string* error);
+  bool Commit(std::string* error);
+
+ private:
+  void Abandon();
+  std::string path_, temp_;
+  int fd_ = -1;
+  InterruptGuard guard_;
+};
 
 }  // namespace dltsync

@@ -77,8 +77,9 @@ std::string FormatReportJson(const SyncResult& r, const Provenance& provenance) 
   return j.dump(1) + "\n";
 }
 
-bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
-                        std::string* error) {
+namespace {
+bool ReadReportMappingsUnchecked(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
+                                 std::string* error) {
   mappings->clear();
   nlohmann::json j;
   if (!ReadJsonFile(path, &j, error)) return false;
@@ -108,6 +109,17 @@ bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* map
     return false;
   }
   return true;
+}
+}  // namespace
+
+bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
+                        std::string* error) {
+  try {
+    return ReadReportMappingsUnchecked(path, mappings, reference, error);
+  } catch (const nlohmann::json::exception& e) {
+    *error = path + ": a value has the wrong type (" + e.what() + ")";
+    return false;
+  }
 }
 
 }  // namespace dltsync

@@ -198,7 +198,8 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
 
 }  // namespace
 
-bool SceneFromJson(const nlohmann::json& j, SynthScene* s, std::string* error) {
+namespace {
+bool SceneFromJsonUnchecked(const nlohmann::json& j, SynthScene* s, std::string* error) {
   *s = SynthScene{};
   if (!j.is_object()) {
     *error = "a scene is a JSON object";
@@ -277,6 +278,18 @@ bool SceneFromJson(const nlohmann::json& j, SynthScene* s, std::string* error) {
     return false;
   }
   return true;
+}
+}  // namespace
+
+// The checks above name the key for the mistakes users make; a value of a
+// type nobody expects (a number where a name goes...) is caught here.
+bool SceneFromJson(const nlohmann::json& j, SynthScene* s, std::string* error) {
+  try {
+    return SceneFromJsonUnchecked(j, s, error);
+  } catch (const nlohmann::json::exception& e) {
+    *error = std::string("a value has the wrong type (") + e.what() + ")";
+    return false;
+  }
 }
 
 nlohmann::json ObjectJson(const SynthScene& s) {

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Long recordings in flat memory: the committed 3 s sample pair repeated
+# (packets copied, timestamps continued, no re-encoding) into recordings of
+# each length given (minutes; default 1 4 16), then `dltsync detect` on one
+# camera and `dltsync run` on the pair, each with its peak resident memory
+# and wall time (GNU time). The files go to a scratch directory and are
+# removed at the end. The motion repeats every 3 s, so run gets
+# --max-offset 1 to stay unambiguous.
+# Run: bench/long_recording.sh [MINUTES...]   (after scripts/build.sh)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=build/pipeline/dltsync
+repeat=build/bench/repeat_video
+samples=sample_videos/giant_circles
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+minutes=${*:-1 4 16}
+printf '| minutes | frames per camera | detect: peak RSS (MB) | detect: wall (s) | run, 2 cameras: peak RSS (MB) | run: wall (s) |\n'
+printf '|---|---|---|---|---|---|\n'
+for m in $minutes; do
+  copies=$((m * 20))  # 3 s a copy
+  for c in 1 2; do "$repeat" "$samples/cam$c.mp4" "$copies" "$scratch/cam$c.mp4"; done
+  /usr/bin/time -f "%M %e" -o "$scratch/detect.time" "$bin" detect "$scratch/cam1.mp4" --out "$scratch/uv.csv" > /dev/null
+  /usr/bin/time -f "%M %e" -o "$scratch/run.time" "$bin" run "$scratch/cam1.mp4" "$scratch/cam2.mp4" \
+    --object "$samples/object.json" --out "$scratch/run" --max-offset 1 > /dev/null
+  read -r detect_kb detect_s < "$scratch/detect.time"
+  read -r run_kb run_s < "$scratch/run.time"
+  printf '| %s | %s | %.0f | %.0f | %.0f | %.0f |\n' "$m" "$((copies * 150))" "$((detect_kb))e-3" "$detect_s" \
+    "$((run_kb))e-3" "$run_s"
+  rm -rf "$scratch/run" "$scratch"/*.mp4 "$scratch/uv.csv"
+done
