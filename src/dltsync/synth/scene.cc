@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 
 namespace dltsync {
 
@@ -115,15 +117,29 @@ bool ReadVector3(const nlohmann::json& j, const char* key, Eigen::Vector3d* v, s
   return true;
 }
 
+// A number of type T; for integers, only values T can hold (a huge number
+// would otherwise be undefined behaviour in the conversion).
 template <typename T>
-bool ReadNumber(const nlohmann::json& j, const char* key, T* value, std::string* error) {
-  if (!j.contains(key)) return true;
-  if (!j[key].is_number()) {
-    *error = std::string(key) + ": expected a number";
+bool ReadNumberValue(const nlohmann::json& v, const std::string& key, T* value, std::string* error) {
+  if (!v.is_number()) {
+    *error = key + ": expected a number";
     return false;
   }
-  *value = j[key].get<T>();
+  if constexpr (std::is_integral_v<T>) {
+    const double d = v.get<double>();
+    if (!(d >= static_cast<double>(std::numeric_limits<T>::lowest()) &&
+          d <= static_cast<double>(std::numeric_limits<T>::max()))) {
+      *error = key + ": out of range";
+      return false;
+    }
+  }
+  *value = v.get<T>();
   return true;
+}
+
+template <typename T>
+bool ReadNumber(const nlohmann::json& j, const char* key, T* value, std::string* error) {
+  return !j.contains(key) || ReadNumberValue(j[key], key, value, error);
 }
 
 bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string* error) {
@@ -133,8 +149,9 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
       *error = "size: expected [width, height]";
       return false;
     }
-    c->width = j["size"][0].get<int>();
-    c->height = j["size"][1].get<int>();
+    if (!ReadNumberValue(j["size"][0], "size", &c->width, error) ||
+        !ReadNumberValue(j["size"][1], "size", &c->height, error))
+      return false;
     c->principal_point = Eigen::Vector2d((c->width - 1) / 2.0, (c->height - 1) / 2.0);
   }
   if (j.contains("principal_point")) {
@@ -153,6 +170,10 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
       return false;
     }
     const double fps = j["fps"].get<double>();
+    if (!(fps > 0.0 && fps <= 10000.0)) {
+      *error = "fps: expected a rate between 0 and 10000";
+      return false;
+    }
     // NTSC rates are 1000/1001 of an integer: keep them exact.
     const double ntsc = fps * 1001.0 / 1000.0;
     if (std::abs(ntsc - std::round(ntsc)) < 1e-3 && std::abs(fps - std::round(fps)) > 1e-3) {
@@ -186,10 +207,11 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
     *error = "codec: expected h264 or ffv1";
     return false;
   }
-  if (c->width <= 0 || c->height <= 0 || c->width % 2 || c->height % 2 || c->focal_px <= 0 || c->fps_num <= 0 ||
+  if (c->width <= 0 || c->height <= 0 || c->width > 16384 || c->height > 16384 || c->width % 2 || c->height % 2 ||
+      !(c->focal_px > 0) || c->fps_num <= 0 ||
       c->exposure_s < 0 || c->noise_sigma < 0 || c->line_time_s < 0 || (c->look_at - c->position).norm() == 0) {
     *error =
-        "size (even), focal_px, fps must be positive; exposure_s, noise_sigma, line_time_s >= 0; "
+        "size (even, at most 16384), focal_px, fps must be positive; exposure_s, noise_sigma, line_time_s >= 0; "
         "look_at must differ from position";
     return false;
   }
@@ -250,7 +272,10 @@ bool SceneFromJsonUnchecked(const nlohmann::json& j, SynthScene* s, std::string*
   else if (kind == "points") {
     for (const auto& p : object.value("points", nlohmann::json::array())) {
       ObjectTag t;
-      t.id = p.value("id", 0);
+      if (!p.is_object() || !ReadNumber(p, "id", &t.id, error)) {
+        if (!p.is_object()) *error = "object.points: expected objects {\"id\", \"xyz\", \"normal\"}";
+        return false;
+      }
       t.name = "tag" + std::to_string(t.id);
       if (!ReadVector3(p, "xyz", &t.centre, error) || !ReadVector3(p, "normal", &t.normal, error)) return false;
       t.normal.normalize();
@@ -272,9 +297,11 @@ bool SceneFromJsonUnchecked(const nlohmann::json& j, SynthScene* s, std::string*
     }
     s->cameras.push_back(c);
   }
-  if (s->duration_s <= 0 || s->supersampling < 1 || s->blur_samples < 1 || s->body_tag_size_m <= 0 ||
-      s->object_tag_size_m <= 0) {
-    *error = "duration_s, body_tag_size_m, object.tag_size_m must be > 0; supersampling, blur_samples >= 1";
+  if (!(s->duration_s > 0 && s->duration_s <= 86400) || s->supersampling < 1 || s->supersampling > 16 ||
+      s->blur_samples < 1 || s->blur_samples > 100 || !(s->body_tag_size_m > 0) || !(s->object_tag_size_m > 0)) {
+    *error =
+        "duration_s (up to a day), body_tag_size_m, object.tag_size_m must be > 0; supersampling 1 to 16, "
+        "blur_samples 1 to 100";
     return false;
   }
   return true;
