@@ -29,6 +29,6 @@ dltsync_test(synth_test SOURCES synth/render_test.cc LIBS dltsync_synth dltsync_
 dltsync_test(video_pipeline_test SOURCES e2e/video_pipeline_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(video_pipeline_test dltsync)
 dltsync_test(video_test SOURCES video/video_reader_test.cc LIBS dltsync_video)
-dltsync_test(io_test SOURCES io/c3d_test.cc io/interop_test.cc LIBS dltsync_io)
+dltsync_test(io_test SOURCES io/c3d_test.cc io/interop_test.cc io/atomic_file_test.cc LIBS dltsync_io)
 dltsync_test(bad_input_test SOURCES e2e/bad_input_test.cc)
 add_dependencies(bad_input_test dltsync)
