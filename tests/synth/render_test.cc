@@ -178,5 +178,44 @@ TEST(Render, DetectedTagCentresMatchTheTruth) {
   EXPECT_LT(std::sqrt(sum_sq / matched), 0.15);
 }
 
+// Rolling shutter: each row is exposed at its own instant (line_time_s per
+// row, from the frame's middle row), so a fast plate is drawn where it was
+// when its rows were read. The detected centres follow the rolling-shutter
+// truth, and stand pixels away from where a global shutter would put them.
+TEST(Render, RollingShutterRowsAreSeenAtTheirOwnInstants) {
+  SynthScene scene = SmallScene();
+  SynthCamera& camera = scene.cameras[0];
+  camera.noise_sigma = 0.0;
+  camera.focal_px = 560;
+  camera.look_at = Eigen::Vector3d(0.3, 0, 2.8);
+  camera.line_time_s = 40e-6;  // 14.4 ms from the top row to the bottom one
+  const Renderer rolling(scene, 0);
+  SynthScene global_scene = scene;
+  global_scene.cameras[0].line_time_s = 0.0;
+  const Renderer global(global_scene, 0);
+  GrayImage image;
+  rolling.RenderFrame(3, &image);
+  AprilTagOptions options;
+  options.quad_decimate = 1.0f;
+  AprilTagDetector detector(options);
+  const auto rolling_truth = rolling.Truth(rolling.Samples(3)[0]);
+  const auto global_truth = global.Truth(global.Samples(3)[0]);
+  int matched = 0;
+  double to_rolling = 0.0, to_global = 0.0;
+  for (const TagDetection& d : detector.Detect(image.view())) {
+    const int landmark = d.id - scene.body_first_id;
+    if (landmark < 0 || landmark >= kNumLandmarks) continue;
+    to_rolling += (d.centre_px - rolling_truth.uv_px[landmark]).squaredNorm();
+    to_global += (d.centre_px - global_truth.uv_px[landmark]).squaredNorm();
+    ++matched;
+  }
+  ASSERT_GE(matched, 3);
+  const double rms_rolling = std::sqrt(to_rolling / matched), rms_global = std::sqrt(to_global / matched);
+  std::printf("detected centres: %.3f px RMS from the rolling-shutter truth, %.3f px from the global-shutter one\n",
+              rms_rolling, rms_global);
+  EXPECT_LT(rms_rolling, 0.25);
+  EXPECT_GT(rms_global, 1.0);
+}
+
 }  // namespace
 }  // namespace dltsync
