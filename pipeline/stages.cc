@@ -196,6 +196,11 @@ bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraD
         if (s.frame >= first && s.frame <= last) u.push_back(s.u_px), v.push_back(s.v_px);
       if (!u.empty()) points.push_back({p.name, p.xyz, {Median(u), Median(v)}});
     }
+    if (points.empty()) {
+      *error = cam.name + ": none of the object's " + std::to_string(object.points.size()) + " points (" +
+               object.points.front().name + ", ...) is among this camera's markers; check the object file's names";
+      return false;
+    }
     std::vector<DltModelAssessment> models = AssessDltModels(points);
     const int recommended = RecommendDltModel(models);
     const int used = parameters == 0 && recommended != 0 ? recommended : (parameters == 0 ? 11 : parameters);

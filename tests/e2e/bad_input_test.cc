@@ -91,6 +91,8 @@ const std::vector<BadInput> kBadInputs = {
      "sync --dlt {C}dlt.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv --out {D}/out.json", 1, "4 camera columns"},
     {"object file that is not JSON", {{"object.json", "name,x,y,z\npole1,0,0,0\n"}}, kCalibrate + "{D}/object.json", 1,
      "object.json"},
+    {"object with no points", {{"object.json", R"({"units": "m", "points": []})"}}, kCalibrate + "{D}/object.json", 1,
+     "is empty"},
     {"object with too few points", {{"object.json", Points(5, false)}}, kCalibrate + "{D}/object.json", 1,
      "at least 6"},
     {"coplanar object", {{"object.json", Points(12, true)}}, kCalibrate + "{D}/object.json", 1, "plane"},

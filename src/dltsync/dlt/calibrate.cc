@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -42,7 +43,8 @@ struct ReprojectionCost {
 
 // Refines the normalised DLT l (11) and distortion terms d (terms) by
 // Levenberg-Marquardt on the reprojection error. Returns false when the
-// solver does not converge.
+// solver finds no usable solution (a run that stops at its iteration limit
+// still counts: the errors reported for it are exact).
 bool RefineWithDistortion(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector2d>& uv, int terms,
                           double* l, double* d) {
   ceres::Problem problem;
@@ -189,7 +191,7 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, 
     }
     if (!converged || !RefineWithDistortion(x, uv, terms, l.data(), d_normalised)) {
       result.status = DltCalibration::Status::kDegenerate;
-      result.message = "the " + std::to_string(parameters) + "-parameter DLT did not converge";
+      result.message = "the " + std::to_string(parameters) + "-parameter DLT found no usable solution";
       return result;
     }
   }
@@ -266,13 +268,17 @@ std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointOb
       // Each held-out fit starts from the fit to all the points.
       o.start = m.calibration.dlt;
       double sum_sq = 0.0;
-      std::vector<ControlPointObservation> others(points.begin() + 1, points.end());
-      for (size_t i = 0; i < points.size(); ++i) {
-        if (i > 0) others[i - 1] = points[i - 1];  // others = points without point i
+      const size_t folds = std::min(points.size(), kHeldOutFolds);
+      for (size_t fold = 0; fold < folds; ++fold) {
+        std::vector<ControlPointObservation> others;
+        for (size_t i = 0; i < points.size(); ++i)
+          if (i % folds != fold) others.push_back(points[i]);
         const DltCalibration held_out = CalibrateDlt(others, o);
         if (!held_out.ok()) continue;
-        sum_sq += (held_out.dlt.Project(points[i].point_in_world) - points[i].uv_px).squaredNorm();
-        ++m.held_out_points;
+        for (size_t i = fold; i < points.size(); i += folds) {
+          sum_sq += (held_out.dlt.Project(points[i].point_in_world) - points[i].uv_px).squaredNorm();
+          ++m.held_out_points;
+        }
       }
       if (m.held_out_points > 0) m.rms_held_out_px = std::sqrt(sum_sq / m.held_out_points);
     }

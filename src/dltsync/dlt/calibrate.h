@@ -65,13 +65,17 @@ const char* ToString(DltCalibration::Status status);
 
 // Each of the 11-, 12- and 16-parameter DLTs fitted to the same points, with
 // its reprojection RMS and its held-out error: the RMS over points of each
-// point's reprojection error under the DLT calibrated without it (leave one
-// out). A model that only fits noise lowers the first and not the second.
+// point's reprojection error under the DLT calibrated without it. Up to
+// kHeldOutFolds points that is leave-one-out; beyond, every point is held
+// out once in kHeldOutFolds folds (point i in fold i mod kHeldOutFolds), so
+// the cost stays at most 20 calibrations per model however large the
+// object. A model that only fits noise lowers the first and not the second.
+constexpr size_t kHeldOutFolds = 20;
 struct DltModelAssessment {
   int parameters = 11;
   DltCalibration calibration;  // from all the points
   double rms_held_out_px = 0.0;
-  int held_out_points = 0;  // points whose leave-one-out calibration succeeded
+  int held_out_points = 0;  // points whose held-out calibration succeeded
 };
 std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointObservation>& points,
                                                 const CalibrateOptions& options = {});

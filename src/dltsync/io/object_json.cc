@@ -20,6 +20,10 @@ bool ReadObjectJson(const std::string& path, CalibrationObject* object, std::str
   if (j.contains("units") && j["units"].is_string()) object->units = j["units"];
   if (j.contains("family") && j["family"].is_string()) object->family = j["family"];
   std::set<std::string> seen;
+  if (j["points"].empty()) {
+    *error = path + ": \"points\" is empty; a calibration object needs at least 6 points of known position";
+    return false;
+  }
   for (size_t i = 0; i < j["points"].size(); ++i) {
     const auto& p = j["points"][i];
     const std::string where = path + ": points[" + std::to_string(i) + "]: ";
