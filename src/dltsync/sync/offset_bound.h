@@ -1,0 +1,52 @@
+// The Cramer-Rao lower bound on the camera offsets: the smallest standard
+// deviation any unbiased estimator of the offsets can reach, given the pixel
+// noise, the true cameras and the true motion.
+//
+// Model (the one the method itself assumes, linearised at the truth): each
+// marker m's 3D position X_m,k at every reference-camera instant t_k where
+// the reference camera sees it is an unknown (nuisance) parameter; between
+// them the position is the local cubic (4-point Lagrange) interpolation
+//     X_m(t) = sum_k w_k(t) X_m,k.
+// The reference camera observes u = P_ref(X_m,k) + e; camera c observes
+// u = P_c(X_m(t + delta_c)) + e at its own instants t (on the reference
+// clock), with e ~ N(0, sigma_c^2) per coordinate. The Fisher information of
+// theta = (delta, X) is J^T J with J the noise-whitened Jacobian
+// (d u / d delta_c = dP_c/dX * dX_m/dt, d u / d X_m,k = w_k dP_c/dX), and
+// the bound is sqrt([F^-1]_cc) of the offsets' block of its inverse, i.e.
+// of the Schur complement F_dd - F_dX F_XX^-1 F_Xd summed over markers
+// (markers share no nuisance parameters). Rates are taken as known.
+// Units: seconds, pixels, object units. Preconditions: dlts[c] are the
+// true cameras; times are true instants on the reference clock.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "dltsync/core/dlt_types.h"
+
+namespace dltsync {
+
+// One marker's truth.
+struct BoundTrack {
+  // The reference camera's instants at which it sees the marker (increasing)
+  // and the marker's true position at each.
+  std::vector<double> ref_times_s;
+  std::vector<Eigen::Vector3d> positions;
+  // seen_at_s[c]: the true reference-clock instants at which camera c sees
+  // the marker (the reference camera's own entry is ignored).
+  std::vector<std::vector<double>> seen_at_s;
+};
+
+struct OffsetBound {
+  // False when the motion does not pin every offset down (singular Fisher
+  // information): the bound is then infinite.
+  bool determined = false;
+  std::vector<double> offset_sd_s;  // per camera; 0 for the reference
+  int observations = 0;             // image points used, every camera
+};
+
+// sigma_px[c]: camera c's pixel noise, per coordinate.
+OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector<double>& sigma_px, int reference,
+                                 const std::vector<BoundTrack>& tracks);
+
+}  // namespace dltsync
