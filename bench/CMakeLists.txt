@@ -10,3 +10,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BENCH_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
 add_executable(repeat_video repeat_video.cc)
 target_link_libraries(repeat_video PRIVATE PkgConfig::BENCH_LIBAV)
+add_executable(accuracy_eval accuracy_eval.cc)
+target_link_libraries(accuracy_eval PRIVATE dltsync_sync dltsync_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(accuracy_eval PRIVATE DLTSYNC_BINARY="$<TARGET_FILE:dltsync>"
+                           DLTSYNC_SCENES_DIR="${PROJECT_SOURCE_DIR}/sample_videos")
+add_dependencies(accuracy_eval dltsync)

@@ -1,5 +1,5 @@
 // Benchmarks of the numeric core: spline fitting and evaluation, one point's
-// reconstruction, and the whole offset search (2 cameras, 15 markers, 500
+// reconstruction, one evaluation of R, and the whole offset search (2 cameras, 15 markers, 500
 // frames at 50 fps, a 2-second range of offsets), with and without the
 // bootstrap interval. Run: build/bench/sync_bench
 #include <benchmark/benchmark.h>
@@ -57,6 +57,22 @@ void BM_ReconstructTwoCameras(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ReconstructTwoCameras);
+
+// One evaluation of R (eq. 5): every reference point (15 markers x 500
+// frames) reconstructed from both cameras' splines at a candidate offset.
+void BM_RmsDistanceEvaluation(benchmark::State& state) {
+  std::vector<Dlt> dlts;
+  const auto cams = TwoCameras(&dlts);
+  const RmsDistanceFunction rms(cams, dlts, SyncOptions{});
+  double offset = 0.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(rms({0.0, offset}));
+    offset += 1e-4;
+    if (offset > 0.05) offset = 0.0;
+  }
+  state.counters["points"] = rms.points();
+}
+BENCHMARK(BM_RmsDistanceEvaluation)->Unit(benchmark::kMicrosecond);
 
 void BM_FindOffsets(benchmark::State& state) {
   std::vector<Dlt> dlts;

@@ -55,6 +55,24 @@ TEST(FindOffsets, NoiselessDataGiveTheOffsetToMicroseconds) {
   EXPECT_LT(r.cameras[1].sigma, 1e-4);
 }
 
+// R as a function: its value at the offset found is the R that FindOffsets
+// reports, and it rises away from it (the hyperbola's k: one frame off
+// moves each point by about a frame of motion).
+TEST(RmsDistanceFunction, IsTheObjectiveFindOffsetsMinimises) {
+  const auto dlts = GymCameras(2);
+  const double offset = 0.0137;
+  std::vector<CameraData> cams = {SampleCamera("cam1", dlts[0], Circles(), {.noise_px = 0.3, .seed = 3}),
+                                  SampleCamera("cam2", dlts[1], Circles(), {.offset_s = offset, .noise_px = 0.3, .seed = 4})};
+  const SyncResult r = FindOffsets(cams, dlts, {});
+  ASSERT_TRUE(r.ok) << r.message;
+  const RmsDistanceFunction rms(cams, dlts, {});
+  EXPECT_GT(rms.points(), 0);
+  EXPECT_NEAR(rms({0.0, r.cameras[1].offset_s}), r.global_rms_distance, 1e-12);
+  EXPECT_GT(rms({0.0, offset + 0.02}), 5.0 * rms({0.0, offset}));
+  EXPECT_GT(rms({0.0, offset - 0.005}), rms({0.0, offset}));
+  EXPECT_TRUE(std::isnan(rms({0.0})));
+}
+
 TEST(FindOffsets, GenlockedPairIsCalledGenlocked) {
   const SyncResult r = SyncTwo(0.0, 0.3, 9);
   ASSERT_TRUE(r.ok) << r.message;

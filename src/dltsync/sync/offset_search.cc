@@ -456,6 +456,110 @@ std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraD
   return splines;
 }
 
+namespace {
+
+// The objective's data: a shared marker numbering, every track's spline
+// (owned by `splines`, from FitCameraSplines) and the reference points.
+// Returns the number of markers left out because they stand still.
+int BuildScene(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options,
+               const std::vector<std::vector<TrackSpline>>& splines, Scene* scene) {
+  const int nc = static_cast<int>(cameras.size());
+  const int ref = options.reference;
+  scene->dlts = &dlts;
+  scene->ref = ref;
+  scene->num_cameras = nc;
+  std::map<std::string, int> marker_index;
+  for (const CameraData& cam : cameras)
+    for (const Track& t : cam.tracks) marker_index.emplace(t.marker, 0);
+  for (auto& [name, index] : marker_index) {
+    index = static_cast<int>(scene->markers.size());
+    scene->markers.push_back(name);
+  }
+  scene->splines.assign(nc, std::vector<const TrackSpline*>(scene->markers.size(), nullptr));
+  for (int c = 0; c < nc; ++c) {
+    scene->frame_period_s.push_back(MedianFramePeriod(cameras[c]));
+    for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
+      if (!splines[c][k].empty()) scene->splines[c][marker_index[cameras[c].tracks[k].marker]] = &splines[c][k];
+  }
+  // Markers that stand still in every camera (a calibration object) say
+  // nothing about time and would only dilute R: they are left out.
+  std::vector<bool> moving(scene->markers.size(), false);
+  for (int c = 0; c < nc; ++c)
+    for (const Track& t : cameras[c].tracks)
+      if (ImageMotionPx(t) >= options.min_motion_px) moving[marker_index[t.marker]] = true;
+  int static_markers = 0;
+  // Reference points: every sample of a moving reference marker that some
+  // other camera also tracks, at the reference's own frame time.
+  for (const Track& t : cameras[ref].tracks) {
+    const int m = marker_index[t.marker];
+    bool shared = false;
+    for (int c = 0; c < nc; ++c) shared |= (c != ref && scene->splines[c][m] != nullptr);
+    if (!shared || scene->splines[ref][m] == nullptr) continue;
+    if (!moving[m]) {
+      ++static_markers;
+      continue;
+    }
+    for (const TrackSample& s : t.samples) {
+      double u, v;
+      if (!scene->splines[ref][m]->Evaluate(s.time_s, &u, &v)) continue;
+      scene->points.push_back({m, s.time_s, ObservationPlanes(dlts[ref], u, v)});
+    }
+  }
+  std::sort(scene->points.begin(), scene->points.end(),
+            [](const RefPoint& a, const RefPoint& b) { return a.t_ref < b.t_ref; });
+  return static_markers;
+}
+
+// R^2 summed over the reference points with every camera at its mapping
+// (points that no other camera covers are skipped); *count: points used.
+double GlobalR2Sum(const Scene& scene, const std::vector<Mapping>& maps, int* count) {
+  double sum = 0.0;
+  *count = 0;
+  std::vector<PlanePair> planes;
+  for (const RefPoint& p : scene.points) {
+    planes.assign(1, p.ref_planes);
+    for (int c = 0; c < scene.num_cameras; ++c) {
+      PlanePair pp;
+      if (c != scene.ref && scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
+    }
+    if (planes.size() < 2) continue;
+    const double r2 = PointR2(planes);
+    if (!std::isnan(r2)) sum += r2, ++*count;
+  }
+  return sum;
+}
+
+}  // namespace
+
+struct RmsDistanceFunction::Data {
+  std::vector<Dlt> dlts;
+  std::vector<std::vector<TrackSpline>> splines;
+  Scene scene;
+};
+
+RmsDistanceFunction::RmsDistanceFunction(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
+                                         const SyncOptions& options)
+    : data_(std::make_shared<Data>()) {
+  if (cameras.size() < 2 || dlts.size() != cameras.size() || options.reference < 0 ||
+      options.reference >= static_cast<int>(cameras.size()))
+    return;
+  data_->dlts = dlts;
+  data_->splines = FitCameraSplines(cameras, options.splines);
+  BuildScene(cameras, data_->dlts, options, data_->splines, &data_->scene);
+}
+
+int RmsDistanceFunction::points() const { return static_cast<int>(data_->scene.points.size()); }
+
+double RmsDistanceFunction::operator()(const std::vector<double>& offsets_s) const {
+  const Scene& scene = data_->scene;
+  if (static_cast<int>(offsets_s.size()) != scene.num_cameras) return kNaN;
+  std::vector<Mapping> maps(scene.num_cameras);
+  for (int c = 0; c < scene.num_cameras; ++c) maps[c].offset_s = offsets_s[c];
+  int count = 0;
+  const double sum = GlobalR2Sum(scene, maps, &count);
+  return count > 0 ? std::sqrt(sum / count) : kNaN;
+}
+
 SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
                        const SyncOptions& options) {
   SyncResult result;
@@ -491,48 +595,7 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   // Splines for every track, indexed by a shared marker numbering.
   const auto splines = FitCameraSplines(cameras, options.splines);
   Scene scene;
-  scene.dlts = &dlts;
-  scene.ref = ref;
-  scene.num_cameras = nc;
-  std::map<std::string, int> marker_index;
-  for (const CameraData& cam : cameras)
-    for (const Track& t : cam.tracks) marker_index.emplace(t.marker, 0);
-  for (auto& [name, index] : marker_index) {
-    index = static_cast<int>(scene.markers.size());
-    scene.markers.push_back(name);
-  }
-  scene.splines.assign(nc, std::vector<const TrackSpline*>(scene.markers.size(), nullptr));
-  for (int c = 0; c < nc; ++c) {
-    scene.frame_period_s.push_back(result.cameras[c].frame_period_s);
-    for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
-      if (!splines[c][k].empty()) scene.splines[c][marker_index[cameras[c].tracks[k].marker]] = &splines[c][k];
-  }
-  // Markers that stand still in every camera (a calibration object) say
-  // nothing about time and would only dilute R: they are left out.
-  std::vector<bool> moving(scene.markers.size(), false);
-  for (int c = 0; c < nc; ++c)
-    for (const Track& t : cameras[c].tracks)
-      if (ImageMotionPx(t) >= options.min_motion_px) moving[marker_index[t.marker]] = true;
-  int static_markers = 0;
-  // Reference points: every sample of a moving reference marker that some
-  // other camera also tracks, at the reference's own frame time.
-  for (const Track& t : cameras[ref].tracks) {
-    const int m = marker_index[t.marker];
-    bool shared = false;
-    for (int c = 0; c < nc; ++c) shared |= (c != ref && scene.splines[c][m] != nullptr);
-    if (!shared || scene.splines[ref][m] == nullptr) continue;
-    if (!moving[m]) {
-      ++static_markers;
-      continue;
-    }
-    for (const TrackSample& s : t.samples) {
-      double u, v;
-      if (!scene.splines[ref][m]->Evaluate(s.time_s, &u, &v)) continue;
-      scene.points.push_back({m, s.time_s, ObservationPlanes(dlts[ref], u, v)});
-    }
-  }
-  std::sort(scene.points.begin(), scene.points.end(),
-            [](const RefPoint& a, const RefPoint& b) { return a.t_ref < b.t_ref; });
+  const int static_markers = BuildScene(cameras, dlts, options, splines, &scene);
   if (scene.points.empty() && static_markers > 0) {
     // An honest answer, not an error: nothing moved, so no offset can be told.
     result.ok = true;
@@ -710,19 +773,8 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   result.markers_used = static_cast<int>(markers_used.size());
 
   // R at the final mappings over every point any camera pairs with the reference.
-  double sum = 0.0;
   int count = 0;
-  std::vector<PlanePair> planes;
-  for (const RefPoint& p : scene.points) {
-    planes.assign(1, p.ref_planes);
-    for (int c = 0; c < nc; ++c) {
-      PlanePair pp;
-      if (c != ref && scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
-    }
-    if (planes.size() < 2) continue;
-    const double r2 = PointR2(planes);
-    if (!std::isnan(r2)) sum += r2, ++count;
-  }
+  const double sum = GlobalR2Sum(scene, maps, &count);
   result.global_rms_distance = count > 0 ? std::sqrt(sum / count) : kNaN;
   DecideGenlock(options.tolerance_s, &result);
   return result;

@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,22 @@ struct SyncOptions {
 // Never throws for bad data: result.ok = false and result.message say why.
 SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
                        const SyncOptions& options);
+
+// R (eq. 5) as a function of the offsets (every rate 1): the RMS over the
+// reference points of their RMS plane distance, the objective FindOffsets
+// minimises, for plotting it or timing one evaluation. Construction fits the
+// splines; each call reconstructs every reference point. NaN for offsets at
+// which no point is covered by another camera, or for unusable input.
+class RmsDistanceFunction {
+ public:
+  RmsDistanceFunction(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
+                      const SyncOptions& options);
+  double operator()(const std::vector<double>& offsets_s) const;  // offsets_s[reference] should be 0
+  int points() const;                                              // reference points
+ private:
+  struct Data;
+  std::shared_ptr<Data> data_;
+};
 
 // The per-camera splines that FindOffsets fits, shared with reconstruction:
 // splines[c] holds one TrackSpline per track of cameras[c], same order.

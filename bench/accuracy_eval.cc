@@ -1,0 +1,446 @@
+// The accuracy evaluation: the structure of Yeadon & King's Tables 1 to 3 on
+// rendered sequences, and each trial's error against the Cramer-Rao bound.
+//
+// Every trial renders a scene of sample_videos/ (changed: seed, offset, and
+// the condition under study) with `dltsync render`, runs `dltsync run` on
+// the videos as a user would, and compares what run wrote with the truth:
+//   calibration points, DLT error (m): control points reconstructed from the
+//     median of their detections with run's dlt.csv, against object.json;
+//   fields: reference frames (or fields) in R; R (m): the global RMS distance
+//     at the offset found (report.json);
+//   sync error (s): offset found minus the true offset;
+//   landmark RMS (m): points3d.csv against the true landmarks;
+//   pixel noise (px): RMS per coordinate of the digitised landmarks against
+//     their true image positions;
+//   bound (s): the Cramer-Rao bound (sync/offset_bound.h) for that noise, the
+//     true cameras and the true motion, with the markers each camera digitised.
+// Writes OUT/accuracy.md and OUT/accuracy.csv (every trial).
+// Run: build/bench/accuracy_eval --out bench/results   (about 15 min)
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dltsync/dlt/calibrate.h"
+#include "dltsync/io/atomic_file.h"
+#include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/object_json.h"
+#include "dltsync/io/uv_csv.h"
+#include "dltsync/sync/offset_bound.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// One rendered trial: a sample scene, changed.
+struct Trial {
+  std::string table;  // "whole", "half", "conditions"
+  std::string cell;   // the row it is summarised into
+  std::string scene;  // sample_videos/<scene>.json
+  int seed = 1;
+  double offset_frames = 0.0;  // cam2's true offset, in cam1 frames (or fields)
+  std::function<void(json*)> change = nullptr;
+  std::string run_options;
+};
+
+struct Outcome {
+  bool ran = false;
+  std::string failure;
+  bool determined = false;
+  int calibration_points = 0, fields = 0, cameras = 0;
+  double dlt_error_m = NAN, rms_distance_m = NAN, landmark_rms_m = NAN, pixel_noise_px = NAN;
+  double true_offset_s = NAN, offset_s = NAN, error_s = NAN, bound_s = NAN, ci_low_s = NAN, ci_high_s = NAN;
+  double seconds = 0.0;
+};
+
+json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+int Shell(const std::string& cmd) {
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+std::string LastLine(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// The paper's DLT error from run's outputs: each control point at the median
+// of its detections in every camera, reconstructed with run's DLTs.
+dltsync::DltErrorReport DltError(const fs::path& dir, const fs::path& run, int cameras) {
+  std::vector<dltsync::Dlt> dlts;
+  dltsync::CalibrationObject object;
+  std::string error;
+  if (!dltsync::ReadDltCsv((run / "dlt.csv").string(), &dlts, &error) ||
+      !dltsync::ReadObjectJson((dir / "object.json").string(), &object, &error))
+    return {};
+  std::vector<std::vector<dltsync::ControlPointObservation>> observations(cameras);
+  for (int c = 0; c < cameras; ++c) {
+    std::vector<dltsync::DigitisedRow> rows;
+    if (!dltsync::ReadUvCsv((run / ("cam" + std::to_string(c + 1) + "_uv.csv")).string(), {}, &rows, &error)) return {};
+    std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> seen;
+    for (const auto& r : rows) seen[r.marker].first.push_back(r.u_px), seen[r.marker].second.push_back(r.v_px);
+    for (const auto& p : object.points) {
+      const auto it = seen.find(p.name);
+      if (it == seen.end()) continue;
+      observations[c].push_back({p.name, p.xyz, {Median(it->second.first), Median(it->second.second)}});
+    }
+  }
+  return dltsync::ComputeDltError(dlts, observations);
+}
+
+// points3d.csv's landmarks against the truth at the reference camera's frames.
+double LandmarkRms(const json& truth, const fs::path& points3d) {
+  std::map<long, const json*> by_time;
+  for (const auto& s : truth["cameras"][0]["samples"]) by_time[std::lround(s["time_s"].get<double>() * 1e6)] = &s;
+  std::ifstream in(points3d);
+  std::string line;
+  std::getline(in, line);
+  double sum_sq = 0.0;
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string t, m, x, y, z;
+    std::getline(ss, t, ','), std::getline(ss, m, ','), std::getline(ss, x, ','), std::getline(ss, y, ',');
+    std::getline(ss, z, ',');
+    const auto it = by_time.find(std::lround(std::stod(t) * 1e6));
+    if (it == by_time.end() || !(*it->second)["landmarks"].contains(m)) continue;
+    const auto& p = (*it->second)["landmarks"][m]["xyz"];
+    sum_sq += std::pow(std::stod(x) - p[0].get<double>(), 2) + std::pow(std::stod(y) - p[1].get<double>(), 2) +
+              std::pow(std::stod(z) - p[2].get<double>(), 2);
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sum_sq / n) : NAN;
+}
+
+// The pixel noise of each camera's digitised landmarks and the bound for it.
+void NoiseAndBound(const json& truth, const fs::path& run, Outcome* out) {
+  const int nc = static_cast<int>(truth["cameras"].size());
+  std::vector<dltsync::Dlt> dlts(nc);
+  std::vector<double> sigma(nc);
+  std::map<std::string, dltsync::BoundTrack> tracks;
+  double sum_sq_all = 0.0;
+  long n_all = 0;
+  for (int c = 0; c < nc; ++c) {
+    const json& cam = truth["cameras"][c];
+    for (int k = 0; k < 11; ++k) dlts[c].L[k] = cam["L"][k].get<double>();
+    std::vector<dltsync::DigitisedRow> rows;
+    std::string error;
+    if (!dltsync::ReadUvCsv((run / ("cam" + std::to_string(c + 1) + "_uv.csv")).string(), {}, &rows, &error)) return;
+    std::map<int, const json*> by_index;
+    for (const auto& s : cam["samples"]) by_index[s["index"].get<int>()] = &s;
+    double sum_sq = 0.0;
+    long n = 0;
+    for (const auto& r : rows) {
+      const auto it = by_index.find(r.frame);
+      if (it == by_index.end() || !(*it->second)["landmarks"].contains(r.marker)) continue;
+      const json& truth_point = (*it->second)["landmarks"][r.marker];
+      sum_sq += std::pow(r.u_px - truth_point["uv"][0].get<double>(), 2) +
+                std::pow(r.v_px - truth_point["uv"][1].get<double>(), 2);
+      n += 2;
+      dltsync::BoundTrack& track = tracks[r.marker];
+      track.seen_at_s.resize(nc);
+      const double t = (*it->second)["true_time_s"].get<double>();
+      if (c == 0) {
+        const auto& x = truth_point["xyz"];
+        track.ref_times_s.push_back(t);
+        track.positions.emplace_back(x[0].get<double>(), x[1].get<double>(), x[2].get<double>());
+      } else {
+        track.seen_at_s[c].push_back(t);
+      }
+    }
+    if (n == 0) return;
+    sigma[c] = std::sqrt(sum_sq / n);
+    sum_sq_all += sum_sq, n_all += n;
+  }
+  out->pixel_noise_px = std::sqrt(sum_sq_all / n_all);
+  std::vector<dltsync::BoundTrack> list;
+  for (auto& [name, track] : tracks) list.push_back(std::move(track));
+  const dltsync::OffsetBound bound = dltsync::OffsetCramerRaoBound(dlts, sigma, 0, list);
+  out->bound_s = bound.offset_sd_s[1];
+}
+
+Outcome RunTrial(const Trial& trial, const fs::path& scenes, const fs::path& work, const std::string& dltsync,
+                 int index) {
+  Outcome out;
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path dir = work / ("trial" + std::to_string(index));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  json scene = ReadJson(scenes / (trial.scene + ".json"));
+  scene["seed"] = trial.seed;
+  if (trial.change) trial.change(&scene);
+  const json& cam1 = scene["cameras"][0];
+  const bool interlaced = cam1.value("scan", "progressive") != "progressive";
+  const double sample_period = 1.0 / cam1["fps"].get<double>() / (interlaced ? 2.0 : 1.0);
+  scene["cameras"][1]["offset_s"] = trial.offset_frames * sample_period;
+  std::ofstream(dir / "scene.json") << scene.dump(1);
+  const fs::path log = dir / "log.txt";
+  if (Shell(dltsync + " render " + (dir / "scene.json").string() + " --out " + (dir / "video").string() + " > " +
+            log.string() + " 2>&1") != 0) {
+    out.failure = "render: " + LastLine(log);
+    return out;
+  }
+  const json truth = ReadJson(dir / "video" / "truth.json");
+  out.cameras = static_cast<int>(truth["cameras"].size());
+  std::string videos;
+  for (int c = 0; c < out.cameras; ++c) {
+    const std::string ext = scene["cameras"][c].value("codec", "h264") == "ffv1" ? ".mkv" : ".mp4";
+    videos += (dir / "video" / ("cam" + std::to_string(c + 1) + ext)).string() + " ";
+  }
+  const fs::path run = dir / "run";
+  const int code = Shell(dltsync + " run " + videos + "--object " + (dir / "video" / "object.json").string() +
+                         " --out " + run.string() + " " + trial.run_options + " >> " + log.string() + " 2>&1");
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (code != 0 && !fs::exists(run / "report.json")) {
+    out.failure = "run exit " + std::to_string(code) + ": " + LastLine(log);
+    return out;
+  }
+  out.ran = true;
+  const json report = ReadJson(run / "report.json");
+  const json& truth_cam2 = truth["cameras"][1];
+  out.true_offset_s = truth_cam2["offset_s"].get<double>() - truth["cameras"][0]["offset_s"].get<double>();
+  const json& found = report["cameras"][1];
+  out.determined = report.value("determined", false);
+  out.offset_s = found["offset_s"].get<double>();
+  out.error_s = out.offset_s - out.true_offset_s;
+  out.ci_low_s = found["ci95_s"][0].get<double>(), out.ci_high_s = found["ci95_s"][1].get<double>();
+  out.fields = report.value("frames_used", 0);
+  out.rms_distance_m = report.value("global_rms_distance", NAN);
+  const dltsync::DltErrorReport dlt_error = DltError(dir / "video", run, out.cameras);
+  out.calibration_points = dlt_error.points_used;
+  out.dlt_error_m = dlt_error.points_used > 0 ? dlt_error.rms_error : NAN;
+  out.landmark_rms_m = LandmarkRms(truth, run / "points3d.csv");
+  NoiseAndBound(truth, run, &out);
+  fs::remove_all(dir / "video");  // the videos are the bulk; the rest stays for inspection
+  return out;
+}
+
+// The trials. Offsets are in fields (frames when progressive) of cam1.
+std::vector<Trial> Trials(bool smoke) {
+  std::vector<Trial> trials;
+  const std::vector<std::pair<std::string, std::string>> activities = {
+      {"vault", "vault"}, {"tumble", "tumble"}, {"giant_circles", "giant circles"}, {"rings", "rings"}};
+  const double whole[] = {2.0, -3.0, 5.0}, half[] = {0.5, -1.5, 2.5};
+  const int seeds = smoke ? 1 : 3;
+  for (const auto& [scene, name] : activities)
+    for (int i = 0; i < seeds; ++i) {
+      trials.push_back({"whole", name, scene, 11 + i, whole[i], nullptr, ""});
+      trials.push_back({"half", name, scene, 21 + i, half[i], nullptr, ""});
+    }
+  if (smoke) return trials;
+  const auto each_camera = [](std::function<void(json&)> f) {
+    return [f](json* s) {
+      for (auto& c : (*s)["cameras"]) f(c);
+    };
+  };
+  const auto cell = [&](const std::string& name, const std::string& scene, std::function<void(json*)> change,
+                        const std::string& options = "") {
+    trials.push_back({"conditions", name, scene, 31, 0.3, change, options});
+    trials.push_back({"conditions", name, scene, 32, -1.7, change, options});
+  };
+  cell("baseline: H.264 CRF 20, sensor noise 1.5, 2 ms exposure", "giant_circles", nullptr);
+  cell("sensor noise 0.5 grey levels", "giant_circles", each_camera([](json& c) { c["noise_sigma"] = 0.5; }));
+  cell("sensor noise 6 grey levels", "giant_circles", each_camera([](json& c) { c["noise_sigma"] = 6.0; }));
+  cell("H.264 CRF 28", "giant_circles", each_camera([](json& c) { c["crf"] = 28; }));
+  cell("H.264 CRF 35", "giant_circles", each_camera([](json& c) { c["crf"] = 35; }));
+  cell("FFV1 lossless", "giant_circles", each_camera([](json& c) { c["codec"] = "ffv1"; }));
+  cell("no motion blur (exposure 0)", "giant_circles", each_camera([](json& c) { c["exposure_s"] = 0.0; }));
+  cell("motion blur, 10 ms exposure", "giant_circles", each_camera([](json& c) { c["exposure_s"] = 0.010; }));
+  cell("interlaced, 25 frames/s = 50 fields/s (tff)", "giant_circles", each_camera([](json& c) {
+         c["fps"] = 25;
+         c["scan"] = "tff";
+       }));
+  cell("lens distortion (k1 -0.22, k2 0.05), DLT 16 (--model auto)", "action_cam", nullptr, "--model auto");
+  cell("lens distortion (k1 -0.22, k2 0.05), DLT 11", "action_cam", nullptr, "--model 11");
+  cell("the same scene without distortion, DLT 11", "action_cam", each_camera([](json& c) {
+         c["k1"] = 0.0;
+         c["k2"] = 0.0;
+       }));
+  cell("3 cameras", "giant_circles", [](json* s) {
+    json third = (*s)["cameras"][1];
+    third["name"] = "cam3";
+    third["position"] = {0.5, -8.0, 4.0};
+    third["offset_s"] = -0.0311;
+    (*s)["cameras"].push_back(third);
+  });
+  cell("free rate (cam2's clock 200 ppm fast, --rate free)", "giant_circles",
+       [](json* s) { (*s)["cameras"][1]["rate_ppm"] = 200; }, "--rate free");
+  return trials;
+}
+
+std::string Num(double x, const char* format) {
+  if (!std::isfinite(x)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, x);
+  return buf;
+}
+
+// One summary row: the trials of a cell.
+std::string SummaryRow(const std::string& name, const std::vector<const Outcome*>& cell) {
+  int ran = 0, determined = 0;
+  double points = 0, dlt = 0, fields = 0, r = 0, landmarks = 0, mean = 0, worst = 0, best = INFINITY, bound = 0,
+         ratio = 0;
+  for (const Outcome* o : cell) {
+    if (!o->ran) continue;
+    ++ran;
+    points += o->calibration_points, dlt += o->dlt_error_m, fields += o->fields, r += o->rms_distance_m;
+    landmarks += o->landmark_rms_m;
+    if (!o->determined) continue;
+    ++determined;
+    const double e = std::abs(o->error_s);
+    mean += e, worst = std::max(worst, e), best = std::min(best, e);
+    bound += o->bound_s, ratio += e / o->bound_s;
+  }
+  std::string row = "| " + name + " | " + std::to_string(ran) + "/" + std::to_string(cell.size()) + " | ";
+  if (ran == 0) return row + "failed | | | | | | | | | | |\n";
+  const double d = std::max(determined, 1);
+  row += Num(points / ran, "%.0f") + " | " + Num(dlt / ran, "%.4f") + " | " + Num(fields / ran, "%.0f") + " | " +
+         Num(r / ran, "%.5f") + " | " + Num(landmarks / ran, "%.4f") + " | ";
+  if (determined == 0) return row + "undetermined | | | | |\n";
+  row += Num(mean / d, "%.5f") + " | " + Num(worst, "%.5f") + " | " + Num(best, "%.5f") + " | " +
+         Num(bound / d, "%.5f") + " | " + Num(ratio / d, "%.1f") + " |";
+  if (determined < ran) row += " (" + std::to_string(ran - determined) + " undetermined)";
+  return row + "\n";
+}
+
+const char* kSummaryHeader =
+    "| trials | ran | calibration points | DLT error (m) | fields | average RMS distance R (m) | landmark RMS (m) "
+    "| mean abs sync error (s) | max (s) | min (s) | mean bound (s) | mean error / bound |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"accuracy of dltsync run on rendered sequences, against the truth and the Cramer-Rao bound"};
+  std::string out_dir = "bench/results", work_dir = (fs::temp_directory_path() / "dltsync_accuracy").string();
+  std::string dltsync = DLTSYNC_BINARY, scenes = DLTSYNC_SCENES_DIR;
+  bool smoke = false;
+  std::string only;
+  app.add_option("--out", out_dir, "directory for accuracy.md and accuracy.csv")->capture_default_str();
+  app.add_option("--work", work_dir, "directory for the trials' renderings and runs")->capture_default_str();
+  app.add_option("--dltsync", dltsync, "the dltsync binary")->capture_default_str();
+  app.add_option("--scenes", scenes, "the sample scenes")->capture_default_str();
+  app.add_flag("--smoke", smoke, "one trial per activity and offset kind (about 3 min)");
+  app.add_option("--only", only, "only the trials whose row name contains this text");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<Trial> trials = Trials(smoke);
+  std::erase_if(trials, [&](const Trial& t) { return t.cell.find(only) == std::string::npos; });
+  if (trials.empty()) {
+    std::fprintf(stderr, "no trial's row name contains \"%s\"\n", only.c_str());
+    return 1;
+  }
+  std::vector<Outcome> outcomes;
+  const auto start = std::chrono::steady_clock::now();
+  for (size_t i = 0; i < trials.size(); ++i) {
+    const Trial& t = trials[i];
+    std::fprintf(stderr, "[%zu/%zu] %s, %s, seed %d, offset %+.2f fields ... ", i + 1, trials.size(),
+                 t.table.c_str(), t.cell.c_str(), t.seed, t.offset_frames);
+    outcomes.push_back(RunTrial(t, scenes, work_dir, dltsync, static_cast<int>(i)));
+    const Outcome& o = outcomes.back();
+    if (!o.ran)
+      std::fprintf(stderr, "FAILED: %s\n", o.failure.c_str());
+    else
+      std::fprintf(stderr, "error %+.3f ms, bound %.3f ms (%.0f s)\n", 1e3 * o.error_s, 1e3 * o.bound_s, o.seconds);
+  }
+  const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0;
+
+  std::ostringstream csv;
+  csv << "table,cell,scene,seed,cameras,true_offset_fields,true_offset_s,offset_s,error_s,ci95_low_s,ci95_high_s,"
+         "determined,calibration_points,dlt_error_m,fields,rms_distance_m,landmark_rms_m,pixel_noise_px,bound_s,"
+         "seconds,failure\n";
+  for (size_t i = 0; i < trials.size(); ++i) {
+    const Trial& t = trials[i];
+    const Outcome& o = outcomes[i];
+    char buf[1024];
+    std::snprintf(buf, sizeof buf,
+                  "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.1f,\"%s\"\n",
+                  t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames,
+                  o.true_offset_s, o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0,
+                  o.calibration_points, o.dlt_error_m, o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px,
+                  o.bound_s, o.seconds, o.failure.c_str());
+    csv << buf;
+  }
+
+  std::time_t now = std::time(nullptr);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+  std::ostringstream md;
+  md << "# Accuracy of `dltsync run` on rendered sequences\n\n"
+     << "Regenerate: `build/bench/accuracy_eval --out bench/results" << (smoke ? " --smoke" : "") << "` ("
+     << trials.size() << " trials, " << Num(minutes, "%.1f") << " min on this machine, " << date << ").\n"
+     << "Each trial renders a scene of `sample_videos/` (1280x720, 50 frames/s, H.264 CRF 20, 2 ms exposure unless "
+        "the row says otherwise; the seed and cam2's offset changed) and runs `dltsync run` on the videos. "
+        "Errors are cam2's offset found minus the truth; the bound is the Cramer-Rao lower bound on its standard "
+        "deviation for the pixel noise the digitised landmarks showed, the true cameras and the true motion "
+        "(`src/dltsync/sync/offset_bound.h`). Every trial is a row of `accuracy.csv`.\n\n";
+  const auto table = [&](const std::string& which, const std::string& title, const std::string& first_column) {
+    md << "## " << title << "\n\n| " << first_column << " " << kSummaryHeader;
+    std::vector<std::string> cells;
+    for (const Trial& t : trials)
+      if (t.table == which && std::find(cells.begin(), cells.end(), t.cell) == cells.end()) cells.push_back(t.cell);
+    std::vector<const Outcome*> all;
+    for (const std::string& c : cells) {
+      std::vector<const Outcome*> in_cell;
+      for (size_t i = 0; i < trials.size(); ++i)
+        if (trials[i].table == which && trials[i].cell == c) in_cell.push_back(&outcomes[i]), all.push_back(&outcomes[i]);
+      md << SummaryRow(c, in_cell);
+    }
+    if (which != "conditions") md << SummaryRow("**all**", all);
+    md << "\n";
+  };
+  table("whole", "Offsets of a whole number of fields (2, -3, 5)", "activity");
+  table("half", "Offsets of a whole number and a half (0.5, -1.5, 2.5 fields = 10, -30, 50 ms)", "activity");
+  table("conditions", "Conditions (giant circles or the wide-angle scene; offsets 0.3 and -1.7 fields)", "condition");
+  md << "## Every trial\n\n| table | cell | seed | true offset (ms) | error (ms) | 95% interval covers | "
+        "pixel noise (px) | bound (ms) | error / bound |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < trials.size(); ++i) {
+    const Trial& t = trials[i];
+    const Outcome& o = outcomes[i];
+    md << "| " << t.table << " | " << t.cell << " | " << t.seed << " | ";
+    if (!o.ran) {
+      md << Num(1e3 * t.offset_frames * 0.02, "%+.2f") << " | failed: " << o.failure << " | | | | |\n";
+      continue;
+    }
+    const bool covers = o.ci_low_s <= o.true_offset_s && o.true_offset_s <= o.ci_high_s;
+    md << Num(1e3 * o.true_offset_s, "%+.2f") << " | "
+       << (o.determined ? Num(1e3 * o.error_s, "%+.4f") : std::string("undetermined")) << " | "
+       << (covers ? "yes" : "no") << " | " << Num(o.pixel_noise_px, "%.3f") << " | " << Num(1e3 * o.bound_s, "%.4f")
+       << " | " << Num(std::abs(o.error_s) / o.bound_s, "%.1f") << " |\n";
+  }
+  std::string error;
+  fs::create_directories(out_dir);
+  if (!dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.csv").string(), csv.str(), &error) ||
+      !dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.md").string(), md.str(), &error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "wrote %s/accuracy.md and accuracy.csv (%.1f min)\n", out_dir.c_str(), minutes);
+  int failed = 0;
+  for (const Outcome& o : outcomes) failed += !o.ran;
+  return failed == 0 ? 0 : 2;
+}
