@@ -28,6 +28,7 @@ struct DetectArgs {
   int full_frame_interval = 20;
   bool no_tracking = false;
   float quad_decimate = 2.0f;
+  bool refine_by_coverage = false;
   double min_margin = 15.0;
   std::string charuco;
   std::string aruco;
@@ -40,6 +41,7 @@ int RunDetect(const DetectArgs& args) {
   options.detector.family = args.family;
   options.detector.quad_decimate = args.quad_decimate;
   options.detector.min_decision_margin = args.min_margin;
+  options.detector.refine_by_coverage = args.refine_by_coverage;
   options.full_frame_decimate = args.quad_decimate;
   options.full_frame_interval = args.full_frame_interval;
   options.tracking = !args.no_tracking;
@@ -101,6 +103,7 @@ CommandRunner AddDetectCommand(CLI::App* app) {
   app->add_option("media", args->media, "video or photo (anything FFmpeg reads)")->required();
   app->add_option("--out", args->out_path, "digitised CSV to write")->required();
   app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
+  AddTagCentresOption(app, &args->refine_by_coverage);
   app->add_option("--fields", args->fields, "split interlaced video into fields: auto (as flagged), off, tff, bff")
       ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
       ->default_val("auto");

@@ -85,6 +85,17 @@ void AddDltModelOption(CLI::App* app, int* parameters) {
       ->default_str("11");
 }
 
+void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage) {
+  app->add_option_function<std::string>(
+         "--tag-centres", [refine_by_coverage](const std::string& word) { *refine_by_coverage = word == "coverage"; },
+         "homography: libapriltag's own quad fit; coverage: each tag's corners and centre then refined from its "
+         "black border's edges by area coverage (better for large, sharp tags, 40 px and more; worse for small, "
+         "compressed ones)")
+      ->check(CLI::IsMember({"coverage", "homography"}))
+      ->type_name("coverage|homography")
+      ->default_str("homography");
+}
+
 VideoReaderOptions::Fields ParseFields(const std::string& word) {
   if (word == "off") return VideoReaderOptions::Fields::kOff;
   if (word == "tff") return VideoReaderOptions::Fields::kTopFirst;

@@ -43,6 +43,11 @@ void AddSyncCliOptions(CLI::App* app, SyncCliOptions* options);
 // RecommendDltModel). Stored as the parameter count, 0 for auto.
 void AddDltModelOption(CLI::App* app, int* parameters);
 
+// --tag-centres coverage|homography: how AprilTag centres are measured
+// (AprilTagOptions::refine_by_coverage; homography, libapriltag's, is the
+// default).
+void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage);
+
 // --fields auto|off|tff|bff (CLI11 has checked the word).
 VideoReaderOptions::Fields ParseFields(const std::string& word);
 

@@ -42,6 +42,7 @@ struct RunArgs {
   std::string dlt_path;
   std::string calib_frames;
   std::string family = "tag36h11";
+  bool refine_by_coverage = false;
   std::string fields = "auto";
   SyncCliOptions sync;
   int model = 11;
@@ -64,6 +65,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
   app->add_option("--calib-frames", args->calib_frames,
                   "calibrate from frames A:B (default: every frame, the object standing still)");
   app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
+  AddTagCentresOption(app, &args->refine_by_coverage);
   app->add_option("--fields", args->fields, "split interlaced video into fields: auto, off, tff, bff")
       ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
       ->default_val("auto");
@@ -80,6 +82,7 @@ struct Digitised {
 bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Digitised* out, std::string* error) {
   TagTrackerOptions tags;
   tags.detector.family = args.family;
+  tags.detector.refine_by_coverage = args.refine_by_coverage;
   tags.detector.threads = 1;  // one video per core instead
   if (!tags.detector.IsValid(error)) return false;
   VideoReaderOptions video;

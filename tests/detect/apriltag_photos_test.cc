@@ -51,6 +51,7 @@ TEST_P(AprilTagPhotos, SameTagsAtTheSameCornersAsTheAprilTagRegressionTest) {
   options.refine_edges = false;
   options.min_decision_margin = 0.0;
   options.threads = 1;
+  options.refine_by_coverage = false;  // libapriltag's corners, as its test has them
   AprilTagDetector detector(options);
   ASSERT_TRUE(detector.ok());
   const auto found = detector.Detect(frame.gray);
@@ -76,6 +77,24 @@ TEST_P(AprilTagPhotos, SameTagsAtTheSameCornersAsTheAprilTagRegressionTest) {
   EXPECT_GE(3 * exact, 2 * static_cast<int>(expected.size()));  // 41 of 47 over the three photos
   EXPECT_GE(close, static_cast<int>(expected.size()) - 1);
   EXPECT_LE(std::abs(static_cast<int>(found.size()) - static_cast<int>(expected.size())), 1);
+
+  // Our refinement by edge coverage on real photos (JPEG, uneven light):
+  // these tags are small (cells of 1.3-2.5 px, most below its 3 px minimum),
+  // so it refines few; those it does move by a fraction of a pixel.
+  options.refine_by_coverage = true;
+  AprilTagDetector refining(options);
+  const auto refined = refining.Detect(frame.gray);
+  ASSERT_EQ(refined.size(), found.size());
+  int moved = 0;
+  double worst_shift = 0.0;
+  for (size_t i = 0; i < refined.size(); ++i) {
+    if (!refined[i].coverage_refined) continue;
+    ++moved;
+    worst_shift = std::max(worst_shift, (refined[i].centre_px - found[i].centre_px).norm());
+  }
+  std::printf("  refined by edge coverage: %d of %zu, centres moved by at most %.3f px\n", moved, found.size(),
+              worst_shift);
+  EXPECT_LT(worst_shift, 1.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Photos, AprilTagPhotos,

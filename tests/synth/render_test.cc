@@ -6,6 +6,7 @@
 #include <random>
 
 #include "dltsync/detect/apriltag_detector.h"
+#include "dltsync/detect/edge_refine.h"
 #include "dltsync/synth/renderer.h"
 #include "dltsync/video/video_reader.h"
 #include "dltsync/video/video_writer.h"
@@ -157,7 +158,7 @@ TEST(Render, FfV1OutputIsBitIdenticalAcrossRuns) {
 TEST(Render, DetectedTagCentresMatchTheTruth) {
   SynthScene scene = SmallScene();
   scene.cameras[0].noise_sigma = 0.0;
-  scene.cameras[0].focal_px = 1700;  // tags of about 24 px, the whole circle in view
+  scene.cameras[0].focal_px = 560;  // tags of about 24 px, the whole circle in view
   scene.cameras[0].look_at = Eigen::Vector3d(0.3, 0, 2.8);
   const Renderer renderer(scene, 0);
   GrayImage image;
@@ -177,77 +178,18 @@ TEST(Render, DetectedTagCentresMatchTheTruth) {
     ++matched;
   }
   ASSERT_GE(matched, 3);  // the right-side plates hide the left ones in this view
+  std::printf("%d plates of about 24 px: centre RMS %.4f px\n", matched, std::sqrt(sum_sq / matched));
   EXPECT_LT(std::sqrt(sum_sq / matched), 0.15);
-}
-
-// Where the rendered image puts a plate's outer edge, measured from the
-// pixels alone: on each row (or column) crossing the edge, the grey levels of
-// a box-filtered (area-coverage) step integrate to the edge's exact crossing,
-//   x_edge = (first pixel's left boundary) + sum of the outside's coverage,
-// coverage = (I - inside level) / (outside level - inside level). A line
-// fitted to those crossings is the edge; *rms_px: the crossings' scatter
-// about it. `a`, `b`: the edge's ends roughly (the detector's corners);
-// `centre`: a point inside the plate. Returns the line as (point, direction).
-bool MeasureEdge(const GrayImage& image, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                 const Eigen::Vector2d& centre, double half_window_px, Eigen::Vector2d* point,
-                 Eigen::Vector2d* direction, double* rms_px) {
-  const Eigen::Vector2d d = b - a;
-  const bool steep = std::abs(d.y()) > std::abs(d.x());  // crossings along rows
-  const int along = steep ? 1 : 0, across = 1 - along;
-  const auto pixel = [&](int x_across, int y_along) {
-    const int x = steep ? x_across : y_along, y = steep ? y_along : x_across;
-    return static_cast<double>(image.pixels[static_cast<size_t>(y) * image.width + x]);
-  };
-  std::vector<Eigen::Vector2d> crossings;  // (along, across)
-  const double lo = std::min(a[along], b[along]), hi = std::max(a[along], b[along]);
-  const double margin = 0.2 * (hi - lo);  // clear of the corners
-  for (int s = static_cast<int>(std::ceil(lo + margin)); s <= static_cast<int>(std::floor(hi - margin)); ++s) {
-    const double guess = a[across] + (s - a[along]) / d[along] * d[across];
-    const int first = static_cast<int>(std::lround(guess - half_window_px));
-    const int last = static_cast<int>(std::lround(guess + half_window_px));
-    const int limit = steep ? image.width : image.height;
-    if (first < 0 || last >= limit) return false;
-    const bool outside_first = centre[across] > guess;  // the plate's inside lies beyond the edge
-    const double out_level = outside_first ? 0.5 * (pixel(first, s) + pixel(first + 1, s))
-                                           : 0.5 * (pixel(last, s) + pixel(last - 1, s));
-    const double in_level = outside_first ? 0.5 * (pixel(last, s) + pixel(last - 1, s))
-                                          : 0.5 * (pixel(first, s) + pixel(first + 1, s));
-    if (out_level - in_level < 50.0) return false;  // not a clean white-to-black step
-    double outside = 0.0;
-    for (int x = first; x <= last; ++x) outside += (pixel(x, s) - in_level) / (out_level - in_level);
-    const double width = last - first + 1;
-    crossings.emplace_back(s, first - 0.5 + (outside_first ? outside : width - outside));
-  }
-  if (crossings.size() < 10) return false;
-  // across = alpha + beta * along, least squares.
-  Eigen::MatrixXd m(crossings.size(), 2);
-  Eigen::VectorXd y(crossings.size());
-  for (size_t i = 0; i < crossings.size(); ++i) m(i, 0) = 1.0, m(i, 1) = crossings[i].x(), y(i) = crossings[i].y();
-  const Eigen::Vector2d fit = m.colPivHouseholderQr().solve(y);
-  *rms_px = std::sqrt((m * fit - y).squaredNorm() / crossings.size());
-  Eigen::Vector2d p, dir;
-  p[along] = 0.0, p[across] = fit[0];
-  dir[along] = 1.0, dir[across] = fit[1];
-  *point = p, *direction = dir.normalized();
-  return true;
-}
-
-Eigen::Vector2d Intersect(const Eigen::Vector2d& p, const Eigen::Vector2d& d, const Eigen::Vector2d& q,
-                          const Eigen::Vector2d& e) {
-  Eigen::Matrix2d m;
-  m << d, -e;
-  const Eigen::Vector2d st = m.colPivHouseholderQr().solve(q - p);
-  return p + st[0] * d;
 }
 
 // Sub-pixel exactness of the drawing itself: on large plates (about 65 px
 // black-border edges), without noise, blur or a codec, each plate's outer
-// edges are measured from the pixels (MeasureEdge), their intersections give
-// its 4 corners, and the homography of the square onto those corners puts
-// the centre at the intersection of the diagonals. That centre lies within
-// 0.05 px of the true projected centre. (The AprilTag detector's own centres
-// scatter by 0.03-0.2 px on these same images: the detector, not the
-// drawing, limits DetectedTagCentresMatchTheTruth.)
+// edges are measured from the pixels by area coverage (detect/edge_refine.h),
+// their intersections give its 4 corners, and the homography of the square
+// onto those corners puts the centre at the intersection of the diagonals.
+// That centre lies within 0.05 px of the true projected centre.
+// (libapriltag's own homography centres scatter by 0.04-0.13 px on these
+// images: its quad fit, not the drawing, limits them.)
 TEST(Render, TagCentresLieWhereTheHomographyOfTheirDrawnEdgesPutsThem) {
   SynthScene scene = SmallScene();
   SynthCamera& cam = scene.cameras[0];
@@ -261,6 +203,7 @@ TEST(Render, TagCentresLieWhereTheHomographyOfTheirDrawnEdgesPutsThem) {
   renderer.RenderFrame(7, &image);
   AprilTagOptions options;
   options.quad_decimate = 1.0f;
+  // libapriltag's corners (refine_by_coverage off), only as the starting point
   AprilTagDetector detector(options);
   const auto found = detector.Detect(image.view());
   const auto truth = renderer.Truth(renderer.Samples(7)[0]);
@@ -269,26 +212,17 @@ TEST(Render, TagCentresLieWhereTheHomographyOfTheirDrawnEdgesPutsThem) {
   for (const TagDetection& det : found) {
     const int landmark = det.id - scene.body_first_id;
     if (landmark < 0 || landmark >= kNumLandmarks || !truth.visible[landmark]) continue;
-    const auto& c = det.corners_px;
-    const Eigen::Vector2d inside = 0.25 * (c[0] + c[1] + c[2] + c[3]);
-    const double cell = (c[0] - c[1]).norm() / 8.0;  // tag36h11: 8 cells across the black border
-    Eigen::Vector2d p[4], d[4];
-    bool clean = true;
-    for (int k = 0; k < 4 && clean; ++k) {
-      double rms;
-      clean = MeasureEdge(image, c[k], c[(k + 1) % 4], inside, 0.45 * cell, &p[k], &d[k], &rms) && rms < 0.05;
-    }
-    if (!clean) continue;  // an edge hidden by another plate, or at the image's border
-    Eigen::Vector2d corner[4];
-    for (int k = 0; k < 4; ++k) corner[k] = Intersect(p[(k + 3) % 4], d[(k + 3) % 4], p[k], d[k]);
-    const Eigen::Vector2d centre = Intersect(corner[0], corner[2] - corner[0], corner[1], corner[3] - corner[1]);
-    const double e = (centre - truth.uv_px[landmark]).norm();
+    EdgeRefineOptions strict;
+    strict.max_line_rms_px = 0.05;  // noiseless: any scatter is an edge hidden by another plate
+    SquareRefinement drawn;
+    if (!RefineSquareByEdgeCoverage(image.view(), det.corners_px, 8, strict, &drawn)) continue;
+    const double e = (drawn.centre_px - truth.uv_px[landmark]).norm();
     sum_sq += e * e, worst = std::max(worst, e);
     detector_sum_sq += (det.centre_px - truth.uv_px[landmark]).squaredNorm();
     ++measured;
   }
   ASSERT_GE(measured, 3);
-  std::printf("%d plates: drawn centre RMS %.4f px (worst %.4f), detector's centre RMS %.4f px\n", measured,
+  std::printf("%d plates: drawn centre RMS %.4f px (worst %.4f), libapriltag's centre RMS %.4f px\n", measured,
               std::sqrt(sum_sq / measured), worst, std::sqrt(detector_sum_sq / measured));
   EXPECT_LT(worst, 0.05);
 }

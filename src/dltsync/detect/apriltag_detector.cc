@@ -8,6 +8,7 @@ extern "C" {
 
 #include <algorithm>
 
+#include "dltsync/detect/edge_refine.h"
 #include "dltsync/detect/tag_family.h"
 
 namespace dltsync {
@@ -32,6 +33,7 @@ struct AprilTagDetector::Impl {
   AprilTagOptions options;
   std::unique_ptr<TagFamily> family;
   apriltag_detector_t* td = nullptr;
+  int border_cells = 0;  // cells across the black border when it is outermost and refined; else 0
   ~Impl() {
     if (td) apriltag_detector_destroy(td);
   }
@@ -48,6 +50,9 @@ AprilTagDetector::AprilTagDetector(const AprilTagOptions& options) : impl_(std::
   impl_->td->refine_edges = options.refine_edges;
   impl_->td->decode_sharpening = options.decode_sharpening;
   impl_->td->nthreads = options.threads;
+  const apriltag_family_t* f = impl_->family->get();
+  if (options.refine_by_coverage && !f->reversed_border && f->total_width == f->width_at_border + 2)
+    impl_->border_cells = f->width_at_border;
 }
 
 AprilTagDetector::~AprilTagDetector() = default;
@@ -85,6 +90,13 @@ std::vector<TagDetection> AprilTagDetector::DetectInRegion(const GrayView& image
       perimeter += std::hypot(d->p[k][0] - d->p[(k + 1) % 4][0], d->p[k][1] - d->p[(k + 1) % 4][1]);
     }
     t.size_px = perimeter / 4;
+    SquareRefinement refined;
+    if (impl_->border_cells > 0 &&
+        RefineSquareByEdgeCoverage(image, t.corners_px, impl_->border_cells, EdgeRefineOptions{}, &refined)) {
+      t.corners_px = refined.corners_px;
+      t.centre_px = refined.centre_px;
+      t.coverage_refined = true;
+    }
     out.push_back(t);
   }
   apriltag_detections_destroy(detections);

@@ -5,7 +5,8 @@
 // moved by -0.5 px in u and v. The centre is libapriltag's: the image of the
 // tag's centre through the fitted homography (sub-pixel). Corners in
 // libapriltag's order (counter-clockwise in the image from the tag's
-// bottom-left, as its documentation states). Detection can be restricted to
+// bottom-left, as its documentation states); optionally both then refined
+// from the black border's edges by area coverage (detect/edge_refine.h). Detection can be restricted to
 // a region of interest without copying the image.
 #pragma once
 
@@ -29,6 +30,14 @@ struct AprilTagOptions {
   float quad_sigma = 0.0f;
   // Snap quad edges to strong gradients: more accurate corners, small cost.
   bool refine_edges = true;
+  // Then refine each tag's corners and centre by the area coverage of its
+  // black border's edges (detect/edge_refine.h), for the families whose
+  // black border is outermost (tag36h11, tag25h9, tag16h5); where an edge is
+  // not a clean step, libapriltag's homography centre stays. Off by default:
+  // it wins on large sharp tags (65 px, noiseless: 0.014 against 0.13 px
+  // RMS) and loses on small compressed ones (the 27 px H.264 tags of
+  // sample_videos/giant_circles: 0.095 against 0.046 px).
+  bool refine_by_coverage = false;
   double decode_sharpening = 0.25;
   // Bit errors corrected per tag: more finds damaged tags, costs memory and
   // risks false detections. 2 as libapriltag's examples.
@@ -48,6 +57,7 @@ struct TagDetection {
   double decision_margin = 0.0;
   int hamming = 0;
   double size_px = 0.0;  // mean edge length of the quad
+  bool coverage_refined = false;  // centre and corners from edge_refine.h
 };
 
 class AprilTagDetector {
