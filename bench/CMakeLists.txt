@@ -15,3 +15,5 @@ target_link_libraries(accuracy_eval PRIVATE dltsync_sync dltsync_io CLI11::CLI11
 target_compile_definitions(accuracy_eval PRIVATE DLTSYNC_BINARY="$<TARGET_FILE:dltsync>"
                            DLTSYNC_SCENES_DIR="${PROJECT_SOURCE_DIR}/sample_videos")
 add_dependencies(accuracy_eval dltsync)
+add_executable(decode_only decode_only.cc)
+target_link_libraries(decode_only PRIVATE PkgConfig::BENCH_LIBAV)

@@ -287,8 +287,9 @@ std::vector<Trial> Trials(bool smoke) {
     third["offset_s"] = -0.0311;
     (*s)["cameras"].push_back(third);
   });
-  cell("free rate (cam2's clock 200 ppm fast, --rate free)", "giant_circles",
-       [](json* s) { (*s)["cameras"][1]["rate_ppm"] = 200; }, "--rate free");
+  cell(
+      "free rate (cam2's clock 200 ppm fast, --rate free)", "giant_circles",
+      [](json* s) { (*s)["cameras"][1]["rate_ppm"] = 200; }, "--rate free");
   return trials;
 }
 
@@ -321,16 +322,53 @@ std::string SummaryRow(const std::string& name, const std::vector<const Outcome*
   row += Num(points / ran, "%.0f") + " | " + Num(dlt / ran, "%.4f") + " | " + Num(fields / ran, "%.0f") + " | " +
          Num(r / ran, "%.5f") + " | " + Num(landmarks / ran, "%.4f") + " | ";
   if (determined == 0) return row + "undetermined | | | | |\n";
-  row += Num(mean / d, "%.5f") + " | " + Num(worst, "%.5f") + " | " + Num(best, "%.5f") + " | " +
-         Num(bound / d, "%.5f") + " | " + Num(ratio / d, "%.1f") + " |";
+  row += Num(1e3 * mean / d, "%.4f") + " | " + Num(1e3 * worst, "%.4f") + " | " + Num(1e3 * best, "%.4f") + " | " +
+         Num(1e3 * bound / d, "%.4f") + " | " + Num(ratio / d, "%.1f") + " |";
   if (determined < ran) row += " (" + std::to_string(ran - determined) + " undetermined)";
   return row + "\n";
 }
 
 const char* kSummaryHeader =
-    "| trials | ran | calibration points | DLT error (m) | fields | average RMS distance R (m) | landmark RMS (m) "
-    "| mean abs sync error (s) | max (s) | min (s) | mean bound (s) | mean error / bound |\n"
-    "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    "| trials run | calibration points | DLT error (m) | fields | average RMS distance R (m) | landmark RMS (m) "
+    "| mean abs sync error (ms) | max (ms) | min (ms) | mean bound (ms) | mean error / bound |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+
+// One line of accuracy.csv split at commas outside quotes.
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      fields.emplace_back();
+    else
+      fields.back() += c;
+  }
+  return fields;
+}
+
+// The trials and outcomes of an earlier run, from its accuracy.csv.
+bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector<Outcome>* outcomes) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  while (std::getline(in, line)) {
+    const auto f = SplitCsv(line);
+    if (f.size() != 21) return false;
+    Trial t{f[0], f[1], f[2], std::stoi(f[3]), std::stod(f[5]), nullptr, ""};
+    Outcome o;
+    o.cameras = std::stoi(f[4]);
+    o.true_offset_s = std::stod(f[6]), o.offset_s = std::stod(f[7]), o.error_s = std::stod(f[8]);
+    o.ci_low_s = std::stod(f[9]), o.ci_high_s = std::stod(f[10]), o.determined = f[11] == "1";
+    o.calibration_points = std::stoi(f[12]), o.dlt_error_m = std::stod(f[13]), o.fields = std::stoi(f[14]);
+    o.rms_distance_m = std::stod(f[15]), o.landmark_rms_m = std::stod(f[16]), o.pixel_noise_px = std::stod(f[17]);
+    o.bound_s = std::stod(f[18]), o.seconds = std::stod(f[19]), o.failure = f[20], o.ran = f[20].empty();
+    trials->push_back(t);
+    outcomes->push_back(o);
+  }
+  return !trials->empty();
+}
 
 }  // namespace
 
@@ -346,20 +384,33 @@ int main(int argc, char** argv) {
   app.add_option("--scenes", scenes, "the sample scenes")->capture_default_str();
   app.add_flag("--smoke", smoke, "one trial per activity and offset kind (about 3 min)");
   app.add_option("--only", only, "only the trials whose row name contains this text");
+  std::string tables_from;
+  app.add_option("--tables-from", tables_from,
+                 "write the tables from an earlier run's accuracy.csv instead of running the trials");
   CLI11_PARSE(app, argc, argv);
 
-  std::vector<Trial> trials = Trials(smoke);
-  std::erase_if(trials, [&](const Trial& t) { return t.cell.find(only) == std::string::npos; });
+  std::vector<Trial> trials;
+  std::vector<Outcome> outcomes;
+  double minutes = 0.0;  // with --tables-from: the trials' own times, summed
+  if (!tables_from.empty()) {
+    if (!ReadTrials(tables_from, &trials, &outcomes)) {
+      std::fprintf(stderr, "%s: not an accuracy.csv of this program\n", tables_from.c_str());
+      return 1;
+    }
+    for (const Outcome& o : outcomes) minutes += o.seconds / 60.0;
+  } else {
+    trials = Trials(smoke);
+    std::erase_if(trials, [&](const Trial& t) { return t.cell.find(only) == std::string::npos; });
+  }
   if (trials.empty()) {
     std::fprintf(stderr, "no trial's row name contains \"%s\"\n", only.c_str());
     return 1;
   }
-  std::vector<Outcome> outcomes;
   const auto start = std::chrono::steady_clock::now();
-  for (size_t i = 0; i < trials.size(); ++i) {
+  for (size_t i = outcomes.size(); i < trials.size(); ++i) {
     const Trial& t = trials[i];
-    std::fprintf(stderr, "[%zu/%zu] %s, %s, seed %d, offset %+.2f fields ... ", i + 1, trials.size(),
-                 t.table.c_str(), t.cell.c_str(), t.seed, t.offset_frames);
+    std::fprintf(stderr, "[%zu/%zu] %s, %s, seed %d, offset %+.2f fields ... ", i + 1, trials.size(), t.table.c_str(),
+                 t.cell.c_str(), t.seed, t.offset_frames);
     outcomes.push_back(RunTrial(t, scenes, work_dir, dltsync, static_cast<int>(i)));
     const Outcome& o = outcomes.back();
     if (!o.ran)
@@ -367,7 +418,8 @@ int main(int argc, char** argv) {
     else
       std::fprintf(stderr, "error %+.3f ms, bound %.3f ms (%.0f s)\n", 1e3 * o.error_s, 1e3 * o.bound_s, o.seconds);
   }
-  const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0;
+  if (tables_from.empty())
+    minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0;
 
   std::ostringstream csv;
   csv << "table,cell,scene,seed,cameras,true_offset_fields,true_offset_s,offset_s,error_s,ci95_low_s,ci95_high_s,"
@@ -379,10 +431,10 @@ int main(int argc, char** argv) {
     char buf[1024];
     std::snprintf(buf, sizeof buf,
                   "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.1f,\"%s\"\n",
-                  t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames,
-                  o.true_offset_s, o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0,
-                  o.calibration_points, o.dlt_error_m, o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px,
-                  o.bound_s, o.seconds, o.failure.c_str());
+                  t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames, o.true_offset_s,
+                  o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0, o.calibration_points,
+                  o.dlt_error_m, o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px, o.bound_s, o.seconds,
+                  o.failure.c_str());
     csv << buf;
   }
 
@@ -399,15 +451,17 @@ int main(int argc, char** argv) {
         "deviation for the pixel noise the digitised landmarks showed, the true cameras and the true motion "
         "(`src/dltsync/sync/offset_bound.h`). Every trial is a row of `accuracy.csv`.\n\n";
   const auto table = [&](const std::string& which, const std::string& title, const std::string& first_column) {
-    md << "## " << title << "\n\n| " << first_column << " " << kSummaryHeader;
     std::vector<std::string> cells;
     for (const Trial& t : trials)
       if (t.table == which && std::find(cells.begin(), cells.end(), t.cell) == cells.end()) cells.push_back(t.cell);
+    if (cells.empty()) return;
+    md << "## " << title << "\n\n| " << first_column << " " << kSummaryHeader;
     std::vector<const Outcome*> all;
     for (const std::string& c : cells) {
       std::vector<const Outcome*> in_cell;
       for (size_t i = 0; i < trials.size(); ++i)
-        if (trials[i].table == which && trials[i].cell == c) in_cell.push_back(&outcomes[i]), all.push_back(&outcomes[i]);
+        if (trials[i].table == which && trials[i].cell == c)
+          in_cell.push_back(&outcomes[i]), all.push_back(&outcomes[i]);
       md << SummaryRow(c, in_cell);
     }
     if (which != "conditions") md << SummaryRow("**all**", all);

@@ -11,6 +11,7 @@
 
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/io/atomic_file.h"
+#include "dltsync/io/marker_positions.h"
 #include "dltsync/video/video_reader.h"
 #include "pipeline/commands.h"
 #include "pipeline/inputs.h"
@@ -32,6 +33,9 @@ struct DetectArgs {
   double min_margin = 15.0;
   std::string charuco;
   std::string aruco;
+  std::string blobs;       // "", bright or dark
+  std::string blob_names;  // marker set of first-frame positions
+  double blob_min_contrast = 40.0;
   std::string overlay;
 };
 
@@ -68,6 +72,28 @@ int RunDetect(const DetectArgs& args) {
     return 2;
   }
   const bool use_aruco = !args.charuco.empty() || !args.aruco.empty();
+  BlobTrackerOptions blob_options;
+  if (!args.blobs.empty()) {
+    if (use_aruco) {
+      std::cerr << "dltsync detect: --blobs goes with neither --aruco nor --charuco\n";
+      return 2;
+    }
+    blob_options.blobs.bright = args.blobs == "bright";
+    blob_options.blobs.min_contrast = args.blob_min_contrast;
+    if (!blob_options.blobs.IsValid(&error)) {
+      std::cerr << "dltsync detect: " << error << "\n";
+      return 2;
+    }
+    std::vector<MarkerPosition> names;
+    if (!args.blob_names.empty() && !ReadMarkerPositions(args.blob_names, &names, &error)) {
+      std::cerr << "dltsync detect: --blob-names " << error << "\n";
+      return 1;
+    }
+    for (const auto& [name, uv] : names) blob_options.names.push_back({name, uv});
+  } else if (!args.blob_names.empty()) {
+    std::cerr << "dltsync detect: --blob-names needs --blobs bright|dark\n";
+    return 2;
+  }
   // The rows stream into the CSV's temporary as they are found (memory stays
   // flat over long videos); it replaces --out only once all went well.
   AtomicFileWriter out;
@@ -77,7 +103,7 @@ int RunDetect(const DetectArgs& args) {
   }
   const DetectionStream stream = [&out](const std::string& lines, std::string* e) { return out.Write(lines, e); };
   const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr,
-                              args.overlay, stream);
+                              args.overlay, stream, args.blobs.empty() ? nullptr : &blob_options);
   if (tty) std::fprintf(stderr, "\n");
   if (!ok) {
     std::cerr << "dltsync detect: " << error << "; nothing written\n";
@@ -91,7 +117,8 @@ int RunDetect(const DetectArgs& args) {
   const DecodeStats& s = result.stats;
   std::printf("%s: %d frames%s, %lld detections", args.media.c_str(), s.frames,
               s.interlaced ? " (split into fields)" : "", result.detections);
-  if (!use_aruco) std::printf(" (%d full-frame and %d region passes)", result.full_frame_passes, result.roi_passes);
+  if (!use_aruco && args.blobs.empty())
+    std::printf(" (%d full-frame and %d region passes)", result.full_frame_passes, result.roi_passes);
   std::printf(" -> %s\n", args.out_path.c_str());
   return 0;
 }
@@ -120,6 +147,16 @@ CommandRunner AddDetectCommand(CLI::App* app) {
                   "a ChArUco board instead of AprilTags: COLSxROWS:SQUARE_M:MARKER_M:DICT[:inverted]");
   app->add_option("--overlay", args->overlay, "also write an MP4 showing every detection and its track");
   app->add_option("--aruco", args->aruco, "ArUco markers of this OpenCV dictionary instead of AprilTags");
+  app->add_option("--blobs", args->blobs,
+                  "round blob markers instead of AprilTags: bright (retro-reflective) or dark (painted), followed "
+                  "frame to frame and named blob1, blob2, ... or from --blob-names")
+      ->check(CLI::IsMember({"bright", "dark"}));
+  app->add_option("--blob-names", args->blob_names,
+                  "marker set of the blobs' first-frame positions: {\"markers\": [{\"name\": \"l_wrist\", "
+                  "\"uv\": [u, v]}, ...]}; blobs it does not name are not followed");
+  app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
+      ->check(CLI::PositiveNumber)
+      ->default_val(40);
   app->add_option("--min-margin", args->min_margin, "drop detections with a decision margin below this")
       ->default_val(15.0);
   return [args] { return RunDetect(*args); };

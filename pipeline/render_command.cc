@@ -61,9 +61,9 @@ nlohmann::json CameraTruth(const SynthScene& scene, int c, const Renderer& rende
       nlohmann::json marks = nlohmann::json::object();
       for (int i = 0; i < kNumLandmarks; ++i) {
         const auto& p = truth.point_in_world[i];
-        marks["tag" + std::to_string(scene.body_first_id + i)] = {{"xyz", {p.x(), p.y(), p.z()}},
-                                                                  {"uv", {truth.uv_px[i].x(), truth.uv_px[i].y()}},
-                                                                  {"visible", truth.visible[i]}};
+        marks[LandmarkMarkerName(scene, i)] = {{"xyz", {p.x(), p.y(), p.z()}},
+                                               {"uv", {truth.uv_px[i].x(), truth.uv_px[i].y()}},
+                                               {"visible", truth.visible[i]}};
       }
       samples.push_back({{"index", s.index},
                          {"frame", s.frame},
@@ -122,8 +122,7 @@ int RunRender(const RenderArgs& args) {
                           {"body_tag_size_m", scene.body_tag_size_m},
                           {"landmark_names", nlohmann::json::object()},
                           {"cameras", nlohmann::json::array()}};
-  for (int i = 0; i < kNumLandmarks; ++i)
-    truth["landmark_names"]["tag" + std::to_string(scene.body_first_id + i)] = kLandmarkNames[i];
+  for (int i = 0; i < kNumLandmarks; ++i) truth["landmark_names"][LandmarkMarkerName(scene, i)] = kLandmarkNames[i];
   for (size_t c = 0; c < scene.cameras.size(); ++c) {
     const SynthCamera& cam = scene.cameras[c];
     const Renderer renderer(scene, static_cast<int>(c));

@@ -15,10 +15,10 @@
 #include <thread>
 
 #include "dltsync/io/atomic_file.h"
-#include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/c3d.h"
 #include "dltsync/io/dlt_csv.h"
 #include "dltsync/io/html_report.h"
+#include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/points_csv.h"
 #include "dltsync/io/report_json.h"
 #include "dltsync/io/uv_csv.h"
@@ -240,11 +240,20 @@ nlohmann::json HtmlData(const Synchronised& s, const nlohmann::json& report,
   }
   data["calibration"] = calibration;
   std::map<std::string, std::pair<double, int>> per_marker;
-  nlohmann::json trajectories = nlohmann::json::object();
   for (const TrajectorySample& p : points) {
     auto& [sum_sq, n] = per_marker[p.marker];
     sum_sq += p.rms_distance * p.rms_distance;
     ++n;
+  }
+  // The plots show at most kMaxPlotted points per marker (every k-th): a
+  // plot cannot show more, and a long recording would otherwise make the
+  // report (and run's memory) grow with its length.
+  constexpr int kMaxPlotted = 2000;
+  std::map<std::string, int> seen;
+  nlohmann::json trajectories = nlohmann::json::object();
+  for (const TrajectorySample& p : points) {
+    const int stride = (per_marker[p.marker].second + kMaxPlotted - 1) / kMaxPlotted;
+    if (seen[p.marker]++ % stride != 0) continue;
     trajectories[p.marker].push_back({p.time_s, p.point_in_world.x(), p.point_in_world.y(), p.point_in_world.z()});
   }
   nlohmann::json markers = nlohmann::json::array();
@@ -278,17 +287,6 @@ int RunRun(const RunArgs& args) {
     return 1;
   }
   const auto& cameras = s.digitised.cameras;
-  std::vector<ClockMapping> mappings;
-  for (const CameraSync& c : s.sync.cameras) mappings.push_back({c.offset_s, c.rate});
-  const auto splines = FitCameraSplines(cameras, s.options.splines);
-  auto points = ReconstructTrajectories(cameras, splines, s.calibration.dlts, mappings, s.sync.reference);
-  if (args.fill_gaps > 0 || args.smooth) {
-    std::set<double> times;
-    for (const Track& t : cameras[s.sync.reference].tracks)
-      for (const TrackSample& x : t.samples) times.insert(x.time_s);
-    points = FillAndSmooth(points, std::vector<double>(times.begin(), times.end()), args.fill_gaps, args.smooth);
-  }
-
   const bool created = !fs::exists(dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -299,30 +297,48 @@ int RunRun(const RunArgs& args) {
   // Interrupted while writing: no file of this run is left, nor the directory.
   InterruptGuard unfinished;
   if (created) unfinished.Add(dir.string(), true);
-  std::vector<std::pair<std::string, std::string>> files;
-  for (size_t c = 0; c < cameras.size(); ++c)
-    files.emplace_back("cam" + std::to_string(c + 1) + "_uv.csv", FormatDetections(s.digitised.detections[c]));
-  files.emplace_back("dlt.csv", FormatDltCsv(s.calibration.dlts));
-  Provenance provenance{g_command_line, args.videos, OptionsUsed(*args.app)};
-  provenance.inputs.push_back(args.object_path);
-  const std::string report_json = FormatReportJson(s.sync, provenance);
-  files.emplace_back("report.json", report_json);
-  files.emplace_back("points3d.csv", FormatPointsCsv(points));
-  const double rate_hz = 1.0 / cameras[s.sync.reference].frame_period_s;
-  files.emplace_back("points3d.trc", FormatTrc(points, rate_hz, s.object.units, "points3d.trc", labels));
-  files.emplace_back("points3d.c3d", FormatC3d(points, rate_hz, s.object.units, labels));
-  files.emplace_back("report.html", FormatHtmlReport(HtmlData(s, nlohmann::json::parse(report_json), points, labels)));
   std::vector<fs::path> written;
-  for (const auto& [name, content] : files) {
+  // Each file is formatted, written and let go before the next, so the
+  // outputs never sit in memory together; on failure what this run wrote
+  // goes.
+  const auto write = [&](const std::string& name, const std::string& content) {
     if (!WriteFileAtomically((dir / name).string(), content, &error)) {
       std::cerr << "dltsync run: " << error << "; removing what this run wrote\n";
       for (const auto& p : written) fs::remove(p, ec);
       if (created) fs::remove_all(dir, ec);
-      return 1;
+      return false;
     }
     written.push_back(dir / name);
     unfinished.Add((dir / name).string());
+    return true;
+  };
+  // The digitised rows first: written, they are no longer needed.
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    if (!write("cam" + std::to_string(c + 1) + "_uv.csv", FormatDetections(s.digitised.detections[c]))) return 1;
+    s.digitised.detections[c] = DetectResult{};
   }
+  std::vector<ClockMapping> mappings;
+  for (const CameraSync& c : s.sync.cameras) mappings.push_back({c.offset_s, c.rate});
+  auto points = [&] {
+    const auto splines = FitCameraSplines(cameras, s.options.splines);
+    return ReconstructTrajectories(cameras, splines, s.calibration.dlts, mappings, s.sync.reference);
+  }();
+  if (args.fill_gaps > 0 || args.smooth) {
+    std::set<double> times;
+    for (const Track& t : cameras[s.sync.reference].tracks)
+      for (const TrackSample& x : t.samples) times.insert(x.time_s);
+    points = FillAndSmooth(points, std::vector<double>(times.begin(), times.end()), args.fill_gaps, args.smooth);
+  }
+  Provenance provenance{g_command_line, args.videos, OptionsUsed(*args.app)};
+  provenance.inputs.push_back(args.object_path);
+  const std::string report_json = FormatReportJson(s.sync, provenance);
+  const double rate_hz = 1.0 / cameras[s.sync.reference].frame_period_s;
+  if (!write("dlt.csv", FormatDltCsv(s.calibration.dlts)) || !write("report.json", report_json) ||
+      !write("points3d.csv", FormatPointsCsv(points)) ||
+      !write("points3d.trc", FormatTrc(points, rate_hz, s.object.units, "points3d.trc", labels)) ||
+      !write("points3d.c3d", FormatC3d(points, rate_hz, s.object.units, labels)) ||
+      !write("report.html", FormatHtmlReport(HtmlData(s, nlohmann::json::parse(report_json), points, labels))))
+    return 1;
   unfinished.Release();
   PrintSummary(s);
   std::printf("%zu 3D points; results in %s\n", points.size(), args.out_dir.c_str());

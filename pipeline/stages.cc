@@ -54,7 +54,8 @@ bool DrawOverlay(const DecodedFrame& frame, const DetectResult& result, size_t f
 
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error,
-                 const CharucoBoardSpec* aruco, const std::string& overlay_path, const DetectionStream& stream) {
+                 const CharucoBoardSpec* aruco, const std::string& overlay_path, const DetectionStream& stream,
+                 const BlobTrackerOptions* blobs) {
   *result = DetectResult{};
   VideoReader reader;
   if (!reader.Open(media, video, error)) return false;
@@ -65,6 +66,8 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   }
   std::unique_ptr<CharucoDetector> charuco;
   if (aruco) charuco = std::make_unique<CharucoDetector>(*aruco);
+  std::unique_ptr<BlobTracker> blob_tracker;
+  if (blobs) blob_tracker = std::make_unique<BlobTracker>(*blobs);
   std::unique_ptr<VideoWriter> overlay;
   const std::string overlay_temp = overlay_path + ".partial.mp4";
   InterruptGuard unfinished;
@@ -99,12 +102,24 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
       if (!pass_on(first_row)) return false;
       continue;
     }
-    for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
-      // Field rows back to full-frame rows: field row j is frame row 2 j + parity.
-      const double v = frame.field_parity < 0 ? d.centre_px.y() : 2.0 * d.centre_px.y() + frame.field_parity;
-      result->rows.push_back({frame.index, frame.time_s, "tag" + std::to_string(d.id), d.centre_px.x(), v});
-      result->decision_margin.push_back(d.decision_margin);
-      result->hamming.push_back(d.hamming);
+    if (blob_tracker) {
+      // Field rows back to full-frame rows, as for tags; the margin column
+      // holds the blob's peak contrast (grey levels).
+      for (const TrackedBlob& b : blob_tracker->Process(frame.gray, frame.time_s)) {
+        const Eigen::Vector2d& c = b.blob.centre_px;
+        const double v = frame.field_parity < 0 ? c.y() : 2.0 * c.y() + frame.field_parity;
+        result->rows.push_back({frame.index, frame.time_s, b.name, c.x(), v});
+        result->decision_margin.push_back(b.blob.contrast);
+        result->hamming.push_back(0);
+      }
+    } else {
+      for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
+        // Field rows back to full-frame rows: field row j is frame row 2 j + parity.
+        const double v = frame.field_parity < 0 ? d.centre_px.y() : 2.0 * d.centre_px.y() + frame.field_parity;
+        result->rows.push_back({frame.index, frame.time_s, "tag" + std::to_string(d.id), d.centre_px.x(), v});
+        result->decision_margin.push_back(d.decision_margin);
+        result->hamming.push_back(d.hamming);
+      }
     }
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);
     if (!overlay_path.empty() && !DrawOverlay(frame, *result, first_row, overlay_temp, &overlay, &trails, error)) {
@@ -127,15 +142,19 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   result->roi_passes = tracker.roi_passes();
   if (!reader.error().empty() || s.truncated)
     return fail(media + ": the video is damaged or truncated: decoded " + std::to_string(s.frames) + " frames" +
-                (s.container_duration_s > 0 ? " of the " + std::to_string(static_cast<int>(std::lround(
-                                                               s.container_duration_s * s.nominal_fps))) +
-                                                  " its container declares"
-                                            : std::string()) +
+                (s.container_duration_s > 0
+                     ? " of the " +
+                           std::to_string(static_cast<int>(std::lround(s.container_duration_s * s.nominal_fps))) +
+                           " its container declares"
+                     : std::string()) +
                 (reader.error().empty() ? "" : " (" + reader.error() + ")"));
   if (s.frames == 0) return fail(media + ": no frame could be decoded");
   if (result->detections == 0)
-    return fail(media + ": no " + (aruco ? aruco->dictionary : tags.detector.family) + " marker found in " +
-                std::to_string(s.frames) + " frames");
+    return fail(media + ": no " +
+                (blobs   ? std::string(blobs->blobs.bright ? "bright" : "dark") + " blob"
+                 : aruco ? aruco->dictionary
+                         : tags.detector.family) +
+                " marker found in " + std::to_string(s.frames) + " frames");
   if (overlay) {
     if (!overlay->Close(error)) return fail(*error);
     std::filesystem::rename(overlay_temp, overlay_path, ec);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dltsync/core/digitised.h"
+#include "dltsync/detect/blob_tracker.h"
 #include "dltsync/detect/charuco_detector.h"
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/dlt/calibrate.h"
@@ -35,10 +36,12 @@ using DetectionStream = std::function<bool(const std::string& csv_lines, std::st
 // stream: when given, the rows go to it frame by frame (as
 // FormatDetectionLines) and are not kept in result->rows, so memory stays
 // flat however long the video.
+// blobs: when given (and no aruco), blob markers instead of AprilTags,
+// followed by the blob tracker and named as it names them.
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error,
                  const CharucoBoardSpec* aruco = nullptr, const std::string& overlay_path = "",
-                 const DetectionStream& stream = nullptr);
+                 const DetectionStream& stream = nullptr, const BlobTrackerOptions* blobs = nullptr);
 // The digitised CSV of detect: a header, then FormatDetectionLines.
 std::string FormatDetections(const DetectResult& result);
 std::string DetectionsCsvHeader();

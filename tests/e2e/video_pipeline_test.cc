@@ -320,6 +320,97 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
   EXPECT_GT(with11.landmark_rms, 0.05) << "centimetres of systematic error";
 }
 
+// Blob markers end to end: spheres rendered on the body (H.264), digitised
+// by `detect --blobs bright`, named from a marker set of the first frame's
+// positions: every row carries a name of the set, sits on that landmark's
+// true position (sub-pixel), and each marker is followed through most
+// frames. Without a marker set the names are blob1, blob2, ...; a marker set
+// naming a marker twice is refused, naming the file.
+TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
+  const nlohmann::json scene = {
+      {"seed", 9},
+      {"duration_s", 1.0},
+      {"movement", "giant_circle"},
+      {"body_markers", "spheres"},
+      {"sphere_radius_m", 0.035},
+      {"object", {{"kind", "points"}, {"points", nlohmann::json::array()}}},
+      {"cameras",
+       {{{"size", {1280, 720}}, {"focal_px", 1400}, {"position", {-6, -6, 2.5}}, {"look_at", {0.3, 0, 2.7}},
+         {"fps", 50}, {"exposure_s", 0.002}, {"noise_sigma", 1.5}, {"codec", "h264"}, {"crf", 18}}}}};
+  std::ofstream(dir_ / "spheres.json") << scene.dump();
+  const fs::path video = dir_ / "spheres";
+  ASSERT_EQ(Dltsync("render " + (dir_ / "spheres.json").string() + " --out " + video.string(), dir_ / "r.txt"), 0);
+  const auto truth = Json(video / "truth.json");
+  const std::string mp4 = (video / "cam1.mp4").string();
+  // Unnamed first; then named as a user would name them: each blob of the
+  // first frame given the name of the landmark it shows.
+  ASSERT_EQ(Dltsync("detect " + mp4 + " --blobs bright --out " + (dir_ / "unnamed.csv").string(), dir_ / "d.txt"), 0);
+  nlohmann::json names = {{"markers", nlohmann::json::array()}};
+  {
+    std::ifstream unnamed(dir_ / "unnamed.csv");
+    std::string line;
+    std::getline(unnamed, line);
+    while (std::getline(unnamed, line) && line.rfind("0,", 0) == 0) {
+      std::stringstream ss(line);
+      std::string frame, t, marker, u, v;
+      std::getline(ss, frame, ','), std::getline(ss, t, ','), std::getline(ss, marker, ',');
+      std::getline(ss, u, ','), std::getline(ss, v, ',');
+      EXPECT_EQ(marker.rfind("blob", 0), 0u) << marker;
+      for (const auto& [name, mark] : truth["cameras"][0]["samples"][0]["landmarks"].items())
+        if (std::hypot(std::stod(u) - mark["uv"][0].get<double>(), std::stod(v) - mark["uv"][1].get<double>()) < 1.0)
+          names["markers"].push_back({{"name", name}, {"uv", {std::stod(u), std::stod(v)}}});
+    }
+  }
+  ASSERT_GE(names["markers"].size(), 10u);
+  std::ofstream(dir_ / "names.json") << names.dump();
+  ASSERT_EQ(Dltsync("detect " + mp4 + " --blobs bright --blob-names " + (dir_ / "names.json").string() + " --out " +
+                        (dir_ / "uv.csv").string(),
+                    dir_ / "d.txt"),
+            0);
+  std::map<int, const nlohmann::json*> by_index;
+  for (const auto& s : truth["cameras"][0]["samples"]) by_index[s["index"].get<int>()] = &s;
+  std::ifstream csv(dir_ / "uv.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::map<std::string, int> rows_per_marker;
+  double sum_sq = 0.0;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::stringstream ss(line);
+    std::string frame, t, marker, u, v;
+    std::getline(ss, frame, ','), std::getline(ss, t, ','), std::getline(ss, marker, ',');
+    std::getline(ss, u, ','), std::getline(ss, v, ',');
+    const auto& landmarks = (*by_index.at(std::stoi(frame)))["landmarks"];
+    ASSERT_TRUE(landmarks.contains(marker)) << marker;
+    const auto& uv = landmarks[marker]["uv"];
+    sum_sq += std::pow(std::stod(u) - uv[0].get<double>(), 2) + std::pow(std::stod(v) - uv[1].get<double>(), 2);
+    ++rows, ++rows_per_marker[marker];
+  }
+  const int frames = static_cast<int>(by_index.size());
+  std::printf("%d rows of %zu named markers over %d frames, centre RMS %.4f px\n", rows, rows_per_marker.size(),
+              frames, std::sqrt(sum_sq / (2 * rows)));
+  EXPECT_EQ(rows_per_marker.size(), names["markers"].size());
+  EXPECT_LT(std::sqrt(sum_sq / (2 * rows)), 0.1);  // per coordinate
+  EXPECT_GT(rows, static_cast<int>(0.8 * frames * names["markers"].size()));
+
+
+  // A marker set that names a marker twice, and --blob-names without --blobs.
+  std::ofstream(dir_ / "twice.json") << R"({"markers": [{"name": "a", "uv": [1, 2]}, {"name": "a", "uv": [3, 4]}]})";
+  EXPECT_EQ(Dltsync("detect " + mp4 + " --blobs bright --blob-names " + (dir_ / "twice.json").string() + " --out " +
+                        (dir_ / "x.csv").string(),
+                    dir_ / "e.txt"),
+            1);
+  std::ifstream err(dir_ / "e.txt");
+  std::string message((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(message.find("twice.json"), std::string::npos) << message;
+  EXPECT_NE(message.find("given twice"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
+  EXPECT_EQ(Dltsync("detect " + mp4 + " --blob-names " + (dir_ / "names.json").string() + " --out " +
+                        (dir_ / "x.csv").string(),
+                    dir_ / "e.txt"),
+            2);
+}
+
 // Failures lose nothing: an interrupted render or run (SIGINT) exits 130
 // and leaves no file; a file-size limit (a full disk, as write(2) sees it)
 // and an output under a regular file exit 1 and leave nothing; rerunning

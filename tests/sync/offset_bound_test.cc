@@ -3,12 +3,13 @@
 // the spread of FindOffsets' errors over many trials stands at or above the
 // bound and within a small factor of it; the bound scales with the noise,
 // grows without motion into "undetermined", and shrinks as cameras are added.
+#include "dltsync/sync/offset_bound.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "dltsync/sync/offset_bound.h"
 #include "dltsync/sync/offset_search.h"
 #include "synthetic_motion.h"
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include <array>
 #include <filesystem>
 #include <random>
 
@@ -225,6 +226,48 @@ TEST(Render, TagCentresLieWhereTheHomographyOfTheirDrawnEdgesPutsThem) {
   std::printf("%d plates: drawn centre RMS %.4f px (worst %.4f), libapriltag's centre RMS %.4f px\n", measured,
               std::sqrt(sum_sq / measured), worst, std::sqrt(detector_sum_sq / measured));
   EXPECT_LT(worst, 0.05);
+}
+
+// Plates face one way and are lost from a camera they turn away from, as
+// real ones are. The four movements are planar and the plates face across
+// that plane, so here a camera behind the plane stands for the turned-away
+// view: its truth says no plate is visible though every centre is in the
+// image, and the detector finds none of them, while the camera in front
+// finds them (those not hidden by others).
+TEST(Render, PlatesThatFaceAwayAreLost) {
+  SynthScene scene = SmallScene();
+  scene.cameras[0].noise_sigma = 0.0;
+  scene.cameras[0].focal_px = 560;
+  scene.cameras[0].look_at = Eigen::Vector3d(0.3, 0, 2.8);
+  scene.cameras[1] = scene.cameras[0];
+  scene.cameras[1].position = Eigen::Vector3d(1.0, 7.0, 2.0);  // behind the plane of the movement
+  AprilTagOptions options;
+  options.quad_decimate = 1.0f;
+  AprilTagDetector detector(options);
+  int visible[2] = {0, 0}, found[2] = {0, 0}, in_image[2] = {0, 0};
+  for (int c = 0; c < 2; ++c) {
+    const Renderer renderer(scene, c);
+    for (int k = 0; k < renderer.num_frames(); k += 2) {
+      GrayImage image;
+      renderer.RenderFrame(k, &image);
+      const auto truth = renderer.Truth(renderer.Samples(k)[0]);
+      for (const TagDetection& d : detector.Detect(image.view())) {
+        const int landmark = d.id - scene.body_first_id;
+        if (landmark >= 0 && landmark < kNumLandmarks) ++found[c];
+      }
+      for (int i = 0; i < kNumLandmarks; ++i) {
+        const Eigen::Vector2d& uv = truth.uv_px[i];
+        in_image[c] += uv.x() >= 0 && uv.y() >= 0 && uv.x() < 640 && uv.y() < 360;
+        visible[c] += truth.visible[i];
+      }
+    }
+  }
+  std::printf("in front: %d visible, %d found; behind: %d in the image, %d visible, %d found\n", visible[0], found[0],
+              in_image[1], visible[1], found[1]);
+  EXPECT_GT(found[0], 10);
+  EXPECT_GT(in_image[1], 50);
+  EXPECT_EQ(visible[1], 0);
+  EXPECT_EQ(found[1], 0);
 }
 
 // Rolling shutter: each row is exposed at its own instant (line_time_s per

@@ -56,7 +56,7 @@ struct TagDetection {
   std::array<Eigen::Vector2d, 4> corners_px;
   double decision_margin = 0.0;
   int hamming = 0;
-  double size_px = 0.0;  // mean edge length of the quad
+  double size_px = 0.0;           // mean edge length of the quad
   bool coverage_refined = false;  // centre and corners from edge_refine.h
 };
 

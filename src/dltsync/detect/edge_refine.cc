@@ -80,8 +80,8 @@ bool MeasureEdge(const GrayView& image, const Eigen::Vector2d& a, const Eigen::V
 
 }  // namespace
 
-bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::Vector2d, 4>& corners,
-                                int cells_across, const EdgeRefineOptions& options, SquareRefinement* out) {
+bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::Vector2d, 4>& corners, int cells_across,
+                                const EdgeRefineOptions& options, SquareRefinement* out) {
   if (cells_across < 1 || image.data == nullptr) return false;
   const Eigen::Vector2d inside = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
   Line lines[4];
@@ -98,8 +98,8 @@ bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::V
   SquareRefinement r;
   for (int k = 0; k < 4; ++k) {
     r.corners_px[k] = Intersect(lines[(k + 3) % 4], lines[k]);
-    const double cell = 0.5 * ((corners[(k + 1) % 4] - corners[k]).norm() + (corners[(k + 3) % 4] - corners[k]).norm()) /
-                        cells_across;
+    const double cell =
+        0.5 * ((corners[(k + 1) % 4] - corners[k]).norm() + (corners[(k + 3) % 4] - corners[k]).norm()) / cells_across;
     if (!r.corners_px[k].allFinite() || (r.corners_px[k] - corners[k]).norm() > options.max_shift_cells * cell)
       return false;
   }

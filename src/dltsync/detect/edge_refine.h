@@ -24,10 +24,10 @@
 namespace dltsync {
 
 struct EdgeRefineOptions {
-  double min_contrast = 30.0;    // I_out - I_in, grey levels
-  double max_line_rms_px = 0.3;  // crossings' scatter about their line: more is an occluded or curved edge
-  double max_shift_cells = 0.25; // the refined corners stay this close to the given ones
-  int min_crossings = 4;         // per edge
+  double min_contrast = 30.0;     // I_out - I_in, grey levels
+  double max_line_rms_px = 0.3;   // crossings' scatter about their line: more is an occluded or curved edge
+  double max_shift_cells = 0.25;  // the refined corners stay this close to the given ones
+  int min_crossings = 4;          // per edge
   // Smaller cells leave no pure pixels at the window's ends once the image
   // is blurred (optics, JPEG, H.264): such tags keep their given corners.
   double min_cell_px = 3.0;
@@ -43,7 +43,7 @@ struct SquareRefinement {
 // a quarter cell; cells_across: cells across the dark square (the light
 // margin is one cell wide). False, leaving *out unset, when an edge is not
 // a clean straight step (occluded, at the image border, too faint or small).
-bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::Vector2d, 4>& corners,
-                                int cells_across, const EdgeRefineOptions& options, SquareRefinement* out);
+bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::Vector2d, 4>& corners, int cells_across,
+                                const EdgeRefineOptions& options, SquareRefinement* out);
 
 }  // namespace dltsync

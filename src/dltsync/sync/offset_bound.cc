@@ -81,13 +81,14 @@ Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vecto
     for (double t : track.seen_at_s[c]) {
       const auto after = std::upper_bound(track.ref_times_s.begin(), track.ref_times_s.end(), t);
       const int i = static_cast<int>(after - track.ref_times_s.begin()) - 1;  // node at or before t
-      if (i < 0 || i + 1 >= k || run_end[i] <= i + 1) continue;              // outside a run
+      if (i < 0 || i + 1 >= k || run_end[i] <= i + 1) continue;               // outside a run
       if (run_end[i] - run_start[i] < 4) continue;
       const int first = std::clamp(i - 1, run_start[i], run_end[i] - 4);
       double w[4], dw[4];
       LagrangeWeights(&track.ref_times_s[first], t, w, dw);
       Eigen::Vector3d x = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
-      for (int a = 0; a < 4; ++a) x += w[a] * track.positions[first + a], velocity += dw[a] * track.positions[first + a];
+      for (int a = 0; a < 4; ++a)
+        x += w[a] * track.positions[first + a], velocity += dw[a] * track.positions[first + a];
       const Jacobian23 j = ProjectionJacobian(dlts[c], x) / sigma_px[c];
       const Eigen::Vector2d row_offset = j * velocity;
       dd(c, c) += row_offset.squaredNorm();
@@ -143,8 +144,8 @@ OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (f + f.transpose()));
   if (largest <= 0.0 || eigen.eigenvalues().minCoeff() <= 1e-9 * largest) return bound;
-  const Eigen::MatrixXd covariance = eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() *
-                                     eigen.eigenvectors().transpose();
+  const Eigen::MatrixXd covariance =
+      eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
   // A bound wider than the recording says nothing: the motion (still
   // markers, say) does not pin the offset down.
   double first = std::numeric_limits<double>::infinity(), last = -first;

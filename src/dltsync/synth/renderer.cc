@@ -19,13 +19,18 @@ struct Pattern {
   std::vector<unsigned char> cells;
 };
 
-// A plate placed in the camera frame at one instant.
+// A plate (or, with sphere_radius > 0, a sphere) placed in the camera frame
+// at one instant.
 struct PlacedPlate {
   const Pattern* pattern = nullptr;
   Eigen::Vector3d centre, axis_x, axis_y, normal;  // camera frame
+  double sphere_radius = 0.0;                      // m; 0: a plate
   double depth = 0.0;
   int u0 = 0, u1 = -1, v0 = 0, v1 = -1;  // pixel bounding box
 };
+
+// A sphere marker's grey level: bright, a little darker towards its limb.
+constexpr float kSphereLimb = 200.0f, kSphereCentre = 235.0f;
 
 std::uint64_t Mix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -155,6 +160,31 @@ struct Renderer::Impl {
     return out->u0 <= out->u1 && out->v0 <= out->v1;
   }
 
+  // Places a sphere of the given radius centred at a world point; false if
+  // behind the camera or off the image.
+  bool PlaceSphere(const Eigen::Vector3d& centre, double radius, PlacedPlate* out) const {
+    out->pattern = nullptr;
+    out->sphere_radius = radius;
+    out->centre = r_cam * (centre - cam.position);
+    out->depth = out->centre.z();
+    if (out->centre.z() <= radius + 0.05) return false;
+    Eigen::Vector2d middle;
+    if (!cam.Project(centre, &middle)) return false;
+    double reach = 0.0;
+    for (int axis = 0; axis < 2; ++axis)
+      for (int sign = -1; sign <= 1; sign += 2) {
+        Eigen::Vector2d uv;
+        if (!cam.Project(centre + sign * radius * r_cam.row(axis).transpose(), &uv)) return false;
+        reach = std::max(reach, (uv - middle).norm());
+      }
+    reach = 1.3 * reach + 2.0;  // the limb lies a little beyond the axes' points in perspective
+    out->u0 = std::max(0, static_cast<int>(std::floor(middle.x() - reach)));
+    out->u1 = std::min(cam.width - 1, static_cast<int>(std::ceil(middle.x() + reach)));
+    out->v0 = std::max(0, static_cast<int>(std::floor(middle.y() - reach)));
+    out->v1 = std::min(cam.height - 1, static_cast<int>(std::ceil(middle.y() + reach)));
+    return out->u0 <= out->u1 && out->v0 <= out->v1;
+  }
+
   // Paints plates far to near into image (supersampled coverage). rows_hook
   // lets the caller re-place plates per row (rolling shutter); here unused.
   template <typename Hook>
@@ -165,6 +195,7 @@ struct Renderer::Impl {
   }
 
   void PaintRows(const PlacedPlate& p, int v_begin, int v_end, std::vector<float>* image) const {
+    if (p.sphere_radius > 0.0) return PaintSphereRows(p, v_begin, v_end, image);
     const int n = scene.supersampling;
     const double inv = 1.0 / n;
     const double half_cells = 0.5 * p.pattern->total;
@@ -199,10 +230,40 @@ struct Renderer::Impl {
       }
   }
 
+  // A sample's ray d = (x, y, 1) meets the sphere (centre c, radius r) when
+  // its distance from c, |c x d| / |d|, is below r (and c lies ahead).
+  void PaintSphereRows(const PlacedPlate& p, int v_begin, int v_end, std::vector<float>* image) const {
+    const int n = scene.supersampling;
+    const double inv = 1.0 / n, r2 = p.sphere_radius * p.sphere_radius;
+    for (int v = std::max(v_begin, p.v0); v <= std::min(v_end, p.v1); ++v)
+      for (int u = p.u0; u <= p.u1; ++u) {
+        double sum = 0.0;
+        int hits = 0;
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const Eigen::Vector2d xy = Normalised(u + (i + 0.5) * inv - 0.5, v + (j + 0.5) * inv - 0.5);
+            const Eigen::Vector3d d(xy.x(), xy.y(), 1.0);
+            const double dist2 = p.centre.cross(d).squaredNorm() / d.squaredNorm();
+            if (dist2 >= r2 || p.centre.dot(d) <= 0.0) continue;
+            sum += kSphereLimb + (kSphereCentre - kSphereLimb) * std::sqrt(1.0 - dist2 / r2);
+            ++hits;
+          }
+        if (hits == 0) continue;
+        float& pixel = (*image)[static_cast<size_t>(v) * cam.width + u];
+        const double alpha = static_cast<double>(hits) / (n * n);
+        pixel = static_cast<float>((1.0 - alpha) * pixel + sum / (n * n));
+      }
+  }
+
   std::vector<PlacedPlate> BodyPlates(double true_time) const {
     const auto body = BodyAt(scene.movement, true_time, scene.duration_s);
     std::vector<PlacedPlate> plates;
     for (int i = 0; i < kNumLandmarks; ++i) {
+      if (scene.body_markers == SynthScene::BodyMarkers::kSpheres) {
+        PlacedPlate p;
+        if (PlaceSphere(body[i].position, scene.sphere_radius_m, &p)) plates.push_back(p);
+        continue;
+      }
       const auto it = patterns.find(scene.body_first_id + i);
       PlacedPlate p;
       if (Place(it == patterns.end() ? nullptr : &it->second, body[i].position, body[i].plate_x, body[i].plate_y, &p))
@@ -297,8 +358,8 @@ Renderer::LandmarkTruth Renderer::Truth(const RenderSample& s) const {
     const Eigen::Vector3d centre = m.r_cam * (truth.point_in_world[i] - c.position);
     const Eigen::Vector3d normal = m.r_cam * body[i].plate_x.cross(body[i].plate_y);
     truth.uv_px[i] = uv;
-    truth.visible[i] = ok && uv.x() >= 0 && uv.y() >= 0 && uv.x() <= c.width - 1 && uv.y() <= c.height - 1 &&
-                       normal.dot(-centre) > 0.0;
+    const bool facing = m.scene.body_markers == SynthScene::BodyMarkers::kSpheres || normal.dot(-centre) > 0.0;
+    truth.visible[i] = ok && uv.x() >= 0 && uv.y() >= 0 && uv.x() <= c.width - 1 && uv.y() <= c.height - 1 && facing;
   }
   return truth;
 }

@@ -5,6 +5,8 @@
 #include <limits>
 #include <type_traits>
 
+#include "dltsync/synth/body.h"
+
 namespace dltsync {
 
 Eigen::Matrix3d SynthCamera::CamFromWorldRotation() const {
@@ -208,8 +210,8 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
     return false;
   }
   if (c->width <= 0 || c->height <= 0 || c->width > 16384 || c->height > 16384 || c->width % 2 || c->height % 2 ||
-      !(c->focal_px > 0) || c->fps_num <= 0 ||
-      c->exposure_s < 0 || c->noise_sigma < 0 || c->line_time_s < 0 || (c->look_at - c->position).norm() == 0) {
+      !(c->focal_px > 0) || c->fps_num <= 0 || c->exposure_s < 0 || c->noise_sigma < 0 || c->line_time_s < 0 ||
+      (c->look_at - c->position).norm() == 0) {
     *error =
         "size (even, at most 16384), focal_px, fps must be positive; exposure_s, noise_sigma, line_time_s >= 0; "
         "look_at must differ from position";
@@ -219,6 +221,11 @@ bool ReadCamera(const nlohmann::json& j, int index, SynthCamera* c, std::string*
 }
 
 }  // namespace
+
+std::string LandmarkMarkerName(const SynthScene& scene, int i) {
+  if (scene.body_markers == SynthScene::BodyMarkers::kSpheres) return kLandmarkNames[i];
+  return "tag" + std::to_string(scene.body_first_id + i);
+}
 
 namespace {
 bool SceneFromJsonUnchecked(const nlohmann::json& j, SynthScene* s, std::string* error) {
@@ -232,9 +239,19 @@ bool SceneFromJsonUnchecked(const nlohmann::json& j, SynthScene* s, std::string*
       !ReadNumber(j, "body_first_id", &s->body_first_id, error) ||
       !ReadNumber(j, "lighting_variation", &s->lighting_variation, error) ||
       !ReadNumber(j, "supersampling", &s->supersampling, error) ||
-      !ReadNumber(j, "blur_samples", &s->blur_samples, error))
+      !ReadNumber(j, "blur_samples", &s->blur_samples, error) ||
+      !ReadNumber(j, "sphere_radius_m", &s->sphere_radius_m, error))
     return false;
   s->family = j.value("family", "tag36h11");
+  const std::string markers = j.value("body_markers", "tags");
+  if (markers == "tags")
+    s->body_markers = SynthScene::BodyMarkers::kTags;
+  else if (markers == "spheres")
+    s->body_markers = SynthScene::BodyMarkers::kSpheres;
+  else {
+    *error = "body_markers: expected tags or spheres";
+    return false;
+  }
   const std::string movement = j.value("movement", "giant_circle");
   if (movement == "vault")
     s->movement = SynthScene::Movement::kVault;
@@ -298,10 +315,11 @@ bool SceneFromJsonUnchecked(const nlohmann::json& j, SynthScene* s, std::string*
     s->cameras.push_back(c);
   }
   if (!(s->duration_s > 0 && s->duration_s <= 86400) || s->supersampling < 1 || s->supersampling > 16 ||
-      s->blur_samples < 1 || s->blur_samples > 100 || !(s->body_tag_size_m > 0) || !(s->object_tag_size_m > 0)) {
+      s->blur_samples < 1 || s->blur_samples > 100 || !(s->body_tag_size_m > 0) || !(s->object_tag_size_m > 0) ||
+      !(s->sphere_radius_m > 0 && s->sphere_radius_m < 1)) {
     *error =
-        "duration_s (up to a day), body_tag_size_m, object.tag_size_m must be > 0; supersampling 1 to 16, "
-        "blur_samples 1 to 100";
+        "duration_s (up to a day), body_tag_size_m, object.tag_size_m must be > 0; sphere_radius_m 0 to 1 m; "
+        "supersampling 1 to 16, blur_samples 1 to 100";
     return false;
   }
   return true;

@@ -69,6 +69,11 @@ struct SynthScene {
   Movement movement = Movement::kGiantCircle;
   double body_tag_size_m = 0.14;  // black-border edge, AprilTag's "tag size"
   int body_first_id = 100;        // landmark i carries tag body_first_id + i
+  // What each landmark carries: an AprilTag plate, or a bright sphere (a
+  // retro-reflective marker under a ring light) for blob detection.
+  enum class BodyMarkers { kTags, kSpheres };
+  BodyMarkers body_markers = BodyMarkers::kTags;
+  double sphere_radius_m = 0.03;
   double object_tag_size_m = 0.2;
   double object_visible_until_s = -1.0;  // < 0: visible throughout
   std::vector<ObjectTag> object;
@@ -80,6 +85,11 @@ struct SynthScene {
   int blur_samples = 5;              // instants per exposure (when exposure_s > 0)
   std::vector<SynthCamera> cameras;
 };
+
+// The marker name of landmark i in the truth and the digitised data:
+// "tag<body_first_id + i>" for plates, the landmark's name (kLandmarkNames,
+// "l_wrist", ...) for spheres.
+std::string LandmarkMarkerName(const SynthScene& scene, int i);
 
 // Parses a scene; errors name the key and what was expected.
 bool SceneFromJson(const nlohmann::json& json, SynthScene* scene, std::string* error);

@@ -1,0 +1,106 @@
+#include "dltsync/detect/blob_tracker.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "dltsync/detect/assignment.h"
+
+namespace dltsync {
+
+Eigen::Vector2d BlobTracker::Track::Predict(double t) const {
+  if (observations < 2 || !(last_t > previous_t)) return last;
+  return last + (last - previous) * (t - last_t) / (last_t - previous_t);
+}
+
+BlobTracker::BlobTracker(const BlobTrackerOptions& options) : options_(options) {}
+
+std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time_s) {
+  std::vector<Blob> blobs = DetectBlobs(image, options_.blobs);
+  // Top to bottom, then left to right: the order new names are given in.
+  std::sort(blobs.begin(), blobs.end(), [](const Blob& a, const Blob& b) {
+    return a.centre_px.y() != b.centre_px.y() ? a.centre_px.y() < b.centre_px.y() : a.centre_px.x() < b.centre_px.x();
+  });
+  std::vector<TrackedBlob> out;
+  const double big = std::numeric_limits<double>::max() / 4;
+  // A blob much larger than the frame's median is taken for markers merged
+  // in the image: it starts no track (its identity is not known).
+  std::vector<double> areas;
+  for (const Blob& b : blobs) areas.push_back(b.area_px);
+  double median_area = 0.0;
+  if (!areas.empty()) {
+    std::nth_element(areas.begin(), areas.begin() + areas.size() / 2, areas.end());
+    median_area = areas[areas.size() / 2];
+  }
+  const auto merged_at_birth = [&](const Blob& b) { return b.area_px > options_.max_area_ratio * median_area; };
+  if (first_frame_ && !options_.names.empty()) {
+    // The marker set's positions are the first frame's predictions.
+    for (const NamedStart& n : options_.names) tracks_.push_back({n.name, n.uv_px, n.uv_px, time_s, time_s, 0, 0, 0.0});
+  }
+  std::vector<int> assigned_blob(tracks_.size(), -1);
+  if (!tracks_.empty() && !blobs.empty()) {
+    Eigen::MatrixXd cost(tracks_.size(), blobs.size());
+    for (size_t i = 0; i < tracks_.size(); ++i) {
+      const Track& t = tracks_[i];
+      const Eigen::Vector2d p = t.Predict(time_s);
+      const bool named_start = t.observations == 0;  // a marker set's first-frame position
+      const double gate = named_start          ? options_.gate_px
+                          : t.observations < 2 ? options_.first_gate_px
+                          : t.missing == 0     ? options_.gate_px + options_.gate_speed_fraction * (p - t.last).norm()
+                                               : options_.gate_px + options_.gate_growth_px * t.missing;
+      double nearest = big, second = big;
+      for (size_t j = 0; j < blobs.size(); ++j) {
+        const double d2 = (blobs[j].centre_px - p).squaredNorm();
+        const bool merged =
+            t.observations > 0 ? blobs[j].area_px > options_.max_area_ratio * t.mean_area : merged_at_birth(blobs[j]);
+        cost(i, j) = d2 <= gate * gate && !merged ? d2 : big;
+        if (cost(i, j) < nearest)
+          second = nearest, nearest = cost(i, j);
+        else if (cost(i, j) < second)
+          second = cost(i, j);
+      }
+      // After a gap the prediction has drifted: take a blob back only when
+      // it is clearly the nearest, else let the track coast (and end).
+      const double ratio = options_.reacquire_distance_ratio;
+      if (t.missing > 0 && second < big && second < ratio * ratio * nearest) cost.row(i).setConstant(big);
+    }
+    assigned_blob = MinCostAssignment(cost, big);
+  }
+  std::vector<char> blob_taken(blobs.size(), 0);
+  for (size_t i = 0; i < tracks_.size(); ++i) {
+    Track& t = tracks_[i];
+    if (assigned_blob[i] < 0) {
+      ++t.missing;
+      continue;
+    }
+    const Blob& b = blobs[assigned_blob[i]];
+    blob_taken[assigned_blob[i]] = 1;
+    t.previous = t.observations > 0 ? t.last : b.centre_px;
+    t.previous_t = t.observations > 0 ? t.last_t : time_s;
+    t.last = b.centre_px, t.last_t = time_s;
+    t.mean_area = (t.mean_area * t.observations + b.area_px) / (t.observations + 1);
+    ++t.observations;
+    t.missing = 0;
+    out.push_back({t.name, b});
+  }
+  // Tracks missing too long end; unclaimed blobs start tracks (unless the
+  // names come from a marker set).
+  std::erase_if(tracks_, [&](const Track& t) { return t.missing > options_.max_missing_frames; });
+  if (options_.names.empty())
+    for (size_t j = 0; j < blobs.size(); ++j) {
+      if (blob_taken[j] || merged_at_birth(blobs[j])) continue;
+      Track t{"blob" + std::to_string(next_number_++),
+              blobs[j].centre_px,
+              blobs[j].centre_px,
+              time_s,
+              time_s,
+              1,
+              0,
+              blobs[j].area_px};
+      tracks_.push_back(t);
+      out.push_back({t.name, blobs[j]});
+    }
+  first_frame_ = false;
+  return out;
+}
+
+}  // namespace dltsync
