@@ -17,3 +17,4 @@ target_compile_definitions(accuracy_eval PRIVATE DLTSYNC_BINARY="$<TARGET_FILE:d
 add_dependencies(accuracy_eval dltsync)
 add_executable(decode_only decode_only.cc)
 target_link_libraries(decode_only PRIVATE PkgConfig::BENCH_LIBAV)
+target_include_directories(accuracy_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -38,6 +38,7 @@
 #include "dltsync/io/object_json.h"
 #include "dltsync/io/uv_csv.h"
 #include "dltsync/sync/offset_bound.h"
+#include "rendered_truth.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -110,30 +111,6 @@ dltsync::DltErrorReport DltError(const fs::path& dir, const fs::path& run, int c
     }
   }
   return dltsync::ComputeDltError(dlts, observations);
-}
-
-// points3d.csv's landmarks against the truth at the reference camera's frames.
-double LandmarkRms(const json& truth, const fs::path& points3d) {
-  std::map<long, const json*> by_time;
-  for (const auto& s : truth["cameras"][0]["samples"]) by_time[std::lround(s["time_s"].get<double>() * 1e6)] = &s;
-  std::ifstream in(points3d);
-  std::string line;
-  std::getline(in, line);
-  double sum_sq = 0.0;
-  int n = 0;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string t, m, x, y, z;
-    std::getline(ss, t, ','), std::getline(ss, m, ','), std::getline(ss, x, ','), std::getline(ss, y, ',');
-    std::getline(ss, z, ',');
-    const auto it = by_time.find(std::lround(std::stod(t) * 1e6));
-    if (it == by_time.end() || !(*it->second)["landmarks"].contains(m)) continue;
-    const auto& p = (*it->second)["landmarks"][m]["xyz"];
-    sum_sq += std::pow(std::stod(x) - p[0].get<double>(), 2) + std::pow(std::stod(y) - p[1].get<double>(), 2) +
-              std::pow(std::stod(z) - p[2].get<double>(), 2);
-    ++n;
-  }
-  return n > 0 ? std::sqrt(sum_sq / n) : NAN;
 }
 
 // The pixel noise of each camera's digitised landmarks and the bound for it.
@@ -233,7 +210,8 @@ Outcome RunTrial(const Trial& trial, const fs::path& scenes, const fs::path& wor
   const dltsync::DltErrorReport dlt_error = DltError(dir / "video", run, out.cameras);
   out.calibration_points = dlt_error.points_used;
   out.dlt_error_m = dlt_error.points_used > 0 ? dlt_error.rms_error : NAN;
-  out.landmark_rms_m = LandmarkRms(truth, run / "points3d.csv");
+  int compared = 0;
+  out.landmark_rms_m = dltsync::testing::LandmarkRms(truth, run / "points3d.csv", &compared);
   NoiseAndBound(truth, run, &out);
   fs::remove_all(dir / "video");  // the videos are the bulk; the rest stays for inspection
   return out;

@@ -1,6 +1,8 @@
-// Fuzzes the calibration object reader and the marker set reader (both JSON).
+// Fuzzes the JSON readers of user files: the calibration object, the marker
+// set (labels) and the blob markers' first-frame positions.
 #include <map>
 
+#include "dltsync/io/marker_positions.h"
 #include "dltsync/io/object_json.h"
 #include "dltsync/io/points_csv.h"
 #include "fuzz_input.h"
@@ -12,5 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   dltsync::ReadObjectJson(path, &object, &error);
   std::map<std::string, std::string> labels;
   dltsync::ReadMarkerSet(path, &labels, &error);
+  std::vector<dltsync::MarkerPosition> positions;
+  dltsync::ReadMarkerPositions(path, &positions, &error);
   return 0;
 }

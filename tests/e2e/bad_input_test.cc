@@ -120,6 +120,15 @@ const std::vector<BadInput> kBadInputs = {
     {"unknown DLT model", {}, "calibrate --object {D}/o.json --uv {D}/u.csv --out {D}/out.csv --model 13", 2,
      "--model"},
     {"unknown tag family", {}, "detect {S}genlocked/cam1.mp4 --out {D}/out.csv --family tag99h99", 2, "tag99h99"},
+    {"blob marker set naming a marker twice",
+     {{"names.json", R"({"markers": [{"name": "a", "uv": [1, 2]}, {"name": "a", "uv": [3, 4]}]})"}},
+     "detect {S}genlocked/cam1.mp4 --out {D}/out.csv --blobs bright --blob-names {D}/names.json", 1, "given twice"},
+    {"blob marker set with a position that is not two numbers",
+     {{"names.json", R"({"markers": [{"name": "l_wrist", "uv": [1]}]})"}},
+     "detect {S}genlocked/cam1.mp4 --out {D}/out.csv --blobs bright --blob-names {D}/names.json", 1,
+     "two numbers"},
+    {"video with no blob markers (--blobs on tag plates)", {},
+     "detect {S}genlocked/cam1.mp4 --out {D}/out.csv --blobs dark", 1, "no dark blob marker"},
 };
 
 class BadInputs : public ::testing::TestWithParam<size_t> {};

@@ -194,33 +194,24 @@ struct Renderer::Impl {
     for (const PlacedPlate& p : *plates) PaintRows(p, p.v0, p.v1, image);
   }
 
-  void PaintRows(const PlacedPlate& p, int v_begin, int v_end, std::vector<float>* image) const {
-    if (p.sphere_radius > 0.0) return PaintSphereRows(p, v_begin, v_end, image);
+  // Supersampled coverage of one plate or sphere over rows [v_begin, v_end]:
+  // shade(d, &grey) says whether a sample's ray d = (x, y, 1) (camera frame,
+  // undistorted) meets it, and with what grey level; the pixel becomes the
+  // mix of what it was and the grey levels by the share of samples that hit.
+  template <typename Shade>
+  void PaintCoverage(const PlacedPlate& p, int v_begin, int v_end, std::vector<float>* image,
+                     const Shade& shade) const {
     const int n = scene.supersampling;
     const double inv = 1.0 / n;
-    const double half_cells = 0.5 * p.pattern->total;
-    const double inv_cell = 1.0 / p.pattern->cell_m;
-    const double nc = p.normal.dot(p.centre);
     for (int v = std::max(v_begin, p.v0); v <= std::min(v_end, p.v1); ++v)
       for (int u = p.u0; u <= p.u1; ++u) {
-        double sum = 0.0;
+        double sum = 0.0, grey = 0.0;
         int hits = 0;
         for (int j = 0; j < n; ++j)
           for (int i = 0; i < n; ++i) {
             const Eigen::Vector2d xy = Normalised(u + (i + 0.5) * inv - 0.5, v + (j + 0.5) * inv - 0.5);
-            const Eigen::Vector3d d(xy.x(), xy.y(), 1.0);
-            const double nd = p.normal.dot(d);
-            if (std::abs(nd) < 1e-12) continue;
-            const double s = nc / nd;
-            if (s <= 0.0) continue;
-            const Eigen::Vector3d local = s * d - p.centre;
-            const double col = local.dot(p.axis_x) * inv_cell + half_cells;
-            // Pattern rows run down the plate: image-like, row 0 at the top.
-            const double row = half_cells - local.dot(p.axis_y) * inv_cell;
-            if (col < 0 || row < 0 || col >= p.pattern->total || row >= p.pattern->total) continue;
-            const unsigned char cell =
-                p.pattern->cells[static_cast<size_t>(row) * p.pattern->total + static_cast<size_t>(col)];
-            sum += cell ? kWhite : kBlack;
+            if (!shade(Eigen::Vector3d(xy.x(), xy.y(), 1.0), &grey)) continue;
+            sum += grey;
             ++hits;
           }
         if (hits == 0) continue;
@@ -230,29 +221,37 @@ struct Renderer::Impl {
       }
   }
 
-  // A sample's ray d = (x, y, 1) meets the sphere (centre c, radius r) when
-  // its distance from c, |c x d| / |d|, is below r (and c lies ahead).
-  void PaintSphereRows(const PlacedPlate& p, int v_begin, int v_end, std::vector<float>* image) const {
-    const int n = scene.supersampling;
-    const double inv = 1.0 / n, r2 = p.sphere_radius * p.sphere_radius;
-    for (int v = std::max(v_begin, p.v0); v <= std::min(v_end, p.v1); ++v)
-      for (int u = p.u0; u <= p.u1; ++u) {
-        double sum = 0.0;
-        int hits = 0;
-        for (int j = 0; j < n; ++j)
-          for (int i = 0; i < n; ++i) {
-            const Eigen::Vector2d xy = Normalised(u + (i + 0.5) * inv - 0.5, v + (j + 0.5) * inv - 0.5);
-            const Eigen::Vector3d d(xy.x(), xy.y(), 1.0);
-            const double dist2 = p.centre.cross(d).squaredNorm() / d.squaredNorm();
-            if (dist2 >= r2 || p.centre.dot(d) <= 0.0) continue;
-            sum += kSphereLimb + (kSphereCentre - kSphereLimb) * std::sqrt(1.0 - dist2 / r2);
-            ++hits;
-          }
-        if (hits == 0) continue;
-        float& pixel = (*image)[static_cast<size_t>(v) * cam.width + u];
-        const double alpha = static_cast<double>(hits) / (n * n);
-        pixel = static_cast<float>((1.0 - alpha) * pixel + sum / (n * n));
-      }
+  void PaintRows(const PlacedPlate& p, int v_begin, int v_end, std::vector<float>* image) const {
+    if (p.sphere_radius > 0.0) {
+      // The ray meets the sphere (centre c, radius r) when its distance from
+      // c, |c x d| / |d|, is below r (and c lies ahead).
+      const double r2 = p.sphere_radius * p.sphere_radius;
+      PaintCoverage(p, v_begin, v_end, image, [&](const Eigen::Vector3d& d, double* grey) {
+        const double dist2 = p.centre.cross(d).squaredNorm() / d.squaredNorm();
+        if (dist2 >= r2 || p.centre.dot(d) <= 0.0) return false;
+        *grey = kSphereLimb + (kSphereCentre - kSphereLimb) * std::sqrt(1.0 - dist2 / r2);
+        return true;
+      });
+      return;
+    }
+    const double half_cells = 0.5 * p.pattern->total;
+    const double inv_cell = 1.0 / p.pattern->cell_m;
+    const double nc = p.normal.dot(p.centre);
+    PaintCoverage(p, v_begin, v_end, image, [&](const Eigen::Vector3d& d, double* grey) {
+      const double nd = p.normal.dot(d);
+      if (std::abs(nd) < 1e-12) return false;
+      const double s = nc / nd;
+      if (s <= 0.0) return false;
+      const Eigen::Vector3d local = s * d - p.centre;
+      const double col = local.dot(p.axis_x) * inv_cell + half_cells;
+      // Pattern rows run down the plate: image-like, row 0 at the top.
+      const double row = half_cells - local.dot(p.axis_y) * inv_cell;
+      if (col < 0 || row < 0 || col >= p.pattern->total || row >= p.pattern->total) return false;
+      const unsigned char cell =
+          p.pattern->cells[static_cast<size_t>(row) * p.pattern->total + static_cast<size_t>(col)];
+      *grey = cell ? kWhite : kBlack;
+      return true;
+    });
   }
 
   std::vector<PlacedPlate> BodyPlates(double true_time) const {
