@@ -4,6 +4,9 @@
 
 #include <array>
 #include <filesystem>
+#include <cstdlib>
+#include <tuple>
+#include <fstream>
 #include <random>
 
 #include "dltsync/detect/apriltag_detector.h"
@@ -129,6 +132,30 @@ TEST(Render, VideoDecodesToTheRightFramesAndTimestamps) {
   }
   EXPECT_EQ(n, 12);
   EXPECT_TRUE(fields.stats().interlaced);
+
+  // The ffmpeg command-line tool decodes both without error, and ffprobe
+  // reads the same frame count and presentation times.
+  for (const auto& [path, frames, period_s] :
+       {std::tuple<std::string, int, double>{a, 8, 1.0 / 50}, {b, 6, 1001.0 / 60000}}) {
+    EXPECT_EQ(std::system(("ffmpeg -v error -xerror -i " + path + " -f null - 2> " + (dir / "ffmpeg.txt").string())
+                              .c_str()),
+              0)
+        << path;
+    const fs::path probe = dir / "probe.txt";
+    ASSERT_EQ(std::system(("ffprobe -v error -select_streams v:0 -show_entries frame=pts_time -of csv=p=0 " + path +
+                           " > " + probe.string())
+                              .c_str()),
+              0);
+    std::ifstream in(probe);
+    std::string line;
+    int k = 0;
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      EXPECT_NEAR(std::stod(line), k * period_s, 1e-3) << path << " frame " << k;  // Matroska: milliseconds
+      ++k;
+    }
+    EXPECT_EQ(k, frames) << path;
+  }
   fs::remove_all(dir);
 }
 
