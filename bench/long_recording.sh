@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Long recordings in flat memory: the committed 3 s sample pair repeated
+# Long recordings: peak memory against length. The committed 3 s sample pair repeated
 # (packets copied, timestamps continued, no re-encoding) into recordings of
 # each length given (minutes; default 1 4 16), then `dltsync detect` on one
 # camera and `dltsync run` on the pair, each with its peak resident memory
