@@ -59,10 +59,15 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   *result = DetectResult{};
   VideoReader reader;
   if (!reader.Open(media, video, error)) return false;
-  TagTracker tracker(tags);
-  if (!tracker.ok()) {
-    *error = "unknown tag family '" + tags.detector.family + "'";
-    return false;
+  // One detector per kind of marker asked for (libapriltag's decoding tables
+  // alone take 73 MB for tag36h11).
+  std::unique_ptr<TagTracker> tracker;
+  if (!aruco && !blobs) {
+    tracker = std::make_unique<TagTracker>(tags);
+    if (!tracker->ok()) {
+      *error = "unknown tag family '" + tags.detector.family + "'";
+      return false;
+    }
   }
   std::unique_ptr<CharucoDetector> charuco;
   if (aruco) charuco = std::make_unique<CharucoDetector>(*aruco);
@@ -113,7 +118,7 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
         result->hamming.push_back(0);
       }
     } else {
-      for (const TagDetection& d : tracker.Process(frame.gray, frame.time_s)) {
+      for (const TagDetection& d : tracker->Process(frame.gray, frame.time_s)) {
         // Field rows back to full-frame rows: field row j is frame row 2 j + parity.
         const double v = frame.field_parity < 0 ? d.centre_px.y() : 2.0 * d.centre_px.y() + frame.field_parity;
         result->rows.push_back({frame.index, frame.time_s, "tag" + std::to_string(d.id), d.centre_px.x(), v});
@@ -138,8 +143,8 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
     return false;
   };
   const DecodeStats& s = result->stats = reader.stats();
-  result->full_frame_passes = tracker.full_frame_passes();
-  result->roi_passes = tracker.roi_passes();
+  result->full_frame_passes = tracker ? tracker->full_frame_passes() : 0;
+  result->roi_passes = tracker ? tracker->roi_passes() : 0;
   if (!reader.error().empty() || s.truncated)
     return fail(media + ": the video is damaged or truncated: decoded " + std::to_string(s.frames) + " frames" +
                 (s.container_duration_s > 0
