@@ -61,7 +61,6 @@ class BlobTracker {
   explicit BlobTracker(const BlobTrackerOptions& options);
   // The named blobs of the next frame, at time_s.
   std::vector<TrackedBlob> Process(const GrayView& image, double time_s);
-  int tracks_started() const { return next_number_ - 1; }
 
  private:
   struct Track {

@@ -85,7 +85,6 @@ bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::V
   if (cells_across < 1 || image.data == nullptr) return false;
   const Eigen::Vector2d inside = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
   Line lines[4];
-  double worst = 0.0;
   for (int k = 0; k < 4; ++k) {
     const double cell = (corners[(k + 1) % 4] - corners[k]).norm() / cells_across;
     if (cell < options.min_cell_px) return false;
@@ -93,7 +92,6 @@ bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::V
     if (!MeasureEdge(image, corners[k], corners[(k + 1) % 4], inside, cell, options, &lines[k], &rms) ||
         rms > options.max_line_rms_px)
       return false;
-    worst = std::max(worst, rms);
   }
   SquareRefinement r;
   for (int k = 0; k < 4; ++k) {
@@ -105,7 +103,6 @@ bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::V
   }
   r.centre_px = Intersect({r.corners_px[0], r.corners_px[2] - r.corners_px[0]},
                           {r.corners_px[1], r.corners_px[3] - r.corners_px[1]});
-  r.line_rms_px = worst;
   *out = r;
   return true;
 }

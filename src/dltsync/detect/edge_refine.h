@@ -36,7 +36,6 @@ struct EdgeRefineOptions {
 struct SquareRefinement {
   std::array<Eigen::Vector2d, 4> corners_px;
   Eigen::Vector2d centre_px;
-  double line_rms_px = 0.0;  // the worst edge's
 };
 
 // corners: the square's corners in order around it (either sense), to within

@@ -41,10 +41,10 @@ void LagrangeWeights(const double* t, double x, double w[4], double dw[4]) {
 }
 
 // The offsets' block of one marker's Fisher information with its positions
-// eliminated (Schur complement), cameras x cameras. Adds the image points
-// used to *observations.
+// eliminated (Schur complement), cameras x cameras; adds to *offset_only the
+// same block before elimination (the scale for telling a singular one).
 Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vector<double>& sigma_px, int reference,
-                                  const BoundTrack& track, Eigen::MatrixXd* offset_only, int* observations) {
+                                  const BoundTrack& track, Eigen::MatrixXd* offset_only) {
   const int nc = static_cast<int>(dlts.size());
   const int k = static_cast<int>(track.ref_times_s.size());
   Eigen::MatrixXd schur = Eigen::MatrixXd::Zero(nc, nc);
@@ -74,7 +74,6 @@ Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vecto
     const double s = sigma_px[reference];
     const Jacobian23 j = ProjectionJacobian(dlts[reference], track.positions[i]) / s;
     add_block(i, i, j.transpose() * j);
-    ++*observations;
   }
   for (int c = 0; c < nc; ++c) {
     if (c == reference || c >= static_cast<int>(track.seen_at_s.size())) continue;
@@ -96,7 +95,6 @@ Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vecto
         xd.block<3, 1>(3 * (first + a), c) += w[a] * j.transpose() * row_offset;
         for (int b = 0; b < 4; ++b) add_block(first + a, first + b, w[a] * w[b] * (j.transpose() * j));
       }
-      ++*observations;
     }
   }
   Eigen::SparseMatrix<double> fxx(3 * k, 3 * k);
@@ -129,7 +127,7 @@ OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector
   bound.offset_sd_s[reference] = 0.0;
   Eigen::MatrixXd information = Eigen::MatrixXd::Zero(nc, nc), offset_only = Eigen::MatrixXd::Zero(nc, nc);
   for (const BoundTrack& track : tracks)
-    information += MarkerInformation(dlts, sigma_px, reference, track, &offset_only, &bound.observations);
+    information += MarkerInformation(dlts, sigma_px, reference, track, &offset_only);
 
   // The offsets' information without the reference camera (its offset is 0).
   std::vector<int> others;
@@ -152,14 +150,10 @@ OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector
   for (const BoundTrack& track : tracks)
     if (!track.ref_times_s.empty())
       first = std::min(first, track.ref_times_s.front()), last = std::max(last, track.ref_times_s.back());
+  for (int a = 0; a < n; ++a)
+    if (!(std::sqrt(covariance(a, a)) < last - first)) return bound;
+  for (int a = 0; a < n; ++a) bound.offset_sd_s[others[a]] = std::sqrt(covariance(a, a));
   bound.determined = true;
-  for (int a = 0; a < n; ++a) {
-    const double sd = std::sqrt(covariance(a, a));
-    if (!(sd < last - first)) bound.determined = false;
-    bound.offset_sd_s[others[a]] = bound.determined ? sd : std::numeric_limits<double>::infinity();
-  }
-  if (!bound.determined)
-    for (int c : others) bound.offset_sd_s[c] = std::numeric_limits<double>::infinity();
   return bound;
 }
 

@@ -42,7 +42,6 @@ struct OffsetBound {
   // information): the bound is then infinite.
   bool determined = false;
   std::vector<double> offset_sd_s;  // per camera; 0 for the reference
-  int observations = 0;             // image points used, every camera
 };
 
 // sigma_px[c]: camera c's pixel noise, per coordinate.
