@@ -1,12 +1,19 @@
-// Detection speed on a rendered 1080p sequence, as ratios measured in one run:
-//   detect (tracker) wall time / decode-only wall time of the same file, and
-//   full-frame detection every frame / tracker, at their recalls.
-// Renders the sequence once (2 s at 50 fps, H.264) into a temporary file.
-// Run: build/bench/detect_bench [frames]
+// Detection speed on a rendered 1080p sequence, as ratios measured in one run
+// (each time the best of 3):
+//   end to end: decoding and tracking (what `dltsync detect` does) / decoding
+//   alone, the same file;
+//   detection alone, on the frames decoded into memory beforehand: full-frame
+//   detection every frame (libapriltag at decimation 2, its default, and at
+//   full resolution) / the region-of-interest tracker, with their recalls
+//   (detections / the full-frame pass's).
+// Renders the sequence once (50 fps, H.264) into a temporary file.
+// Run: build/bench/detect_bench [frames, default 250] [--full-frame-decimate D]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/synth/renderer.h"
@@ -20,6 +27,23 @@ double Seconds(const std::function<void()>& f) {
   const auto t0 = std::chrono::steady_clock::now();
   f();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct DecodedFrames {
+  std::vector<std::vector<std::uint8_t>> pixels;
+  std::vector<double> times_s;
+  int width = 0, height = 0;
+};
+
+// Detections in frames already decoded, one tracker over all of them.
+long DetectDecoded(const DecodedFrames& frames, const TagTrackerOptions& options) {
+  TagTracker tracker(options);
+  long n = 0;
+  for (size_t k = 0; k < frames.pixels.size(); ++k)
+    n += static_cast<long>(
+        tracker.Process({frames.width, frames.height, frames.width, frames.pixels[k].data()}, frames.times_s[k])
+            .size());
+  return n;
 }
 
 long DetectAll(const std::string& path, const TagTrackerOptions& options, int* full_passes) {
@@ -36,7 +60,14 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int frames = argc > 1 ? std::atoi(argv[1]) : 100;
+  int frames = 250;
+  float full_frame_decimate = 2.0f;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--full-frame-decimate" && i + 1 < argc)
+      full_frame_decimate = static_cast<float>(std::atof(argv[++i]));
+    else
+      frames = std::atoi(argv[i]);
+  }
   nlohmann::json j = {{"seed", 7},
                       {"duration_s", frames / 50.0},
                       {"movement", "giant_circle"},
@@ -72,9 +103,11 @@ int main(int argc, char** argv) {
     std::printf("rendered %d frames at 1080p in %.1f s (%.1f frames/s, one thread, encoding included)\n", frames, t,
                 frames / t);
   }
-  double decode_s = 1e30, tracked_s = 1e30, full_s = 1e30, full1_s = 1e30;
-  long tracked_n = 0, full_n = 0, full1_n = 0;
-  int tracked_passes = 0, full_passes = 0, full1_passes = 0;
+  double decode_s = 1e30, detect_s = 1e30;
+  long detect_n = 0;
+  int detect_passes = 0;
+  TagTrackerOptions tracked;
+  tracked.full_frame_decimate = full_frame_decimate;
   for (int rep = 0; rep < 3; ++rep) {
     decode_s = std::min(decode_s, Seconds([&] {
                           VideoReader reader;
@@ -83,28 +116,50 @@ int main(int argc, char** argv) {
                           while (reader.Next(&f)) {
                           }
                         }));
-    TagTrackerOptions tracked;
-    tracked_s = std::min(tracked_s, Seconds([&] { tracked_n = DetectAll(path, tracked, &tracked_passes); }));
-    TagTrackerOptions full;
-    full.tracking = false;
-    full_s = std::min(full_s, Seconds([&] { full_n = DetectAll(path, full, &full_passes); }));
-    // Full frame at full resolution: the accuracy the tracker's regions have.
-    TagTrackerOptions full1 = full;
-    full1.detector.quad_decimate = 1.0f;
-    full1_s = std::min(full1_s, Seconds([&] { full1_n = DetectAll(path, full1, &full1_passes); }));
+    detect_s = std::min(detect_s, Seconds([&] { detect_n = DetectAll(path, tracked, &detect_passes); }));
   }
-  std::printf("decode only: %.3f s (%.1f frames/s)\n", decode_s, frames / decode_s);
-  std::printf("detect, tracker: %.3f s, %ld detections, %d full-frame passes\n", tracked_s, tracked_n, tracked_passes);
-  std::printf("detect, full frame every frame: %.3f s, %ld detections\n", full_s, full_n);
-  std::printf("detect, full frame at full resolution every frame: %.3f s, %ld detections\n", full1_s, full1_n);
-  std::printf("ratio detect(tracker) / decode = %.2f\n", tracked_s / decode_s);
-  std::printf(
-      "ratio full-frame at full resolution / tracker = %.2f (detection only: %.2f); recall tracker / it = %.3f\n",
-      full1_s / tracked_s, (full1_s - decode_s) / std::max(1e-9, tracked_s - decode_s),
-      static_cast<double>(tracked_n) / std::max(1L, full1_n));
-  std::printf("ratio full-frame / tracker = %.2f (detection only: %.2f); recall tracker / full = %.3f\n",
-              full_s / tracked_s, (full_s - decode_s) / std::max(1e-9, tracked_s - decode_s),
-              static_cast<double>(tracked_n) / std::max(1L, full_n));
+  std::printf("end to end, %d frames:\n", frames);
+  std::printf("  decode only: %.3f s (%.1f frames/s)\n", decode_s, frames / decode_s);
+  std::printf("  decode + tracker: %.3f s, %ld detections, %d full-frame passes\n", detect_s, detect_n,
+              detect_passes);
+  std::printf("  ratio detect / decode = %.2f\n", detect_s / decode_s);
+
+  DecodedFrames decoded;
+  {
+    VideoReader reader;
+    reader.Open(path, {}, &error);
+    DecodedFrame f;
+    while (reader.Next(&f)) {
+      decoded.width = f.gray.width, decoded.height = f.gray.height;
+      std::vector<std::uint8_t> p(static_cast<size_t>(f.gray.width) * f.gray.height);
+      for (int v = 0; v < f.gray.height; ++v)
+        std::copy_n(f.gray.data + static_cast<long>(v) * f.gray.stride_bytes, f.gray.width,
+                    p.data() + static_cast<long>(v) * f.gray.width);
+      decoded.pixels.push_back(std::move(p));
+      decoded.times_s.push_back(f.time_s);
+    }
+  }
+  TagTrackerOptions full2;
+  full2.tracking = false;
+  TagTrackerOptions full1 = full2;
+  full1.detector.quad_decimate = 1.0f;
+  double tracked_s = 1e30, full2_s = 1e30, full1_s = 1e30;
+  long tracked_n = 0, full2_n = 0, full1_n = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    tracked_s = std::min(tracked_s, Seconds([&] { tracked_n = DetectDecoded(decoded, tracked); }));
+    full2_s = std::min(full2_s, Seconds([&] { full2_n = DetectDecoded(decoded, full2); }));
+    full1_s = std::min(full1_s, Seconds([&] { full1_n = DetectDecoded(decoded, full1); }));
+  }
+  const double n = static_cast<double>(decoded.pixels.size());
+  std::printf("detection alone, frames in memory (ms per frame, detections, recall against full frame at 2):\n");
+  std::printf("  tracker (full-frame search every %d frames at decimation %.0f): %.2f ms, %ld, %.4f\n",
+              tracked.full_frame_interval, tracked.full_frame_decimate, 1e3 * tracked_s / n, tracked_n,
+              tracked_n / static_cast<double>(full2_n));
+  std::printf("  full frame at decimation 2 every frame: %.2f ms, %ld\n", 1e3 * full2_s / n, full2_n);
+  std::printf("  full frame at full resolution every frame: %.2f ms, %ld, %.4f\n", 1e3 * full1_s / n, full1_n,
+              full1_n / static_cast<double>(full2_n));
+  std::printf("  ratio full frame at decimation 2 / tracker = %.2f\n", full2_s / tracked_s);
+  std::printf("  ratio full frame at full resolution / tracker = %.2f\n", full1_s / tracked_s);
   std::filesystem::remove(path);
   return 0;
 }

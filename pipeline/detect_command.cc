@@ -26,7 +26,7 @@ struct DetectArgs {
   std::string family = "tag36h11";
   std::string fields = "auto";
   double fps = 0.0;
-  int full_frame_interval = 20;
+  int full_frame_interval = 10;
   bool no_tracking = false;
   float quad_decimate = 2.0f;
   bool refine_by_coverage = false;

@@ -7,108 +7,157 @@
 
 namespace dltsync {
 
-TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options), detector_(options.detector) {
+TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options) {
+  // Each detector holds its family's decoding tables (73 MB for tag36h11):
+  // only those that will be used are built.
+  if (!options.tracking) {
+    whole_frame_detector_ = std::make_unique<AprilTagDetector>(options.detector);
+    return;
+  }
   AprilTagOptions single = options.detector;
   single.threads = 1;
   for (int i = 0; i < std::max(1, options.detector.threads); ++i)
     region_detectors_.push_back(std::make_unique<AprilTagDetector>(single));
 }
 
-std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time_s) {
-  std::vector<TagDetection> found;
-  if (!options_.tracking) {
-    ++full_frame_passes_;
-    ++frame_;
-    return detector_.Detect(image);
-  }
-  const bool full_pass = frame_ % options_.full_frame_interval == 0 || lost_since_full_pass_ || tracks_.empty();
-  if (full_pass) {
-    ++full_frame_passes_;
-    lost_since_full_pass_ = false;
-    // The coarse pass only finds tags; the ROI pass below measures them.
-    for (const TagDetection& d :
-         detector_.DetectInRegion(image, 0, 0, image.width, image.height, options_.full_frame_decimate)) {
-      auto it = tracks_.find(d.id);
-      if (it == tracks_.end() || (it->second.centre - d.centre_px).norm() > 2 * std::max(it->second.size_px, 4.0))
-        tracks_[d.id] = {d.centre_px, Eigen::Vector2d::Zero(), d.size_px, time_s, 0};
-    }
-  }
-  // One region per track around its prediction, overlapping regions merged
-  // (fewer calls); a tag may show in another's region too: keep each id's
-  // detection nearest its own prediction.
-  std::map<int, Eigen::Vector2d> predicted;
-  std::vector<Region> regions;
-  for (auto& [id, t] : tracks_) {
-    const double dt = time_s - t.time_s;
-    const Eigen::Vector2d p = t.centre + t.velocity_px_per_s * dt;
-    predicted[id] = p;
-    const double motion = (t.velocity_px_per_s * dt).norm();
-    const int half =
-        static_cast<int>(std::ceil(options_.roi_half_width_tags * std::max(t.size_px, 8.0) + 0.5 * motion + 4));
-    Region r{std::max(0, static_cast<int>(p.x()) - half), std::max(0, static_cast<int>(p.y()) - half),
-             std::min(image.width, static_cast<int>(p.x()) + half + 1),
-             std::min(image.height, static_cast<int>(p.y()) + half + 1)};
-    if (r.u0 < r.u1 && r.v0 < r.v1) regions.push_back(r);
-  }
-  for (bool merged = true; merged;) {
-    merged = false;
-    for (size_t a = 0; a < regions.size() && !merged; ++a)
-      for (size_t b = a + 1; b < regions.size() && !merged; ++b) {
-        const Region& x = regions[a];
-        const Region& y = regions[b];
-        if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1) {
-          regions[a] = {std::min(x.u0, y.u0), std::min(x.v0, y.v0), std::max(x.u1, y.u1), std::max(x.v1, y.v1)};
-          regions.erase(regions.begin() + static_cast<long>(b));
-          merged = true;
-        }
-      }
-  }
-  roi_passes_ += static_cast<int>(regions.size());
+bool TagTracker::ok() const {
+  return whole_frame_detector_ ? whole_frame_detector_->ok() : region_detectors_.front()->ok();
+}
+
+TagTracker::Region TagTracker::RegionAround(const GrayView& image, const Eigen::Vector2d& centre,
+                                            const TagDetection& last, double uncertainty_px) const {
+  Eigen::Vector2d lo = last.corners_px[0], hi = lo;
+  for (const Eigen::Vector2d& c : last.corners_px) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  const double size = std::max(last.size_px, 8.0);
+  const double margin = options_.region_margin_px + options_.region_margin_tag_fraction * size + 2.0 * uncertainty_px;
+  lo += centre - last.centre_px - Eigen::Vector2d::Constant(margin);
+  hi += centre - last.centre_px + Eigen::Vector2d::Constant(margin);
+  return {std::max(0, static_cast<int>(std::floor(lo.x()))), std::max(0, static_cast<int>(std::floor(lo.y()))),
+          std::min(image.width, static_cast<int>(std::ceil(hi.x())) + 1),
+          std::min(image.height, static_cast<int>(std::ceil(hi.y())) + 1),
+          size >= 2 * options_.min_decimated_tag_px ? 2.0f : 1.0f};
+}
+
+std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayView& image,
+                                                                   const std::vector<Region>& regions) {
   std::vector<std::vector<TagDetection>> results(regions.size());
   std::atomic<size_t> next{0};
   const auto work = [&](AprilTagDetector* detector) {
     for (size_t i = next++; i < regions.size(); i = next++)
       results[i] = detector->DetectInRegion(image, regions[i].u0, regions[i].v0, regions[i].u1 - regions[i].u0,
-                                            regions[i].v1 - regions[i].v0, options_.roi_decimate);
+                                            regions[i].v1 - regions[i].v0, regions[i].decimate);
   };
   std::vector<std::thread> workers;
   for (size_t w = 1; w < region_detectors_.size() && w < regions.size(); ++w)
     workers.emplace_back(work, region_detectors_[w].get());
   work(region_detectors_[0].get());
   for (auto& w : workers) w.join();
+  return results;
+}
+
+void TagTracker::Seed(const TagDetection& d, double time_s) {
+  tracks_[d.id] = {d, Eigen::Vector2d::Zero(), time_s, 0.5 * d.size_px, 0};
+  largest_tag_px_ = std::max(largest_tag_px_, d.size_px);
+}
+
+std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time_s) {
+  if (!options_.tracking) {
+    ++full_frame_passes_;
+    ++frame_;
+    return whole_frame_detector_->Detect(image);
+  }
+  // The work: on every full_frame_interval-th frame (and while nothing is
+  // tracked) the whole frame, cut into one horizontal strip per worker
+  // (overlapping by a tag, so that each tag lies whole in one); then one
+  // region per track around its prediction, overlapping regions merged
+  // (fewer calls). All of it shared out between the workers.
+  std::map<int, Eigen::Vector2d> predicted;
+  std::vector<Region> regions;
+  if (frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty()) {
+    ++full_frame_passes_;
+    const int n = static_cast<int>(region_detectors_.size());
+    const int rows = (image.height + n - 1) / n;
+    const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
+    for (int k = 0; k < n; ++k)
+      regions.push_back({0, std::max(0, k * rows - overlap), image.width,
+                         std::min(image.height, (k + 1) * rows + overlap), options_.full_frame_decimate});
+  }
+  const size_t first_region = regions.size();
+  for (auto& [id, t] : tracks_) {
+    const Eigen::Vector2d p = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
+    predicted[id] = p;
+    const Region r = RegionAround(image, p, t.last, t.prediction_error_px * (1 + t.missing));
+    if (r.u0 < r.u1 && r.v0 < r.v1) regions.push_back(r);
+  }
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t a = first_region; a < regions.size() && !merged; ++a)
+      for (size_t b = a + 1; b < regions.size() && !merged; ++b) {
+        const Region& x = regions[a];
+        const Region& y = regions[b];
+        if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1) {
+          regions[a] = {std::min(x.u0, y.u0), std::min(x.v0, y.v0), std::max(x.u1, y.u1), std::max(x.v1, y.v1),
+                        std::min(x.decimate, y.decimate)};
+          regions.erase(regions.begin() + static_cast<long>(b));
+          merged = true;
+        }
+      }
+  }
+  roi_passes_ += static_cast<int>(regions.size() - first_region);
+  std::vector<std::vector<TagDetection>> results = DetectInRegions(image, regions);
+  // A tag may show in another's region too: keep each id's detection nearest
+  // its own prediction.
   std::map<int, TagDetection> best;
-  for (const auto& list : results)
-    for (const TagDetection& d : list) {
-      const auto p = predicted.find(d.id);
-      if (p == predicted.end()) continue;
-      auto it = best.find(d.id);
-      if (it == best.end() || (d.centre_px - p->second).norm() < (it->second.centre_px - p->second).norm())
-        best[d.id] = d;
-    }
+  const auto keep_nearest = [&](const std::vector<std::vector<TagDetection>>& lists, size_t first) {
+    for (size_t i = first; i < lists.size(); ++i)
+      for (const TagDetection& d : lists[i]) {
+        const auto p = predicted.find(d.id);
+        if (p == predicted.end()) continue;
+        auto it = best.find(d.id);
+        if (it == best.end() || (d.centre_px - p->second).norm() < (it->second.centre_px - p->second).norm())
+          best[d.id] = d;
+      }
+  };
+  keep_nearest(results, first_region);
+  // The search's new tags (and tracked ones their region missed) are
+  // measured by a region pass of their own, in this frame.
+  if (first_region > 0) {
+    std::vector<Region> seeded;
+    std::map<int, TagDetection> searched;  // a tag in two strips once
+    for (size_t i = 0; i < first_region; ++i)
+      for (const TagDetection& d : results[i]) searched.emplace(d.id, d);
+    for (const auto& [id, d] : searched)
+      if (!best.count(id)) {
+        Seed(d, time_s);
+        predicted[d.id] = d.centre_px;
+        seeded.push_back(RegionAround(image, d.centre_px, d, 0.0));
+      }
+    roi_passes_ += static_cast<int>(seeded.size());
+    keep_nearest(DetectInRegions(image, seeded), 0);
+  }
+  std::vector<TagDetection> found;
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     TrackState& t = it->second;
     const auto b = best.find(it->first);
     if (b != best.end()) {
       const double dt = time_s - t.time_s;
-      if (t.missing == 0 && dt > 0) t.velocity_px_per_s = (b->second.centre_px - t.centre) / dt;
-      t.centre = b->second.centre_px;
-      t.size_px = b->second.size_px;
+      const double error = (b->second.centre_px - predicted[it->first]).norm();
+      t.prediction_error_px = std::max(error, 0.5 * t.prediction_error_px);
+      if (t.missing == 0 && dt > 0) t.velocity_px_per_s = (b->second.centre_px - t.last.centre_px) / dt;
+      t.last = b->second;
       t.time_s = time_s;
       t.missing = 0;
+      largest_tag_px_ = std::max(largest_tag_px_, t.last.size_px);
       found.push_back(b->second);
       ++it;
     } else if (++t.missing > options_.max_missing_frames) {
       it = tracks_.erase(it);
     } else {
-      // A tag just lost may have jumped out of its region: look everywhere
-      // once, not on every frame it stays hidden.
-      if (t.missing == 1 && options_.full_pass_when_lost) lost_since_full_pass_ = true;
       ++it;
     }
   }
   ++frame_;
-  std::sort(found.begin(), found.end(), [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
-  return found;
+  return found;  // tracks_ is ordered by id
 }
 
 }  // namespace dltsync

@@ -1,8 +1,13 @@
-// Fast AprilTag digitisation of a video: once a tag is found it is searched
-// for next where it is predicted to be (a region of interest around its
-// constant-velocity prediction, at full resolution), and the whole frame is
-// searched cheaply (coarser decimation) every full_frame_interval frames, or
-// at once when a tracked tag is lost, for new and lost tags.
+// Fast AprilTag digitisation of a video. Once a tag is found it is searched
+// for next where it is predicted to be: a region of interest around its
+// constant-velocity prediction, as small as the tag and the track's recent
+// prediction error allow. New and lost tags are found by a coarse search
+// (decimated) of the whole frame every full_frame_interval frames, and on any
+// frame with nothing tracked (the first, a photo, after every tag was lost);
+// a tag found there is then measured by a region pass in the same frame. The
+// search is cut into one strip per core and shared out with the regions, so
+// it scales with the cores where libapriltag's own thread pool does not
+// (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two).
 #pragma once
 
 #include <map>
@@ -15,28 +20,37 @@ namespace dltsync {
 
 struct TagTrackerOptions {
   AprilTagOptions detector;
-  // Full-frame pass every this many frames (1: every frame, no tracking gain).
-  int full_frame_interval = 20;
-  // Decimation of the full-frame pass; region passes run at roi_decimate.
-  // Regions at full resolution (1) measure centres better than at 2: on the
-  // giant-circles sample, body tags 0.065 against 0.07-0.09 px RMS.
+  // The whole frame is searched for new tags every this many frames.
+  int full_frame_interval = 10;
+  // Decimation of that search: it only finds tags, the region pass then
+  // measures them.
   float full_frame_decimate = 2.0f;
-  float roi_decimate = 1.0f;
-  // ROI half-width, in tag sizes, around the prediction (plus the motion).
-  double roi_half_width_tags = 1.5;
-  // Frames a tag may be missing before its track is dropped.
-  int max_missing_frames = 5;
-  // Search the whole frame at once when a tracked tag is lost (better
-  // recall after fast motion, costs a pass per loss).
-  bool full_pass_when_lost = true;
+  // A region is searched at decimation 2 when its tag is at least twice this
+  // many pixels across (libapriltag finds the quad on the decimated image and
+  // refines its edges on the full one), else at full resolution: 4x fewer
+  // pixels to segment for tags big enough to keep their accuracy (measured in
+  // the closing note of issue 4: 30-60 px tags at 1080p; the 27 px tags of
+  // the 720p sample stay at full resolution, where they measure better).
+  double min_decimated_tag_px = 15.0;
+  // The region around a prediction: the bounding box of the tag's last quad,
+  // moved to the prediction and grown on every side by region_margin_px +
+  // region_margin_tag_fraction x its size (tag36h11's white border is 1/8 of
+  // the black square) + 2 x the track's prediction error (its recent
+  // largest) x (1 + frames missed).
+  double region_margin_px = 3.0;
+  double region_margin_tag_fraction = 0.125;
+  // Frames a tag may be missing before its track is dropped (a static tag
+  // behind a passing limb is then found again where it was, not at the next
+  // full-frame search).
+  int max_missing_frames = 25;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
 };
 
 class TagTracker {
  public:
   explicit TagTracker(const TagTrackerOptions& options);
-  bool ok() const { return detector_.ok(); }
-  // The detections of the next frame, at time_s.
+  bool ok() const;
+  // The detections of the next frame, at time_s, in increasing id.
   std::vector<TagDetection> Process(const GrayView& image, double time_s);
 
   int full_frame_passes() const { return full_frame_passes_; }
@@ -44,21 +58,35 @@ class TagTracker {
 
  private:
   struct TrackState {
-    Eigen::Vector2d centre, velocity_px_per_s;
-    double size_px = 0.0, time_s = 0.0;
+    TagDetection last;  // its last detection
+    Eigen::Vector2d velocity_px_per_s;
+    double time_s = 0.0;
+    // |observed - predicted| centre, px: the largest recent one (halving
+    // each frame); a new track starts at half its tag's size.
+    double prediction_error_px = 0.0;
     int missing = 0;
   };
   struct Region {
     int u0, v0, u1, v1;  // inclusive-exclusive pixel box
+    float decimate;
   };
+  // The region where a tag last seen as `last` and predicted at centre is
+  // searched.
+  Region RegionAround(const GrayView& image, const Eigen::Vector2d& centre, const TagDetection& last,
+                      double uncertainty_px) const;
+  // Detections in each region, shared out between the region detectors.
+  std::vector<std::vector<TagDetection>> DetectInRegions(const GrayView& image, const std::vector<Region>& regions);
+  // Starts (or restarts) the track of a tag found by a coarse search.
+  void Seed(const TagDetection& d, double time_s);
+
   TagTrackerOptions options_;
-  AprilTagDetector detector_;  // the whole-frame passes, on every thread
-  // Region passes: one single-threaded detector per worker, regions shared
-  // out between them (small images gain nothing from libapriltag's pool).
+  // tracking == false: every frame whole, on libapriltag's thread pool.
+  std::unique_ptr<AprilTagDetector> whole_frame_detector_;
+  // Otherwise one single-threaded detector per worker, for strips and regions.
   std::vector<std::unique_ptr<AprilTagDetector>> region_detectors_;
   std::map<int, TrackState> tracks_;
+  double largest_tag_px_ = 0.0;  // of every tag found so far: the strips' overlap
   int frame_ = 0;
-  bool lost_since_full_pass_ = false;
   int full_frame_passes_ = 0, roi_passes_ = 0;
 };
 
