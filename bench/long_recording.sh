@@ -6,10 +6,11 @@
 # and wall time (GNU time). The files go to a scratch directory and are
 # removed at the end. The motion repeats every 3 s, so run gets
 # --max-offset 1 to stay unambiguous.
-# Run: bench/long_recording.sh [MINUTES...]   (after scripts/build.sh)
+# Run: bench/long_recording.sh [MINUTES...]   (after scripts/build.sh; DLTSYNC_BIN=path
+# to measure another build of dltsync)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=build/pipeline/dltsync
+bin=${DLTSYNC_BIN:-build/pipeline/dltsync}  # a copy, to keep building while this runs
 repeat=build/bench/repeat_video
 samples=sample_videos/giant_circles
 scratch=$(mktemp -d)

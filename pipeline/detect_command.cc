@@ -101,7 +101,9 @@ int RunDetect(const DetectArgs& args) {
     std::cerr << "dltsync detect: " << error << "\n";
     return 1;
   }
-  const DetectionStream stream = [&out](const std::string& lines, std::string* e) { return out.Write(lines, e); };
+  const DetectionStream stream = [&out](const DetectResult& r, size_t first, std::string* e) {
+    return out.Write(FormatDetectionLines(r, first), e);
+  };
   const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr,
                               args.overlay, stream, args.blobs.empty() ? nullptr : &blob_options);
   if (tty) std::fprintf(stderr, "\n");

@@ -59,8 +59,7 @@ int RunReconstruct(const ReconstructArgs& args) {
   }
   std::vector<ClockMapping> mappings;
   for (const CameraMapping& m : report) mappings.push_back({m.offset_s, m.rate});
-  const auto splines = FitCameraSplines(cameras, TrackSplineOptions{});
-  const auto samples = ReconstructTrajectories(cameras, splines, dlts, mappings, reference);
+  const auto samples = ReconstructTrajectories(cameras, TrackSplineOptions{}, dlts, mappings, reference);
   if (samples.empty()) {
     std::cerr << "dltsync reconstruct: no marker is seen by 2 or more cameras at the same instant\n";
     return 1;

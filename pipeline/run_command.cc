@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -76,7 +77,12 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
 
 struct Digitised {
   std::vector<CameraData> cameras;
+  // What digitising saw (warnings, decoding); the rows are not kept here:
+  // they went into cameras and, as CSV, into uv_csv.
   std::vector<DetectResult> detections;
+  // Each camera's digitised CSV, spooled to disk as it was found (memory
+  // stays with what the cameras hold): written out once the run succeeds.
+  std::vector<std::unique_ptr<SpoolFile>> uv_csv;
 };
 
 bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Digitised* out, std::string* error) {
@@ -89,6 +95,12 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
   video.fields = ParseFields(args.fields);
   const size_t n = videos.size();
   out->detections.assign(n, {});
+  std::vector<CameraDataBuilder> builders(n);
+  out->uv_csv.clear();
+  for (size_t i = 0; i < n; ++i) {
+    out->uv_csv.push_back(std::make_unique<SpoolFile>());
+    if (!out->uv_csv[i]->Open(error) || !out->uv_csv[i]->Write(DetectionsCsvHeader(), error)) return false;
+  }
   std::vector<std::string> errors(n);
   std::vector<char> ok(n, 0);
   std::vector<std::atomic<int>> done(n);
@@ -97,7 +109,11 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
   const auto work = [&] {
     for (size_t i = next++; i < n; i = next++)
       ok[i] = DetectVideo(
-          args.videos[i], video, tags, [&, i](int f) { done[i] = f; }, &out->detections[i], &errors[i]);
+          videos[i], video, tags, [&, i](int f) { done[i] = f; }, &out->detections[i], &errors[i], nullptr, "",
+          [&, i](const DetectResult& r, size_t first, std::string* e) {
+            for (size_t k = first; k < r.rows.size(); ++k) builders[i].Add(r.rows[k]);
+            return out->uv_csv[i]->Write(FormatDetectionLines(r, first), e);
+          });
   };
   std::vector<std::thread> pool;
   const unsigned threads = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
@@ -117,10 +133,10 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
       return false;
     }
     for (const std::string& w : out->detections[i].warnings)
-      std::cerr << "warning: " << args.videos[i] << ": " << w << "\n";
+      std::cerr << "warning: " << videos[i] << ": " << w << "\n";
     CameraData cam;
     DigitisedIssues issues;
-    if (!BuildCameraData("cam" + std::to_string(i + 1), out->detections[i].rows, &cam, &issues, error)) {
+    if (!builders[i].Finish("cam" + std::to_string(i + 1), &cam, &issues, error)) {
       *error = videos[i] + ": " + *error;
       return false;
     }
@@ -301,8 +317,11 @@ int RunRun(const RunArgs& args) {
   // Each file is formatted, written and let go before the next, so the
   // outputs never sit in memory together; on failure what this run wrote
   // goes.
-  const auto write = [&](const std::string& name, const std::string& content) {
-    if (!WriteFileAtomically((dir / name).string(), content, &error)) {
+  // fill writes the file's content to the writer it is given.
+  const auto write_with = [&](const std::string& name,
+                              const std::function<bool(AtomicFileWriter*, std::string*)>& fill) {
+    AtomicFileWriter file;
+    if (!file.Open((dir / name).string(), &error) || !fill(&file, &error) || !file.Commit(&error)) {
       std::cerr << "dltsync run: " << error << "; removing what this run wrote\n";
       for (const auto& p : written) fs::remove(p, ec);
       if (created) fs::remove_all(dir, ec);
@@ -312,17 +331,20 @@ int RunRun(const RunArgs& args) {
     unfinished.Add((dir / name).string());
     return true;
   };
-  // The digitised rows first: written, they are no longer needed.
+  const auto write = [&](const std::string& name, const std::string& content) {
+    return write_with(name, [&](AtomicFileWriter* file, std::string* e) { return file->Write(content, e); });
+  };
+  // The digitised CSVs first, from their spools.
   for (size_t c = 0; c < cameras.size(); ++c) {
-    if (!write("cam" + std::to_string(c + 1) + "_uv.csv", FormatDetections(s.digitised.detections[c]))) return 1;
-    s.digitised.detections[c] = DetectResult{};
+    SpoolFile* spool = s.digitised.uv_csv[c].get();
+    if (!write_with("cam" + std::to_string(c + 1) + "_uv.csv",
+                    [spool](AtomicFileWriter* file, std::string* e) { return spool->CopyTo(file, e); }))
+      return 1;
+    s.digitised.uv_csv[c].reset();
   }
   std::vector<ClockMapping> mappings;
   for (const CameraSync& c : s.sync.cameras) mappings.push_back({c.offset_s, c.rate});
-  auto points = [&] {
-    const auto splines = FitCameraSplines(cameras, s.options.splines);
-    return ReconstructTrajectories(cameras, splines, s.calibration.dlts, mappings, s.sync.reference);
-  }();
+  auto points = ReconstructTrajectories(cameras, s.options.splines, s.calibration.dlts, mappings, s.sync.reference);
   if (args.fill_gaps > 0 || args.smooth) {
     std::set<double> times;
     for (const Track& t : cameras[s.sync.reference].tracks)

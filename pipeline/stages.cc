@@ -83,7 +83,7 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
   const auto pass_on = [&](size_t first_row) {
     result->detections += static_cast<long long>(result->rows.size() - first_row);
     if (!stream) return true;
-    const bool ok = stream(FormatDetectionLines(*result, first_row), error);
+    const bool ok = stream(*result, first_row, error);
     result->rows.clear();
     result->decision_margin.clear();
     result->hamming.clear();

@@ -27,15 +27,16 @@ struct DetectResult {
   std::vector<std::string> warnings;  // what users trip over (VFR, gaps, ...)
   long long detections = 0;           // rows found, kept in rows or streamed
 };
-// Receives each frame's detections as CSV lines as soon as they are found.
-using DetectionStream = std::function<bool(const std::string& csv_lines, std::string* error)>;
+// Receives each frame's detections as soon as they are found: result.rows
+// from first_row on (FormatDetectionLines(result, first_row) are their CSV
+// lines). They are let go when it returns.
+using DetectionStream = std::function<bool(const DetectResult& result, size_t first_row, std::string* error)>;
 // aruco: when given, ArUco markers and ChArUco corners instead of AprilTags.
 // overlay_path: when not empty, an H.264 video of the frames with every
 // detection circled and named and each marker's last second of track drawn,
 // so a user can see what was digitised (written whole, or not at all).
-// stream: when given, the rows go to it frame by frame (as
-// FormatDetectionLines) and are not kept in result->rows, so memory stays
-// flat however long the video.
+// stream: when given, the rows go to it frame by frame and are not kept in
+// result->rows, so memory stays flat however long the video.
 // blobs: when given (and no aruco), blob markers instead of AprilTags,
 // followed by the blob tracker and named as it names them.
 bool DetectVideo(const std::string& media, const VideoReaderOptions& video, const TagTrackerOptions& tags,

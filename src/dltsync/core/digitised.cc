@@ -13,34 +13,48 @@ const Track* CameraData::Find(const std::string& marker) const {
   return (it != tracks.end() && it->marker == marker) ? &*it : nullptr;
 }
 
-bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& rows, CameraData* camera,
-                     DigitisedIssues* issues, std::string* error) {
+void CameraDataBuilder::Add(int frame, double time_s, const std::string& marker, double u_px, double v_px) {
+  if (frame_times_.empty() || frame_times_.back().first != frame || frame_times_.back().second != time_s)
+    frame_times_.emplace_back(frame, time_s);
+  tracks_[marker].push_back({frame, time_s, u_px, v_px});
+}
+
+bool CameraDataBuilder::Finish(const std::string& name, CameraData* camera, DigitisedIssues* issues,
+                               std::string* error) {
   *camera = CameraData{};
   *issues = DigitisedIssues{};
   camera->name = name;
-  if (rows.empty()) {
+  std::vector<std::pair<int, double>> frames = std::move(frame_times_);
+  std::map<std::string, std::vector<TrackSample>> tracks = std::move(tracks_);
+  frame_times_.clear();
+  tracks_.clear();
+  if (frames.empty()) {
     *error = name + ": no digitised rows";
     return false;
   }
-
   // Frame times must agree between rows of one frame and increase with frame.
-  std::map<int, double> frame_time_s;
-  for (const DigitisedRow& row : rows) {
-    auto [it, inserted] = frame_time_s.emplace(row.frame, row.time_s);
-    if (!inserted && std::abs(it->second - row.time_s) > 1e-7) {
-      std::ostringstream os;
-      os << name << ": frame " << row.frame << " has two different times (" << it->second << " and " << row.time_s
-         << " s)";
-      *error = os.str();
-      return false;
+  std::stable_sort(frames.begin(), frames.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  size_t distinct = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (distinct > 0 && frames[distinct - 1].first == frames[i].first) {
+      if (std::abs(frames[distinct - 1].second - frames[i].second) > 1e-7) {
+        std::ostringstream os;
+        os << name << ": frame " << frames[i].first << " has two different times (" << frames[distinct - 1].second
+           << " and " << frames[i].second << " s)";
+        *error = os.str();
+        return false;
+      }
+      continue;
     }
+    frames[distinct++] = frames[i];
   }
+  frames.resize(distinct);
   std::vector<double> steps_s;
-  for (auto it = std::next(frame_time_s.begin()); it != frame_time_s.end(); ++it) {
-    const double step = it->second - std::prev(it)->second;
-    if (step <= 0.0) issues->non_monotonic_frames.push_back(it->first);
+  for (size_t i = 1; i < frames.size(); ++i) {
+    const double step = frames[i].second - frames[i - 1].second;
+    if (step <= 0.0) issues->non_monotonic_frames.push_back(frames[i].first);
     // Only steps between consecutive frame indices measure the frame period.
-    if (it->first == std::prev(it)->first + 1 && step > 0.0) steps_s.push_back(step);
+    if (frames[i].first == frames[i - 1].first + 1 && step > 0.0) steps_s.push_back(step);
   }
   if (!issues->non_monotonic_frames.empty()) {
     std::ostringstream os;
@@ -49,29 +63,40 @@ bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& r
     *error = os.str();
     return false;
   }
-  camera->first_time_s = frame_time_s.begin()->second;
-  camera->last_time_s = frame_time_s.rbegin()->second;
+  camera->first_time_s = frames.front().second;
+  camera->last_time_s = frames.back().second;
   if (!steps_s.empty()) {
     std::nth_element(steps_s.begin(), steps_s.begin() + steps_s.size() / 2, steps_s.end());
     camera->frame_period_s = steps_s[steps_s.size() / 2];
   }
-
-  std::map<std::string, std::map<int, std::vector<const DigitisedRow*>>> by_marker;
-  for (const DigitisedRow& row : rows) by_marker[row.marker][row.frame].push_back(&row);
-  for (const auto& [marker, frames] : by_marker) {
-    Track track;
-    track.marker = marker;
-    for (const auto& [frame, frame_rows] : frames) {
-      if (frame_rows.size() > 1) {
-        issues->duplicates.emplace_back(marker, frame);
-        continue;
-      }
-      const DigitisedRow& r = *frame_rows.front();
-      track.samples.push_back({r.frame, r.time_s, r.u_px, r.v_px});
+  // Each track in frame order; a marker with several rows in one frame is
+  // left out of that frame.
+  for (auto& [marker, samples] : tracks) {
+    const auto by_frame = [](const TrackSample& a, const TrackSample& b) { return a.frame < b.frame; };
+    if (!std::is_sorted(samples.begin(), samples.end(), by_frame))
+      std::stable_sort(samples.begin(), samples.end(), by_frame);
+    size_t kept = 0;
+    for (size_t i = 0; i < samples.size();) {
+      size_t j = i + 1;
+      while (j < samples.size() && samples[j].frame == samples[i].frame) ++j;
+      if (j - i > 1)
+        issues->duplicates.emplace_back(marker, samples[i].frame);
+      else
+        samples[kept++] = samples[i];
+      i = j;
     }
-    if (!track.samples.empty()) camera->tracks.push_back(std::move(track));
+    samples.resize(kept);
+    samples.shrink_to_fit();
+    if (!samples.empty()) camera->tracks.push_back({marker, std::move(samples)});
   }
   return true;
+}
+
+bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& rows, CameraData* camera,
+                     DigitisedIssues* issues, std::string* error) {
+  CameraDataBuilder builder;
+  for (const DigitisedRow& row : rows) builder.Add(row);
+  return builder.Finish(name, camera, issues, error);
 }
 
 }  // namespace dltsync

@@ -6,6 +6,7 @@
 // of one camera. Times are on that camera's own clock, in seconds.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,24 @@ struct DigitisedIssues {
   std::vector<std::pair<std::string, int>> duplicates;
   // Frames whose time did not increase with the frame index.
   std::vector<int> non_monotonic_frames;
+};
+
+// Builds a CameraData from rows given one at a time, in any order, holding
+// only what the CameraData will: one TrackSample (32 bytes) per row and one
+// time per frame. So a long video can be digitised straight into its tracks,
+// with no list of rows (a DigitisedRow, with its marker name, is twice the
+// size) and no index over them.
+class CameraDataBuilder {
+ public:
+  void Add(int frame, double time_s, const std::string& marker, double u_px, double v_px);
+  void Add(const DigitisedRow& row) { Add(row.frame, row.time_s, row.marker, row.u_px, row.v_px); }
+  // As BuildCameraData below; the builder is left empty.
+  bool Finish(const std::string& name, CameraData* camera, DigitisedIssues* issues, std::string* error);
+
+ private:
+  std::map<std::string, std::vector<TrackSample>> tracks_;  // a few dozen markers
+  // (frame, time) as the rows came, a frame once per run of its rows.
+  std::vector<std::pair<int, double>> frame_times_;
 };
 
 // Groups rows into per-marker tracks. Rows may come in any order. Returns

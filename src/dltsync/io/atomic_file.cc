@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -80,6 +81,51 @@ bool AtomicFileWriter::Commit(std::string* error) {
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
   AtomicFileWriter writer;
   return writer.Open(path, error) && writer.Write(content, error) && writer.Commit(error);
+}
+
+SpoolFile::~SpoolFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool SpoolFile::Open(std::string* error) {
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::string path = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/dltsync-spool-XXXXXX";
+  fd_ = mkstemp(path.data());
+  if (fd_ < 0) {
+    *error = path + ": cannot create a temporary file (" + std::strerror(errno) + ")";
+    return false;
+  }
+  ::unlink(path.c_str());  // unnamed from now on: closing it frees it
+  return true;
+}
+
+bool SpoolFile::Write(const std::string& text, std::string* error) {
+  size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + written, text.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      *error = std::string("cannot write a temporary file (") + std::strerror(errno) + ")";
+      return false;
+    }
+    written += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+bool SpoolFile::CopyTo(AtomicFileWriter* out, std::string* error) {
+  std::string chunk(1 << 20, '\0');
+  for (off_t at = 0;;) {
+    const ssize_t n = ::pread(fd_, chunk.data(), chunk.size(), at);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      *error = std::string("cannot read a temporary file (") + std::strerror(errno) + ")";
+      return false;
+    }
+    if (n == 0) return true;
+    at += n;
+    if (!out->Write(chunk.substr(0, static_cast<size_t>(n)), error)) return false;
+  }
 }
 
 }  // namespace dltsync

@@ -34,4 +34,24 @@ class AtomicFileWriter {
   InterruptGuard guard_;
 };
 
+// Text too long to keep in memory until it can be written where it belongs
+// (run's digitised CSVs, written once the whole run has succeeded): an
+// unnamed temporary file in $TMPDIR (or /tmp), gone when closed or when the
+// process ends, however it ends.
+class SpoolFile {
+ public:
+  SpoolFile() = default;
+  SpoolFile(const SpoolFile&) = delete;
+  SpoolFile& operator=(const SpoolFile&) = delete;
+  ~SpoolFile();
+
+  bool Open(std::string* error);
+  bool Write(const std::string& text, std::string* error);
+  // Appends everything written so far to out.
+  bool CopyTo(AtomicFileWriter* out, std::string* error);
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace dltsync

@@ -434,13 +434,23 @@ bool SyncOptions::IsValid(std::string* error) const {
   return false;
 }
 
+std::set<std::string> MovingMarkers(const std::vector<CameraData>& cameras, double min_motion_px) {
+  std::set<std::string> moving;
+  for (const CameraData& cam : cameras)
+    for (const Track& t : cam.tracks)
+      if (ImageMotionPx(t) >= min_motion_px) moving.insert(t.marker);
+  return moving;
+}
+
 std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
-                                                       const TrackSplineOptions& options) {
+                                                       const TrackSplineOptions& options,
+                                                       const std::set<std::string>* only) {
   std::vector<std::vector<TrackSpline>> splines(cameras.size());
   std::vector<std::pair<size_t, size_t>> jobs;
   for (size_t c = 0; c < cameras.size(); ++c) {
     splines[c].resize(cameras[c].tracks.size());
-    for (size_t k = 0; k < cameras[c].tracks.size(); ++k) jobs.emplace_back(c, k);
+    for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
+      if (!only || only->count(cameras[c].tracks[k].marker)) jobs.emplace_back(c, k);
   }
   // Tracks are independent: share them out over the cores.
   std::atomic<size_t> next{0};
@@ -482,23 +492,23 @@ int BuildScene(const std::vector<CameraData>& cameras, const std::vector<Dlt>& d
       if (!splines[c][k].empty()) scene->splines[c][marker_index[cameras[c].tracks[k].marker]] = &splines[c][k];
   }
   // Markers that stand still in every camera (a calibration object) say
-  // nothing about time and would only dilute R: they are left out.
-  std::vector<bool> moving(scene->markers.size(), false);
-  for (int c = 0; c < nc; ++c)
-    for (const Track& t : cameras[c].tracks)
-      if (ImageMotionPx(t) >= options.min_motion_px) moving[marker_index[t.marker]] = true;
+  // nothing about time and would only dilute R: they are left out (and have
+  // no splines: FitCameraSplines is given the moving markers only).
+  const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
   int static_markers = 0;
   // Reference points: every sample of a moving reference marker that some
   // other camera also tracks, at the reference's own frame time.
   for (const Track& t : cameras[ref].tracks) {
     const int m = marker_index[t.marker];
+    if (!moving.count(t.marker)) {
+      bool seen_elsewhere = false;
+      for (int c = 0; c < nc; ++c) seen_elsewhere |= (c != ref && cameras[c].Find(t.marker) != nullptr);
+      static_markers += seen_elsewhere;
+      continue;
+    }
     bool shared = false;
     for (int c = 0; c < nc; ++c) shared |= (c != ref && scene->splines[c][m] != nullptr);
     if (!shared || scene->splines[ref][m] == nullptr) continue;
-    if (!moving[m]) {
-      ++static_markers;
-      continue;
-    }
     for (const TrackSample& s : t.samples) {
       double u, v;
       if (!scene->splines[ref][m]->Evaluate(s.time_s, &u, &v)) continue;
@@ -544,7 +554,8 @@ RmsDistanceFunction::RmsDistanceFunction(const std::vector<CameraData>& cameras,
       options.reference >= static_cast<int>(cameras.size()))
     return;
   data_->dlts = dlts;
-  data_->splines = FitCameraSplines(cameras, options.splines);
+  const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
+  data_->splines = FitCameraSplines(cameras, options.splines, &moving);
   BuildScene(cameras, data_->dlts, options, data_->splines, &data_->scene);
 }
 
@@ -592,8 +603,10 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
     }
   }
 
-  // Splines for every track, indexed by a shared marker numbering.
-  const auto splines = FitCameraSplines(cameras, options.splines);
+  // Splines for every moving marker's track, indexed by a shared marker
+  // numbering.
+  const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
+  const auto splines = FitCameraSplines(cameras, options.splines, &moving);
   Scene scene;
   const int static_markers = BuildScene(cameras, dlts, options, splines, &scene);
   if (scene.points.empty() && static_markers > 0) {

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -88,9 +89,14 @@ class RmsDistanceFunction {
   std::shared_ptr<Data> data_;
 };
 
-// The per-camera splines that FindOffsets fits, shared with reconstruction:
-// splines[c] holds one TrackSpline per track of cameras[c], same order.
+// The per-camera splines that FindOffsets fits: splines[c] holds one
+// TrackSpline per track of cameras[c], same order; with `only`, the tracks of
+// other markers are left empty (not fitted).
 std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
-                                                       const TrackSplineOptions& options);
+                                                       const TrackSplineOptions& options,
+                                                       const std::set<std::string>* only = nullptr);
+// The markers whose image moves by at least min_motion_px in some camera
+// (SyncOptions::min_motion_px): the ones that can tell time.
+std::set<std::string> MovingMarkers(const std::vector<CameraData>& cameras, double min_motion_px);
 
 }  // namespace dltsync

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <thread>
 
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/spline/quintic_spline.h"
@@ -12,24 +13,35 @@
 namespace dltsync {
 
 std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraData>& cameras,
-                                                      const std::vector<std::vector<TrackSpline>>& splines,
+                                                      const TrackSplineOptions& spline_options,
                                                       const std::vector<Dlt>& dlts,
                                                       const std::vector<ClockMapping>& mappings, int reference) {
   std::vector<TrajectorySample> out;
-  // marker -> (camera -> spline)
-  std::map<std::string, std::vector<std::pair<int, const TrackSpline*>>> by_marker;
+  // marker -> (camera, its track)
+  std::map<std::string, std::vector<std::pair<int, const Track*>>> by_marker;
   for (size_t c = 0; c < cameras.size(); ++c)
-    for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
-      by_marker[cameras[c].tracks[k].marker].emplace_back(static_cast<int>(c), &splines[c][k]);
+    for (const Track& t : cameras[c].tracks) by_marker[t.marker].emplace_back(static_cast<int>(c), &t);
   std::vector<CameraObservation> obs;
   for (const Track& track : cameras[reference].tracks) {
-    const auto& cams = by_marker[track.marker];
+    const auto& tracks = by_marker[track.marker];
+    if (tracks.size() < 2) continue;
+    // This marker's splines only, one thread per camera, let go before the
+    // next marker: memory holds one marker's splines, not every track's.
+    std::vector<TrackSpline> splines(tracks.size());
+    {
+      std::vector<std::thread> fits;
+      for (size_t i = 1; i < tracks.size(); ++i)
+        fits.emplace_back([&, i] { splines[i] = TrackSpline::Fit(*tracks[i].second, spline_options); });
+      splines[0] = TrackSpline::Fit(*tracks[0].second, spline_options);
+      for (auto& f : fits) f.join();
+    }
     for (const TrackSample& s : track.samples) {
       obs.clear();
-      for (const auto& [c, spline] : cams) {
+      for (size_t i = 0; i < tracks.size(); ++i) {
+        const int c = tracks[i].first;
         const double t = (s.time_s - mappings[c].offset_s) / mappings[c].rate;
         double u, v;
-        if (spline->Evaluate(t, &u, &v)) obs.push_back({&dlts[c], u, v});
+        if (splines[i].Evaluate(t, &u, &v)) obs.push_back({&dlts[c], u, v});
       }
       if (obs.size() < 2) continue;
       const PointReconstruction r = ReconstructPoint(obs);

@@ -18,10 +18,12 @@ struct ClockMapping {
   double rate = 1.0;
 };
 
-// splines as FitCameraSplines returns them. The reference camera's frame
-// times are its tracks' sample times. Samples sorted by time, then marker.
+// Each track is interpolated by its TrackSpline (fitted with
+// spline_options, as FindOffsets fits them), one marker at a time. The
+// reference camera's frame times are its tracks' sample times. Samples
+// sorted by time, then marker.
 std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraData>& cameras,
-                                                      const std::vector<std::vector<TrackSpline>>& splines,
+                                                      const TrackSplineOptions& spline_options,
                                                       const std::vector<Dlt>& dlts,
                                                       const std::vector<ClockMapping>& mappings, int reference);
 
