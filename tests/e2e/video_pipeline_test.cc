@@ -121,6 +121,19 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
   std::stringstream ss;
   ss << in.rdbuf();
   EXPECT_NE(ss.str().find("none of the object"), std::string::npos) << ss.str();
+  // Calibration videos that do not exist: they (not the trial videos) are
+  // what --calib-video digitises, and the error names them.
+  EXPECT_EQ(Dltsync("run " + Videos("genlocked") + " --out " + out.string() + " --calib-video " +
+                        (dir_ / "calib1.mp4").string() + " --calib-video " + (dir_ / "calib2.mp4").string(),
+                    dir_ / "log_calib.txt"),
+            1);
+  EXPECT_FALSE(fs::exists(out));
+  {
+    std::ifstream log(dir_ / "log_calib.txt");
+    std::stringstream text;
+    text << log.rdbuf();
+    EXPECT_NE(text.str().find("calib1.mp4"), std::string::npos) << text.str();
+  }
   // One video without markers (a camera looking away from everything).
   {
     nlohmann::json scene = {
