@@ -103,5 +103,24 @@ TEST(FormatC3d, ReadsBackAgainstTheSpec) {
   EXPECT_FLOAT_EQ(F32(file, d + 48 + 4), 5.5f);
 }
 
+// A long recording (40,000 frames: 13 min at 50 fps) keeps every frame: the
+// count beyond 32767 is POINT:FRAMES as a float, the header's 16-bit last
+// frame holds it unsigned (c3d.org, "The C3D frame count").
+TEST(FormatC3d, EveryFrameOfALongRecordingIsWritten) {
+  constexpr int kFrames = 40000;
+  std::vector<TrajectorySample> samples;
+  for (int f = 0; f < kFrames; ++f) samples.push_back({f * 0.02, "tag100", {f * 1e-3, 0.0, 1.0}, 0.001, 2});
+  const std::string file = FormatC3d(samples, 50.0, "m", {});
+  const auto params = ReadParameters(file);
+  const Param& frames = params.at("POINT:FRAMES");
+  EXPECT_EQ(frames.type, 4);
+  EXPECT_FLOAT_EQ(F32(frames.data, 0), static_cast<float>(kFrames));
+  EXPECT_EQ(static_cast<std::uint16_t>(I16(file, 8)), kFrames);
+  const size_t d = (I16(params.at("POINT:DATA_START").data, 0) - 1) * 512;
+  ASSERT_GE(file.size(), d + kFrames * 16u);
+  EXPECT_FLOAT_EQ(F32(file, d + (kFrames - 1) * 16u), (kFrames - 1) * 1e-3f);
+  EXPECT_FLOAT_EQ(F32(file, d + (kFrames - 1) * 16u + 12), 0.0f);  // present
+}
+
 }  // namespace
 }  // namespace dltsync

@@ -14,6 +14,10 @@ void PutI16(std::string* s, size_t at, std::int16_t v) {
   s->at(at) = static_cast<char>(v & 0xff);
   s->at(at + 1) = static_cast<char>((v >> 8) & 0xff);
 }
+void PutU16(std::string* s, size_t at, std::uint16_t v) {
+  s->at(at) = static_cast<char>(v & 0xff);
+  s->at(at + 1) = static_cast<char>((v >> 8) & 0xff);
+}
 void PutF32(std::string* s, size_t at, float v) {
   std::uint32_t bits;
   std::memcpy(&bits, &v, 4);
@@ -103,7 +107,7 @@ std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame
     point_labels.push_back(it == labels.end() ? m : it->second);
     label_width = std::max(label_width, point_labels.back().size());
   }
-  const auto frames = static_cast<std::int16_t>(std::min<size_t>(frame_times.size(), 32767));
+  const size_t frames = frame_times.size();
   const auto points = static_cast<std::int16_t>(markers.size());
 
   // The parameter section first: its length sets where the data starts.
@@ -114,7 +118,12 @@ std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame
     p.Float(1, "SCALE", -1.0f, "negative: IEEE floats in the units below");
     p.Float(1, "RATE", static_cast<float>(frame_rate_hz), "frames per second");
     p.Int16(1, "DATA_START", data_start, "first block of the data");
-    p.Int16(1, "FRAMES", frames, "number of frames");
+    // An integer while it fits, beyond that a float (c3d.org, "The C3D frame
+    // count": every frame is written, however long the recording).
+    if (frames <= 32767)
+      p.Int16(1, "FRAMES", static_cast<std::int16_t>(frames), "number of frames");
+    else
+      p.Float(1, "FRAMES", static_cast<float>(frames), "number of frames");
     p.Chars(1, "LABELS", point_labels, label_width, true, "point labels");
     p.Chars(1, "DESCRIPTIONS", markers, std::max<size_t>(1, label_width), true, "dltsync marker names");
     p.Chars(1, "UNITS", {units}, std::max<size_t>(1, units.size()), false, "length units");
@@ -135,7 +144,9 @@ std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame
   PutI16(&out, 2, points);
   PutI16(&out, 4, 0);
   PutI16(&out, 6, 1);
-  PutI16(&out, 8, frames);
+  // The header's last frame is a 16-bit word: 1 to 65535 at most (c3d.org's
+  // advice for older readers), the true count is POINT:FRAMES.
+  PutU16(&out, 8, static_cast<std::uint16_t>(std::min<size_t>(frames, 65535)));
   PutI16(&out, 10, 10);
   PutF32(&out, 12, -1.0f);
   PutI16(&out, 16, data_start);
@@ -148,20 +159,25 @@ std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame
   out[kBlock + 3] = 84;  // Intel: little-endian IEEE floats
   std::memcpy(&out[kBlock + 4], params.data(), params.size());
 
-  std::map<std::pair<double, std::string>, const TrajectorySample*> index;
-  for (const auto& s : samples) index[{s.time_s, s.marker}] = &s;
-  for (std::int16_t f = 0; f < frames; ++f)
+  // The samples in (time, marker) order, one frame after another: each
+  // frame's points where they are, missing ones with residual -1.
+  const std::vector<const TrajectorySample*> ordered = InTimeOrder(samples);
+  out.reserve(out.size() + frames * markers.size() * 16);
+  size_t next = 0;
+  for (size_t f = 0; f < frames; ++f)
     for (const auto& m : markers) {
-      const auto it = index.find({frame_times[f], m});
-      if (it == index.end()) {
-        for (int k = 0; k < 3; ++k) AppendF32(&out, 0.0f);
-        AppendF32(&out, -1.0f);
-      } else {
-        const auto& p = it->second->point_in_world;
+      if (next < ordered.size() && ordered[next]->time_s == frame_times[f] && ordered[next]->marker == m) {
+        const auto& p = ordered[next++]->point_in_world;
+        // A second sample of the same marker and time (none from dltsync's
+        // reconstruction) is passed over.
+        while (next < ordered.size() && ordered[next]->time_s == frame_times[f] && ordered[next]->marker == m) ++next;
         AppendF32(&out, static_cast<float>(p.x()));
         AppendF32(&out, static_cast<float>(p.y()));
         AppendF32(&out, static_cast<float>(p.z()));
         AppendF32(&out, 0.0f);
+      } else {
+        for (int k = 0; k < 3; ++k) AppendF32(&out, 0.0f);
+        AppendF32(&out, -1.0f);
       }
     }
   out.resize((out.size() + kBlock - 1) / kBlock * kBlock, '\0');

@@ -34,18 +34,18 @@ std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
 std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
                       const std::string& file_name, const std::map<std::string, std::string>& labels) {
   std::set<std::string> marker_set;
-  std::map<double, std::map<std::string, const TrajectorySample*>> by_time;
-  for (const auto& s : samples) {
-    marker_set.insert(s.marker);
-    by_time[s.time_s][s.marker] = &s;
-  }
+  for (const auto& s : samples) marker_set.insert(s.marker);
   const std::vector<std::string> markers(marker_set.begin(), marker_set.end());
+  // The samples frame by frame, in (time, marker) order.
+  const std::vector<const TrajectorySample*> ordered = InTimeOrder(samples);
+  size_t frames = 0;
+  for (size_t i = 0; i < ordered.size(); ++i) frames += i == 0 || ordered[i]->time_s != ordered[i - 1]->time_s;
   std::string out;
   char buffer[256];
   out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
   out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
   std::snprintf(buffer, sizeof buffer, "%.6g\t%.6g\t%zu\t%zu\t%s\t%.6g\t1\t%zu\n", frame_rate_hz, frame_rate_hz,
-                by_time.size(), markers.size(), units.c_str(), frame_rate_hz, by_time.size());
+                frames, markers.size(), units.c_str(), frame_rate_hz, frames);
   out += buffer;
   out += "Frame#\tTime";
   for (const auto& m : markers) {
@@ -59,17 +59,19 @@ std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame
   }
   out += "\n\n";
   int frame = 1;
-  for (const auto& [time, row] : by_time) {
+  for (size_t next = 0; next < ordered.size();) {
+    const double time = ordered[next]->time_s;
     std::snprintf(buffer, sizeof buffer, "%d\t%.6f", frame++, time);
     out += buffer;
     for (const auto& m : markers) {
-      const auto it = row.find(m);
-      if (it == row.end()) {
-        out += "\t\t\t";
-      } else {
-        const auto& p = it->second->point_in_world;
+      if (next < ordered.size() && ordered[next]->time_s == time && ordered[next]->marker == m) {
+        const auto& p = ordered[next++]->point_in_world;
         std::snprintf(buffer, sizeof buffer, "\t%.6f\t%.6f\t%.6f", p.x(), p.y(), p.z());
         out += buffer;
+        // A second sample of the same marker and time is passed over.
+        while (next < ordered.size() && ordered[next]->time_s == time && ordered[next]->marker == m) ++next;
+      } else {
+        out += "\t\t\t";
       }
     }
     out += "\n";
