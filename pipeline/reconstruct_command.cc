@@ -66,10 +66,14 @@ int RunReconstruct(const ReconstructArgs& args) {
   }
   const double rate_hz = 1.0 / cameras[reference].frame_period_s;
   const std::string name = std::filesystem::path(args.out_path).filename().string();
-  const std::string text = ext == ".csv"   ? FormatPointsCsv(samples)
-                           : ext == ".trc" ? FormatTrc(samples, rate_hz, args.units, name, labels)
-                                           : FormatC3d(samples, rate_hz, args.units, labels);
-  if (!WriteFileAtomically(args.out_path, text, &error)) {
+  // Written piece by piece, never whole in memory; whole on disk or not at all.
+  AtomicFileWriter out;
+  const TextSink sink = [&out](const std::string& piece, std::string* e) { return out.Write(piece, e); };
+  if (!out.Open(args.out_path, &error) ||
+      !(ext == ".csv"   ? WritePointsCsv(samples, sink, &error)
+        : ext == ".trc" ? WriteTrc(samples, rate_hz, args.units, name, labels, sink, &error)
+                        : WriteC3d(samples, rate_hz, args.units, labels, sink, &error)) ||
+      !out.Commit(&error)) {
     std::cerr << "dltsync reconstruct: " << error << "\n";
     return 1;
   }

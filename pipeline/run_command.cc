@@ -331,6 +331,10 @@ int RunRun(const RunArgs& args) {
     unfinished.Add((dir / name).string());
     return true;
   };
+  // The long outputs are written piece by piece, never whole in memory.
+  const auto to = [](AtomicFileWriter* f) -> TextSink {
+    return [f](const std::string& piece, std::string* e) { return f->Write(piece, e); };
+  };
   const auto write = [&](const std::string& name, const std::string& content) {
     return write_with(name, [&](AtomicFileWriter* file, std::string* e) { return file->Write(content, e); });
   };
@@ -356,9 +360,15 @@ int RunRun(const RunArgs& args) {
   const std::string report_json = FormatReportJson(s.sync, provenance);
   const double rate_hz = 1.0 / cameras[s.sync.reference].frame_period_s;
   if (!write("dlt.csv", FormatDltCsv(s.calibration.dlts)) || !write("report.json", report_json) ||
-      !write("points3d.csv", FormatPointsCsv(points)) ||
-      !write("points3d.trc", FormatTrc(points, rate_hz, s.object.units, "points3d.trc", labels)) ||
-      !write("points3d.c3d", FormatC3d(points, rate_hz, s.object.units, labels)) ||
+      !write_with("points3d.csv", [&](AtomicFileWriter* f, std::string* e) { return WritePointsCsv(points, to(f), e); }) ||
+      !write_with("points3d.trc",
+                  [&](AtomicFileWriter* f, std::string* e) {
+                    return WriteTrc(points, rate_hz, s.object.units, "points3d.trc", labels, to(f), e);
+                  }) ||
+      !write_with("points3d.c3d",
+                  [&](AtomicFileWriter* f, std::string* e) {
+                    return WriteC3d(points, rate_hz, s.object.units, labels, to(f), e);
+                  }) ||
       !write("report.html", FormatHtmlReport(HtmlData(s, nlohmann::json::parse(report_json), points, labels))))
     return 1;
   unfinished.Release();

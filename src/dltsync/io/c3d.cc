@@ -93,8 +93,8 @@ class Parameters {
 
 }  // namespace
 
-std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::map<std::string, std::string>& labels) {
+bool WriteC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+              const std::map<std::string, std::string>& labels, const TextSink& sink, std::string* error) {
   std::set<std::string> names;
   std::set<double> times;
   for (const auto& s : samples) names.insert(s.marker), times.insert(s.time_s);
@@ -162,7 +162,7 @@ std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame
   // The samples in (time, marker) order, one frame after another: each
   // frame's points where they are, missing ones with residual -1.
   const std::vector<const TrajectorySample*> ordered = InTimeOrder(samples);
-  out.reserve(out.size() + frames * markers.size() * 16);
+  size_t written = 0;  // bytes handed to the sink
   size_t next = 0;
   for (size_t f = 0; f < frames; ++f)
     for (const auto& m : markers) {
@@ -179,9 +179,23 @@ std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame
         for (int k = 0; k < 3; ++k) AppendF32(&out, 0.0f);
         AppendF32(&out, -1.0f);
       }
+      if (out.size() >= kTextPieceBytes) {
+        if (!sink(out, error)) return false;
+        written += out.size();
+        out.clear();
+      }
     }
-  out.resize((out.size() + kBlock - 1) / kBlock * kBlock, '\0');
-  return out;
+  // Zeros to the end of the last 512-byte block.
+  out.resize(out.size() + (kBlock - (written + out.size()) % kBlock) % kBlock, '\0');
+  return sink(out, error);
+}
+
+std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+                      const std::map<std::string, std::string>& labels) {
+  std::string file;
+  std::string unused;
+  WriteC3d(samples, frame_rate_hz, units, labels, CollectInto(&file), &unused);
+  return file;
 }
 
 }  // namespace dltsync

@@ -10,7 +10,7 @@
 
 namespace dltsync {
 
-std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
+bool WritePointsCsv(const std::vector<TrajectorySample>& samples, const TextSink& sink, std::string* error) {
   // A filled column only when gaps were filled: the interface's six columns otherwise.
   const bool any_filled = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.filled; });
   std::string out = any_filled ? "time_s,marker,x,y,z,rms_distance,filled\n" : "time_s,marker,x,y,z,rms_distance\n";
@@ -27,12 +27,24 @@ std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
       out += buffer;
     }
     out += any_filled ? (s.filled ? ",1\n" : ",0\n") : "\n";
+    if (out.size() >= kTextPieceBytes) {
+      if (!sink(out, error)) return false;
+      out.clear();
+    }
   }
-  return out;
+  return sink(out, error);
 }
 
-std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::string& file_name, const std::map<std::string, std::string>& labels) {
+std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
+  std::string text;
+  std::string unused;
+  WritePointsCsv(samples, CollectInto(&text), &unused);
+  return text;
+}
+
+bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+              const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
+              std::string* error) {
   std::set<std::string> marker_set;
   for (const auto& s : samples) marker_set.insert(s.marker);
   const std::vector<std::string> markers(marker_set.begin(), marker_set.end());
@@ -75,8 +87,20 @@ std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame
       }
     }
     out += "\n";
+    if (out.size() >= kTextPieceBytes) {
+      if (!sink(out, error)) return false;
+      out.clear();
+    }
   }
-  return out;
+  return sink(out, error);
+}
+
+std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+                      const std::string& file_name, const std::map<std::string, std::string>& labels) {
+  std::string text;
+  std::string unused;
+  WriteTrc(samples, frame_rate_hz, units, file_name, labels, CollectInto(&text), &unused);
+  return text;
 }
 
 }  // namespace dltsync

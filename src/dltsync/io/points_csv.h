@@ -10,12 +10,20 @@
 #include <vector>
 
 #include "dltsync/core/trajectory.h"
+#include "dltsync/io/text_sink.h"
 
 namespace dltsync {
 
+// Write*: the text goes to sink in pieces (text_sink.h), so a long recording
+// is never whole in memory; false when the sink fails. Format*: the same
+// text as one string.
+bool WritePointsCsv(const std::vector<TrajectorySample>& samples, const TextSink& sink, std::string* error);
 std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples);
 
 // labels: marker name -> label (markers without one keep their name).
+bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+              const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
+              std::string* error);
 std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
                       const std::string& file_name, const std::map<std::string, std::string>& labels = {});
 
