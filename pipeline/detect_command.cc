@@ -11,7 +11,6 @@
 
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/io/atomic_file.h"
-#include "dltsync/io/marker_positions.h"
 #include "dltsync/video/video_reader.h"
 #include "pipeline/commands.h"
 #include "pipeline/inputs.h"
@@ -78,18 +77,11 @@ int RunDetect(const DetectArgs& args) {
       std::cerr << "dltsync detect: --blobs goes with neither --aruco nor --charuco\n";
       return 2;
     }
-    blob_options.blobs.bright = args.blobs == "bright";
-    blob_options.blobs.min_contrast = args.blob_min_contrast;
-    if (!blob_options.blobs.IsValid(&error)) {
+    if (!MakeBlobTrackerOptions(args.blobs == "bright", args.blob_min_contrast, args.blob_names, &blob_options,
+                                &error)) {
       std::cerr << "dltsync detect: " << error << "\n";
-      return 2;
-    }
-    std::vector<MarkerPosition> names;
-    if (!args.blob_names.empty() && !ReadMarkerPositions(args.blob_names, &names, &error)) {
-      std::cerr << "dltsync detect: --blob-names " << error << "\n";
       return 1;
     }
-    for (const auto& [name, uv] : names) blob_options.names.push_back({name, uv});
   } else if (!args.blob_names.empty()) {
     std::cerr << "dltsync detect: --blob-names needs --blobs bright|dark\n";
     return 2;

@@ -53,6 +53,9 @@ struct RunArgs {
   int fill_gaps = 0;
   bool smooth = false;
   std::vector<std::string> calib_videos;
+  std::string blobs;                    // "", bright or dark
+  std::vector<std::string> blob_names;  // one marker set per video
+  double blob_min_contrast = 40.0;
 };
 
 void AddCommonOptions(CLI::App* app, RunArgs* args) {
@@ -73,6 +76,16 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
   AddSyncCliOptions(app, &args->sync);
   AddDltModelOption(app, &args->model);
   app->add_option("--dltdv", args->dltdv, "the --dlt file is in DLTdv/Argus's convention; the images' heights, px");
+  app->add_option("--blobs", args->blobs,
+                  "round blob markers instead of AprilTags: bright (retro-reflective) or dark (painted); needs "
+                  "--blob-names for every video, so that the cameras name them alike")
+      ->check(CLI::IsMember({"bright", "dark"}));
+  app->add_option("--blob-names", args->blob_names,
+                  "marker set of one video's blobs at its first frame, {\"markers\": [{\"name\": \"l_wrist\", "
+                  "\"uv\": [u, v]}, ...]}; one per video, in order (the object's points among them, unless --dlt)");
+  app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
+      ->check(CLI::PositiveNumber)
+      ->default_val(40);
 }
 
 struct Digitised {
@@ -94,6 +107,25 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
   VideoReaderOptions video;
   video.fields = ParseFields(args.fields);
   const size_t n = videos.size();
+  // Blobs: each video's own marker set names its blobs, the same names in
+  // every camera (without one, blob1, blob2, ... would mean different
+  // markers in different cameras).
+  std::vector<BlobTrackerOptions> blobs;
+  if (!args.blobs.empty()) {
+    if (args.blob_names.size() != n) {
+      *error = "--blobs: give one --blob-names marker set per video (" + std::to_string(n) + "), in order; " +
+               std::to_string(args.blob_names.size()) + " given";
+      return false;
+    }
+    blobs.resize(n);
+    for (size_t i = 0; i < n; ++i)
+      if (!MakeBlobTrackerOptions(args.blobs == "bright", args.blob_min_contrast, args.blob_names[i], &blobs[i],
+                                  error))
+        return false;
+  } else if (!args.blob_names.empty()) {
+    *error = "--blob-names needs --blobs bright|dark";
+    return false;
+  }
   out->detections.assign(n, {});
   std::vector<CameraDataBuilder> builders(n);
   out->uv_csv.clear();
@@ -113,7 +145,8 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
           [&, i](const DetectResult& r, size_t first, std::string* e) {
             for (size_t k = first; k < r.rows.size(); ++k) builders[i].Add(r.rows[k]);
             return out->uv_csv[i]->Write(FormatDetectionLines(r, first), e);
-          });
+          },
+          blobs.empty() ? nullptr : &blobs[i]);
   };
   std::vector<std::thread> pool;
   const unsigned threads = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
@@ -166,6 +199,10 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
              std::to_string(args.videos.size()) + " videos";
     return false;
   }
+  if (!args.calib_videos.empty() && !args.blobs.empty()) {
+    *error = "--calib-video digitises AprilTags only: with --blobs, calibrate from the trial videos or give --dlt";
+    return false;
+  }
   if (!args.calib_videos.empty() && (args.calib_videos.size() != args.videos.size() || !args.dlt_path.empty())) {
     *error = "--calib-video: give one per camera (" + std::to_string(args.videos.size()) + "), and not with --dlt";
     return false;
@@ -188,7 +225,7 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
       if (seen == 0) {
         *error = cam.name + ": none of the object's " + std::to_string(s->object.points.size()) + " points (" +
                  s->object.points.front().name +
-                 ", ...) is among the markers found; check the object file and --family";
+                 ", ...) is among the markers found; check the object file and --family (or --blob-names)";
         return false;
       }
     }

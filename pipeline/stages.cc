@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dltsync/io/interrupt_cleanup.h"
+#include "dltsync/io/marker_positions.h"
 #include "dltsync/video/video_writer.h"
 
 namespace dltsync {
@@ -188,6 +189,21 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
                   s.rotation_deg);
     result->warnings.push_back(line);
   }
+  return true;
+}
+
+bool MakeBlobTrackerOptions(bool bright, double min_contrast, const std::string& names_path,
+                            BlobTrackerOptions* options, std::string* error) {
+  *options = BlobTrackerOptions{};
+  options->blobs.bright = bright;
+  options->blobs.min_contrast = min_contrast;
+  if (!options->blobs.IsValid(error)) return false;
+  std::vector<MarkerPosition> names;
+  if (!names_path.empty() && !ReadMarkerPositions(names_path, &names, error)) {
+    *error = "--blob-names " + *error;
+    return false;
+  }
+  for (const auto& [name, uv] : names) options->names.push_back({name, uv});
   return true;
 }
 

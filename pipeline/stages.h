@@ -43,6 +43,12 @@ bool DetectVideo(const std::string& media, const VideoReaderOptions& video, cons
                  const std::function<void(int)>& progress, DetectResult* result, std::string* error,
                  const CharucoBoardSpec* aruco = nullptr, const std::string& overlay_path = "",
                  const DetectionStream& stream = nullptr, const BlobTrackerOptions* blobs = nullptr);
+// Blob digitising as a user asks for it: bright or dark blobs standing
+// min_contrast grey levels from their background, named from the marker set
+// at names_path (first-frame positions, io/marker_positions.h) or, when it
+// is empty, blob1, blob2, ...
+bool MakeBlobTrackerOptions(bool bright, double min_contrast, const std::string& names_path,
+                            BlobTrackerOptions* options, std::string* error);
 // The digitised CSV of detect: a header, then FormatDetectionLines.
 std::string FormatDetections(const DetectResult& result);
 std::string DetectionsCsvHeader();

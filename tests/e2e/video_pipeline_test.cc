@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -316,6 +317,27 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
 // true position (sub-pixel), and each marker is followed through most
 // frames. Without a marker set the names are blob1, blob2, ...; a marker set
 // naming a marker twice is refused, naming the file.
+// A marker set for blobs as a user would write it: each blob that `detect
+// --blobs` found in the first frame (unnamed_csv), named after the landmark
+// it shows in camera `camera` of the truth.
+nlohmann::json NameBlobsAsTheTruth(const fs::path& unnamed_csv, const nlohmann::json& truth, int camera) {
+  nlohmann::json names = {{"markers", nlohmann::json::array()}};
+  std::ifstream unnamed(unnamed_csv);
+  std::string line;
+  std::getline(unnamed, line);
+  while (std::getline(unnamed, line) && line.rfind("0,", 0) == 0) {
+    std::stringstream ss(line);
+    std::string frame, t, marker, u, v;
+    std::getline(ss, frame, ','), std::getline(ss, t, ','), std::getline(ss, marker, ',');
+    std::getline(ss, u, ','), std::getline(ss, v, ',');
+    EXPECT_EQ(marker.rfind("blob", 0), 0u) << marker;
+    for (const auto& [name, mark] : truth["cameras"][camera]["samples"][0]["landmarks"].items())
+      if (std::hypot(std::stod(u) - mark["uv"][0].get<double>(), std::stod(v) - mark["uv"][1].get<double>()) < 1.0)
+        names["markers"].push_back({{"name", name}, {"uv", {std::stod(u), std::stod(v)}}});
+  }
+  return names;
+}
+
 TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
   const nlohmann::json scene = {
       {"seed", 9},
@@ -335,22 +357,7 @@ TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
   // Unnamed first; then named as a user would name them: each blob of the
   // first frame given the name of the landmark it shows.
   ASSERT_EQ(Dltsync("detect " + mp4 + " --blobs bright --out " + (dir_ / "unnamed.csv").string(), dir_ / "d.txt"), 0);
-  nlohmann::json names = {{"markers", nlohmann::json::array()}};
-  {
-    std::ifstream unnamed(dir_ / "unnamed.csv");
-    std::string line;
-    std::getline(unnamed, line);
-    while (std::getline(unnamed, line) && line.rfind("0,", 0) == 0) {
-      std::stringstream ss(line);
-      std::string frame, t, marker, u, v;
-      std::getline(ss, frame, ','), std::getline(ss, t, ','), std::getline(ss, marker, ',');
-      std::getline(ss, u, ','), std::getline(ss, v, ',');
-      EXPECT_EQ(marker.rfind("blob", 0), 0u) << marker;
-      for (const auto& [name, mark] : truth["cameras"][0]["samples"][0]["landmarks"].items())
-        if (std::hypot(std::stod(u) - mark["uv"][0].get<double>(), std::stod(v) - mark["uv"][1].get<double>()) < 1.0)
-          names["markers"].push_back({{"name", name}, {"uv", {std::stod(u), std::stod(v)}}});
-    }
-  }
+  const nlohmann::json names = NameBlobsAsTheTruth(dir_ / "unnamed.csv", truth, 0);
   ASSERT_GE(names["markers"].size(), 10u);
   std::ofstream(dir_ / "names.json") << names.dump();
   ASSERT_EQ(Dltsync("detect " + mp4 + " --blobs bright --blob-names " + (dir_ / "names.json").string() + " --out " +
@@ -399,6 +406,82 @@ TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
                         (dir_ / "x.csv").string(),
                     dir_ / "e.txt"),
             2);
+}
+
+// run with blob markers: two cameras of sphere markers, each video's blobs
+// named by its own marker set, the true DLTs given (--dlt: the object file
+// is then only read, its points need not be in view). What it measures is
+// the plumbing: names that agree between cameras and the offset found from
+// them. Two views either side of the bar keep every identity; from a camera
+// at (5, -7, 2.2) instead, cam2's ankles cross and the tracker hands one
+// ankle's name to the other's blob for 30 frames, and the offset is 3 ms off
+// (the closing note of issue 4).
+TEST_F(VideoPipeline, RunWithBlobMarkersFindsTheOffset) {
+  const nlohmann::json scene = {
+      {"seed", 9},
+      {"duration_s", 1.5},
+      {"movement", "giant_circle"},
+      {"body_markers", "spheres"},
+      {"sphere_radius_m", 0.035},
+      {"object", {{"kind", "points"}, {"points", nlohmann::json::array()}}},
+      {"cameras",
+       {{{"size", {1280, 720}}, {"focal_px", 1400}, {"position", {-6, -6, 2.5}}, {"look_at", {0.3, 0, 2.7}},
+         {"fps", 50}, {"offset_s", 0.0}, {"exposure_s", 0.002}, {"noise_sigma", 1.5}, {"codec", "h264"}, {"crf", 18}},
+        {{"size", {1280, 720}}, {"focal_px", 1400}, {"position", {6, -6, 2.5}}, {"look_at", {0.3, 0, 2.7}},
+         {"fps", 50}, {"offset_s", 0.0137}, {"exposure_s", 0.002}, {"noise_sigma", 1.5}, {"codec", "h264"},
+         {"crf", 18}}}}};
+  std::ofstream(dir_ / "spheres.json") << scene.dump();
+  const fs::path video = dir_ / "spheres";
+  ASSERT_EQ(Dltsync("render " + (dir_ / "spheres.json").string() + " --out " + video.string(), dir_ / "r.txt"), 0);
+  const auto truth = Json(video / "truth.json");
+  std::string names_args, videos;
+  for (int c = 0; c < 2; ++c) {
+    const std::string mp4 = (video / ("cam" + std::to_string(c + 1) + ".mp4")).string();
+    const fs::path unnamed = dir_ / ("unnamed" + std::to_string(c) + ".csv");
+    ASSERT_EQ(Dltsync("detect " + mp4 + " --blobs bright --out " + unnamed.string(), dir_ / "d.txt"), 0);
+    const nlohmann::json names = NameBlobsAsTheTruth(unnamed, truth, c);
+    ASSERT_GE(names["markers"].size(), 10u);
+    const fs::path names_path = dir_ / ("names" + std::to_string(c) + ".json");
+    std::ofstream(names_path) << names.dump();
+    names_args += " --blob-names " + names_path.string();
+    videos += " " + mp4;
+  }
+  {
+    std::ofstream dlt(dir_ / "dlt.csv");
+    for (int k = 0; k < 11; ++k)
+      dlt << std::setprecision(17) << truth["cameras"][0]["L"][k].get<double>() << ","
+          << truth["cameras"][1]["L"][k].get<double>() << "\n";
+    nlohmann::json object = {{"units", "m"}, {"points", nlohmann::json::array()}};
+    for (int i = 0; i < 6; ++i) object["points"].push_back({{"name", "p" + std::to_string(i)}, {"xyz", {i, i % 2, i % 3}}});
+    std::ofstream(dir_ / "object.json") << object.dump();
+  }
+  const std::string common =
+      "run" + videos + " --object " + (dir_ / "object.json").string() + " --dlt " + (dir_ / "dlt.csv").string();
+  const fs::path out = dir_ / "run";
+  ASSERT_EQ(Dltsync(common + " --blobs bright" + names_args + " --out " + out.string(), dir_ / "run.txt"), 0);
+  const auto report = Json(out / "report.json");
+  const double offset = report["offset_s"].get<double>();  // cam2 against cam1
+  const double true_offset = truth["cameras"][1]["offset_s"].get<double>();
+  const auto& ci = report["ci95_s"];
+  std::printf("offset %+.3f ms (truth %+.3f ms), 95%% interval [%+.3f, %+.3f] ms\n", offset * 1e3, true_offset * 1e3,
+              ci[0].get<double>() * 1e3, ci[1].get<double>() * 1e3);
+  EXPECT_NEAR(offset, true_offset, 0.2e-3);
+  EXPECT_LE(ci[0].get<double>(), true_offset);
+  EXPECT_GE(ci[1].get<double>(), true_offset);
+  int n = 0;
+  const double rms = LandmarkRms(truth, out / "points3d.csv", &n);
+  std::printf("%d landmark points, RMS %.1f mm\n", n, rms * 1e3);
+  EXPECT_GT(n, 500);
+  EXPECT_LT(rms, 0.005);  // every point under its own landmark's name
+  // One marker set for two videos is refused, saying what is missing.
+  EXPECT_EQ(Dltsync(common + " --blobs bright --blob-names " + (dir_ / "names0.json").string() + " --out " +
+                        (dir_ / "x").string(),
+                    dir_ / "e.txt"),
+            1);
+  std::ifstream err(dir_ / "e.txt");
+  std::string message((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  EXPECT_NE(message.find("one --blob-names marker set per video"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
 
 // Failures lose nothing: an interrupted render or run (SIGINT) exits 130
