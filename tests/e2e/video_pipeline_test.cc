@@ -28,6 +28,13 @@ int Dltsync(const std::string& args, const fs::path& log) {
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 nlohmann::json Json(const fs::path& p) {
   std::ifstream in(p);
   return nlohmann::json::parse(in);
@@ -118,10 +125,7 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
                     dir_ / "log2.txt"),
             1);
   EXPECT_FALSE(fs::exists(out));
-  std::ifstream in(dir_ / "log2.txt");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  EXPECT_NE(ss.str().find("none of the object"), std::string::npos) << ss.str();
+  EXPECT_NE(ReadText(dir_ / "log2.txt").find("none of the object"), std::string::npos) << ReadText(dir_ / "log2.txt");
   // Calibration videos that do not exist: they (not the trial videos) are
   // what --calib-video digitises, and the error names them.
   EXPECT_EQ(Dltsync("run " + Videos("genlocked") + " --out " + out.string() + " --calib-video " +
@@ -129,12 +133,7 @@ TEST_F(VideoPipeline, BadInputExitsOneAndLeavesNothing) {
                     dir_ / "log_calib.txt"),
             1);
   EXPECT_FALSE(fs::exists(out));
-  {
-    std::ifstream log(dir_ / "log_calib.txt");
-    std::stringstream text;
-    text << log.rdbuf();
-    EXPECT_NE(text.str().find("calib1.mp4"), std::string::npos) << text.str();
-  }
+  EXPECT_NE(ReadText(dir_ / "log_calib.txt").find("calib1.mp4"), std::string::npos) << ReadText(dir_ / "log_calib.txt");
   // One video without markers (a camera looking away from everything).
   {
     nlohmann::json scene = {
@@ -478,8 +477,7 @@ TEST_F(VideoPipeline, RunWithBlobMarkersFindsTheOffset) {
                         (dir_ / "x").string(),
                     dir_ / "e.txt"),
             1);
-  std::ifstream err(dir_ / "e.txt");
-  std::string message((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  const std::string message = ReadText(dir_ / "e.txt");
   EXPECT_NE(message.find("one --blob-names marker set per video"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
