@@ -66,16 +66,17 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
     ++frame_;
     return whole_frame_detector_->Detect(image);
   }
-  // The work: on every full_frame_interval-th frame (and while nothing is
-  // tracked) the whole frame, cut into one horizontal strip per worker
-  // (overlapping by a tag, so that each tag lies whole in one); then one
-  // region per track around its prediction, overlapping regions merged
-  // (fewer calls). All of it shared out between the workers.
+  // The work: on every full_frame_interval-th frame the whole frame, cut
+  // into one horizontal strip per worker (overlapping by 0.75 of the largest
+  // tag seen, so that each tag of that size lies whole in one), or in one
+  // piece while nothing is tracked (a first frame or a photo: tags of any
+  // size); then one region per track around its prediction, overlapping
+  // regions merged (fewer calls). All of it shared out between the workers.
   std::map<int, Eigen::Vector2d> predicted;
   std::vector<Region> regions;
   if (frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty()) {
     ++full_frame_passes_;
-    const int n = static_cast<int>(region_detectors_.size());
+    const int n = tracks_.empty() ? 1 : static_cast<int>(region_detectors_.size());
     const int rows = (image.height + n - 1) / n;
     const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
     for (int k = 0; k < n; ++k)

@@ -7,7 +7,10 @@
 // a tag found there is then measured by a region pass in the same frame. The
 // search is cut into one strip per core and shared out with the regions, so
 // it scales with the cores where libapriltag's own thread pool does not
-// (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two).
+// (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two). The strips
+// overlap by 0.75 of the largest tag seen so far (the first frame, searched
+// in one piece, sets it): a tag larger than any before it that stands still
+// across a strip boundary can be missed.
 #pragma once
 
 #include <map>
