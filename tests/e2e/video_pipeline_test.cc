@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -337,17 +338,26 @@ nlohmann::json NameBlobsAsTheTruth(const fs::path& unnamed_csv, const nlohmann::
   return names;
 }
 
+// Giant circles with sphere markers and no object, filmed at 720p by a
+// camera at each of `positions` (m), cam k offset by offsets_s[k].
+nlohmann::json SphereScene(double duration_s, const std::vector<std::array<double, 3>>& positions,
+                           const std::vector<double>& offsets_s) {
+  nlohmann::json cameras = nlohmann::json::array();
+  for (size_t k = 0; k < positions.size(); ++k)
+    cameras.push_back({{"size", {1280, 720}}, {"focal_px", 1400}, {"position", positions[k]},
+                       {"look_at", {0.3, 0, 2.7}}, {"fps", 50}, {"offset_s", offsets_s[k]}, {"exposure_s", 0.002},
+                       {"noise_sigma", 1.5}, {"codec", "h264"}, {"crf", 18}});
+  return {{"seed", 9},
+          {"duration_s", duration_s},
+          {"movement", "giant_circle"},
+          {"body_markers", "spheres"},
+          {"sphere_radius_m", 0.035},
+          {"object", {{"kind", "points"}, {"points", nlohmann::json::array()}}},
+          {"cameras", cameras}};
+}
+
 TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
-  const nlohmann::json scene = {
-      {"seed", 9},
-      {"duration_s", 1.0},
-      {"movement", "giant_circle"},
-      {"body_markers", "spheres"},
-      {"sphere_radius_m", 0.035},
-      {"object", {{"kind", "points"}, {"points", nlohmann::json::array()}}},
-      {"cameras",
-       {{{"size", {1280, 720}}, {"focal_px", 1400}, {"position", {-6, -6, 2.5}}, {"look_at", {0.3, 0, 2.7}},
-         {"fps", 50}, {"exposure_s", 0.002}, {"noise_sigma", 1.5}, {"codec", "h264"}, {"crf", 18}}}}};
+  const nlohmann::json scene = SphereScene(1.0, {{-6, -6, 2.5}}, {0.0});
   std::ofstream(dir_ / "spheres.json") << scene.dump();
   const fs::path video = dir_ / "spheres";
   ASSERT_EQ(Dltsync("render " + (dir_ / "spheres.json").string() + " --out " + video.string(), dir_ / "r.txt"), 0);
@@ -416,19 +426,7 @@ TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
 // ankle's name to the other's blob for 30 frames, and the offset is 3 ms off
 // (the closing note of issue 4).
 TEST_F(VideoPipeline, RunWithBlobMarkersFindsTheOffset) {
-  const nlohmann::json scene = {
-      {"seed", 9},
-      {"duration_s", 1.5},
-      {"movement", "giant_circle"},
-      {"body_markers", "spheres"},
-      {"sphere_radius_m", 0.035},
-      {"object", {{"kind", "points"}, {"points", nlohmann::json::array()}}},
-      {"cameras",
-       {{{"size", {1280, 720}}, {"focal_px", 1400}, {"position", {-6, -6, 2.5}}, {"look_at", {0.3, 0, 2.7}},
-         {"fps", 50}, {"offset_s", 0.0}, {"exposure_s", 0.002}, {"noise_sigma", 1.5}, {"codec", "h264"}, {"crf", 18}},
-        {{"size", {1280, 720}}, {"focal_px", 1400}, {"position", {6, -6, 2.5}}, {"look_at", {0.3, 0, 2.7}},
-         {"fps", 50}, {"offset_s", 0.0137}, {"exposure_s", 0.002}, {"noise_sigma", 1.5}, {"codec", "h264"},
-         {"crf", 18}}}}};
+  const nlohmann::json scene = SphereScene(1.5, {{-6, -6, 2.5}, {6, -6, 2.5}}, {0.0, 0.0137});
   std::ofstream(dir_ / "spheres.json") << scene.dump();
   const fs::path video = dir_ / "spheres";
   ASSERT_EQ(Dltsync("render " + (dir_ / "spheres.json").string() + " --out " + video.string(), dir_ / "r.txt"), 0);
