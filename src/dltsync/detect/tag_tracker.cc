@@ -8,8 +8,9 @@
 namespace dltsync {
 
 TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options) {
-  // Each detector holds its family's decoding tables (73 MB for tag36h11):
-  // only those that will be used are built.
+  // Each detector holds its own copy of its family's decoding tables (about
+  // 73 MB of heap for tag36h11 by heaptrack; detect's peak RSS fell 47 MB
+  // when the unused whole-frame one went): only those used are built.
   if (!options.tracking) {
     whole_frame_detector_ = std::make_unique<AprilTagDetector>(options.detector);
     return;

@@ -468,11 +468,13 @@ std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraD
 
 namespace {
 
-// The objective's data: a shared marker numbering, every track's spline
-// (owned by `splines`, from FitCameraSplines) and the reference points.
-// Returns the number of markers left out because they stand still.
+// The objective's data: a shared marker numbering, the moving markers'
+// splines (owned by `splines`, from FitCameraSplines given `moving`) and the
+// reference points. Returns the number of markers left out because they
+// stand still.
 int BuildScene(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options,
-               const std::vector<std::vector<TrackSpline>>& splines, Scene* scene) {
+               const std::set<std::string>& moving, const std::vector<std::vector<TrackSpline>>& splines,
+               Scene* scene) {
   const int nc = static_cast<int>(cameras.size());
   const int ref = options.reference;
   scene->dlts = &dlts;
@@ -493,8 +495,7 @@ int BuildScene(const std::vector<CameraData>& cameras, const std::vector<Dlt>& d
   }
   // Markers that stand still in every camera (a calibration object) say
   // nothing about time and would only dilute R: they are left out (and have
-  // no splines: FitCameraSplines is given the moving markers only).
-  const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
+  // no splines).
   int static_markers = 0;
   // Reference points: every sample of a moving reference marker that some
   // other camera also tracks, at the reference's own frame time.
@@ -556,7 +557,7 @@ RmsDistanceFunction::RmsDistanceFunction(const std::vector<CameraData>& cameras,
   data_->dlts = dlts;
   const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
   data_->splines = FitCameraSplines(cameras, options.splines, &moving);
-  BuildScene(cameras, data_->dlts, options, data_->splines, &data_->scene);
+  BuildScene(cameras, data_->dlts, options, moving, data_->splines, &data_->scene);
 }
 
 int RmsDistanceFunction::points() const { return static_cast<int>(data_->scene.points.size()); }
@@ -608,7 +609,7 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
   const auto splines = FitCameraSplines(cameras, options.splines, &moving);
   Scene scene;
-  const int static_markers = BuildScene(cameras, dlts, options, splines, &scene);
+  const int static_markers = BuildScene(cameras, dlts, options, moving, splines, &scene);
   if (scene.points.empty() && static_markers > 0) {
     // An honest answer, not an error: nothing moved, so no offset can be told.
     result.ok = true;
