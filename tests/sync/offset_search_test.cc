@@ -160,5 +160,74 @@ TEST(FindOffsets, RecordingsThatCannotOverlapAreAnError) {
   EXPECT_NE(r.message.find("overlap"), std::string::npos) << r.message;
 }
 
+// Long recordings are synchronised from windows of the reference, the other
+// cameras read in parts (SyncOptions::sync_span_s): here 10 s recordings
+// with a span of 3 s, so three 1 s windows, and the coarse scan over the
+// whole allowed range (+/-5 s) in parts of 3 s. The offset and its interval
+// agree with those from the whole recordings, within what 3 s instead of
+// 10 s of data allow.
+TEST(FindOffsets, LongRecordingsAreSynchronisedInWindows) {
+  const auto dlts = GymCameras(3);
+  const double offsets[] = {0.0, 0.2345, -1.0123};
+  std::vector<CameraData> cams;
+  for (int c = 0; c < 3; ++c)
+    cams.push_back(SampleCamera("cam" + std::to_string(c + 1), dlts[c], Circles(),
+                                {.offset_s = offsets[c], .noise_px = 0.3, .seed = 11u + c}));
+  std::vector<CameraData> pair = {cams[0], cams[1]};
+  const std::vector<Dlt> pair_dlts = {dlts[0], dlts[1]};
+  SyncOptions windowed;
+  windowed.sync_span_s = 3.0;
+  windowed.sync_windows = 3;
+  const auto windows = SyncWindows(cams[0], windowed);
+  ASSERT_EQ(windows.size(), 3u);
+  EXPECT_NEAR(windows[1].begin_s, 4.49, 0.02);
+  EXPECT_NEAR(windows[1].end_s - windows[1].begin_s, 1.0, 1e-9);
+  const SyncResult whole = FindOffsets(pair, pair_dlts, {});
+  const SyncResult parts = FindOffsets(pair, pair_dlts, windowed);
+  ASSERT_TRUE(whole.ok && parts.ok) << whole.message << parts.message;
+  const CameraSync& w = whole.cameras[1];
+  const CameraSync& p = parts.cameras[1];
+  EXPECT_TRUE(p.note.empty()) << p.note;
+  EXPECT_NEAR(p.offset_s, offsets[1], 1.0 / 50 / 20);
+  EXPECT_LE(p.ci95_s[0], offsets[1]);
+  EXPECT_GE(p.ci95_s[1], offsets[1]);
+  EXPECT_NEAR(p.offset_s, w.offset_s, 0.5 * (p.ci95_s[1] - p.ci95_s[0]));
+  // 3 s of 10: the interval is wider, about sqrt(10 / 3) times.
+  EXPECT_GT(p.ci95_s[1] - p.ci95_s[0], w.ci95_s[1] - w.ci95_s[0]);
+  EXPECT_LT(parts.frames_used, whole.frames_used / 2);
+  // Read in parts, the other camera's coarse curve is the whole one: with a
+  // reference of 2.9 s (used whole, so the same coarse points), cam2's 10 s
+  // are scanned in parts of 3 s, and the splines near the parts' ends are
+  // those of the whole tracks.
+  std::vector<CameraData> short_ref = {SampleCamera("cam1", dlts[0], Circles(), {.duration_s = 2.9, .noise_px = 0.3, .seed = 5}),
+                                       cams[1]};
+  const SyncResult a = FindOffsets(short_ref, pair_dlts, {});
+  const SyncResult b = FindOffsets(short_ref, pair_dlts, windowed);
+  ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+  const auto& curve_whole = a.cameras[1].curve;
+  const auto& curve_parts = b.cameras[1].curve;
+  ASSERT_EQ(curve_parts.size(), curve_whole.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < curve_parts.size(); ++i) {
+    EXPECT_EQ(curve_parts[i].first, curve_whole[i].first);
+    worst = std::max(worst, std::abs(curve_parts[i].second / curve_whole[i].second - 1.0));
+  }
+  EXPECT_LT(worst, 1e-3) << "largest relative difference of R between the parts' and the whole curve";
+  EXPECT_NEAR(b.cameras[1].offset_s, a.cameras[1].offset_s, 1e-5);
+  std::printf("coarse curves differ by %.3g at most (relative); offsets %+.7f (whole) %+.7f (parts) s\n", worst,
+              a.cameras[1].offset_s, b.cameras[1].offset_s);
+  // Three cameras, jointly, and a free rate, in windows.
+  const SyncResult three = FindOffsets(cams, dlts, windowed);
+  ASSERT_TRUE(three.ok) << three.message;
+  EXPECT_NEAR(three.cameras[1].offset_s, offsets[1], 0.001);
+  EXPECT_NEAR(three.cameras[2].offset_s, offsets[2], 0.001);
+  SyncOptions free_rate = windowed;
+  free_rate.free_rate = true;
+  const SyncResult rate = FindOffsets(pair, pair_dlts, free_rate);
+  ASSERT_TRUE(rate.ok) << rate.message;
+  EXPECT_NEAR(rate.cameras[1].offset_s, offsets[1], 0.001);
+  EXPECT_NEAR(rate.cameras[1].rate, 1.0, 100e-6);
+}
+
 }  // namespace
 }  // namespace dltsync

@@ -38,12 +38,21 @@ struct RefPoint {
   PlanePair ref_planes;  // from the reference camera's spline at t_ref
 };
 
+// One camera's moving-marker splines, as fitted from the part of its
+// recording that a stage read.
+struct FittedCamera {
+  std::vector<std::string> markers;  // per track
+  std::vector<TrackSpline> splines;  // per track; empty for markers that stand still
+};
+
 struct Scene {
   const std::vector<Dlt>* dlts = nullptr;
   int ref = 0;
   int num_cameras = 0;
   std::vector<std::string> markers;
+  std::map<std::string, int> marker_index;
   std::vector<std::vector<const TrackSpline*>> splines;  // [camera][marker], may be null
+  std::vector<std::shared_ptr<const FittedCamera>> attached;  // [camera]: what splines points into
   std::vector<RefPoint> points;                          // in time order
   std::vector<double> frame_period_s;
 
@@ -393,7 +402,6 @@ bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<M
   return true;
 }
 
-double MedianFramePeriod(const CameraData& camera) { return camera.frame_period_s; }
 
 // How far a marker travels in the image: the larger of the 5-95% ranges of
 // its u and v, px. Robust to a few outlying detections.
@@ -423,6 +431,8 @@ bool SyncOptions::IsValid(std::string* error) const {
     os << "ambiguity_ratio must be >= 1";
   else if (bootstrap_replicates < 0)
     os << "bootstrap_replicates must be >= 0";
+  else if (!(sync_span_s > 0.0) || sync_windows < 1)
+    os << "sync_span_s must be > 0 and sync_windows >= 1";
   else if (coarse_max_frames < 3)
     os << "coarse_max_frames must be >= 3";
   else if (max_window_frames < 1)
@@ -434,64 +444,164 @@ bool SyncOptions::IsValid(std::string* error) const {
   return false;
 }
 
-std::set<std::string> MovingMarkers(const std::vector<CameraData>& cameras, double min_motion_px) {
+namespace {
+
+std::set<std::string> MovingMarkersOf(const std::vector<const CameraData*>& cameras, double min_motion_px) {
   std::set<std::string> moving;
-  for (const CameraData& cam : cameras)
-    for (const Track& t : cam.tracks)
+  for (const CameraData* cam : cameras)
+    for (const Track& t : cam->tracks)
       if (ImageMotionPx(t) >= min_motion_px) moving.insert(t.marker);
   return moving;
 }
 
-std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
-                                                       const TrackSplineOptions& options,
-                                                       const std::set<std::string>* only) {
-  std::vector<std::vector<TrackSpline>> splines(cameras.size());
-  std::vector<std::pair<size_t, size_t>> jobs;
-  for (size_t c = 0; c < cameras.size(); ++c) {
-    splines[c].resize(cameras[c].tracks.size());
-    for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
-      if (!only || only->count(cameras[c].tracks[k].marker)) jobs.emplace_back(c, k);
-  }
+}  // namespace
+
+std::set<std::string> MovingMarkers(const std::vector<CameraData>& cameras, double min_motion_px) {
+  std::vector<const CameraData*> pointers;
+  for (const CameraData& c : cameras) pointers.push_back(&c);
+  return MovingMarkersOf(pointers, min_motion_px);
+}
+
+std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSplineOptions& options,
+                                         const std::set<std::string>* only) {
+  std::vector<TrackSpline> splines(camera.tracks.size());
+  std::vector<size_t> jobs;
+  for (size_t k = 0; k < camera.tracks.size(); ++k)
+    if (!only || only->count(camera.tracks[k].marker)) jobs.push_back(k);
   // Tracks are independent: share them out over the cores.
   std::atomic<size_t> next{0};
   const auto work = [&] {
-    for (size_t j = next++; j < jobs.size(); j = next++)
-      splines[jobs[j].first][jobs[j].second] = TrackSpline::Fit(cameras[jobs[j].first].tracks[jobs[j].second], options);
+    for (size_t j = next++; j < jobs.size(); j = next++) splines[jobs[j]] = TrackSpline::Fit(camera.tracks[jobs[j]], options);
   };
   const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   std::vector<std::thread> pool;
-  for (unsigned i = 1; i < threads; ++i) pool.emplace_back(work);
+  for (unsigned i = 1; i < threads && i < jobs.size(); ++i) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
   return splines;
 }
 
+std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
+                                                       const TrackSplineOptions& options,
+                                                       const std::set<std::string>* only) {
+  std::vector<std::vector<TrackSpline>> splines;
+  for (const CameraData& c : cameras) splines.push_back(FitTrackSplines(c, options, only));
+  return splines;
+}
+
+std::vector<TimeInterval> SyncWindows(const CameraData& reference, const SyncOptions& options) {
+  const double first = reference.first_time_s, last = reference.last_time_s, length = last - first;
+  if (length <= options.sync_span_s) return {{first, last}};
+  std::vector<TimeInterval> windows;
+  const double half = 0.5 * options.sync_span_s / options.sync_windows;
+  for (int i = 0; i < options.sync_windows; ++i) {
+    const double centre = first + (i + 0.5) * length / options.sync_windows;
+    windows.push_back({centre - half, centre + half});
+  }
+  return windows;
+}
+
 namespace {
 
-// The objective's data: a shared marker numbering, the moving markers'
-// splines (owned by `splines`, from FitCameraSplines given `moving`) and the
-// reference points. Returns the number of markers left out because they
-// stand still.
-int BuildScene(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options,
-               const std::set<std::string>& moving, const std::vector<std::vector<TrackSpline>>& splines,
-               Scene* scene) {
-  const int nc = static_cast<int>(cameras.size());
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Samples read beyond each end of a part of a recording so that its splines
+// there are those of the whole track, s.
+constexpr double kSplineContextS = 1.0;
+
+// Reads and fits the cameras for FindOffsets. A camera whose recording is no
+// longer than options.sync_span_s is read and fitted once, whole, and kept;
+// a longer one is read in the parts each stage asks for.
+class SyncLoader {
+ public:
+  SyncLoader(const CameraSource& source, const SyncOptions& options) : source_(source), options_(options) {
+    whole_data_.resize(source.size());
+    whole_fit_.resize(source.size());
+  }
+  bool IsWhole(int c) const {
+    const CameraData& e = source_.Extent(c);
+    return e.last_time_s - e.first_time_s <= options_.sync_span_s;
+  }
+  bool Load(int c, const std::vector<TimeInterval>& intervals, std::shared_ptr<const CameraData>* out,
+            std::string* error) {
+    if (!IsWhole(c)) return source_.Load(c, intervals, nullptr, out, error);
+    if (!whole_data_[c] && !source_.LoadWhole(c, &whole_data_[c], error)) return false;
+    *out = whole_data_[c];
+    return true;
+  }
+  // The splines of `data`'s moving markers (set_moving first).
+  std::shared_ptr<const FittedCamera> Fit(int c, const CameraData& data) {
+    if (IsWhole(c) && whole_fit_[c]) return whole_fit_[c];
+    auto fit = std::make_shared<FittedCamera>();
+    for (const Track& t : data.tracks) fit->markers.push_back(t.marker);
+    fit->splines = FitTrackSplines(data, options_.splines, &moving_);
+    if (IsWhole(c)) {
+      whole_fit_[c] = fit;
+      whole_data_[c].reset();  // the splines are what is needed from now on
+    }
+    return fit;
+  }
+  bool LoadFitted(int c, const std::vector<TimeInterval>& intervals, std::shared_ptr<const FittedCamera>* out,
+                  std::string* error) {
+    if (IsWhole(c) && whole_fit_[c]) {
+      *out = whole_fit_[c];
+      return true;
+    }
+    std::shared_ptr<const CameraData> data;
+    if (!Load(c, intervals, &data, error)) return false;
+    *out = Fit(c, *data);
+    return true;
+  }
+  void set_moving(std::set<std::string> moving) { moving_ = std::move(moving); }
+
+ private:
+  const CameraSource& source_;
+  const SyncOptions& options_;
+  std::set<std::string> moving_;
+  std::vector<std::shared_ptr<const CameraData>> whole_data_;
+  std::vector<std::shared_ptr<const FittedCamera>> whole_fit_;
+};
+
+// The reference windows as camera times t = (t_ref - offset) / rate, each
+// widened by margin_s.
+std::vector<TimeInterval> MappedWindows(const std::vector<TimeInterval>& windows, const Mapping& map,
+                                        double margin_s) {
+  std::vector<TimeInterval> out;
+  for (const TimeInterval& w : windows)
+    out.push_back({map.ToCamera(w.begin_s) - margin_s, map.ToCamera(w.end_s) + margin_s});
+  return out;
+}
+
+// Camera cam's splines in the objective are those of `fit` from now on.
+void Attach(Scene* scene, int cam, std::shared_ptr<const FittedCamera> fit) {
+  std::fill(scene->splines[cam].begin(), scene->splines[cam].end(), nullptr);
+  for (size_t k = 0; k < fit->markers.size(); ++k) {
+    const auto m = scene->marker_index.find(fit->markers[k]);
+    if (m != scene->marker_index.end() && !fit->splines[k].empty()) scene->splines[cam][m->second] = &fit->splines[k];
+  }
+  scene->attached[cam] = std::move(fit);
+}
+
+// The objective's data: a marker numbering (the reference's markers, by
+// name), every camera's splines as first fitted (`fitted`, the reference's
+// from ref_data) and the reference points. Returns the number of markers
+// left out because they stand still.
+int BuildScene(const CameraSource& source, const CameraData& ref_data,
+               const std::vector<std::shared_ptr<const FittedCamera>>& fitted, const std::vector<Dlt>& dlts,
+               const SyncOptions& options, const std::set<std::string>& moving, Scene* scene) {
+  const int nc = static_cast<int>(source.size());
   const int ref = options.reference;
   scene->dlts = &dlts;
   scene->ref = ref;
   scene->num_cameras = nc;
-  std::map<std::string, int> marker_index;
-  for (const CameraData& cam : cameras)
-    for (const Track& t : cam.tracks) marker_index.emplace(t.marker, 0);
-  for (auto& [name, index] : marker_index) {
-    index = static_cast<int>(scene->markers.size());
-    scene->markers.push_back(name);
+  for (const Track& t : ref_data.tracks) {
+    scene->marker_index.emplace(t.marker, static_cast<int>(scene->markers.size()));
+    scene->markers.push_back(t.marker);
   }
   scene->splines.assign(nc, std::vector<const TrackSpline*>(scene->markers.size(), nullptr));
+  scene->attached.assign(nc, nullptr);
   for (int c = 0; c < nc; ++c) {
-    scene->frame_period_s.push_back(MedianFramePeriod(cameras[c]));
-    for (size_t k = 0; k < cameras[c].tracks.size(); ++k)
-      if (!splines[c][k].empty()) scene->splines[c][marker_index[cameras[c].tracks[k].marker]] = &splines[c][k];
+    scene->frame_period_s.push_back(source.Extent(c).frame_period_s);
+    Attach(scene, c, fitted[c]);
   }
   // Markers that stand still in every camera (a calibration object) say
   // nothing about time and would only dilute R: they are left out (and have
@@ -499,11 +609,11 @@ int BuildScene(const std::vector<CameraData>& cameras, const std::vector<Dlt>& d
   int static_markers = 0;
   // Reference points: every sample of a moving reference marker that some
   // other camera also tracks, at the reference's own frame time.
-  for (const Track& t : cameras[ref].tracks) {
-    const int m = marker_index[t.marker];
+  for (const Track& t : ref_data.tracks) {
+    const int m = scene->marker_index[t.marker];
     if (!moving.count(t.marker)) {
       bool seen_elsewhere = false;
-      for (int c = 0; c < nc; ++c) seen_elsewhere |= (c != ref && cameras[c].Find(t.marker) != nullptr);
+      for (int c = 0; c < nc; ++c) seen_elsewhere |= (c != ref && source.Extent(c).Find(t.marker) != nullptr);
       static_markers += seen_elsewhere;
       continue;
     }
@@ -544,7 +654,6 @@ double GlobalR2Sum(const Scene& scene, const std::vector<Mapping>& maps, int* co
 
 struct RmsDistanceFunction::Data {
   std::vector<Dlt> dlts;
-  std::vector<std::vector<TrackSpline>> splines;
   Scene scene;
 };
 
@@ -556,8 +665,15 @@ RmsDistanceFunction::RmsDistanceFunction(const std::vector<CameraData>& cameras,
     return;
   data_->dlts = dlts;
   const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
-  data_->splines = FitCameraSplines(cameras, options.splines, &moving);
-  BuildScene(cameras, data_->dlts, options, moving, data_->splines, &data_->scene);
+  std::vector<std::shared_ptr<const FittedCamera>> fitted;
+  for (const CameraData& c : cameras) {
+    auto fit = std::make_shared<FittedCamera>();
+    for (const Track& t : c.tracks) fit->markers.push_back(t.marker);
+    fit->splines = FitTrackSplines(c, options.splines, &moving);
+    fitted.push_back(std::move(fit));
+  }
+  const CamerasInMemory source(cameras);
+  BuildScene(source, cameras[options.reference], fitted, data_->dlts, options, moving, &data_->scene);
 }
 
 int RmsDistanceFunction::points() const { return static_cast<int>(data_->scene.points.size()); }
@@ -574,15 +690,19 @@ double RmsDistanceFunction::operator()(const std::vector<double>& offsets_s) con
 
 SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
                        const SyncOptions& options) {
+  return FindOffsets(CamerasInMemory(cameras), dlts, options);
+}
+
+SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options) {
   SyncResult result;
   result.tolerance_s = options.tolerance_s;
   std::string error;
-  const int nc = static_cast<int>(cameras.size());
+  const int nc = static_cast<int>(source.size());
   if (!options.IsValid(&error)) {
     result.message = "bad sync options: " + error;
     return result;
   }
-  if (nc < 2 || dlts.size() != cameras.size()) {
+  if (nc < 2 || dlts.size() != source.size()) {
     result.message = "synchronisation needs at least 2 cameras, each with a DLT";
     return result;
   }
@@ -594,9 +714,9 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   const int ref = options.reference;
   for (int c = 0; c < nc; ++c) {
     CameraSync cs;
-    cs.name = cameras[c].name;
+    cs.name = source.Extent(c).name;
     cs.is_reference = c == ref;
-    cs.frame_period_s = MedianFramePeriod(cameras[c]);
+    cs.frame_period_s = source.Extent(c).frame_period_s;
     result.cameras.push_back(cs);
     if (!(cs.frame_period_s > 0.0)) {
       result.message = cs.name + " has fewer than 2 consecutive frames: cannot tell its frame period";
@@ -604,12 +724,29 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
     }
   }
 
-  // Splines for every moving marker's track, indexed by a shared marker
-  // numbering.
-  const std::set<std::string> moving = MovingMarkers(cameras, options.min_motion_px);
-  const auto splines = FitCameraSplines(cameras, options.splines, &moving);
+  // The reference's windows (its whole recording when it is short), and
+  // every other camera over the same times of its own clock: enough to tell
+  // which markers move, and which the cameras share.
+  SyncLoader loader(source, options);
+  const std::vector<TimeInterval> windows = SyncWindows(source.Extent(ref), options);
+  std::vector<std::shared_ptr<const CameraData>> probes(nc);
+  std::vector<const CameraData*> probe_pointers;
+  for (int c = 0; c < nc; ++c) {
+    if (!loader.Load(c, windows, &probes[c], &error)) {
+      result.message = error;
+      return result;
+    }
+    probe_pointers.push_back(probes[c].get());
+  }
+  const std::set<std::string> moving = MovingMarkersOf(probe_pointers, options.min_motion_px);
+  loader.set_moving(moving);
+  std::vector<std::shared_ptr<const FittedCamera>> fitted;
+  for (int c = 0; c < nc; ++c) fitted.push_back(loader.Fit(c, *probes[c]));
   Scene scene;
-  const int static_markers = BuildScene(cameras, dlts, options, moving, splines, &scene);
+  const int static_markers = BuildScene(source, *probes[ref], fitted, dlts, options, moving, &scene);
+  probes.clear();
+  probe_pointers.clear();
+  fitted.clear();
   if (scene.points.empty() && static_markers > 0) {
     // An honest answer, not an error: nothing moved, so no offset can be told.
     result.ok = true;
@@ -627,7 +764,7 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   }
   if (scene.points.empty()) {
     result.message = "no marker is tracked (in runs of at least " + std::to_string(options.splines.min_run_samples) +
-                     " frames) by " + cameras[ref].name + " and another camera";
+                     " frames) by " + result.cameras[ref].name + " and another camera";
     return result;
   }
 
@@ -646,40 +783,88 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
   std::vector<int> pair_cams(2);
   std::vector<std::pair<double, double>> range(nc);
   bool any_ambiguous = false;
+  const CameraData& ref_extent = source.Extent(ref);
   for (int c = 0; c < nc; ++c) {
     if (c == ref) continue;
     CameraSync& cs = result.cameras[c];
+    const CameraData& extent = source.Extent(c);
     // Offsets that keep enough of the recordings overlapping.
-    const double len_ref = cameras[ref].last_time_s - cameras[ref].first_time_s;
-    const double len_c = cameras[c].last_time_s - cameras[c].first_time_s;
+    const double len_ref = ref_extent.last_time_s - ref_extent.first_time_s;
+    const double len_c = extent.last_time_s - extent.first_time_s;
     const double need = options.min_overlap_fraction * std::min(len_ref, len_c);
-    double lo = cameras[ref].first_time_s + need - cameras[c].last_time_s;
-    double hi = cameras[ref].last_time_s - need - cameras[c].first_time_s;
+    double lo = ref_extent.first_time_s + need - extent.last_time_s;
+    double hi = ref_extent.last_time_s - need - extent.first_time_s;
     lo = std::max(lo, -options.max_offset_s);
     hi = std::min(hi, options.max_offset_s);
     range[c] = {lo, hi};
     if (!(lo <= hi)) {
       std::ostringstream os;
-      os << cs.name << " cannot overlap " << cameras[ref].name << " by " << 100 * options.min_overlap_fraction
+      os << cs.name << " cannot overlap " << ref_extent.name << " by " << 100 * options.min_overlap_fraction
          << "% of the shorter recording within the allowed offsets";
       result.message = os.str();
       return result;
     }
-    // 1. Coarse scan, one frame of this camera per step.
+    // 1. Coarse scan, one frame of this camera per step: R^2 summed per
+    // offset over the coarse points, this camera read in parts of
+    // sync_span_s when it is long (each query time counted in the one part
+    // whose core holds it).
     const double step = cs.frame_period_s;
     const int steps = std::max(1, static_cast<int>(std::ceil((hi - lo) / step)));
+    std::vector<double> r2_sum(steps + 1, 0.0);
+    std::vector<int> r2_count(steps + 1, 0);
+    const auto scan = [&](double core_begin, double core_end) {
+      PlanePair planes[2];
+      for (int id : coarse_ids) {
+        const RefPoint& p = scene.points[id];
+        int k_first = 0, k_last = steps;
+        // t = t_ref - o in [core_begin, core_end) for o in (t_ref - core_end, t_ref - core_begin].
+        if (std::isfinite(core_end))
+          k_first = std::max(0, static_cast<int>(std::floor((p.t_ref - core_end - lo) / step)) - 1);
+        if (std::isfinite(core_begin))
+          k_last = std::min(steps, static_cast<int>(std::ceil((p.t_ref - core_begin - lo) / step)) + 1);
+        planes[0] = p.ref_planes;
+        for (int k = k_first; k <= k_last; ++k) {
+          const double o = std::min(hi, lo + k * step);
+          const double t = p.t_ref - o;
+          if (t < core_begin || t >= core_end) continue;
+          if (!scene.Planes(c, p.marker, t, &planes[1])) continue;
+          const double r2 = PointR2(planes);
+          if (std::isnan(r2)) continue;
+          r2_sum[k] += r2;
+          ++r2_count[k];
+        }
+      }
+    };
+    std::shared_ptr<const FittedCamera> fit;
+    if (loader.IsWhole(c)) {
+      if (!loader.LoadFitted(c, {}, &fit, &error)) {
+        result.message = error;
+        return result;
+      }
+      Attach(&scene, c, fit);
+      scan(-kInf, kInf);
+    } else {
+      const double part = options.sync_span_s;
+      for (double begin = extent.first_time_s; begin <= extent.last_time_s; begin += part) {
+        const bool last_part = begin + part > extent.last_time_s;
+        if (!loader.LoadFitted(c, {{begin - kSplineContextS, begin + part + kSplineContextS}}, &fit, &error)) {
+          result.message = error;
+          return result;
+        }
+        Attach(&scene, c, fit);
+        scan(begin == extent.first_time_s ? -kInf : begin, last_part ? kInf : begin + part);
+      }
+    }
     std::vector<double> curve_t, curve_r;
     for (int k = 0; k <= steps; ++k) {
+      if (r2_count[k] == 0) continue;
       const double o = std::min(hi, lo + k * step);
-      int count;
-      const double r2 = PairR2(scene, coarse_ids, c, o, &count);
-      if (std::isnan(r2)) continue;
       curve_t.push_back(o);
-      curve_r.push_back(std::sqrt(r2));
-      cs.curve.emplace_back(o, std::sqrt(r2));
+      curve_r.push_back(std::sqrt(r2_sum[k] / r2_count[k]));
+      cs.curve.emplace_back(o, curve_r.back());
     }
     if (curve_t.empty()) {
-      result.message = "no marker is seen by " + cs.name + " and " + cameras[ref].name + " at any allowed offset";
+      result.message = "no marker is seen by " + cs.name + " and " + ref_extent.name + " at any allowed offset";
       return result;
     }
     // 2. Local minima, lowest first, each refined by its hyperbola.
@@ -692,11 +877,21 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
     std::sort(minima.begin(), minima.end(), [&](int a, int b) { return curve_r[a] < curve_r[b]; });
     if (minima.size() > kMaxCandidates) minima.resize(kMaxCandidates);
     pair_cams = {ref, c};
+    // Around a candidate the slices look up to twice their widest window
+    // away from it.
+    const double slice_margin = 2.0 * options.max_window_frames * step + kSplineContextS;
     struct Refined {
       double t0, sigma;
     };
     std::vector<Refined> refined;
     for (int k : minima) {
+      Mapping at;
+      at.offset_s = curve_t[k];
+      if (!loader.LoadFitted(c, MappedWindows(windows, at, slice_margin), &fit, &error)) {
+        result.message = error;
+        return result;
+      }
+      Attach(&scene, c, fit);
       // On the coarse points: enough to rank the minima.
       const Slice s = FitSlice(scene, maps, pair_cams, c, curve_t[k], options, coarse_ids);
       const double t0 = s.note.empty() ? s.fit.t0_s : curve_t[k];
@@ -730,6 +925,23 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
       cs.note = os.str();
       any_ambiguous = true;
     }
+    // This camera's parts are let go until the final stage.
+    Attach(&scene, c, std::make_shared<FittedCamera>());
+  }
+
+  // Every camera around the reference windows at its offset, for the rest.
+  for (int c = 0; c < nc; ++c) {
+    if (c == ref) continue;
+    double margin = 2.0 * options.max_window_frames * result.cameras[c].frame_period_s + kSplineContextS;
+    // A free rate may move the mapping along the recording (1000 ppm).
+    if (options.free_rate)
+      margin += 1e-3 * std::max(std::abs(ref_extent.first_time_s), std::abs(ref_extent.last_time_s));
+    std::shared_ptr<const FittedCamera> fit;
+    if (!loader.LoadFitted(c, MappedWindows(windows, maps[c], margin), &fit, &error)) {
+      result.message = error;
+      return result;
+    }
+    Attach(&scene, c, fit);
   }
 
   // 3. Joint refinement: three or more cameras, or free rates.
@@ -740,7 +952,6 @@ SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector
       return result;
     }
   }
-
   // 4. Per camera: the hyperbola at the optimum and its bootstrap interval.
   std::vector<int> all_ids(scene.points.size());
   for (size_t i = 0; i < all_ids.size(); ++i) all_ids[i] = static_cast<int>(i);

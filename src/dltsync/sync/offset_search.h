@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
 #include "dltsync/core/sync_types.h"
@@ -64,6 +65,16 @@ struct SyncOptions {
   // camera are static (a calibration object) and left out of R, px.
   double min_motion_px = 2.0;
   TrackSplineOptions splines;
+  // Long recordings: the sync looks at sync_span_s of the reference's
+  // recording at most, so that its memory does not grow with the length. A
+  // reference up to that long is used whole; a longer one through
+  // sync_windows windows of sync_span_s / sync_windows each, spread evenly
+  // over it. The other cameras are read around those windows, and for the
+  // coarse scan (which must look at every allowed offset) in parts of
+  // sync_span_s, one at a time. A camera up to sync_span_s long is read once,
+  // whole.
+  double sync_span_s = 60.0;
+  int sync_windows = 6;
 
   bool IsValid(std::string* error) const;
 };
@@ -72,6 +83,12 @@ struct SyncOptions {
 // Never throws for bad data: result.ok = false and result.message say why.
 SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
                        const SyncOptions& options);
+// The same, reading the cameras from `source` (core/camera_source.h) as
+// each stage needs them: a recording spooled to disk is never whole in
+// memory.
+SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options);
+// The reference times the sync uses (see SyncOptions::sync_span_s).
+std::vector<TimeInterval> SyncWindows(const CameraData& reference, const SyncOptions& options);
 
 // R (eq. 5) as a function of the offsets (every rate 1): the RMS over the
 // reference points of their RMS plane distance, the objective FindOffsets
@@ -92,6 +109,8 @@ class RmsDistanceFunction {
 // The per-camera splines that FindOffsets fits: splines[c] holds one
 // TrackSpline per track of cameras[c], same order; with `only`, the tracks of
 // other markers are left empty (not fitted).
+std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSplineOptions& options,
+                                         const std::set<std::string>* only = nullptr);
 std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
                                                        const TrackSplineOptions& options,
                                                        const std::set<std::string>* only = nullptr);
