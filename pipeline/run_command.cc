@@ -17,11 +17,13 @@
 
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/io/c3d.h"
+#include "dltsync/io/digitised_spool.h"
 #include "dltsync/io/dlt_csv.h"
 #include "dltsync/io/html_report.h"
 #include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/points_csv.h"
 #include "dltsync/io/report_json.h"
+#include "dltsync/io/trajectory_spool.h"
 #include "dltsync/io/uv_csv.h"
 #include "dltsync/sync/drift.h"
 #include "dltsync/sync/offset_search.h"
@@ -89,13 +91,12 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
 }
 
 struct Digitised {
-  std::vector<CameraData> cameras;
-  // What digitising saw (warnings, decoding); the rows are not kept here:
-  // they went into cameras and, as CSV, into uv_csv.
+  // Every camera's digitised CSV, spooled to disk as it is found and read
+  // back by time by the stages (memory does not grow with the recording):
+  // written out as cam*_uv.csv once the run succeeds.
+  DigitisedSpool cameras;
+  // What digitising saw (warnings, decoding); the rows are not kept here.
   std::vector<DetectResult> detections;
-  // Each camera's digitised CSV, spooled to disk as it was found (memory
-  // stays with what the cameras hold): written out once the run succeeds.
-  std::vector<std::unique_ptr<SpoolFile>> uv_csv;
 };
 
 bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Digitised* out, std::string* error) {
@@ -127,12 +128,9 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
     return false;
   }
   out->detections.assign(n, {});
-  std::vector<CameraDataBuilder> builders(n);
-  out->uv_csv.clear();
-  for (size_t i = 0; i < n; ++i) {
-    out->uv_csv.push_back(std::make_unique<SpoolFile>());
-    if (!out->uv_csv[i]->Open(error) || !out->uv_csv[i]->Write(DetectionsCsvHeader(), error)) return false;
-  }
+  std::vector<std::string> names;
+  for (size_t i = 0; i < n; ++i) names.push_back("cam" + std::to_string(i + 1));
+  if (!out->cameras.Open(names, DetectionsCsvHeader(), error)) return false;
   std::vector<std::string> errors(n);
   std::vector<char> ok(n, 0);
   std::vector<std::atomic<int>> done(n);
@@ -143,8 +141,7 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
       ok[i] = DetectVideo(
           videos[i], video, tags, [&, i](int f) { done[i] = f; }, &out->detections[i], &errors[i], nullptr, "",
           [&, i](const DetectResult& r, size_t first, std::string* e) {
-            for (size_t k = first; k < r.rows.size(); ++k) builders[i].Add(r.rows[k]);
-            return out->uv_csv[i]->Write(FormatDetectionLines(r, first), e);
+            return out->cameras.Append(i, r.rows, first, FormatDetectionLines(r, first), e);
           },
           blobs.empty() ? nullptr : &blobs[i]);
   };
@@ -167,13 +164,10 @@ bool DigitiseAll(const RunArgs& args, const std::vector<std::string>& videos, Di
     }
     for (const std::string& w : out->detections[i].warnings)
       std::cerr << "warning: " << videos[i] << ": " << w << "\n";
-    CameraData cam;
-    DigitisedIssues issues;
-    if (!builders[i].Finish("cam" + std::to_string(i + 1), &cam, &issues, error)) {
+    if (!out->cameras.Finish(i, error)) {
       *error = videos[i] + ": " + *error;
       return false;
     }
-    out->cameras.push_back(std::move(cam));
   }
   return true;
 }
@@ -218,8 +212,9 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
     if (!LoadDlts(args.dlt_path, cameras.size(), &s->calibration.dlts, error, heights)) return false;
   } else {
     // The object's points must be what the videos show.
-    for (const CameraData& cam : cameras) {
+    for (size_t c = 0; c < cameras.size(); ++c) {
       if (!args.calib_videos.empty()) break;  // checked by the calibration itself
+      const CameraData& cam = cameras.Extent(c);
       int seen = 0;
       for (const auto& p : s->object.points) seen += cam.Find(p.name) != nullptr;
       if (seen == 0) {
@@ -270,8 +265,10 @@ void PrintSummary(const Synchronised& s) {
 }
 
 // What report.html shows beyond report.json.
-nlohmann::json HtmlData(const Synchronised& s, const nlohmann::json& report,
-                        const std::vector<TrajectorySample>& points, const std::map<std::string, std::string>& labels) {
+// Two passes over the 3D samples, which may be spooled: the per-marker
+// figures, then the points plotted.
+bool HtmlData(const Synchronised& s, const nlohmann::json& report, const TrajectorySequence& points,
+              const std::map<std::string, std::string>& labels, nlohmann::json* out, std::string* error) {
   nlohmann::json data = {{"report", report}, {"units", s.object.units}};
   nlohmann::json calibration = nlohmann::json::array();
   for (size_t c = 0; c < s.calibration.per_camera.size(); ++c) {
@@ -285,7 +282,7 @@ nlohmann::json HtmlData(const Synchronised& s, const nlohmann::json& report,
         models.push_back({{"parameters", m.parameters},
                           {"rms_reprojection_px", m.calibration.rms_reprojection_px},
                           {"rms_held_out_px", m.rms_held_out_px}});
-    calibration.push_back({{"camera", s.digitised.cameras[c].name},
+    calibration.push_back({{"camera", s.digitised.cameras.Extent(c).name},
                            {"parameters", s.calibration.dlts[c].parameter_count()},
                            {"recommended", s.calibration.recommended[c]},
                            {"models", models},
@@ -293,22 +290,31 @@ nlohmann::json HtmlData(const Synchronised& s, const nlohmann::json& report,
   }
   data["calibration"] = calibration;
   std::map<std::string, std::pair<double, int>> per_marker;
-  for (const TrajectorySample& p : points) {
-    auto& [sum_sq, n] = per_marker[p.marker];
-    sum_sq += p.rms_distance * p.rms_distance;
-    ++n;
-  }
+  if (!points.ForEach(
+          [&](const TrajectorySample& p) {
+            auto& [sum_sq, n] = per_marker[p.marker];
+            sum_sq += p.rms_distance * p.rms_distance;
+            ++n;
+            return true;
+          },
+          error))
+    return false;
   // The plots show at most kMaxPlotted points per marker (every k-th): a
   // plot cannot show more, and a long recording would otherwise make the
   // report (and run's memory) grow with its length.
   constexpr int kMaxPlotted = 2000;
   std::map<std::string, int> seen;
   nlohmann::json trajectories = nlohmann::json::object();
-  for (const TrajectorySample& p : points) {
-    const int stride = (per_marker[p.marker].second + kMaxPlotted - 1) / kMaxPlotted;
-    if (seen[p.marker]++ % stride != 0) continue;
-    trajectories[p.marker].push_back({p.time_s, p.point_in_world.x(), p.point_in_world.y(), p.point_in_world.z()});
-  }
+  if (!points.ForEach(
+          [&](const TrajectorySample& p) {
+            const int stride = (per_marker[p.marker].second + kMaxPlotted - 1) / kMaxPlotted;
+            if (seen[p.marker]++ % stride == 0)
+              trajectories[p.marker].push_back(
+                  {p.time_s, p.point_in_world.x(), p.point_in_world.y(), p.point_in_world.z()});
+            return true;
+          },
+          error))
+    return false;
   nlohmann::json markers = nlohmann::json::array();
   for (const auto& [m, acc] : per_marker) {
     const auto label = labels.find(m);
@@ -319,7 +325,8 @@ nlohmann::json HtmlData(const Synchronised& s, const nlohmann::json& report,
   }
   data["markers"] = markers;
   data["trajectories"] = trajectories;
-  return data;
+  *out = std::move(data);
+  return true;
 }
 
 int RunRun(const RunArgs& args) {
@@ -376,26 +383,41 @@ int RunRun(const RunArgs& args) {
     return write_with(name, [&](AtomicFileWriter* file, std::string* e) { return file->Write(content, e); });
   };
   // The digitised CSVs first, from their spools.
-  for (size_t c = 0; c < cameras.size(); ++c) {
-    SpoolFile* spool = s.digitised.uv_csv[c].get();
+  for (size_t c = 0; c < cameras.size(); ++c)
     if (!write_with("cam" + std::to_string(c + 1) + "_uv.csv",
-                    [spool](AtomicFileWriter* file, std::string* e) { return spool->CopyTo(file, e); }))
+                    [&, c](AtomicFileWriter* file, std::string* e) { return cameras.CopyTo(c, file, e); }))
       return 1;
-    s.digitised.uv_csv[c].reset();
-  }
+  // The 3D points, window by window of the reference, to a spool (or, to
+  // fill gaps or smooth, which work on whole trajectories, into memory).
   std::vector<ClockMapping> mappings;
   for (const CameraSync& c : s.sync.cameras) mappings.push_back({c.offset_s, c.rate});
-  auto points = ReconstructTrajectories(cameras, s.options.splines, s.calibration.dlts, mappings, s.sync.reference);
-  if (args.fill_gaps > 0 || args.smooth) {
-    std::set<double> times;
-    for (const Track& t : cameras[s.sync.reference].tracks)
-      for (const TrackSample& x : t.samples) times.insert(x.time_s);
-    points = FillAndSmooth(points, std::vector<double>(times.begin(), times.end()), args.fill_gaps, args.smooth);
+  const bool whole_trajectories = args.fill_gaps > 0 || args.smooth;
+  TrajectorySpool spooled;
+  std::vector<TrajectorySample> in_memory;
+  const bool reconstructed =
+      (whole_trajectories || spooled.Open(&error)) &&
+      ReconstructTrajectories(
+          cameras, s.options.splines, s.calibration.dlts, mappings, s.sync.reference, s.options.sync_span_s,
+          [&](std::vector<TrajectorySample>&& window, std::string* e) {
+            if (!whole_trajectories) return spooled.Append(window, e);
+            in_memory.insert(in_memory.end(), window.begin(), window.end());
+            return true;
+          },
+          &error);
+  if (!reconstructed) {
+    std::cerr << "dltsync run: reconstruction: " << error << "\n";
+    for (const auto& p : written) fs::remove(p, ec);
+    if (created) fs::remove_all(dir, ec);
+    return 1;
   }
+  if (whole_trajectories)
+    in_memory = FillAndSmooth(in_memory, cameras.FrameTimes(s.sync.reference), args.fill_gaps, args.smooth);
+  const TrajectoriesInMemory filled(in_memory);
+  const TrajectorySequence& points = whole_trajectories ? static_cast<const TrajectorySequence&>(filled) : spooled;
   Provenance provenance{g_command_line, args.videos, OptionsUsed(*args.app)};
   provenance.inputs.push_back(args.object_path);
   const std::string report_json = FormatReportJson(s.sync, provenance);
-  const double rate_hz = 1.0 / cameras[s.sync.reference].frame_period_s;
+  const double rate_hz = 1.0 / cameras.Extent(s.sync.reference).frame_period_s;
   if (!write("dlt.csv", FormatDltCsv(s.calibration.dlts)) || !write("report.json", report_json) ||
       !write_with("points3d.csv", [&](AtomicFileWriter* f, std::string* e) { return WritePointsCsv(points, to(f), e); }) ||
       !write_with("points3d.trc",
@@ -406,7 +428,11 @@ int RunRun(const RunArgs& args) {
                   [&](AtomicFileWriter* f, std::string* e) {
                     return WriteC3d(points, rate_hz, s.object.units, labels, to(f), e);
                   }) ||
-      !write("report.html", FormatHtmlReport(HtmlData(s, nlohmann::json::parse(report_json), points, labels))))
+      !write_with("report.html", [&](AtomicFileWriter* f, std::string* e) {
+        nlohmann::json data;
+        return HtmlData(s, nlohmann::json::parse(report_json), points, labels, &data, e) &&
+               f->Write(FormatHtmlReport(data), e);
+      }))
     return 1;
   unfinished.Release();
   PrintSummary(s);
@@ -430,11 +456,22 @@ int RunCheckGenlock(const RunArgs& args) {
   GenlockVerdict verdict = s.sync.genlock;
   std::string reason = s.sync.reason;
   // Drift and dropped fields: the offset in windows along the recording.
-  const auto& ref = s.digitised.cameras[s.sync.reference];
+  const CameraData& ref = s.digitised.cameras.Extent(s.sync.reference);
   const int windows = (ref.last_time_s - ref.first_time_s) >= 3 * kMinWindowS ? 3 : 0;
   std::string drift;
   if (windows > 0) {
-    const DriftReport d = OffsetsInWindows(s.digitised.cameras, s.calibration.dlts, s.sync, s.options, windows);
+    // The drift check reads every camera whole (its memory grows with the
+    // recording, unlike run's).
+    std::vector<CameraData> cameras;
+    for (size_t c = 0; c < s.digitised.cameras.size(); ++c) {
+      std::shared_ptr<const CameraData> whole;
+      if (!s.digitised.cameras.LoadWhole(c, &whole, &error)) {
+        std::cerr << "dltsync check-genlock: " << error << "\n";
+        return 1;
+      }
+      cameras.push_back(*whole);
+    }
+    const DriftReport d = OffsetsInWindows(cameras, s.calibration.dlts, s.sync, s.options, windows);
     drift = d.summary;
     if (d.moves && verdict == GenlockVerdict::kGenlocked) {
       verdict = GenlockVerdict::kNotGenlocked;

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <set>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "dltsync/io/interrupt_cleanup.h"
@@ -225,16 +227,44 @@ std::string FormatDetections(const DetectResult& r) { return DetectionsCsvHeader
 
 bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraData>& cameras, int first, int last,
                       int parameters, CalibrationResult* result, std::string* error) {
+  return CalibrateCameras(object, CamerasInMemory(cameras), first, last, parameters, result, error);
+}
+
+bool CalibrateCameras(const CalibrationObject& object, const CameraSource& cameras, int first, int last,
+                      int parameters, CalibrationResult* result, std::string* error) {
   *result = CalibrationResult{};
-  for (const CameraData& cam : cameras) {
+  // The object's tracks are read a few at a time, at most about this many
+  // samples at once, so that a long recording is not whole in memory.
+  constexpr size_t kMaxSamplesLoaded = 1 << 20;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    const CameraData& cam = cameras.Extent(c);
+    const double frames = std::max(1.0, (cam.last_time_s - cam.first_time_s) / std::max(cam.frame_period_s, 1e-9));
+    const size_t per_load = std::max<size_t>(1, static_cast<size_t>(kMaxSamplesLoaded / frames));
+    std::map<std::string, Eigen::Vector2d> medians;
+    std::set<std::string> group;
+    const auto measure = [&]() {
+      std::shared_ptr<const CameraData> data;
+      if (!cameras.Load(c, {{-kInf, kInf}}, &group, &data, error)) return false;
+      for (const Track& t : data->tracks) {
+        std::vector<double> u, v;
+        for (const auto& s : t.samples)
+          if (s.frame >= first && s.frame <= last) u.push_back(s.u_px), v.push_back(s.v_px);
+        if (!u.empty()) medians[t.marker] = {Median(u), Median(v)};
+      }
+      group.clear();
+      return true;
+    };
+    for (const auto& p : object.points) {
+      if (cam.Find(p.name) == nullptr) continue;
+      group.insert(p.name);
+      if (group.size() >= per_load && !measure()) return false;
+    }
+    if (!group.empty() && !measure()) return false;
     std::vector<ControlPointObservation> points;
     for (const auto& p : object.points) {
-      const Track* t = cam.Find(p.name);
-      if (t == nullptr) continue;
-      std::vector<double> u, v;
-      for (const auto& s : t->samples)
-        if (s.frame >= first && s.frame <= last) u.push_back(s.u_px), v.push_back(s.v_px);
-      if (!u.empty()) points.push_back({p.name, p.xyz, {Median(u), Median(v)}});
+      const auto m = medians.find(p.name);
+      if (m != medians.end()) points.push_back({p.name, p.xyz, m->second});
     }
     if (points.empty()) {
       *error = cam.name + ": none of the object's " + std::to_string(object.points.size()) + " points (" +

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/core/digitised.h"
 #include "dltsync/detect/blob_tracker.h"
 #include "dltsync/detect/charuco_detector.h"
@@ -70,6 +71,9 @@ struct CalibrationResult {
   DltErrorReport dlt_error;
 };
 bool CalibrateCameras(const CalibrationObject& object, const std::vector<CameraData>& cameras, int first, int last,
+                      int parameters, CalibrationResult* result, std::string* error);
+// The same, the object's tracks read from `cameras` a few at a time.
+bool CalibrateCameras(const CalibrationObject& object, const CameraSource& cameras, int first, int last,
                       int parameters, CalibrationResult* result, std::string* error);
 // Per camera: the points, each model's reprojection and held-out RMS, the
 // one recommended and the one used; then the DLT error.

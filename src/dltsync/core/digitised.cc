@@ -13,21 +13,8 @@ const Track* CameraData::Find(const std::string& marker) const {
   return (it != tracks.end() && it->marker == marker) ? &*it : nullptr;
 }
 
-void CameraDataBuilder::Add(int frame, double time_s, const std::string& marker, double u_px, double v_px) {
-  if (frame_times_.empty() || frame_times_.back().first != frame || frame_times_.back().second != time_s)
-    frame_times_.emplace_back(frame, time_s);
-  tracks_[marker].push_back({frame, time_s, u_px, v_px});
-}
-
-bool CameraDataBuilder::Finish(const std::string& name, CameraData* camera, DigitisedIssues* issues,
-                               std::string* error) {
-  *camera = CameraData{};
-  *issues = DigitisedIssues{};
-  camera->name = name;
-  std::vector<std::pair<int, double>> frames = std::move(frame_times_);
-  std::map<std::string, std::vector<TrackSample>> tracks = std::move(tracks_);
-  frame_times_.clear();
-  tracks_.clear();
+bool FrameExtent(const std::string& name, std::vector<std::pair<int, double>> frames, CameraData* camera,
+                 DigitisedIssues* issues, std::string* error) {
   if (frames.empty()) {
     *error = name + ": no digitised rows";
     return false;
@@ -69,6 +56,25 @@ bool CameraDataBuilder::Finish(const std::string& name, CameraData* camera, Digi
     std::nth_element(steps_s.begin(), steps_s.begin() + steps_s.size() / 2, steps_s.end());
     camera->frame_period_s = steps_s[steps_s.size() / 2];
   }
+  return true;
+}
+
+void CameraDataBuilder::Add(int frame, double time_s, const std::string& marker, double u_px, double v_px) {
+  if (frame_times_.empty() || frame_times_.back().first != frame || frame_times_.back().second != time_s)
+    frame_times_.emplace_back(frame, time_s);
+  tracks_[marker].push_back({frame, time_s, u_px, v_px});
+}
+
+bool CameraDataBuilder::Finish(const std::string& name, CameraData* camera, DigitisedIssues* issues,
+                               std::string* error) {
+  *camera = CameraData{};
+  *issues = DigitisedIssues{};
+  camera->name = name;
+  std::vector<std::pair<int, double>> frames = std::move(frame_times_);
+  std::map<std::string, std::vector<TrackSample>> tracks = std::move(tracks_);
+  frame_times_.clear();
+  tracks_.clear();
+  if (!FrameExtent(name, std::move(frames), camera, issues, error)) return false;
   // Each track in frame order; a marker with several rows in one frame is
   // left out of that frame.
   for (auto& [marker, samples] : tracks) {

@@ -69,6 +69,14 @@ class CameraDataBuilder {
   std::vector<std::pair<int, double>> frame_times_;
 };
 
+// The recording's extent from its frames' (index, time) pairs, in any order,
+// a frame possibly more than once: camera->first_time_s, last_time_s and
+// frame_period_s (the median step between consecutive frame indices). False
+// (with *error) when there are none, when one frame has two times, or when
+// times do not increase with the frame index (listed in *issues).
+bool FrameExtent(const std::string& name, std::vector<std::pair<int, double>> frames, CameraData* camera,
+                 DigitisedIssues* issues, std::string* error);
+
 // Groups rows into per-marker tracks. Rows may come in any order. Returns
 // false (with *error set) only when the rows are empty or the times are not
 // increasing with frame index; duplicates are dropped and listed in *issues.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,5 +33,43 @@ inline std::vector<const TrajectorySample*> InTimeOrder(const std::vector<Trajec
   if (!std::is_sorted(order.begin(), order.end(), before)) std::stable_sort(order.begin(), order.end(), before);
   return order;
 }
+
+// 3D samples that a writer goes through, once or more, in (time, marker)
+// order, with what file headers need before them: in memory
+// (TrajectoriesInMemory) or spooled to disk (io/trajectory_spool.h).
+class TrajectorySequence {
+ public:
+  virtual ~TrajectorySequence() = default;
+  virtual const std::vector<std::string>& markers() const = 0;  // every marker with a sample, sorted
+  virtual size_t frames() const = 0;                             // distinct times
+  virtual size_t size() const = 0;                               // samples
+  virtual bool any_filled() const = 0;
+  // visit(sample) for each sample in order; false as soon as visit returns
+  // false or the samples cannot be read (*error set by whichever failed).
+  virtual bool ForEach(const std::function<bool(const TrajectorySample&)>& visit, std::string* error) const = 0;
+};
+
+// Samples in memory (which must outlive it), in time order (InTimeOrder).
+class TrajectoriesInMemory final : public TrajectorySequence {
+ public:
+  explicit TrajectoriesInMemory(const std::vector<TrajectorySample>& samples);
+  const std::vector<std::string>& markers() const override { return markers_; }
+  size_t frames() const override { return frames_; }
+  size_t size() const override { return order_.size(); }
+  bool any_filled() const override { return any_filled_; }
+  bool ForEach(const std::function<bool(const TrajectorySample&)>& visit, std::string* error) const override;
+
+ private:
+  std::vector<const TrajectorySample*> order_;
+  std::vector<std::string> markers_;
+  size_t frames_ = 0;
+  bool any_filled_ = false;
+};
+
+// The sequence frame by frame: visit(time, row), where row[i] is the sample
+// of markers()[i] at that time or nullptr (a second sample of one marker at
+// one time is passed over).
+using FrameVisitor = std::function<bool(double time_s, const std::vector<const TrajectorySample*>& row)>;
+bool ForEachFrame(const TrajectorySequence& samples, const FrameVisitor& visit, std::string* error);
 
 }  // namespace dltsync

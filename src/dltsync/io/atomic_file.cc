@@ -109,6 +109,21 @@ bool SpoolFile::Write(const std::string& text, std::string* error) {
       return false;
     }
     written += static_cast<size_t>(n);
+    size_ += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+bool SpoolFile::ReadAt(size_t offset, size_t size, std::string* out, std::string* error) const {
+  out->resize(size);
+  for (size_t done = 0; done < size;) {
+    const ssize_t n = ::pread(fd_, out->data() + done, size - done, static_cast<off_t>(offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      *error = std::string("cannot read a temporary file (") + (n < 0 ? std::strerror(errno) : "it is shorter") + ")";
+      return false;
+    }
+    done += static_cast<size_t>(n);
   }
   return true;
 }

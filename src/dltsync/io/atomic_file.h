@@ -49,9 +49,13 @@ class SpoolFile {
   bool Write(const std::string& text, std::string* error);
   // Appends everything written so far to out.
   bool CopyTo(AtomicFileWriter* out, std::string* error);
+  // Bytes [offset, offset + size) of what was written, in *out.
+  bool ReadAt(size_t offset, size_t size, std::string* out, std::string* error) const;
+  size_t size() const { return size_; }
 
  private:
   int fd_ = -1;
+  size_t size_ = 0;
 };
 
 }  // namespace dltsync

@@ -95,11 +95,12 @@ class Parameters {
 
 bool WriteC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
               const std::map<std::string, std::string>& labels, const TextSink& sink, std::string* error) {
-  std::set<std::string> names;
-  std::set<double> times;
-  for (const auto& s : samples) names.insert(s.marker), times.insert(s.time_s);
-  const std::vector<std::string> markers(names.begin(), names.end());
-  const std::vector<double> frame_times(times.begin(), times.end());
+  return WriteC3d(TrajectoriesInMemory(samples), frame_rate_hz, units, labels, sink, error);
+}
+
+bool WriteC3d(const TrajectorySequence& samples, double frame_rate_hz, const std::string& units,
+              const std::map<std::string, std::string>& labels, const TextSink& sink, std::string* error) {
+  const std::vector<std::string>& markers = samples.markers();
   std::vector<std::string> point_labels;
   size_t label_width = 1;
   for (const auto& m : markers) {
@@ -107,7 +108,7 @@ bool WriteC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz
     point_labels.push_back(it == labels.end() ? m : it->second);
     label_width = std::max(label_width, point_labels.back().size());
   }
-  const size_t frames = frame_times.size();
+  const size_t frames = samples.frames();
   const auto points = static_cast<std::int16_t>(markers.size());
 
   // The parameter section first: its length sets where the data starts.
@@ -161,30 +162,32 @@ bool WriteC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz
 
   // The samples in (time, marker) order, one frame after another: each
   // frame's points where they are, missing ones with residual -1.
-  const std::vector<const TrajectorySample*> ordered = InTimeOrder(samples);
   size_t written = 0;  // bytes handed to the sink
-  size_t next = 0;
-  for (size_t f = 0; f < frames; ++f)
-    for (const auto& m : markers) {
-      if (next < ordered.size() && ordered[next]->time_s == frame_times[f] && ordered[next]->marker == m) {
-        const auto& p = ordered[next++]->point_in_world;
-        // A second sample of the same marker and time (none from dltsync's
-        // reconstruction) is passed over.
-        while (next < ordered.size() && ordered[next]->time_s == frame_times[f] && ordered[next]->marker == m) ++next;
-        AppendF32(&out, static_cast<float>(p.x()));
-        AppendF32(&out, static_cast<float>(p.y()));
-        AppendF32(&out, static_cast<float>(p.z()));
-        AppendF32(&out, 0.0f);
-      } else {
-        for (int k = 0; k < 3; ++k) AppendF32(&out, 0.0f);
-        AppendF32(&out, -1.0f);
-      }
-      if (out.size() >= kTextPieceBytes) {
-        if (!sink(out, error)) return false;
-        written += out.size();
-        out.clear();
-      }
-    }
+  bool sink_failed = false;
+  const bool ok = ForEachFrame(
+      samples,
+      [&](double, const std::vector<const TrajectorySample*>& row) {
+        for (const TrajectorySample* s : row) {
+          if (s != nullptr) {
+            const auto& p = s->point_in_world;
+            AppendF32(&out, static_cast<float>(p.x()));
+            AppendF32(&out, static_cast<float>(p.y()));
+            AppendF32(&out, static_cast<float>(p.z()));
+            AppendF32(&out, 0.0f);
+          } else {
+            for (int k = 0; k < 3; ++k) AppendF32(&out, 0.0f);
+            AppendF32(&out, -1.0f);
+          }
+        }
+        if (out.size() >= kTextPieceBytes) {
+          if (!sink(out, error)) return !(sink_failed = true);
+          written += out.size();
+          out.clear();
+        }
+        return true;
+      },
+      error);
+  if (!ok || sink_failed) return false;
   // Zeros to the end of the last 512-byte block.
   out.resize(out.size() + (kBlock - (written + out.size()) % kBlock) % kBlock, '\0');
   return sink(out, error);

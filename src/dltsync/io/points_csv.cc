@@ -10,29 +10,37 @@
 
 namespace dltsync {
 
-bool WritePointsCsv(const std::vector<TrajectorySample>& samples, const TextSink& sink, std::string* error) {
+bool WritePointsCsv(const TrajectorySequence& samples, const TextSink& sink, std::string* error) {
   // A filled column only when gaps were filled: the interface's six columns otherwise.
-  const bool any_filled = std::any_of(samples.begin(), samples.end(), [](const auto& s) { return s.filled; });
+  const bool any_filled = samples.any_filled();
   std::string out = any_filled ? "time_s,marker,x,y,z,rms_distance,filled\n" : "time_s,marker,x,y,z,rms_distance\n";
   char buffer[160];
-  for (const auto& s : samples) {
-    std::snprintf(buffer, sizeof buffer, "%.9f,", s.time_s);
-    out += buffer;
-    out += s.marker;
-    std::snprintf(buffer, sizeof buffer, ",%.6f,%.6f,%.6f,", s.point_in_world.x(), s.point_in_world.y(),
-                  s.point_in_world.z());
-    out += buffer;
-    if (std::isfinite(s.rms_distance)) {
-      std::snprintf(buffer, sizeof buffer, "%.6f", s.rms_distance);
-      out += buffer;
-    }
-    out += any_filled ? (s.filled ? ",1\n" : ",0\n") : "\n";
-    if (out.size() >= kTextPieceBytes) {
-      if (!sink(out, error)) return false;
-      out.clear();
-    }
-  }
-  return sink(out, error);
+  bool sink_failed = false;
+  const bool ok = samples.ForEach(
+      [&](const TrajectorySample& s) {
+        std::snprintf(buffer, sizeof buffer, "%.9f,", s.time_s);
+        out += buffer;
+        out += s.marker;
+        std::snprintf(buffer, sizeof buffer, ",%.6f,%.6f,%.6f,", s.point_in_world.x(), s.point_in_world.y(),
+                      s.point_in_world.z());
+        out += buffer;
+        if (std::isfinite(s.rms_distance)) {
+          std::snprintf(buffer, sizeof buffer, "%.6f", s.rms_distance);
+          out += buffer;
+        }
+        out += any_filled ? (s.filled ? ",1\n" : ",0\n") : "\n";
+        if (out.size() >= kTextPieceBytes) {
+          if (!sink(out, error)) return !(sink_failed = true);
+          out.clear();
+        }
+        return true;
+      },
+      error);
+  return ok && !sink_failed && sink(out, error);
+}
+
+bool WritePointsCsv(const std::vector<TrajectorySample>& samples, const TextSink& sink, std::string* error) {
+  return WritePointsCsv(TrajectoriesInMemory(samples), sink, error);
 }
 
 std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
@@ -42,16 +50,11 @@ std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
   return text;
 }
 
-bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std::string& units,
               const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
               std::string* error) {
-  std::set<std::string> marker_set;
-  for (const auto& s : samples) marker_set.insert(s.marker);
-  const std::vector<std::string> markers(marker_set.begin(), marker_set.end());
-  // The samples frame by frame, in (time, marker) order.
-  const std::vector<const TrajectorySample*> ordered = InTimeOrder(samples);
-  size_t frames = 0;
-  for (size_t i = 0; i < ordered.size(); ++i) frames += i == 0 || ordered[i]->time_s != ordered[i - 1]->time_s;
+  const std::vector<std::string>& markers = samples.markers();
+  const size_t frames = samples.frames();
   std::string out;
   char buffer[256];
   out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
@@ -71,28 +74,36 @@ bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz
   }
   out += "\n\n";
   int frame = 1;
-  for (size_t next = 0; next < ordered.size();) {
-    const double time = ordered[next]->time_s;
-    std::snprintf(buffer, sizeof buffer, "%d\t%.6f", frame++, time);
-    out += buffer;
-    for (const auto& m : markers) {
-      if (next < ordered.size() && ordered[next]->time_s == time && ordered[next]->marker == m) {
-        const auto& p = ordered[next++]->point_in_world;
-        std::snprintf(buffer, sizeof buffer, "\t%.6f\t%.6f\t%.6f", p.x(), p.y(), p.z());
+  bool sink_failed = false;
+  const bool ok = ForEachFrame(
+      samples,
+      [&](double time, const std::vector<const TrajectorySample*>& row) {
+        std::snprintf(buffer, sizeof buffer, "%d\t%.6f", frame++, time);
         out += buffer;
-        // A second sample of the same marker and time is passed over.
-        while (next < ordered.size() && ordered[next]->time_s == time && ordered[next]->marker == m) ++next;
-      } else {
-        out += "\t\t\t";
-      }
-    }
-    out += "\n";
-    if (out.size() >= kTextPieceBytes) {
-      if (!sink(out, error)) return false;
-      out.clear();
-    }
-  }
-  return sink(out, error);
+        for (const TrajectorySample* s : row) {
+          if (s != nullptr) {
+            const auto& p = s->point_in_world;
+            std::snprintf(buffer, sizeof buffer, "\t%.6f\t%.6f\t%.6f", p.x(), p.y(), p.z());
+            out += buffer;
+          } else {
+            out += "\t\t\t";
+          }
+        }
+        out += "\n";
+        if (out.size() >= kTextPieceBytes) {
+          if (!sink(out, error)) return !(sink_failed = true);
+          out.clear();
+        }
+        return true;
+      },
+      error);
+  return ok && !sink_failed && sink(out, error);
+}
+
+bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
+              const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
+              std::string* error) {
+  return WriteTrc(TrajectoriesInMemory(samples), frame_rate_hz, units, file_name, labels, sink, error);
 }
 
 std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,

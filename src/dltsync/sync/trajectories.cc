@@ -12,17 +12,20 @@
 
 namespace dltsync {
 
-std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraData>& cameras,
-                                                      const TrackSplineOptions& spline_options,
-                                                      const std::vector<Dlt>& dlts,
-                                                      const std::vector<ClockMapping>& mappings, int reference) {
+namespace {
+
+// ReconstructTrajectories at the reference samples with time in [from_s, to_s).
+std::vector<TrajectorySample> Reconstruct(const std::vector<const CameraData*>& cameras,
+                                          const TrackSplineOptions& spline_options, const std::vector<Dlt>& dlts,
+                                          const std::vector<ClockMapping>& mappings, int reference, double from_s,
+                                          double to_s) {
   std::vector<TrajectorySample> out;
   // marker -> (camera, its track)
   std::map<std::string, std::vector<std::pair<int, const Track*>>> by_marker;
   for (size_t c = 0; c < cameras.size(); ++c)
-    for (const Track& t : cameras[c].tracks) by_marker[t.marker].emplace_back(static_cast<int>(c), &t);
+    for (const Track& t : cameras[c]->tracks) by_marker[t.marker].emplace_back(static_cast<int>(c), &t);
   std::vector<CameraObservation> obs;
-  for (const Track& track : cameras[reference].tracks) {
+  for (const Track& track : cameras[reference]->tracks) {
     const auto& tracks = by_marker[track.marker];
     if (tracks.size() < 2) continue;
     // This marker's splines only, one thread per camera, let go before the
@@ -36,6 +39,7 @@ std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraDa
       for (auto& f : fits) f.join();
     }
     for (const TrackSample& s : track.samples) {
+      if (s.time_s < from_s || s.time_s >= to_s) continue;
       obs.clear();
       for (size_t i = 0; i < tracks.size(); ++i) {
         const int c = tracks[i].first;
@@ -53,6 +57,48 @@ std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraDa
     return a.time_s != b.time_s ? a.time_s < b.time_s : a.marker < b.marker;
   });
   return out;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Samples read beyond each end of a window, so that the splines there are
+// those of the whole tracks, s.
+constexpr double kSplineContextS = 1.0;
+
+}  // namespace
+
+std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraData>& cameras,
+                                                      const TrackSplineOptions& spline_options,
+                                                      const std::vector<Dlt>& dlts,
+                                                      const std::vector<ClockMapping>& mappings, int reference) {
+  std::vector<const CameraData*> pointers;
+  for (const CameraData& c : cameras) pointers.push_back(&c);
+  return Reconstruct(pointers, spline_options, dlts, mappings, reference, -kInf, kInf);
+}
+
+bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptions& spline_options,
+                             const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& mappings, int reference,
+                             double window_s, const TrajectorySink& sink, std::string* error) {
+  const CameraData& ref = cameras.Extent(reference);
+  const double length = ref.last_time_s - ref.first_time_s;
+  const int windows = length <= window_s ? 1 : static_cast<int>(std::ceil(length / window_s));
+  for (int w = 0; w < windows; ++w) {
+    const double from = windows == 1 ? -kInf : ref.first_time_s + w * window_s;
+    const double to = w + 1 == windows ? kInf : ref.first_time_s + (w + 1) * window_s;
+    std::vector<std::shared_ptr<const CameraData>> loaded(cameras.size());
+    std::vector<const CameraData*> pointers;
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      const ClockMapping& m = mappings[c];
+      const double begin = (std::max(from, ref.first_time_s) - m.offset_s) / m.rate - kSplineContextS;
+      const double end = (std::min(to, ref.last_time_s) - m.offset_s) / m.rate + kSplineContextS;
+      const bool whole = windows == 1;
+      if (!(whole ? cameras.LoadWhole(c, &loaded[c], error)
+                  : cameras.Load(c, {{begin, end}}, nullptr, &loaded[c], error)))
+        return false;
+      pointers.push_back(loaded[c].get());
+    }
+    if (!sink(Reconstruct(pointers, spline_options, dlts, mappings, reference, from, to), error)) return false;
+  }
+  return true;
 }
 
 std::vector<TrajectorySample> FillAndSmooth(const std::vector<TrajectorySample>& samples,

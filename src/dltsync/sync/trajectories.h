@@ -4,8 +4,11 @@
 // reconstructed by the normalised planes (dlt/reconstruct.h).
 #pragma once
 
+#include <functional>
+#include <string>
 #include <vector>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
 #include "dltsync/core/trajectory.h"
@@ -26,6 +29,18 @@ std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraDa
                                                       const TrackSplineOptions& spline_options,
                                                       const std::vector<Dlt>& dlts,
                                                       const std::vector<ClockMapping>& mappings, int reference);
+
+// The same for cameras read from a source (core/camera_source.h), in
+// windows of window_s of the reference's recording (each camera read over
+// the window's times on its own clock, and a second beyond), so that a long
+// recording is never whole in memory: each window's samples go to sink, in
+// (time, marker) order, windows in time order. A reference recording up to
+// window_s long is one window, read whole. False when a read or the sink
+// fails.
+using TrajectorySink = std::function<bool(std::vector<TrajectorySample>&& samples, std::string* error)>;
+bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptions& spline_options,
+                             const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& mappings, int reference,
+                             double window_s, const TrajectorySink& sink, std::string* error);
 
 // Optional post-processing of the 3D trajectories with the same quintic
 // splines: gaps of up to max_gap_frames reference frames are filled (the new
