@@ -73,6 +73,11 @@ void AddSyncCliOptions(CLI::App* app, SyncCliOptions* o) {
       ->check(CLI::NonNegativeNumber)
       ->default_val(0.0005);
   app->add_option("--reference", o->reference, "reference camera, 1-based")->default_val(1);
+  app->add_option("--sync-span", o->span_s,
+                  "s of the reference recording the sync looks at: a longer one in 6 windows spread over it, so "
+                  "that memory does not grow with the recording")
+      ->check(CLI::PositiveNumber)
+      ->default_val(60);
 }
 
 void AddDltModelOption(CLI::App* app, int* parameters) {

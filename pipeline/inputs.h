@@ -35,6 +35,7 @@ struct SyncCliOptions {
   std::string rate = "fixed";
   double tolerance_s = 0.0005;
   int reference = 1;  // 1-based
+  double span_s = 60.0;  // SyncOptions::sync_span_s
 };
 void AddSyncCliOptions(CLI::App* app, SyncCliOptions* options);
 

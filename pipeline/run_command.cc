@@ -236,6 +236,7 @@ bool Synchronise(const RunArgs& args, Synchronised* s, std::string* error) {
   s->options.max_offset_s = args.sync.max_offset_s;
   s->options.free_rate = args.sync.rate == "free";
   s->options.tolerance_s = args.sync.tolerance_s;
+  s->options.sync_span_s = args.sync.span_s;
   s->sync = FindOffsets(cameras, s->calibration.dlts, s->options);
   if (!s->sync.ok) {
     *error = s->sync.message;

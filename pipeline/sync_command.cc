@@ -72,6 +72,7 @@ int RunSync(const SyncArgs& args) {
   options.max_offset_s = args.sync.max_offset_s;
   options.free_rate = args.sync.rate == "free";
   options.tolerance_s = args.sync.tolerance_s;
+  options.sync_span_s = args.sync.span_s;
   options.bootstrap_replicates = args.bootstrap;
   options.seed = args.seed;
   if (!options.IsValid(&error)) {
