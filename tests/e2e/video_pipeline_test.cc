@@ -101,6 +101,44 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   EXPECT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "log2.txt"), 1);
 }
 
+// A long recording's path on the 3 s sample: with --sync-span 1.5 the sync
+// looks at 6 windows of 0.25 s of the reference, reads cam2 in parts, and
+// the 3D points are reconstructed in 2 windows through the spools. It still
+// finds the offset, gives the same points as the whole recording to within
+// their noise, and its offset is the one `sync` gives from the CSVs it
+// wrote.
+TEST_F(VideoPipeline, RunInWindowsAsALongRecordingIs) {
+  const fs::path whole = dir_ / "whole", windows = dir_ / "windows";
+  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + whole.string(), dir_ / "whole.txt"), 0);
+  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --sync-span 1.5 --out " + windows.string(),
+                    dir_ / "windows.txt"),
+            0)
+      << ReadText(dir_ / "windows.txt");
+  const auto truth = Json(kSamples / "giant_circles" / "truth.json");
+  const double true_offset = truth["cameras"][1]["offset_s"].get<double>();
+  const double frame_s = 1.0 / truth["cameras"][1]["fps"].get<double>();
+  const auto report = Json(windows / "report.json");
+  EXPECT_NEAR(report["offset_s"].get<double>(), true_offset, frame_s / 20);
+  EXPECT_LE(report["ci95_s"][0].get<double>(), true_offset);
+  EXPECT_GE(report["ci95_s"][1].get<double>(), true_offset);
+  EXPECT_LT(report["frames_used"].get<int>(), 80);  // 6 windows of 12-13 frames
+  int n_whole = 0, n_windows = 0;
+  const double rms_whole = LandmarkRms(truth, whole / "points3d.csv", &n_whole);
+  const double rms_windows = LandmarkRms(truth, windows / "points3d.csv", &n_windows);
+  EXPECT_EQ(n_windows, n_whole);
+  EXPECT_LT(rms_windows, 1.2 * rms_whole);
+  std::printf("offset %+.3f ms in windows (truth %+.3f); landmarks %.2f mm whole, %.2f mm in windows\n",
+              report["offset_s"].get<double>() * 1e3, true_offset * 1e3, rms_whole * 1e3, rms_windows * 1e3);
+  // The same numbers from run's own files.
+  const std::string uv = " --uv " + (windows / "cam1_uv.csv").string() + " --uv " + (windows / "cam2_uv.csv").string() +
+                         " --dlt " + (windows / "dlt.csv").string();
+  ASSERT_EQ(Dltsync("sync" + uv + " --sync-span 1.5 --out " + (dir_ / "sync.json").string(), dir_ / "sync.txt"), 0)
+      << ReadText(dir_ / "sync.txt");
+  const auto again = Json(dir_ / "sync.json");
+  EXPECT_EQ(again["offset_s"].get<double>(), report["offset_s"].get<double>());
+  EXPECT_EQ(again["ci95_s"], report["ci95_s"]);
+}
+
 TEST_F(VideoPipeline, CheckGenlockTellsTheGenlockedPairFromTheOther) {
   EXPECT_EQ(Dltsync("check-genlock " + Videos("genlocked"), dir_ / "a.txt"), 0);
   EXPECT_EQ(Dltsync("check-genlock " + Videos("giant_circles"), dir_ / "b.txt"), 3);
