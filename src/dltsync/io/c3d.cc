@@ -162,35 +162,31 @@ bool WriteC3d(const TrajectorySequence& samples, double frame_rate_hz, const std
 
   // The samples in (time, marker) order, one frame after another: each
   // frame's points where they are, missing ones with residual -1.
-  size_t written = 0;  // bytes handed to the sink
-  bool sink_failed = false;
+  PieceWriter writer(sink);
+  writer.text() = std::move(out);
   const bool ok = ForEachFrame(
       samples,
       [&](double, const std::vector<const TrajectorySample*>& row) {
         for (const TrajectorySample* s : row) {
           if (s != nullptr) {
             const auto& p = s->point_in_world;
-            AppendF32(&out, static_cast<float>(p.x()));
-            AppendF32(&out, static_cast<float>(p.y()));
-            AppendF32(&out, static_cast<float>(p.z()));
-            AppendF32(&out, 0.0f);
+            AppendF32(&writer.text(), static_cast<float>(p.x()));
+            AppendF32(&writer.text(), static_cast<float>(p.y()));
+            AppendF32(&writer.text(), static_cast<float>(p.z()));
+            AppendF32(&writer.text(), 0.0f);
           } else {
-            for (int k = 0; k < 3; ++k) AppendF32(&out, 0.0f);
-            AppendF32(&out, -1.0f);
+            for (int k = 0; k < 3; ++k) AppendF32(&writer.text(), 0.0f);
+            AppendF32(&writer.text(), -1.0f);
           }
         }
-        if (out.size() >= kTextPieceBytes) {
-          if (!sink(out, error)) return !(sink_failed = true);
-          written += out.size();
-          out.clear();
-        }
-        return true;
+        return writer.Flush(error);
       },
       error);
-  if (!ok || sink_failed) return false;
+  if (!ok) return false;
   // Zeros to the end of the last 512-byte block.
-  out.resize(out.size() + (kBlock - (written + out.size()) % kBlock) % kBlock, '\0');
-  return sink(out, error);
+  const size_t length = writer.handed_on() + writer.text().size();
+  writer.text().resize(writer.text().size() + (kBlock - length % kBlock) % kBlock, '\0');
+  return writer.Finish(error);
 }
 
 std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,

@@ -13,30 +13,27 @@ namespace dltsync {
 bool WritePointsCsv(const TrajectorySequence& samples, const TextSink& sink, std::string* error) {
   // A filled column only when gaps were filled: the interface's six columns otherwise.
   const bool any_filled = samples.any_filled();
-  std::string out = any_filled ? "time_s,marker,x,y,z,rms_distance,filled\n" : "time_s,marker,x,y,z,rms_distance\n";
+  PieceWriter out(sink);
+  std::string& text = out.text();
+  text = any_filled ? "time_s,marker,x,y,z,rms_distance,filled\n" : "time_s,marker,x,y,z,rms_distance\n";
   char buffer[160];
-  bool sink_failed = false;
-  const bool ok = samples.ForEach(
-      [&](const TrajectorySample& s) {
-        std::snprintf(buffer, sizeof buffer, "%.9f,", s.time_s);
-        out += buffer;
-        out += s.marker;
-        std::snprintf(buffer, sizeof buffer, ",%.6f,%.6f,%.6f,", s.point_in_world.x(), s.point_in_world.y(),
-                      s.point_in_world.z());
-        out += buffer;
-        if (std::isfinite(s.rms_distance)) {
-          std::snprintf(buffer, sizeof buffer, "%.6f", s.rms_distance);
-          out += buffer;
-        }
-        out += any_filled ? (s.filled ? ",1\n" : ",0\n") : "\n";
-        if (out.size() >= kTextPieceBytes) {
-          if (!sink(out, error)) return !(sink_failed = true);
-          out.clear();
-        }
-        return true;
-      },
-      error);
-  return ok && !sink_failed && sink(out, error);
+  return samples.ForEach(
+             [&](const TrajectorySample& s) {
+               std::snprintf(buffer, sizeof buffer, "%.9f,", s.time_s);
+               text += buffer;
+               text += s.marker;
+               std::snprintf(buffer, sizeof buffer, ",%.6f,%.6f,%.6f,", s.point_in_world.x(), s.point_in_world.y(),
+                             s.point_in_world.z());
+               text += buffer;
+               if (std::isfinite(s.rms_distance)) {
+                 std::snprintf(buffer, sizeof buffer, "%.6f", s.rms_distance);
+                 text += buffer;
+               }
+               text += any_filled ? (s.filled ? ",1\n" : ",0\n") : "\n";
+               return out.Flush(error);
+             },
+             error) &&
+         out.Finish(error);
 }
 
 bool WritePointsCsv(const std::vector<TrajectorySample>& samples, const TextSink& sink, std::string* error) {
@@ -55,7 +52,8 @@ bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std
               std::string* error) {
   const std::vector<std::string>& markers = samples.markers();
   const size_t frames = samples.frames();
-  std::string out;
+  PieceWriter writer(sink);
+  std::string& out = writer.text();
   char buffer[256];
   out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
   out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
@@ -74,30 +72,25 @@ bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std
   }
   out += "\n\n";
   int frame = 1;
-  bool sink_failed = false;
-  const bool ok = ForEachFrame(
-      samples,
-      [&](double time, const std::vector<const TrajectorySample*>& row) {
-        std::snprintf(buffer, sizeof buffer, "%d\t%.6f", frame++, time);
-        out += buffer;
-        for (const TrajectorySample* s : row) {
-          if (s != nullptr) {
-            const auto& p = s->point_in_world;
-            std::snprintf(buffer, sizeof buffer, "\t%.6f\t%.6f\t%.6f", p.x(), p.y(), p.z());
-            out += buffer;
-          } else {
-            out += "\t\t\t";
-          }
-        }
-        out += "\n";
-        if (out.size() >= kTextPieceBytes) {
-          if (!sink(out, error)) return !(sink_failed = true);
-          out.clear();
-        }
-        return true;
-      },
-      error);
-  return ok && !sink_failed && sink(out, error);
+  return ForEachFrame(
+             samples,
+             [&](double time, const std::vector<const TrajectorySample*>& row) {
+               std::snprintf(buffer, sizeof buffer, "%d\t%.6f", frame++, time);
+               out += buffer;
+               for (const TrajectorySample* s : row) {
+                 if (s != nullptr) {
+                   const auto& p = s->point_in_world;
+                   std::snprintf(buffer, sizeof buffer, "\t%.6f\t%.6f\t%.6f", p.x(), p.y(), p.z());
+                   out += buffer;
+                 } else {
+                   out += "\t\t\t";
+                 }
+               }
+               out += "\n";
+               return writer.Flush(error);
+             },
+             error) &&
+         writer.Finish(error);
 }
 
 bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
