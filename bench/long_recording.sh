@@ -5,7 +5,11 @@
 # camera and `dltsync run` on the pair, each with its peak resident memory
 # and wall time (GNU time). The files go to a scratch directory and are
 # removed at the end. The motion repeats every 3 s, so run gets
-# --max-offset 1 to stay unambiguous.
+# --max-offset 1 to stay unambiguous. Its offset is not the sample's 13.7 ms:
+# at each copy's start the motion jumps back in both cameras at the same
+# camera time, which no single offset explains, and the splines across the
+# jumps pull it towards 0 (about 4 ms, from the whole recording as from
+# windows). This measures memory, not accuracy.
 # Run: bench/long_recording.sh [MINUTES...]   (after scripts/build.sh; DLTSYNC_BIN=path
 # to measure another build of dltsync)
 set -euo pipefail
