@@ -461,18 +461,8 @@ int RunCheckGenlock(const RunArgs& args) {
   const int windows = (ref.last_time_s - ref.first_time_s) >= 3 * kMinWindowS ? 3 : 0;
   std::string drift;
   if (windows > 0) {
-    // The drift check reads every camera whole (its memory grows with the
-    // recording, unlike run's).
-    std::vector<CameraData> cameras;
-    for (size_t c = 0; c < s.digitised.cameras.size(); ++c) {
-      std::shared_ptr<const CameraData> whole;
-      if (!s.digitised.cameras.LoadWhole(c, &whole, &error)) {
-        std::cerr << "dltsync check-genlock: " << error << "\n";
-        return 1;
-      }
-      cameras.push_back(*whole);
-    }
-    const DriftReport d = OffsetsInWindows(cameras, s.calibration.dlts, s.sync, s.options, windows);
+    const DriftReport d =
+        OffsetsInWindows(s.digitised.cameras, s.calibration.dlts, s.sync, s.options, windows);
     drift = d.summary;
     if (d.moves && verdict == GenlockVerdict::kGenlocked) {
       verdict = GenlockVerdict::kNotGenlocked;

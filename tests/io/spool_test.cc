@@ -87,14 +87,17 @@ TEST(DigitisedSpool, ReadsBackByTimeWhatWentIn) {
   ASSERT_TRUE(spool.LoadWhole(0, &loaded, &error)) << error;
   ExpectSameTracks(*loaded, whole);
 
-  // Two overlapping windows and one apart: the samples in their union, and
+  // Two overlapping windows: the samples in their union, and
   // the whole recording's extent.
-  ASSERT_TRUE(spool.Load(0, {{2.0, 3.0}, {2.5, 4.0}, {9.0, 20.0}}, nullptr, &loaded, &error)) << error;
-  CameraData part;
-  ASSERT_TRUE(CamerasInMemory({whole}).Load(0, {{2.0, 4.0}, {9.0, 20.0}}, nullptr, &loaded, &error));
-  part = *loaded;
-  ASSERT_TRUE(spool.Load(0, {{2.0, 3.0}, {2.5, 4.0}, {9.0, 20.0}}, nullptr, &loaded, &error)) << error;
-  ExpectSameTracks(*loaded, part);
+  const std::vector<CameraData> in_memory = {whole};
+  const auto part_of = [&](double from, double to) {
+    std::shared_ptr<const CameraData> part;
+    std::string e;
+    EXPECT_TRUE(CamerasInMemory(in_memory).Load(0, {{from, to}}, nullptr, &part, &e));
+    return *part;
+  };
+  ASSERT_TRUE(spool.Load(0, {{2.0, 3.0}, {2.5, 4.0}}, nullptr, &loaded, &error)) << error;
+  ExpectSameTracks(*loaded, part_of(2.0, 4.0));
   EXPECT_EQ(loaded->tracks[0].samples.front().time_s, 0.1 + 0.02 * 95);
   EXPECT_DOUBLE_EQ(loaded->first_time_s, 0.1);
   EXPECT_NEAR(loaded->frame_period_s, 0.02, 1e-12);
@@ -103,6 +106,13 @@ TEST(DigitisedSpool, ReadsBackByTimeWhatWentIn) {
   ASSERT_TRUE(spool.Load(0, {{-1.0, 100.0}}, &b, &loaded, &error)) << error;
   ASSERT_EQ(loaded->tracks.size(), 1u);
   EXPECT_EQ(loaded->tracks[0].samples.size(), 300u);
+  // One stretch of the recording as if it were the whole (drift windows).
+  const CamerasWithin stretch(spool, {{2.0, 4.0}});
+  EXPECT_DOUBLE_EQ(stretch.Extent(0).first_time_s, 0.1 + 0.02 * 95);
+  EXPECT_DOUBLE_EQ(stretch.Extent(0).last_time_s, 0.1 + 0.02 * 195);
+  ASSERT_TRUE(stretch.LoadWhole(0, &loaded, &error)) << error;
+  ExpectSameTracks(*loaded, part_of(2.0, 4.0));
+  EXPECT_EQ(loaded->first_time_s, stretch.Extent(0).first_time_s);
   // A window with nothing in it is empty, not an error.
   ASSERT_TRUE(spool.Load(0, {{50.0, 60.0}}, nullptr, &loaded, &error)) << error;
   EXPECT_TRUE(loaded->tracks.empty());

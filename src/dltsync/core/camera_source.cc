@@ -66,4 +66,53 @@ bool CamerasInMemory::Load(size_t camera, const std::vector<TimeInterval>& inter
   return true;
 }
 
+bool CamerasInMemory::SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s,
+                                    double* last_s) const {
+  bool any = false;
+  for (const Track& t : cameras_[camera].tracks) {
+    auto from = std::lower_bound(t.samples.begin(), t.samples.end(), begin_s,
+                                 [](const TrackSample& s, double x) { return s.time_s < x; });
+    auto to = std::upper_bound(from, t.samples.end(), end_s, [](double x, const TrackSample& s) { return x < s.time_s; });
+    if (from == to) continue;
+    *first_s = any ? std::min(*first_s, from->time_s) : from->time_s;
+    *last_s = any ? std::max(*last_s, (to - 1)->time_s) : (to - 1)->time_s;
+    any = true;
+  }
+  return any;
+}
+
+CamerasWithin::CamerasWithin(const CameraSource& base, std::vector<TimeInterval> within)
+    : base_(base), within_(std::move(within)) {
+  for (size_t c = 0; c < base.size(); ++c) {
+    CameraData extent = base.Extent(c);
+    // No sample inside: an empty extent (first after last).
+    extent.first_time_s = within_[c].end_s;
+    extent.last_time_s = within_[c].begin_s;
+    base.SampleTimesIn(c, within_[c].begin_s, within_[c].end_s, &extent.first_time_s, &extent.last_time_s);
+    extents_.push_back(std::move(extent));
+  }
+}
+
+bool CamerasWithin::Load(size_t camera, const std::vector<TimeInterval>& intervals,
+                         const std::set<std::string>* markers, std::shared_ptr<const CameraData>* out,
+                         std::string* error) const {
+  std::vector<TimeInterval> inside;
+  for (const TimeInterval& i : intervals)
+    inside.push_back({std::max(i.begin_s, within_[camera].begin_s), std::min(i.end_s, within_[camera].end_s)});
+  std::shared_ptr<const CameraData> data;
+  if (!base_.Load(camera, inside, markers, &data, error)) return false;
+  // The extent of this window, not of the whole recording.
+  auto part = std::make_shared<CameraData>(*data);
+  part->first_time_s = extents_[camera].first_time_s;
+  part->last_time_s = extents_[camera].last_time_s;
+  *out = std::move(part);
+  return true;
+}
+
+bool CamerasWithin::SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s,
+                                  double* last_s) const {
+  return base_.SampleTimesIn(camera, std::max(begin_s, within_[camera].begin_s),
+                             std::min(end_s, within_[camera].end_s), first_s, last_s);
+}
+
 }  // namespace dltsync

@@ -38,8 +38,29 @@ class CameraSource {
   // cannot be read.
   virtual bool Load(size_t camera, const std::vector<TimeInterval>& intervals, const std::set<std::string>* markers,
                     std::shared_ptr<const CameraData>* out, std::string* error) const = 0;
+  // The first and last time of a sample in [begin_s, end_s]; false when
+  // there is none.
+  virtual bool SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s,
+                             double* last_s) const = 0;
   // Every sample of the camera.
   bool LoadWhole(size_t camera, std::shared_ptr<const CameraData>* out, std::string* error) const;
+};
+
+// One interval of each camera of `base` (which must outlive it), as if the
+// recordings were only that: the extent is that of the samples inside.
+class CamerasWithin : public CameraSource {
+ public:
+  CamerasWithin(const CameraSource& base, std::vector<TimeInterval> within);
+  size_t size() const override { return base_.size(); }
+  const CameraData& Extent(size_t camera) const override { return extents_[camera]; }
+  bool Load(size_t camera, const std::vector<TimeInterval>& intervals, const std::set<std::string>* markers,
+            std::shared_ptr<const CameraData>* out, std::string* error) const override;
+  bool SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s, double* last_s) const override;
+
+ private:
+  const CameraSource& base_;
+  std::vector<TimeInterval> within_;
+  std::vector<CameraData> extents_;
 };
 
 // Cameras already in memory (they must outlive the source). A load that
@@ -52,6 +73,7 @@ class CamerasInMemory : public CameraSource {
   const CameraData& Extent(size_t camera) const override { return extents_[camera]; }
   bool Load(size_t camera, const std::vector<TimeInterval>& intervals, const std::set<std::string>* markers,
             std::shared_ptr<const CameraData>* out, std::string* error) const override;
+  bool SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s, double* last_s) const override;
 
  private:
   const std::vector<CameraData>& cameras_;

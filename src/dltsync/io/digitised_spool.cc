@@ -82,6 +82,17 @@ bool DigitisedSpool::CopyTo(size_t camera, AtomicFileWriter* out, std::string* e
 
 std::vector<double> DigitisedSpool::FrameTimes(size_t camera) const { return cameras_[camera].times_s; }
 
+bool DigitisedSpool::SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s,
+                                   double* last_s) const {
+  const std::vector<double>& t = cameras_[camera].times_s;
+  const auto from = std::lower_bound(t.begin(), t.end(), begin_s);
+  const auto to = std::upper_bound(from, t.end(), end_s);
+  if (from == to) return false;
+  *first_s = *from;
+  *last_s = *(to - 1);
+  return true;
+}
+
 bool DigitisedSpool::Load(size_t camera, const std::vector<TimeInterval>& intervals,
                           const std::set<std::string>* markers, std::shared_ptr<const CameraData>* out,
                           std::string* error) const {

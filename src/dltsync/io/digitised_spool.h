@@ -40,6 +40,7 @@ class DigitisedSpool : public CameraSource {
   const CameraData& Extent(size_t camera) const override { return cameras_[camera].extent; }
   bool Load(size_t camera, const std::vector<TimeInterval>& intervals, const std::set<std::string>* markers,
             std::shared_ptr<const CameraData>* out, std::string* error) const override;
+  bool SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s, double* last_s) const override;
 
  private:
   struct Camera {

@@ -5,33 +5,16 @@
 #include <sstream>
 
 namespace dltsync {
-namespace {
-
-CameraData Restrict(const CameraData& cam, double t0, double t1) {
-  CameraData out = cam;
-  out.tracks.clear();
-  out.first_time_s = t1;
-  out.last_time_s = t0;
-  for (const Track& t : cam.tracks) {
-    Track kept;
-    kept.marker = t.marker;
-    for (const TrackSample& s : t.samples)
-      if (s.time_s >= t0 && s.time_s <= t1) kept.samples.push_back(s);
-    if (kept.samples.empty()) continue;
-    out.first_time_s = std::min(out.first_time_s, kept.samples.front().time_s);
-    out.last_time_s = std::max(out.last_time_s, kept.samples.back().time_s);
-    out.tracks.push_back(std::move(kept));
-  }
-  return out;
-}
-
-}  // namespace
-
 DriftReport OffsetsInWindows(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
                              const SyncResult& whole, const SyncOptions& options, int num_windows) {
+  return OffsetsInWindows(CamerasInMemory(cameras), dlts, whole, options, num_windows);
+}
+
+DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,
+                             const SyncOptions& options, int num_windows) {
   DriftReport report;
   const int ref = whole.reference;
-  const double a = cameras[ref].first_time_s, b = cameras[ref].last_time_s;
+  const double a = cameras.Extent(ref).first_time_s, b = cameras.Extent(ref).last_time_s;
   const double span = (b - a) / num_windows;
   SyncOptions window_options = options;
   window_options.max_offset_s = std::numeric_limits<double>::infinity();
@@ -39,14 +22,13 @@ DriftReport OffsetsInWindows(const std::vector<CameraData>& cameras, const std::
     WindowOffsets win;
     win.begin_s = a + w * span;
     win.end_s = a + (w + 1) * span;
-    std::vector<CameraData> restricted;
+    std::vector<TimeInterval> within;
     for (size_t c = 0; c < cameras.size(); ++c) {
       const CameraSync& m = whole.cameras[c];
       const double margin = 2 * m.frame_period_s;
-      restricted.push_back(Restrict(cameras[c], (win.begin_s - m.offset_s) / m.rate - margin,
-                                    (win.end_s - m.offset_s) / m.rate + margin));
+      within.push_back({(win.begin_s - m.offset_s) / m.rate - margin, (win.end_s - m.offset_s) / m.rate + margin});
     }
-    const SyncResult r = FindOffsets(restricted, dlts, window_options);
+    const SyncResult r = FindOffsets(CamerasWithin(cameras, within), dlts, window_options);
     win.ok = r.ok;
     win.message = r.ok ? "" : r.message;
     win.cameras = r.cameras;
@@ -72,7 +54,7 @@ DriftReport OffsetsInWindows(const std::vector<CameraData>& cameras, const std::
         const double move = std::abs(x.offset_s - y.offset_s);
         if (apart && move > options.tolerance_s && move > worst_move_s) {
           worst_move_s = move;
-          worst_camera = cameras[c].name;
+          worst_camera = cameras.Extent(c).name;
         }
       }
   }
