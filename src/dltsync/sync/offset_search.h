@@ -18,6 +18,9 @@
 //   4. per camera, the hyperbola at the joint optimum (others held there)
 //      gives offset_s, sigma and k, and a block bootstrap over reference
 //      frames gives the 95% interval.
+// A reference recording longer than SyncOptions::sync_span_s contributes
+// its reference frames from windows spread over it, and the cameras are read
+// in parts (CameraSource), so memory does not grow with the recording.
 // Units: seconds, pixels, object units. Preconditions: one Dlt per camera.
 #pragma once
 
