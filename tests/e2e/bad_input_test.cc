@@ -117,6 +117,8 @@ const std::vector<BadInput> kBadInputs = {
     {"scene with a number where a name goes (found by fuzzing)",
      {{"scene.json", R"({"background": 3.0, "cameras": [{"name": "cam1"}]})"}}, "render {D}/scene.json --out {D}/out.json",
      1, "wrong type"},
+    {"DLTdv xypts file numbering a camera 0 (found by fuzzing)", {{"xypts.csv", "pt1_cam0_X,pt1_cam0_Y\n1,2\n"}},
+     "import xypts {D}/xypts.csv --height 720 --fps 50 --out-dir {D}/out", 1, "numbered 1 to"},
     {"unknown DLT model", {}, "calibrate --object {D}/o.json --uv {D}/u.csv --out {D}/out.csv --model 13", 2,
      "--model"},
     {"unknown tag family", {}, "detect {S}genlocked/cam1.mp4 --out {D}/out.csv --family tag99h99", 2, "tag99h99"},

@@ -51,6 +51,13 @@ TEST(ReadXyptsCsv, TracksAndCamerasFromTheHeaderNaNsLeftOut) {
   std::ofstream(path) << "frame,x\n1,2\n";
   EXPECT_FALSE(ReadXyptsCsv(path.string(), {720}, 50.0, &rows, &error));
   EXPECT_NE(error.find("_cam<N>_X"), std::string::npos) << error;
+  // Found by the xypts fuzzer: a camera number too large for an int threw
+  // out of std::stoi, and camera 0 indexed before the first camera.
+  for (const char* header : {"pt1_cam155555555555555_X,pt1_cam155555555555555_Y\n", "pt1_cam0_X,pt1_cam0_Y\n"}) {
+    std::ofstream(path) << header << "1,2\n";
+    EXPECT_FALSE(ReadXyptsCsv(path.string(), {720}, 50.0, &rows, &error)) << header;
+    EXPECT_NE(error.find("numbered 1 to"), std::string::npos) << error;
+  }
   std::filesystem::remove(path);
 }
 

@@ -1,6 +1,7 @@
 #include "dltsync/io/interop.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -62,7 +63,16 @@ bool ReadXyptsCsv(const std::string& path, const std::vector<double>& heights, d
       *error = path + ":1: column '" + h + "' is not <track>_cam<N>_X or _Y";
       return false;
     }
-    columns.push_back({m[1], std::stoi(m[2]), m[3] == "X"});
+    // Cameras are numbered from 1 (DLTdv/Argus), and there are not thousands.
+    constexpr int kMaxCameras = 1000;
+    const std::string number = m[2];
+    int camera = 0;
+    const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), camera);
+    if (ec != std::errc() || end != number.data() + number.size() || camera < 1 || camera > kMaxCameras) {
+      *error = path + ":1: column '" + h + "': cameras are numbered 1 to " + std::to_string(kMaxCameras);
+      return false;
+    }
+    columns.push_back({m[1], camera, m[3] == "X"});
     cameras = std::max(cameras, columns.back().camera);
   }
   if (heights.empty() || (heights.size() != 1 && static_cast<int>(heights.size()) != cameras)) {
