@@ -32,7 +32,8 @@ for m in $minutes; do
     --object "$samples/object.json" --max-offset 1 > /dev/null || true  # exit 3: not genlocked
   read -r detect_kb detect_s < "$scratch/detect.time"
   read -r run_kb run_s < "$scratch/run.time"
-  read -r genlock_kb genlock_s < "$scratch/genlock.time"
+  # GNU time puts "Command exited with non-zero status 3" first: the figures are the last line.
+  read -r genlock_kb genlock_s < <(tail -n 1 "$scratch/genlock.time")
   printf '| %s | %s | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f |\n' "$m" "$((copies * 150))" "$((detect_kb))e-3" \
     "$detect_s" "$((run_kb))e-3" "$run_s" "$((genlock_kb))e-3" "$genlock_s"
   rm -rf "$scratch/run" "$scratch"/*.mp4 "$scratch/uv.csv"
