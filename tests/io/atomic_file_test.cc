@@ -22,7 +22,9 @@ std::string Read(const fs::path& p) {
 class AtomicFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "dltsync_atomic_file_test";
+    // One directory per test: ctest runs them in parallel processes.
+    dir_ = fs::temp_directory_path() /
+           ("dltsync_atomic_file_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
