@@ -481,14 +481,6 @@ std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSp
   return splines;
 }
 
-std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
-                                                       const TrackSplineOptions& options,
-                                                       const std::set<std::string>* only) {
-  std::vector<std::vector<TrackSpline>> splines;
-  for (const CameraData& c : cameras) splines.push_back(FitTrackSplines(c, options, only));
-  return splines;
-}
-
 std::vector<TimeInterval> SyncWindows(const CameraData& reference, const SyncOptions& options) {
   const double first = reference.first_time_s, last = reference.last_time_s, length = last - first;
   if (length <= options.sync_span_s) return {{first, last}};

@@ -109,14 +109,11 @@ class RmsDistanceFunction {
   std::shared_ptr<Data> data_;
 };
 
-// The per-camera splines that FindOffsets fits: splines[c] holds one
-// TrackSpline per track of cameras[c], same order; with `only`, the tracks of
-// other markers are left empty (not fitted).
+// The splines that FindOffsets fits for one camera: one TrackSpline per
+// track of camera, same order (the tracks shared out over the cores); with
+// `only`, the tracks of other markers are left empty (not fitted).
 std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSplineOptions& options,
                                          const std::set<std::string>* only = nullptr);
-std::vector<std::vector<TrackSpline>> FitCameraSplines(const std::vector<CameraData>& cameras,
-                                                       const TrackSplineOptions& options,
-                                                       const std::set<std::string>* only = nullptr);
 // The markers whose image moves by at least min_motion_px in some camera
 // (SyncOptions::min_motion_px): the ones that can tell time.
 std::set<std::string> MovingMarkers(const std::vector<CameraData>& cameras, double min_motion_px);
