@@ -363,13 +363,16 @@ int RunRun(const RunArgs& args) {
   // outputs never sit in memory together; on failure what this run wrote
   // goes.
   // fill writes the file's content to the writer it is given.
+  const auto give_up = [&](const std::string& what) {
+    std::cerr << "dltsync run: " << what << "; removing what this run wrote\n";
+    for (const auto& p : written) fs::remove(p, ec);
+    if (created) fs::remove_all(dir, ec);
+  };
   const auto write_with = [&](const std::string& name,
                               const std::function<bool(AtomicFileWriter*, std::string*)>& fill) {
     AtomicFileWriter file;
     if (!file.Open((dir / name).string(), &error) || !fill(&file, &error) || !file.Commit(&error)) {
-      std::cerr << "dltsync run: " << error << "; removing what this run wrote\n";
-      for (const auto& p : written) fs::remove(p, ec);
-      if (created) fs::remove_all(dir, ec);
+      give_up(error);
       return false;
     }
     written.push_back(dir / name);
@@ -406,9 +409,7 @@ int RunRun(const RunArgs& args) {
           },
           &error);
   if (!reconstructed) {
-    std::cerr << "dltsync run: reconstruction: " << error << "\n";
-    for (const auto& p : written) fs::remove(p, ec);
-    if (created) fs::remove_all(dir, ec);
+    give_up("reconstruction: " + error);
     return 1;
   }
   if (whole_trajectories)
