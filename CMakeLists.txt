@@ -33,6 +33,18 @@ find_package(CLI11 REQUIRED)
 # One place for the version string that provenance records carry.
 add_compile_definitions(DLTSYNC_VERSION="${PROJECT_VERSION}")
 
+# dltsync_publish_headers(TARGET PATH): TARGET's headers (its source folder)
+# are seen, by it and by whatever links it, as PATH/..., through a folder of
+# the build tree that holds them alone. So a target sees only the headers of
+# what it links, and an include across the layers does not compile.
+function(dltsync_publish_headers target path)
+  set(root ${PROJECT_BINARY_DIR}/include/${target})
+  get_filename_component(parent ${root}/${path} DIRECTORY)
+  file(MAKE_DIRECTORY ${parent})
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${root}/${path} SYMBOLIC)
+  target_include_directories(${target} PUBLIC ${root})
+endfunction()
+
 add_subdirectory(src/dltsync)
 add_subdirectory(pipeline)
 

@@ -120,8 +120,7 @@ int main(int argc, char** argv) {
   }
   std::printf("end to end, %d frames:\n", frames);
   std::printf("  decode only: %.3f s (%.1f frames/s)\n", decode_s, frames / decode_s);
-  std::printf("  decode + tracker: %.3f s, %ld detections, %d full-frame passes\n", detect_s, detect_n,
-              detect_passes);
+  std::printf("  decode + tracker: %.3f s, %ld detections, %d full-frame passes\n", detect_s, detect_n, detect_passes);
   std::printf("  ratio detect / decode = %.2f\n", detect_s / decode_s);
 
   DecodedFrames decoded;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <random>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/sync/offset_search.h"
 #include "synthetic_motion.h"
 
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
       std::vector<CameraData> cams = {
           testing::SampleCamera("cam1", dlts[0], motion, {.noise_px = noise, .seed = seed}),
           testing::SampleCamera("cam2", dlts[1], motion, {.offset_s = offset, .noise_px = noise, .seed = seed + 1})};
-      const SyncResult r = FindOffsets(cams, dlts, {});
+      const SyncResult r = FindOffsets(CamerasInMemory(cams), dlts, {});
       const double err = std::abs(r.cameras[1].offset_s - offset);
       sum += err;
       worst = std::max(worst, err);

@@ -4,6 +4,7 @@
 // bootstrap interval. Run: build/bench/sync_bench
 #include <benchmark/benchmark.h>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/spline/quintic_spline.h"
 #include "dltsync/sync/offset_search.h"
@@ -80,7 +81,7 @@ void BM_FindOffsets(benchmark::State& state) {
   SyncOptions options;
   options.max_offset_s = 1.0;  // a 2-second range
   options.bootstrap_replicates = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(FindOffsets(cams, dlts, options));
+  for (auto _ : state) benchmark::DoNotOptimize(FindOffsets(CamerasInMemory(cams), dlts, options));
 }
 BENCHMARK(BM_FindOffsets)->Arg(0)->Arg(400)->Unit(benchmark::kMillisecond);
 

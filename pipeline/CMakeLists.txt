@@ -1,5 +1,11 @@
-add_executable(dltsync main.cc inputs.cc calibrate_command.cc sync_command.cc reconstruct_command.cc render_command.cc detect_command.cc stages.cc run_command.cc tags_command.cc import_command.cc)
-target_link_libraries(dltsync PRIVATE dltsync_sync dltsync_io dltsync_synth dltsync_video dltsync_detect CLI11::CLI11 opencv_core opencv_imgproc)
-target_include_directories(dltsync PRIVATE ${PROJECT_SOURCE_DIR})
+# The pipeline's stages as a library (Digitise, CalibrateCameras, Synchronise,
+# Reconstruct, WriteRunOutputs; run.h wires them for run and check-genlock),
+# and in cli/ the dltsync command line that parses, calls them and prints.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
-target_include_directories(dltsync PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_library(dltsync_pipeline digitise.cc overlay.cc calibrate.cc synchronise.cc reconstruct.cc inputs.cc run.cc
+            outputs.cc)
+target_link_libraries(dltsync_pipeline PUBLIC dltsync_sync dltsync_io dltsync_video dltsync_detect
+                      PRIVATE opencv_core opencv_imgproc)
+target_include_directories(dltsync_pipeline PRIVATE ${OpenCV_INCLUDE_DIRS})
+dltsync_publish_headers(dltsync_pipeline pipeline)
+add_subdirectory(cli)

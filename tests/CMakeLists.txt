@@ -33,3 +33,9 @@ dltsync_test(io_test SOURCES io/c3d_test.cc io/interop_test.cc io/atomic_file_te
 dltsync_test(bad_input_test SOURCES e2e/bad_input_test.cc)
 add_dependencies(bad_input_test dltsync)
 dltsync_test(blob_test SOURCES detect/blob_test.cc LIBS dltsync_detect dltsync_synth)
+dltsync_test(pipeline_test SOURCES pipeline/stages_test.cc LIBS dltsync_pipeline dltsync_synth)
+target_compile_definitions(pipeline_test PRIVATE DLTSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The tree as its .clang-format writes it, and no layer including a higher one.
+add_test(NAME Format.TreeIsClangFormatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+add_test(NAME Layers.NoLayerIncludesAHigherOne COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh)

@@ -14,6 +14,7 @@
 #include <opencv2/calib3d.hpp>
 #include <sstream>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/io/text_table.h"
 #include "dltsync/sync/offset_search.h"
@@ -155,9 +156,9 @@ TEST(CaliscopeDistortion, SyncOnRawPointsWithTheSixteenParameterDltMatchesUndist
     ASSERT_TRUE(cal11.ok()) << cal11.message;
     dlt11_undistorted.push_back(cal11.dlt);
   }
-  const SyncResult raw = FindOffsets(Tracks(true), dlt16, {});
-  const SyncResult undistorted = FindOffsets(Tracks(false), dlt11_undistorted, {});
-  const SyncResult raw11 = FindOffsets(Tracks(true), dlt11_raw, {});
+  const SyncResult raw = FindOffsets(CamerasInMemory(Tracks(true)), dlt16, {});
+  const SyncResult undistorted = FindOffsets(CamerasInMemory(Tracks(false)), dlt11_undistorted, {});
+  const SyncResult raw11 = FindOffsets(CamerasInMemory(Tracks(true)), dlt11_raw, {});
   ASSERT_TRUE(raw.ok) << raw.message;
   ASSERT_TRUE(undistorted.ok) << undistorted.message;
   double raw_sum = 0.0, undistorted_sum = 0.0;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/io/dlt_csv.h"
 #include "dltsync/io/uv_csv.h"
 #include "dltsync/sync/offset_search.h"
@@ -54,7 +55,7 @@ class Caliscope : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Caliscope, OffsetsWithinThirtyMillisecondsOfTheTimestamps) {
   const Session s = Load(kData + GetParam());
-  const SyncResult r = FindOffsets(Build(s.rows), s.dlts, {});
+  const SyncResult r = FindOffsets(CamerasInMemory(Build(s.rows)), s.dlts, {});
   ASSERT_TRUE(r.ok) << r.message;
   for (int c = 1; c < 4; ++c) {
     EXPECT_NEAR(r.cameras[c].offset_s, s.true_offsets_s[c], 0.030) << "cam" << c + 1;
@@ -83,7 +84,7 @@ TEST_P(Pose2SimShift, IntervalCoversTheKnownOffset) {
     shifted.push_back(row);
   }
   s.rows[1] = shifted;
-  const SyncResult r = FindOffsets(Build(s.rows), s.dlts, {});
+  const SyncResult r = FindOffsets(CamerasInMemory(Build(s.rows)), s.dlts, {});
   ASSERT_TRUE(r.ok) << r.message;
   const CameraSync& c = r.cameras[1];
   const double truth = k / 60.0;

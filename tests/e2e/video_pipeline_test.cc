@@ -110,9 +110,8 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
 TEST_F(VideoPipeline, RunInWindowsAsALongRecordingIs) {
   const fs::path whole = dir_ / "whole", windows = dir_ / "windows";
   ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + whole.string(), dir_ / "whole.txt"), 0);
-  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --sync-span 1.5 --out " + windows.string(),
-                    dir_ / "windows.txt"),
-            0)
+  ASSERT_EQ(
+      Dltsync("run " + Videos("giant_circles") + " --sync-span 1.5 --out " + windows.string(), dir_ / "windows.txt"), 0)
       << ReadText(dir_ / "windows.txt");
   const auto truth = Json(kSamples / "giant_circles" / "truth.json");
   const double true_offset = truth["cameras"][1]["offset_s"].get<double>();
@@ -324,11 +323,11 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
       ASSERT_EQ(Dltsync("render " + c.scene.string() + " --out " + rendered.string(), dir_ / "render.txt"), 0);
     const auto truth = Json(rendered / "truth.json");
     const fs::path out = dir_ / ("run" + std::to_string(i));
-    ASSERT_EQ(Dltsync("run " + (rendered / "cam1.mp4").string() + " " + (rendered / "cam2.mp4").string() +
-                          " --object " + (rendered / "object.json").string() + " --out " + out.string() +
-                          " --model " + c.model,
-                      dir_ / "run.txt"),
-              0);
+    ASSERT_EQ(
+        Dltsync("run " + (rendered / "cam1.mp4").string() + " " + (rendered / "cam2.mp4").string() + " --object " +
+                    (rendered / "object.json").string() + " --out " + out.string() + " --model " + c.model,
+                dir_ / "run.txt"),
+        0);
     int n = 0;
     c.landmark_rms = LandmarkRms(truth, out / "points3d.csv", &n);
     EXPECT_GT(n, 500) << c.name;
@@ -382,9 +381,16 @@ nlohmann::json SphereScene(double duration_s, const std::vector<std::array<doubl
                            const std::vector<double>& offsets_s) {
   nlohmann::json cameras = nlohmann::json::array();
   for (size_t k = 0; k < positions.size(); ++k)
-    cameras.push_back({{"size", {1280, 720}}, {"focal_px", 1400}, {"position", positions[k]},
-                       {"look_at", {0.3, 0, 2.7}}, {"fps", 50}, {"offset_s", offsets_s[k]}, {"exposure_s", 0.002},
-                       {"noise_sigma", 1.5}, {"codec", "h264"}, {"crf", 18}});
+    cameras.push_back({{"size", {1280, 720}},
+                       {"focal_px", 1400},
+                       {"position", positions[k]},
+                       {"look_at", {0.3, 0, 2.7}},
+                       {"fps", 50},
+                       {"offset_s", offsets_s[k]},
+                       {"exposure_s", 0.002},
+                       {"noise_sigma", 1.5},
+                       {"codec", "h264"},
+                       {"crf", 18}});
   return {{"seed", 9},
           {"duration_s", duration_s},
           {"movement", "giant_circle"},
@@ -431,12 +437,11 @@ TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
     ++rows, ++rows_per_marker[marker];
   }
   const int frames = static_cast<int>(by_index.size());
-  std::printf("%d rows of %zu named markers over %d frames, centre RMS %.4f px\n", rows, rows_per_marker.size(),
-              frames, std::sqrt(sum_sq / (2 * rows)));
+  std::printf("%d rows of %zu named markers over %d frames, centre RMS %.4f px\n", rows, rows_per_marker.size(), frames,
+              std::sqrt(sum_sq / (2 * rows)));
   EXPECT_EQ(rows_per_marker.size(), names["markers"].size());
   EXPECT_LT(std::sqrt(sum_sq / (2 * rows)), 0.1);  // per coordinate
   EXPECT_GT(rows, static_cast<int>(0.8 * frames * names["markers"].size()));
-
 
   // A marker set that names a marker twice, and --blob-names without --blobs.
   std::ofstream(dir_ / "twice.json") << R"({"markers": [{"name": "a", "uv": [1, 2]}, {"name": "a", "uv": [3, 4]}]})";
@@ -487,7 +492,8 @@ TEST_F(VideoPipeline, RunWithBlobMarkersFindsTheOffset) {
       dlt << std::setprecision(17) << truth["cameras"][0]["L"][k].get<double>() << ","
           << truth["cameras"][1]["L"][k].get<double>() << "\n";
     nlohmann::json object = {{"units", "m"}, {"points", nlohmann::json::array()}};
-    for (int i = 0; i < 6; ++i) object["points"].push_back({{"name", "p" + std::to_string(i)}, {"xyz", {i, i % 2, i % 3}}});
+    for (int i = 0; i < 6; ++i)
+      object["points"].push_back({{"name", "p" + std::to_string(i)}, {"xyz", {i, i % 2, i % 3}}});
     std::ofstream(dir_ / "object.json") << object.dump();
   }
   const std::string common =
@@ -523,25 +529,32 @@ TEST_F(VideoPipeline, RunWithBlobMarkersFindsTheOffset) {
 // and an output under a regular file exit 1 and leave nothing; rerunning
 // after the fix gives the result of a run that never failed.
 TEST_F(VideoPipeline, InterruptedOrFailedWritesLeaveNothing) {
-  const auto interrupted = [&](const std::string& args, double after_s) {
-    const std::string cmd = "sh -c '" + std::string(DLTSYNC_BINARY) + " " + args + " > " + (dir_ / "i.txt").string() +
-                            " 2>&1 & p=$!; sleep " + std::to_string(after_s) + "; kill -INT $p; wait $p'";
+  // Interrupted once it has said it is at work (its first line on stderr:
+  // its handler is installed by then), not after a fixed time, which a busy
+  // machine makes too short (the signal comes before the handler, and is
+  // lost: sh starts background jobs with SIGINT ignored) or too long.
+  const auto interrupted = [&](const std::string& args) {
+    const std::string log = (dir_ / "i.txt").string();
+    const std::string cmd = "sh -c '" + std::string(DLTSYNC_BINARY) + " " + args + " > " + log +
+                            " 2>&1 & p=$!; n=0; while [ ! -s " + log +
+                            " ] && [ $n -lt 1200 ]; do sleep 0.05; n=$((n+1)); done; kill -INT $p; wait $p'";
     const int raw = std::system(cmd.c_str());
     return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   };
   const fs::path rendering = dir_ / "rendering";
-  EXPECT_EQ(interrupted("render " + (kSamples / "vault.json").string() + " --out " + rendering.string(), 3.0), 130);
+  EXPECT_EQ(interrupted("render " + (kSamples / "vault.json").string() + " --out " + rendering.string()), 130);
   EXPECT_FALSE(fs::exists(rendering)) << "the half-rendered videos and their directory are gone";
   std::ifstream log(dir_ / "i.txt");
   std::stringstream ss;
   ss << log.rdbuf();
   EXPECT_NE(ss.str().find("interrupted"), std::string::npos) << ss.str();
   const fs::path out = dir_ / "run";
-  EXPECT_EQ(interrupted("run " + Videos("giant_circles") + " --out " + out.string(), 1.0), 130);
+  EXPECT_EQ(interrupted("run " + Videos("giant_circles") + " --out " + out.string()), 130);
   EXPECT_FALSE(fs::exists(out));
   // Files over 64 KiB fail to write, as on a full disk.
-  const std::string limited = "sh -c 'ulimit -f 64; " + std::string(DLTSYNC_BINARY) + " run " + Videos("giant_circles") +
-                              " --out " + out.string() + "' > " + (dir_ / "full.txt").string() + " 2>&1";
+  const std::string limited = "sh -c 'ulimit -f 64; " + std::string(DLTSYNC_BINARY) + " run " +
+                              Videos("giant_circles") + " --out " + out.string() + "' > " +
+                              (dir_ / "full.txt").string() + " 2>&1";
   const int raw = std::system(limited.c_str());
   EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
   EXPECT_FALSE(fs::exists(out));
@@ -551,9 +564,9 @@ TEST_F(VideoPipeline, InterruptedOrFailedWritesLeaveNothing) {
   EXPECT_NE(full.str().find("File too large"), std::string::npos) << full.str();
   // An output path under a regular file.
   std::ofstream(dir_ / "a_file") << "x";
-  EXPECT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + (dir_ / "a_file" / "run").string(),
-                    dir_ / "notdir.txt"),
-            1);
+  EXPECT_EQ(
+      Dltsync("run " + Videos("giant_circles") + " --out " + (dir_ / "a_file" / "run").string(), dir_ / "notdir.txt"),
+      1);
   // After the fix, the same result as a run that never failed.
   ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "ok.txt"), 0);
   ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + (dir_ / "again").string(), dir_ / "ok2.txt"), 0);

@@ -3,6 +3,7 @@
 // (io/trajectory_spool.h). Both must give back exactly what went in.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -10,6 +11,7 @@
 #include "dltsync/io/digitised_spool.h"
 #include "dltsync/io/points_csv.h"
 #include "dltsync/io/trajectory_spool.h"
+#include "dltsync/io/uv_csv.h"
 
 namespace dltsync {
 namespace {
@@ -35,16 +37,21 @@ std::string Line(const DigitisedRow& r) {
   return line;
 }
 
+std::vector<DetectedRow> Detected(const std::vector<DigitisedRow>& rows) {
+  std::vector<DetectedRow> detected;
+  for (const DigitisedRow& r : rows) detected.push_back({r, 50.0, 0});
+  return detected;
+}
+
 // The rows spooled frame by frame, as run's digitising hands them on.
 void Spool(const std::vector<DigitisedRow>& rows, DigitisedSpool* spool) {
   std::string error;
-  ASSERT_TRUE(spool->Open({"cam1"}, kHeader, &error)) << error;
+  ASSERT_TRUE(spool->Open({"cam1"}, &error)) << error;
   for (size_t k = 0; k < rows.size();) {
     size_t end = k;
-    std::string lines;
-    while (end < rows.size() && rows[end].frame == rows[k].frame) lines += Line(rows[end++]);
+    while (end < rows.size() && rows[end].frame == rows[k].frame) ++end;
     const std::vector<DigitisedRow> frame(rows.begin() + k, rows.begin() + end);
-    ASSERT_TRUE(spool->Append(0, frame, 0, lines, &error)) << error;
+    ASSERT_TRUE(spool->Append(0, Detected(frame), &error)) << error;
     k = end;
   }
   ASSERT_TRUE(spool->Finish(0, &error)) << error;
@@ -130,7 +137,9 @@ TEST(DigitisedSpool, CopiesOutTheCsvAsItCame) {
   {
     AtomicFileWriter out;
     ASSERT_TRUE(out.Open(path, &error)) << error;
-    ASSERT_TRUE(spool.CopyTo(0, &out, &error)) << error;
+    ASSERT_TRUE(spool.CopyTo(
+        0, [&out](const std::string& piece, std::string* e) { return out.Write(piece, e); }, &error))
+        << error;
     ASSERT_TRUE(out.Commit(&error)) << error;
   }
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -145,19 +154,76 @@ TEST(DigitisedSpool, CopiesOutTheCsvAsItCame) {
 TEST(DigitisedSpool, RefusesFramesOutOfOrderAndTimesGoingBack) {
   std::string error;
   DigitisedSpool spool;
-  ASSERT_TRUE(spool.Open({"cam1"}, kHeader, &error)) << error;
+  ASSERT_TRUE(spool.Open({"cam1"}, &error)) << error;
   const std::vector<DigitisedRow> f5 = {{5, 0.1, "a", 1, 2}}, f3 = {{3, 0.2, "a", 1, 2}};
-  ASSERT_TRUE(spool.Append(0, f5, 0, Line(f5[0]), &error)) << error;
-  EXPECT_FALSE(spool.Append(0, f3, 0, Line(f3[0]), &error));
+  ASSERT_TRUE(spool.Append(0, Detected(f5), &error)) << error;
+  EXPECT_FALSE(spool.Append(0, Detected(f3), &error));
   EXPECT_NE(error.find("out of order"), std::string::npos) << error;
 
   DigitisedSpool back;
-  ASSERT_TRUE(back.Open({"cam1"}, kHeader, &error)) << error;
+  ASSERT_TRUE(back.Open({"cam1"}, &error)) << error;
   const std::vector<DigitisedRow> a = {{1, 0.5, "a", 1, 2}}, b = {{2, 0.4, "a", 1, 2}};
-  ASSERT_TRUE(back.Append(0, a, 0, Line(a[0]), &error));
-  ASSERT_TRUE(back.Append(0, b, 0, Line(b[0]), &error));
+  ASSERT_TRUE(back.Append(0, Detected(a), &error));
+  ASSERT_TRUE(back.Append(0, Detected(b), &error));
   EXPECT_FALSE(back.Finish(0, &error));
   EXPECT_NE(error.find("does not increase"), std::string::npos) << error;
+}
+
+// detect writes every detection; a marker seen twice in a frame is left out
+// of that frame's tracks, and counted for the user's warning.
+TEST(DigitisedSpool, RepeatedMarkersStayInTheCsvAndLeaveTheTracks) {
+  DigitisedSpool spool;
+  std::string error;
+  ASSERT_TRUE(spool.Open({"cam1"}, &error)) << error;
+  ASSERT_TRUE(spool.Append(0, Detected({{0, 0.0, "a", 1, 2}, {0, 0.0, "b", 3, 4}}), &error)) << error;
+  ASSERT_TRUE(spool.Append(0, Detected({{1, 0.02, "a", 1, 2}, {1, 0.02, "a", 5, 6}, {1, 0.02, "b", 3, 4}}), &error));
+  ASSERT_TRUE(spool.Append(0, Detected({{2, 0.04, "a", 1, 2}, {2, 0.04, "a", 5, 6}, {2, 0.04, "a", 7, 8}}), &error));
+  ASSERT_TRUE(spool.Finish(0, &error)) << error;
+  EXPECT_EQ(spool.duplicates(0).count, 2u);
+  EXPECT_EQ(spool.duplicates(0).first_marker, "a");
+  EXPECT_EQ(spool.duplicates(0).first_frame, 1);
+  std::shared_ptr<const CameraData> loaded;
+  ASSERT_TRUE(spool.LoadWhole(0, &loaded, &error)) << error;
+  ASSERT_NE(loaded->Find("a"), nullptr);
+  EXPECT_EQ(loaded->Find("a")->samples.size(), 1u);
+  EXPECT_EQ(loaded->Find("b")->samples.size(), 2u);
+  std::string csv;
+  ASSERT_TRUE(spool.CopyTo(0, CollectInto(&csv), &error)) << error;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8);
+}
+
+// sync, calibrate and reconstruct spool their CSVs: in frame order they
+// stream; in any other order (by marker) they are sorted first; either way
+// the tracks are those of the rows.
+TEST(SpoolUvCsv, GivesTheTracksOfTheFileInAnyRowOrder) {
+  const auto rows = Rows();
+  CameraData whole;
+  DigitisedIssues issues;
+  std::string error;
+  ASSERT_TRUE(BuildCameraData("cam1", rows, &whole, &issues, &error)) << error;
+  auto by_marker = rows;
+  std::stable_sort(by_marker.begin(), by_marker.end(),
+                   [](const DigitisedRow& a, const DigitisedRow& b) { return a.marker < b.marker; });
+  for (const std::vector<DigitisedRow>* order : {&rows, static_cast<const std::vector<DigitisedRow>*>(&by_marker)}) {
+    const std::string path = ::testing::TempDir() + "/dltsync_spool_uv.csv";
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    const std::string text = FormatUvCsv(*order);
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+    DigitisedSpool spool;
+    ASSERT_TRUE(spool.Open({"cam1"}, &error)) << error;
+    ASSERT_TRUE(SpoolUvCsv(path, {}, 0, &spool, &error)) << error;
+    std::remove(path.c_str());
+    std::shared_ptr<const CameraData> loaded;
+    ASSERT_TRUE(spool.LoadWhole(0, &loaded, &error)) << error;
+    ExpectSameTracks(*loaded, whole);
+    EXPECT_EQ(spool.Extent(0).frame_period_s, whole.frame_period_s);
+  }
+  DigitisedSpool spool;
+  ASSERT_TRUE(spool.Open({"cam1"}, &error)) << error;
+  EXPECT_FALSE(SpoolUvCsv("/nonexistent/uv.csv", {}, 0, &spool, &error));
+  EXPECT_NE(error.find("/nonexistent/uv.csv"), std::string::npos) << error;
 }
 
 // 3 markers over 100 frames, "m2" missing from a stretch, "m1" filled in one.

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/sync/offset_search.h"
 #include "synthetic_motion.h"
@@ -73,7 +74,7 @@ double MeanOffsetError(double k1, double k2, int parameters) {
           },
           [](int m, double t) { return GiantCircleLandmark(m, t, false); }, s));
     }
-    const SyncResult r = FindOffsets(data, dlts, {});
+    const SyncResult r = FindOffsets(CamerasInMemory(data), dlts, {});
     EXPECT_TRUE(r.ok) << r.message;
     if (!r.ok) return INFINITY;
     sum += std::abs(r.cameras[1].offset_s - truth);
@@ -85,9 +86,10 @@ TEST(SyncWithDistortion, SixteenParameterDltFindsTheOffsetAsWellAsWithoutDistort
   const double without = MeanOffsetError(0.0, 0.0, 11);
   const double with16 = MeanOffsetError(-0.2, 0.05, 16);
   const double with11 = MeanOffsetError(-0.2, 0.05, 11);
-  std::printf("mean |offset error| over 4 seeds: no distortion, 11 parameters %.4f ms; k1 -0.2 k2 0.05: "
-              "16 parameters %.4f ms, 11 parameters %.4f ms\n",
-              without * 1e3, with16 * 1e3, with11 * 1e3);
+  std::printf(
+      "mean |offset error| over 4 seeds: no distortion, 11 parameters %.4f ms; k1 -0.2 k2 0.05: "
+      "16 parameters %.4f ms, 11 parameters %.4f ms\n",
+      without * 1e3, with16 * 1e3, with11 * 1e3);
   EXPECT_LT(with16, 1.0 / 50 / 50) << "under 1/50 of a frame";
   EXPECT_LT(with16, 1.5 * without + 5e-6);
   EXPECT_GT(with11, 3 * with16) << "the 11-parameter DLT leaves the lens in the offset";

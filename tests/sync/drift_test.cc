@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "dltsync/core/camera_source.h"
 #include "synthetic_motion.h"
 
 namespace dltsync {
@@ -16,9 +17,9 @@ std::vector<CameraData> Pair(double rate, const std::vector<Dlt>& dlts) {
 TEST(OffsetsInWindows, GenlockedCamerasAreSteady) {
   const auto dlts = testing::GymCameras(2);
   const auto cams = Pair(1.0, dlts);
-  const SyncResult whole = FindOffsets(cams, dlts, {});
+  const SyncResult whole = FindOffsets(CamerasInMemory(cams), dlts, {});
   ASSERT_TRUE(whole.ok);
-  const DriftReport d = OffsetsInWindows(cams, dlts, whole, {}, 3);
+  const DriftReport d = OffsetsInWindows(CamerasInMemory(cams), dlts, whole, {}, 3);
   ASSERT_EQ(d.windows.size(), 3u);
   for (const auto& w : d.windows) {
     ASSERT_TRUE(w.ok) << w.message;
@@ -31,9 +32,9 @@ TEST(OffsetsInWindows, ADriftingClockIsSeen) {
   // 1000 ppm fast: over 10 s cam2's offset moves by 10 ms.
   const auto dlts = testing::GymCameras(2);
   const auto cams = Pair(1.0 + 1000e-6, dlts);
-  const SyncResult whole = FindOffsets(cams, dlts, {});
+  const SyncResult whole = FindOffsets(CamerasInMemory(cams), dlts, {});
   ASSERT_TRUE(whole.ok);
-  const DriftReport d = OffsetsInWindows(cams, dlts, whole, {}, 3);
+  const DriftReport d = OffsetsInWindows(CamerasInMemory(cams), dlts, whole, {}, 3);
   ASSERT_TRUE(d.windows.front().ok && d.windows.back().ok);
   // Window centres at about 1.7, 5 and 8.3 s: offsets of about 1.7 and 8.3 ms.
   EXPECT_NEAR(d.windows.front().cameras[1].offset_s, 0.0017, 0.0007);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "dltsync/core/camera_source.h"
 #include "dltsync/sync/offset_search.h"
 #include "synthetic_motion.h"
 
@@ -91,7 +92,7 @@ TEST(OffsetBound, TheEstimatorStandsNearTheBound) {
                               {.duration_s = kDuration, .offset_s = offset, .noise_px = kNoise, .seed = 301u + 2 * i})};
     SyncOptions options;
     options.bootstrap_replicates = 0;
-    const SyncResult r = FindOffsets(cams, dlts, options);
+    const SyncResult r = FindOffsets(CamerasInMemory(cams), dlts, options);
     ASSERT_TRUE(r.ok) << r.message;
     sum_sq += std::pow(r.cameras[1].offset_s - offset, 2);
     const OffsetBound bound = OffsetCramerRaoBound(dlts, {kNoise, kNoise}, 0, AnalyticTracks({0.0, offset}, false));

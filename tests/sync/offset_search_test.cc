@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "dltsync/core/camera_source.h"
 #include "synthetic_motion.h"
 
 namespace dltsync {
@@ -23,7 +24,7 @@ SyncResult SyncTwo(double offset_s, double noise_px, std::uint32_t seed, SyncOpt
   Sampling other{.offset_s = offset_s, .rate = rate, .noise_px = noise_px, .seed = seed + 1000};
   std::vector<CameraData> cams = {SampleCamera("cam1", dlts[0], Circles(), ref),
                                   SampleCamera("cam2", dlts[1], Circles(), other)};
-  return FindOffsets(cams, dlts, options);
+  return FindOffsets(CamerasInMemory(cams), dlts, options);
 }
 
 class TwoCameraOffsets : public ::testing::TestWithParam<double> {};
@@ -61,9 +62,10 @@ TEST(FindOffsets, NoiselessDataGiveTheOffsetToMicroseconds) {
 TEST(RmsDistanceFunction, IsTheObjectiveFindOffsetsMinimises) {
   const auto dlts = GymCameras(2);
   const double offset = 0.0137;
-  std::vector<CameraData> cams = {SampleCamera("cam1", dlts[0], Circles(), {.noise_px = 0.3, .seed = 3}),
-                                  SampleCamera("cam2", dlts[1], Circles(), {.offset_s = offset, .noise_px = 0.3, .seed = 4})};
-  const SyncResult r = FindOffsets(cams, dlts, {});
+  std::vector<CameraData> cams = {
+      SampleCamera("cam1", dlts[0], Circles(), {.noise_px = 0.3, .seed = 3}),
+      SampleCamera("cam2", dlts[1], Circles(), {.offset_s = offset, .noise_px = 0.3, .seed = 4})};
+  const SyncResult r = FindOffsets(CamerasInMemory(cams), dlts, {});
   ASSERT_TRUE(r.ok) << r.message;
   const RmsDistanceFunction rms(cams, dlts, {});
   EXPECT_GT(rms.points(), 0);
@@ -91,7 +93,7 @@ TEST(FindOffsets, ThreeCamerasJointly) {
       SampleCamera("cam1", dlts[0], Circles(), {.noise_px = 0.3, .seed = 1}),
       SampleCamera("cam2", dlts[1], Circles(), {.offset_s = 0.0123, .noise_px = 0.3, .seed = 2}),
       SampleCamera("cam3", dlts[2], Circles(), {.offset_s = -0.4567, .noise_px = 0.3, .seed = 3})};
-  const SyncResult r = FindOffsets(cams, dlts, {});
+  const SyncResult r = FindOffsets(CamerasInMemory(cams), dlts, {});
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_NEAR(r.cameras[1].offset_s, 0.0123, 0.001);
   EXPECT_NEAR(r.cameras[2].offset_s, -0.4567, 0.001);
@@ -113,7 +115,7 @@ TEST(FindOffsets, StaticSceneIsUndetermined) {
   const Motion still = [](int m, double) { return GiantCircleLandmark(m, 0.3, false); };
   std::vector<CameraData> cams = {SampleCamera("cam1", dlts[0], still, {.noise_px = 0.3, .seed = 1}),
                                   SampleCamera("cam2", dlts[1], still, {.offset_s = 0.1, .noise_px = 0.3, .seed = 2})};
-  const SyncResult r = FindOffsets(cams, dlts, {});
+  const SyncResult r = FindOffsets(CamerasInMemory(cams), dlts, {});
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_EQ(r.genlock, GenlockVerdict::kUndetermined);
   EXPECT_FALSE(r.determined);
@@ -125,7 +127,7 @@ TEST(FindOffsets, ExactlyPeriodicMotionIsAmbiguous) {
   std::vector<CameraData> cams = {
       SampleCamera("cam1", dlts[0], Circles(true), {.noise_px = 0.3, .seed = 1}),
       SampleCamera("cam2", dlts[1], Circles(true), {.offset_s = 0.1, .noise_px = 0.3, .seed = 2})};
-  const SyncResult r = FindOffsets(cams, dlts, {});
+  const SyncResult r = FindOffsets(CamerasInMemory(cams), dlts, {});
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_TRUE(r.ambiguous);
   EXPECT_GE(r.cameras[1].candidates.size(), 2u);
@@ -137,7 +139,7 @@ TEST(FindOffsets, ExactlyPeriodicMotionIsAmbiguous) {
   // Narrowing the range to less than a period resolves it.
   SyncOptions narrow;
   narrow.max_offset_s = 0.5;
-  const SyncResult n = FindOffsets(cams, dlts, narrow);
+  const SyncResult n = FindOffsets(CamerasInMemory(cams), dlts, narrow);
   ASSERT_TRUE(n.ok) << n.message;
   EXPECT_FALSE(n.ambiguous);
   EXPECT_NEAR(n.cameras[1].offset_s, 0.1, 0.001);
@@ -155,7 +157,7 @@ TEST(FindOffsets, RecordingsThatCannotOverlapAreAnError) {
     for (TrackSample& s : t.samples) s.time_s += 5.0;
   cams[1].first_time_s += 5.0;
   cams[1].last_time_s += 5.0;
-  const SyncResult r = FindOffsets(cams, dlts, options);
+  const SyncResult r = FindOffsets(CamerasInMemory(cams), dlts, options);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.message.find("overlap"), std::string::npos) << r.message;
 }
@@ -182,8 +184,8 @@ TEST(FindOffsets, LongRecordingsAreSynchronisedInWindows) {
   ASSERT_EQ(windows.size(), 3u);
   EXPECT_NEAR(windows[1].begin_s, 4.49, 0.02);
   EXPECT_NEAR(windows[1].end_s - windows[1].begin_s, 1.0, 1e-9);
-  const SyncResult whole = FindOffsets(pair, pair_dlts, {});
-  const SyncResult parts = FindOffsets(pair, pair_dlts, windowed);
+  const SyncResult whole = FindOffsets(CamerasInMemory(pair), pair_dlts, {});
+  const SyncResult parts = FindOffsets(CamerasInMemory(pair), pair_dlts, windowed);
   ASSERT_TRUE(whole.ok && parts.ok) << whole.message << parts.message;
   const CameraSync& w = whole.cameras[1];
   const CameraSync& p = parts.cameras[1];
@@ -199,10 +201,10 @@ TEST(FindOffsets, LongRecordingsAreSynchronisedInWindows) {
   // reference of 2.9 s (used whole, so the same coarse points), cam2's 10 s
   // are scanned in parts of 3 s, and the splines near the parts' ends are
   // those of the whole tracks.
-  std::vector<CameraData> short_ref = {SampleCamera("cam1", dlts[0], Circles(), {.duration_s = 2.9, .noise_px = 0.3, .seed = 5}),
-                                       cams[1]};
-  const SyncResult a = FindOffsets(short_ref, pair_dlts, {});
-  const SyncResult b = FindOffsets(short_ref, pair_dlts, windowed);
+  std::vector<CameraData> short_ref = {
+      SampleCamera("cam1", dlts[0], Circles(), {.duration_s = 2.9, .noise_px = 0.3, .seed = 5}), cams[1]};
+  const SyncResult a = FindOffsets(CamerasInMemory(short_ref), pair_dlts, {});
+  const SyncResult b = FindOffsets(CamerasInMemory(short_ref), pair_dlts, windowed);
   ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
   const auto& curve_whole = a.cameras[1].curve;
   const auto& curve_parts = b.cameras[1].curve;
@@ -217,13 +219,13 @@ TEST(FindOffsets, LongRecordingsAreSynchronisedInWindows) {
   std::printf("coarse curves differ by %.3g at most (relative); offsets %+.7f (whole) %+.7f (parts) s\n", worst,
               a.cameras[1].offset_s, b.cameras[1].offset_s);
   // Three cameras, jointly, and a free rate, in windows.
-  const SyncResult three = FindOffsets(cams, dlts, windowed);
+  const SyncResult three = FindOffsets(CamerasInMemory(cams), dlts, windowed);
   ASSERT_TRUE(three.ok) << three.message;
   EXPECT_NEAR(three.cameras[1].offset_s, offsets[1], 0.001);
   EXPECT_NEAR(three.cameras[2].offset_s, offsets[2], 0.001);
   SyncOptions free_rate = windowed;
   free_rate.free_rate = true;
-  const SyncResult rate = FindOffsets(pair, pair_dlts, free_rate);
+  const SyncResult rate = FindOffsets(CamerasInMemory(pair), pair_dlts, free_rate);
   ASSERT_TRUE(rate.ok) << rate.message;
   EXPECT_NEAR(rate.cameras[1].offset_s, offsets[1], 0.001);
   EXPECT_NEAR(rate.cameras[1].rate, 1.0, 100e-6);

@@ -22,12 +22,22 @@ TEST(ReconstructTrajectories, InWindowsAsWhole) {
   for (int c = 0; c < 3; ++c)
     cams.push_back(SampleCamera("cam" + std::to_string(c + 1), dlts[c], motion,
                                 {.offset_s = mappings[c].offset_s, .noise_px = 0.3, .seed = 21u + c}));
-  const auto whole = ReconstructTrajectories(cams, {}, dlts, mappings, 0);
+  // One window as long as the recording: the whole, read at once.
+  std::vector<TrajectorySample> whole;
+  std::string error;
+  ASSERT_TRUE(ReconstructTrajectories(
+      CamerasInMemory(cams), {}, dlts, mappings, 0, 10.0,
+      [&](std::vector<TrajectorySample>&& w, std::string*) {
+        EXPECT_TRUE(whole.empty()) << "one window";
+        whole = std::move(w);
+        return true;
+      },
+      &error))
+      << error;
   ASSERT_FALSE(whole.empty());
   // Windows of 3 s of the 10 s reference: 4 windows, each handed on in order.
   std::vector<TrajectorySample> windowed;
   int windows = 0;
-  std::string error;
   ASSERT_TRUE(ReconstructTrajectories(
       CamerasInMemory(cams), {}, dlts, mappings, 0, 3.0,
       [&](std::vector<TrajectorySample>&& w, std::string*) {

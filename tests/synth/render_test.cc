@@ -1,13 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-
 #include <array>
-#include <filesystem>
 #include <cstdlib>
-#include <tuple>
+#include <filesystem>
 #include <fstream>
 #include <random>
+#include <tuple>
 
 #include "dltsync/detect/apriltag_detector.h"
 #include "dltsync/detect/edge_refine.h"
@@ -137,9 +136,9 @@ TEST(Render, VideoDecodesToTheRightFramesAndTimestamps) {
   // reads the same frame count and presentation times.
   for (const auto& [path, frames, period_s] :
        {std::tuple<std::string, int, double>{a, 8, 1.0 / 50}, {b, 6, 1001.0 / 60000}}) {
-    EXPECT_EQ(std::system(("ffmpeg -v error -xerror -i " + path + " -f null - 2> " + (dir / "ffmpeg.txt").string())
-                              .c_str()),
-              0)
+    EXPECT_EQ(
+        std::system(("ffmpeg -v error -xerror -i " + path + " -f null - 2> " + (dir / "ffmpeg.txt").string()).c_str()),
+        0)
         << path;
     const fs::path probe = dir / "probe.txt";
     ASSERT_EQ(std::system(("ffprobe -v error -select_streams v:0 -show_entries frame=pts_time -of csv=p=0 " + path +

@@ -56,8 +56,8 @@ bool CamerasInMemory::Load(size_t camera, const std::vector<TimeInterval>& inter
     for (const TimeInterval& i : merged) {
       auto from = std::lower_bound(t.samples.begin(), t.samples.end(), i.begin_s,
                                    [](const TrackSample& s, double x) { return s.time_s < x; });
-      auto to = std::upper_bound(from, t.samples.end(), i.end_s,
-                                 [](double x, const TrackSample& s) { return x < s.time_s; });
+      auto to =
+          std::upper_bound(from, t.samples.end(), i.end_s, [](double x, const TrackSample& s) { return x < s.time_s; });
       kept.samples.insert(kept.samples.end(), from, to);
     }
     if (!kept.samples.empty()) part->tracks.push_back(std::move(kept));
@@ -72,7 +72,8 @@ bool CamerasInMemory::SampleTimesIn(size_t camera, double begin_s, double end_s,
   for (const Track& t : cameras_[camera].tracks) {
     auto from = std::lower_bound(t.samples.begin(), t.samples.end(), begin_s,
                                  [](const TrackSample& s, double x) { return s.time_s < x; });
-    auto to = std::upper_bound(from, t.samples.end(), end_s, [](double x, const TrackSample& s) { return x < s.time_s; });
+    auto to =
+        std::upper_bound(from, t.samples.end(), end_s, [](double x, const TrackSample& s) { return x < s.time_s; });
     if (from == to) continue;
     *first_s = any ? std::min(*first_s, from->time_s) : from->time_s;
     *last_s = any ? std::max(*last_s, (to - 1)->time_s) : (to - 1)->time_s;
@@ -109,10 +110,9 @@ bool CamerasWithin::Load(size_t camera, const std::vector<TimeInterval>& interva
   return true;
 }
 
-bool CamerasWithin::SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s,
-                                  double* last_s) const {
-  return base_.SampleTimesIn(camera, std::max(begin_s, within_[camera].begin_s),
-                             std::min(end_s, within_[camera].end_s), first_s, last_s);
+bool CamerasWithin::SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s, double* last_s) const {
+  return base_.SampleTimesIn(camera, std::max(begin_s, within_[camera].begin_s), std::min(end_s, within_[camera].end_s),
+                             first_s, last_s);
 }
 
 }  // namespace dltsync

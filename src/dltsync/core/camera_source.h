@@ -40,8 +40,7 @@ class CameraSource {
                     std::shared_ptr<const CameraData>* out, std::string* error) const = 0;
   // The first and last time of a sample in [begin_s, end_s]; false when
   // there is none.
-  virtual bool SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s,
-                             double* last_s) const = 0;
+  virtual bool SampleTimesIn(size_t camera, double begin_s, double end_s, double* first_s, double* last_s) const = 0;
   // Every sample of the camera.
   bool LoadWhole(size_t camera, std::shared_ptr<const CameraData>* out, std::string* error) const;
 };

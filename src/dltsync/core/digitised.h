@@ -20,6 +20,14 @@ struct DigitisedRow {
   double v_px = 0.0;
 };
 
+// One detection as digitising finds it: its row and how sure the detector
+// was (the extra columns of detect's CSV).
+struct DetectedRow {
+  DigitisedRow row;
+  double decision_margin = 0.0;  // AprilTag's decision margin; a blob's peak contrast, grey levels; else 0
+  int hamming = 0;               // bits the AprilTag decoder corrected
+};
+
 struct TrackSample {
   int frame = 0;
   double time_s = 0.0;

@@ -18,11 +18,19 @@ struct OffsetCandidate {
   double global_rms_distance = 0.0;  // R at this offset, object units
 };
 
-struct CameraSync {
+// How a camera's clock maps onto the reference clock: the one type for it,
+// used by the sync, the reconstruction, the report and the drift windows.
+struct ClockMapping {
+  double offset_s = 0.0;  // t_ref = rate * t_cam + offset_s
+  double rate = 1.0;
+  double ToReference(double t_cam_s) const { return rate * t_cam_s + offset_s; }
+  double ToCamera(double t_ref_s) const { return (t_ref_s - offset_s) / rate; }
+};
+
+// One camera's answer: its clock mapping (offset_s, rate) and how sure it is.
+struct CameraSync : ClockMapping {
   std::string name;
   bool is_reference = false;
-  double offset_s = 0.0;
-  double rate = 1.0;
   double ci95_s[2] = {0.0, 0.0};  // 95% interval for offset_s
   double frame_period_s = 0.0;    // median step between this camera's frames
   // The hyperbola R^2 = sigma^2 + k^2 (t - offset_s)^2 fitted to R against

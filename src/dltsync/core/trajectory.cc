@@ -30,7 +30,8 @@ bool ForEachFrame(const TrajectorySequence& samples, const FrameVisitor& visit, 
     std::fill(row.begin(), row.end(), nullptr);
     for (const TrajectorySample& s : frame) {
       const auto at = std::lower_bound(markers.begin(), markers.end(), s.marker);
-      if (at != markers.end() && *at == s.marker && row[at - markers.begin()] == nullptr) row[at - markers.begin()] = &s;
+      if (at != markers.end() && *at == s.marker && row[at - markers.begin()] == nullptr)
+        row[at - markers.begin()] = &s;
     }
     const bool ok = visit(frame.front().time_s, row);
     frame.clear();

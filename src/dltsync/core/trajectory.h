@@ -41,8 +41,8 @@ class TrajectorySequence {
  public:
   virtual ~TrajectorySequence() = default;
   virtual const std::vector<std::string>& markers() const = 0;  // every marker with a sample, sorted
-  virtual size_t frames() const = 0;                             // distinct times
-  virtual size_t size() const = 0;                               // samples
+  virtual size_t frames() const = 0;                            // distinct times
+  virtual size_t size() const = 0;                              // samples
   virtual bool any_filled() const = 0;
   // visit(sample) for each sample in order; false as soon as visit returns
   // false or the samples cannot be read (*error set by whichever failed).

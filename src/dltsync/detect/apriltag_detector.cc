@@ -9,7 +9,7 @@ extern "C" {
 #include <algorithm>
 
 #include "dltsync/detect/edge_refine.h"
-#include "dltsync/detect/tag_family.h"
+#include "dltsync/markers/tag_family.h"
 
 namespace dltsync {
 

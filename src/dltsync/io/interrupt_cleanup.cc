@@ -36,7 +36,8 @@ extern "C" void OnInterrupt(int signal_number) {
   for (int pass = 0; pass < 2; ++pass)  // files, then the directories they were in
     for (int i = kSlots - 1; i >= 0; --i) {
       const int state = g_slots[i].state.load();
-      if (state == (pass == 0 ? 2 : 3)) removed += (pass == 0 ? ::unlink(g_slots[i].path) : ::rmdir(g_slots[i].path)) == 0;
+      if (state == (pass == 0 ? 2 : 3))
+        removed += (pass == 0 ? ::unlink(g_slots[i].path) : ::rmdir(g_slots[i].path)) == 0;
     }
   WriteStderr(signal_number == SIGINT ? "\ndltsync: interrupted" : "\ndltsync: terminated by a signal");
   WriteStderr(removed > 0 ? "; removed the files this run had not finished\n" : "; nothing was written\n");

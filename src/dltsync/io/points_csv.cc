@@ -57,8 +57,8 @@ bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std
   char buffer[256];
   out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
   out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
-  std::snprintf(buffer, sizeof buffer, "%.6g\t%.6g\t%zu\t%zu\t%s\t%.6g\t1\t%zu\n", frame_rate_hz, frame_rate_hz,
-                frames, markers.size(), units.c_str(), frame_rate_hz, frames);
+  std::snprintf(buffer, sizeof buffer, "%.6g\t%.6g\t%zu\t%zu\t%s\t%.6g\t1\t%zu\n", frame_rate_hz, frame_rate_hz, frames,
+                markers.size(), units.c_str(), frame_rate_hz, frames);
   out += buffer;
   out += "Frame#\tTime";
   for (const auto& m : markers) {

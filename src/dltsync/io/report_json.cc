@@ -11,7 +11,7 @@ namespace {
 nlohmann::json Number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 }  // namespace
 
-std::string FormatReportJson(const SyncResult& r, const Provenance& provenance) {
+nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
   nlohmann::json j;
   const CameraSync& ref = r.cameras.at(r.reference);
   // The two-camera convenience keys describe the first non-reference camera.
@@ -74,13 +74,18 @@ std::string FormatReportJson(const SyncResult& r, const Provenance& provenance) 
                      {"command", provenance.command},
                      {"inputs", provenance.inputs},
                      {"options", options}};
-  return j.dump(1) + "\n";
+  return j;
+}
+
+std::string FormatReportJson(const SyncResult& result, const Provenance& provenance) {
+  return ReportJson(result, provenance).dump(1) + "\n";
 }
 
 namespace {
-bool ReadReportMappingsUnchecked(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
+bool ReadReportMappingsUnchecked(const std::string& path, std::vector<ClockMapping>* mappings, int* reference,
                                  std::string* error) {
   mappings->clear();
+  std::vector<std::string> names;
   nlohmann::json j;
   if (!ReadJsonFile(path, &j, error)) return false;
   if (!j.is_object() || !j.contains("cameras") || !j["cameras"].is_array()) {
@@ -94,16 +99,16 @@ bool ReadReportMappingsUnchecked(const std::string& path, std::vector<CameraMapp
       *error = path + ": cameras[" + std::to_string(i) + "]: expected numeric offset_s and rate";
       return false;
     }
-    CameraMapping m;
-    m.name = c.value("name", "cam" + std::to_string(i + 1));
+    ClockMapping m;
+    names.push_back(c.value("name", "cam" + std::to_string(i + 1)));
     m.offset_s = c["offset_s"].get<double>();
     m.rate = c.value("rate", 1.0);
     mappings->push_back(m);
   }
   const std::string reference_name = j.value("reference", std::string("cam1"));
   *reference = -1;
-  for (size_t i = 0; i < mappings->size(); ++i)
-    if ((*mappings)[i].name == reference_name) *reference = static_cast<int>(i);
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == reference_name) *reference = static_cast<int>(i);
   if (*reference < 0) {
     *error = path + ": the reference camera '" + reference_name + "' is not among its cameras";
     return false;
@@ -112,7 +117,7 @@ bool ReadReportMappingsUnchecked(const std::string& path, std::vector<CameraMapp
 }
 }  // namespace
 
-bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
+bool ReadReportMappings(const std::string& path, std::vector<ClockMapping>* mappings, int* reference,
                         std::string* error) {
   try {
     return ReadReportMappingsUnchecked(path, mappings, reference, error);

@@ -3,6 +3,7 @@
 // provenance (version, command line, inputs).
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -16,16 +17,13 @@ struct Provenance {
   std::vector<std::pair<std::string, std::string>> options;  // every option's value, defaults included
 };
 
+// The report as a JSON object (what report.html embeds), and as report.json's text.
+nlohmann::json ReportJson(const SyncResult& result, const Provenance& provenance);
 std::string FormatReportJson(const SyncResult& result, const Provenance& provenance);
 
-// The per-camera mappings of a report, for reconstruction.
-struct CameraMapping {
-  std::string name;
-  double offset_s = 0.0;
-  double rate = 1.0;
-};
-// *reference: index of the camera the report names as "reference".
-bool ReadReportMappings(const std::string& path, std::vector<CameraMapping>* mappings, int* reference,
+// The per-camera clock mappings of a report, in its cameras' order, for
+// reconstruction; *reference: index of the camera it names as "reference".
+bool ReadReportMappings(const std::string& path, std::vector<ClockMapping>* mappings, int* reference,
                         std::string* error);
 
 }  // namespace dltsync

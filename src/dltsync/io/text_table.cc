@@ -19,6 +19,16 @@ std::string Trim(const std::string& s) {
 
 bool ReadTextTable(const std::string& path, std::vector<TextRow>* rows, std::string* error) {
   rows->clear();
+  return ForEachTextRow(
+      path,
+      [rows](const TextRow& row, std::string*) {
+        rows->push_back(row);
+        return true;
+      },
+      error);
+}
+
+bool ForEachTextRow(const std::string& path, const TextRowVisitor& visit, std::string* error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = path + ": cannot open (" + std::strerror(errno) + ")";
@@ -26,17 +36,18 @@ bool ReadTextTable(const std::string& path, std::vector<TextRow>* rows, std::str
   }
   std::string line;
   int number = 0;
+  TextRow row;
   while (std::getline(in, line)) {
     ++number;
     if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 byte order mark
     if (Trim(line).empty()) continue;
-    TextRow row;
     row.line = number;
+    row.fields.clear();
     std::stringstream ss(line);
     std::string field;
     while (std::getline(ss, field, ',')) row.fields.push_back(Trim(field));
     if (!line.empty() && line.back() == ',') row.fields.emplace_back();
-    rows->push_back(std::move(row));
+    if (!visit(row, error)) return false;
   }
   if (in.bad()) {
     *error = path + ": read error";

@@ -39,10 +39,14 @@ bool TrajectorySpool::Append(const std::vector<TrajectorySample>& samples, std::
     frames_ += (size_ + i == 0 || s.time_s != last_time_s_);
     last_time_s_ = s.time_s;
     any_filled_ |= s.filled;
-    const Record r{s.time_s,          s.point_in_world.x(),
-                   s.point_in_world.y(), s.point_in_world.z(),
-                   s.rms_distance,    it->second,
-                   static_cast<std::int16_t>(s.cameras), static_cast<std::int16_t>(s.filled)};
+    const Record r{s.time_s,
+                   s.point_in_world.x(),
+                   s.point_in_world.y(),
+                   s.point_in_world.z(),
+                   s.rms_distance,
+                   it->second,
+                   static_cast<std::int16_t>(s.cameras),
+                   static_cast<std::int16_t>(s.filled)};
     std::memcpy(&bytes[i * sizeof(Record)], &r, sizeof r);
   }
   size_ += samples.size();

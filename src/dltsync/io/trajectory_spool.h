@@ -28,9 +28,9 @@ class TrajectorySpool final : public TrajectorySequence {
 
  private:
   SpoolFile file_;
-  std::map<std::string, int> ids_;     // marker -> its number in the file
-  std::vector<std::string> names_;     // by number
-  std::vector<std::string> markers_;   // sorted
+  std::map<std::string, int> ids_;    // marker -> its number in the file
+  std::vector<std::string> names_;    // by number
+  std::vector<std::string> markers_;  // sorted
   size_t frames_ = 0, size_ = 0;
   double last_time_s_ = 0.0;
   bool any_filled_ = false;

@@ -4,6 +4,7 @@
 // convention), time_s on the camera's own clock.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,12 +19,22 @@ struct UvCsvOptions {
   std::string v_column = "v";
 };
 
-// Errors name the file, the line and what was expected.
+// Reads the file a row at a time, in file order, handing each to sink (so a
+// long file is never whole in memory). Errors name the file, the line and
+// what was expected; false also when sink returns false.
+using DigitisedRowSink = std::function<bool(const DigitisedRow& row, std::string* error)>;
+bool ReadUvCsv(const std::string& path, const UvCsvOptions& options, const DigitisedRowSink& sink, std::string* error);
+// The same, every row into *rows.
 bool ReadUvCsv(const std::string& path, const UvCsvOptions& options, std::vector<DigitisedRow>* rows,
                std::string* error);
 
 // The file's text, times to the microsecond and beyond (9 decimals), pixel
 // coordinates to 1e-4 px.
 std::string FormatUvCsv(const std::vector<DigitisedRow>& rows);
+
+// detect's CSV: the five columns, then decision_margin (2 decimals) and
+// hamming. The header line, and one line per row.
+std::string DetectedRowsCsvHeader();
+std::string FormatDetectedRows(const std::vector<DetectedRow>& rows);
 
 }  // namespace dltsync

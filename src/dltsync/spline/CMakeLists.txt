@@ -1,2 +1,3 @@
 add_library(dltsync_spline quintic_spline.cc track_spline.cc)
 target_link_libraries(dltsync_spline PUBLIC dltsync_core)
+dltsync_publish_headers(dltsync_spline dltsync/spline)

@@ -5,11 +5,6 @@
 #include <sstream>
 
 namespace dltsync {
-DriftReport OffsetsInWindows(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
-                             const SyncResult& whole, const SyncOptions& options, int num_windows) {
-  return OffsetsInWindows(CamerasInMemory(cameras), dlts, whole, options, num_windows);
-}
-
 DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,
                              const SyncOptions& options, int num_windows) {
   DriftReport report;

@@ -29,10 +29,8 @@ struct DriftReport {
   std::string summary;  // one sentence
 };
 
-// whole: FindOffsets on the whole recordings (its mappings select the samples).
-DriftReport OffsetsInWindows(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
-                             const SyncResult& whole, const SyncOptions& options, int num_windows);
-// The same, each window read from `cameras` as FindOffsets needs it (its
+// whole: FindOffsets on the whole recordings (its mappings select the
+// samples). Each window is read from `cameras` as FindOffsets needs it (its
 // memory bounded as FindOffsets' is, core/camera_source.h).
 DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,
                              const SyncOptions& options, int num_windows);

@@ -24,13 +24,6 @@ constexpr int kMaxBootstrapBlocks = 40;
 constexpr int kMinBlockFrames = 5;
 constexpr int kMaxCandidates = 6;
 
-// t_ref = rate * t_cam + offset_s.
-struct Mapping {
-  double offset_s = 0.0;
-  double rate = 1.0;
-  double ToCamera(double t_ref) const { return (t_ref - offset_s) / rate; }
-};
-
 // One marker at one reference frame: the unit of the objective.
 struct RefPoint {
   int marker = 0;
@@ -51,9 +44,9 @@ struct Scene {
   int num_cameras = 0;
   std::vector<std::string> markers;
   std::map<std::string, int> marker_index;
-  std::vector<std::vector<const TrackSpline*>> splines;  // [camera][marker], may be null
+  std::vector<std::vector<const TrackSpline*>> splines;       // [camera][marker], may be null
   std::vector<std::shared_ptr<const FittedCamera>> attached;  // [camera]: what splines points into
-  std::vector<RefPoint> points;                          // in time order
+  std::vector<RefPoint> points;                               // in time order
   std::vector<double> frame_period_s;
 
   bool Planes(int cam, int marker, double t_cam, PlanePair* out) const {
@@ -112,13 +105,13 @@ struct Slice {
   std::string note;            // set when the offset is not pinned down
 };
 
-Slice TabulateSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::vector<int>& cams, int var,
+Slice TabulateSlice(const Scene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams, int var,
                     double centre_s, double half_width_s, const std::vector<int>& point_ids) {
   Slice slice;
   slice.cam = var;
   for (int g = 0; g < kSliceGridPoints; ++g)
     slice.grid_s.push_back(centre_s + half_width_s * (2.0 * g / (kSliceGridPoints - 1) - 1.0));
-  const Mapping& m = maps[var];
+  const ClockMapping& m = maps[var];
   std::vector<PlanePair> planes;
   for (int id : point_ids) {
     const RefPoint& p = scene.points[id];
@@ -166,7 +159,7 @@ Slice TabulateSlice(const Scene& scene, const std::vector<Mapping>& maps, const 
 constexpr double kMinRise = 3.0;
 constexpr double kTargetRise = 10.0;
 
-Slice FitSlice(const Scene& scene, const std::vector<Mapping>& maps, const std::vector<int>& cams, int var,
+Slice FitSlice(const Scene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams, int var,
                double centre_s, const SyncOptions& options, const std::vector<int>& point_ids) {
   const double period = scene.frame_period_s[var];
   double w = period;
@@ -336,7 +329,8 @@ struct SplinePlanesCost {
 
 // All offsets (and rates) at once, with the 3D points as nuisance parameters
 // that the Schur complement eliminates.
-bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<Mapping>* maps, std::string* message) {
+bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<ClockMapping>* maps,
+                   std::string* message) {
   const int nc = scene.num_cameras;
   std::vector<double> offset(nc), ppm(nc);
   for (int c = 0; c < nc; ++c) {
@@ -401,7 +395,6 @@ bool RefineJointly(const Scene& scene, const SyncOptions& options, std::vector<M
   }
   return true;
 }
-
 
 // How far a marker travels in the image: the larger of the 5-95% ranges of
 // its u and v, px. Robust to a few outlying detections.
@@ -471,7 +464,8 @@ std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSp
   // Tracks are independent: share them out over the cores.
   std::atomic<size_t> next{0};
   const auto work = [&] {
-    for (size_t j = next++; j < jobs.size(); j = next++) splines[jobs[j]] = TrackSpline::Fit(camera.tracks[jobs[j]], options);
+    for (size_t j = next++; j < jobs.size(); j = next++)
+      splines[jobs[j]] = TrackSpline::Fit(camera.tracks[jobs[j]], options);
   };
   const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   std::vector<std::thread> pool;
@@ -555,7 +549,7 @@ class SyncLoader {
 
 // The reference windows as camera times t = (t_ref - offset) / rate, each
 // widened by margin_s.
-std::vector<TimeInterval> MappedWindows(const std::vector<TimeInterval>& windows, const Mapping& map,
+std::vector<TimeInterval> MappedWindows(const std::vector<TimeInterval>& windows, const ClockMapping& map,
                                         double margin_s) {
   std::vector<TimeInterval> out;
   for (const TimeInterval& w : windows)
@@ -625,7 +619,7 @@ int BuildScene(const CameraSource& source, const CameraData& ref_data,
 
 // R^2 summed over the reference points with every camera at its mapping
 // (points that no other camera covers are skipped); *count: points used.
-double GlobalR2Sum(const Scene& scene, const std::vector<Mapping>& maps, int* count) {
+double GlobalR2Sum(const Scene& scene, const std::vector<ClockMapping>& maps, int* count) {
   double sum = 0.0;
   *count = 0;
   std::vector<PlanePair> planes;
@@ -673,16 +667,11 @@ int RmsDistanceFunction::points() const { return static_cast<int>(data_->scene.p
 double RmsDistanceFunction::operator()(const std::vector<double>& offsets_s) const {
   const Scene& scene = data_->scene;
   if (static_cast<int>(offsets_s.size()) != scene.num_cameras) return kNaN;
-  std::vector<Mapping> maps(scene.num_cameras);
+  std::vector<ClockMapping> maps(scene.num_cameras);
   for (int c = 0; c < scene.num_cameras; ++c) maps[c].offset_s = offsets_s[c];
   int count = 0;
   const double sum = GlobalR2Sum(scene, maps, &count);
   return count > 0 ? std::sqrt(sum / count) : kNaN;
-}
-
-SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
-                       const SyncOptions& options) {
-  return FindOffsets(CamerasInMemory(cameras), dlts, options);
 }
 
 SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options) {
@@ -771,7 +760,7 @@ SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts,
   for (int id = 0; id < static_cast<int>(scene.points.size()); ++id)
     if (coarse_frames.count(scene.points[id].t_ref)) coarse_ids.push_back(id);
 
-  std::vector<Mapping> maps(nc);
+  std::vector<ClockMapping> maps(nc);
   std::vector<int> pair_cams(2);
   std::vector<std::pair<double, double>> range(nc);
   bool any_ambiguous = false;
@@ -877,7 +866,7 @@ SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts,
     };
     std::vector<Refined> refined;
     for (int k : minima) {
-      Mapping at;
+      ClockMapping at;
       at.offset_s = curve_t[k];
       if (!loader.LoadFitted(c, MappedWindows(windows, at, slice_margin), &fit, &error)) {
         result.message = error;

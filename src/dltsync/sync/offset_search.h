@@ -82,13 +82,10 @@ struct SyncOptions {
   bool IsValid(std::string* error) const;
 };
 
-// cameras[i] and dlts[i] belong together; names come from cameras[i].name.
-// Never throws for bad data: result.ok = false and result.message say why.
-SyncResult FindOffsets(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
-                       const SyncOptions& options);
-// The same, reading the cameras from `source` (core/camera_source.h) as
-// each stage needs them: a recording spooled to disk is never whole in
-// memory.
+// Camera i of source and dlts[i] belong together; names come from the
+// source. The cameras are read (core/camera_source.h) as each stage needs
+// them: a recording spooled to disk is never whole in memory. Never throws
+// for bad data: result.ok = false and result.message say why.
 SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options);
 // The reference times the sync uses (see SyncOptions::sync_span_s).
 std::vector<TimeInterval> SyncWindows(const CameraData& reference, const SyncOptions& options);
@@ -100,10 +97,9 @@ std::vector<TimeInterval> SyncWindows(const CameraData& reference, const SyncOpt
 // which no point is covered by another camera, or for unusable input.
 class RmsDistanceFunction {
  public:
-  RmsDistanceFunction(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts,
-                      const SyncOptions& options);
+  RmsDistanceFunction(const std::vector<CameraData>& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options);
   double operator()(const std::vector<double>& offsets_s) const;  // offsets_s[reference] should be 0
-  int points() const;                                              // reference points
+  int points() const;                                             // reference points
  private:
   struct Data;
   std::shared_ptr<Data> data_;

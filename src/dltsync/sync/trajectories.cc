@@ -66,15 +66,6 @@ constexpr double kSplineContextS = 1.0;
 
 }  // namespace
 
-std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraData>& cameras,
-                                                      const TrackSplineOptions& spline_options,
-                                                      const std::vector<Dlt>& dlts,
-                                                      const std::vector<ClockMapping>& mappings, int reference) {
-  std::vector<const CameraData*> pointers;
-  for (const CameraData& c : cameras) pointers.push_back(&c);
-  return Reconstruct(pointers, spline_options, dlts, mappings, reference, -kInf, kInf);
-}
-
 bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptions& spline_options,
                              const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& mappings, int reference,
                              double window_s, const TrajectorySink& sink, std::string* error) {

@@ -11,30 +11,18 @@
 #include "dltsync/core/camera_source.h"
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
+#include "dltsync/core/sync_types.h"
 #include "dltsync/core/trajectory.h"
 #include "dltsync/spline/track_spline.h"
 
 namespace dltsync {
 
-struct ClockMapping {
-  double offset_s = 0.0;  // t_ref = rate * t_cam + offset_s
-  double rate = 1.0;
-};
-
 // Each track is interpolated by its TrackSpline (fitted with
 // spline_options, as FindOffsets fits them), one marker at a time. The
-// reference camera's frame times are its tracks' sample times. Samples
-// sorted by time, then marker.
-std::vector<TrajectorySample> ReconstructTrajectories(const std::vector<CameraData>& cameras,
-                                                      const TrackSplineOptions& spline_options,
-                                                      const std::vector<Dlt>& dlts,
-                                                      const std::vector<ClockMapping>& mappings, int reference);
-
-// The same for cameras read from a source (core/camera_source.h), in
-// windows of window_s of the reference's recording (each camera read over
-// the window's times on its own clock, and a second beyond), so that a long
-// recording is never whole in memory: each window's samples go to sink, in
-// (time, marker) order, windows in time order. A reference recording up to
+// reference camera's frame times are its tracks' sample times. The cameras
+// are read from a source (core/camera_source.h), in windows of window_s of the reference's recording (each camera read
+// over the window's times on its own clock, and a second beyond), so that a long recording is never whole in memory:
+// each window's samples go to sink, in (time, marker) order, windows in time order. A reference recording up to
 // window_s long is one window, read whole. False when a read or the sink
 // fails.
 using TrajectorySink = std::function<bool(std::vector<TrajectorySample>&& samples, std::string* error)>;

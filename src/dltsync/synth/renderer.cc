@@ -6,7 +6,7 @@
 #include <map>
 #include <random>
 
-#include "dltsync/detect/tag_family.h"
+#include "dltsync/markers/tag_family.h"
 
 namespace dltsync {
 namespace {

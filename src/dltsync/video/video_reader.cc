@@ -11,8 +11,8 @@ extern "C" {
 }
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace dltsync {
@@ -78,7 +78,8 @@ struct VideoReader::Impl {
       if (r == 0) return true;
       if (r == AVERROR_EOF) return false;
       if (r != AVERROR(EAGAIN)) {
-        error = path + ": decoding failed after " + std::to_string(stats.frames) + " frames (" + AvErrorWithLog(r) + ")";
+        error =
+            path + ": decoding failed after " + std::to_string(stats.frames) + " frames (" + AvErrorWithLog(r) + ")";
         stats.truncated = true;
         return false;
       }

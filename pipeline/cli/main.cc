@@ -6,7 +6,7 @@
 
 #include "dltsync/core/check.h"
 #include "dltsync/io/interrupt_cleanup.h"
-#include "pipeline/commands.h"
+#include "pipeline/cli/commands.h"
 
 namespace dltsync {
 std::string g_command_line;

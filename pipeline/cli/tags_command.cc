@@ -8,10 +8,10 @@
 #include <iostream>
 #include <memory>
 
-#include "dltsync/detect/tag_family.h"
 #include "dltsync/io/atomic_file.h"
-#include "pipeline/commands.h"
-#include "pipeline/inputs.h"
+#include "dltsync/markers/tag_family.h"
+#include "pipeline/cli/commands.h"
+#include "pipeline/cli/options.h"
 
 namespace dltsync {
 namespace {

@@ -9,12 +9,11 @@
 #include <iostream>
 #include <memory>
 
-#include "dltsync/detect/tag_tracker.h"
 #include "dltsync/io/atomic_file.h"
-#include "dltsync/video/video_reader.h"
-#include "pipeline/commands.h"
-#include "pipeline/inputs.h"
-#include "pipeline/stages.h"
+#include "dltsync/io/uv_csv.h"
+#include "pipeline/cli/commands.h"
+#include "pipeline/cli/options.h"
+#include "pipeline/digitise.h"
 
 namespace dltsync {
 namespace {
@@ -23,7 +22,7 @@ struct DetectArgs {
   std::string media;
   std::string out_path;
   std::string family = "tag36h11";
-  std::string fields = "auto";
+  VideoReaderOptions::Fields fields = VideoReaderOptions::Fields::kAuto;
   double fps = 0.0;
   int full_frame_interval = 10;
   bool no_tracking = false;
@@ -38,83 +37,74 @@ struct DetectArgs {
   std::string overlay;
 };
 
-int RunDetect(const DetectArgs& args) {
-  std::string error;
-  TagTrackerOptions options;
-  options.detector.family = args.family;
-  options.detector.quad_decimate = args.quad_decimate;
-  options.detector.min_decision_margin = args.min_margin;
-  options.detector.refine_by_coverage = args.refine_by_coverage;
-  options.full_frame_decimate = args.quad_decimate;
-  options.full_frame_interval = args.full_frame_interval;
-  options.tracking = !args.no_tracking;
-  if (!options.detector.IsValid(&error)) {
-    std::cerr << "dltsync detect: " << error << "\n";
-    return 2;
+// The DigitiseOptions that detect's arguments ask for; false on bad usage.
+bool MakeOptions(const DetectArgs& args, DigitiseOptions* o, std::string* error) {
+  o->tags.detector.family = args.family;
+  o->tags.detector.quad_decimate = args.quad_decimate;
+  o->tags.detector.min_decision_margin = args.min_margin;
+  o->tags.detector.refine_by_coverage = args.refine_by_coverage;
+  o->tags.full_frame_decimate = args.quad_decimate;
+  o->tags.full_frame_interval = args.full_frame_interval;
+  o->tags.tracking = !args.no_tracking;
+  o->video.fps_override = args.fps;
+  o->video.fields = args.fields;
+  o->overlay_path = args.overlay;
+  if (!args.charuco.empty()) {
+    CharucoBoardSpec board;
+    if (!CharucoBoardSpec::Parse(args.charuco, &board, error)) {
+      *error = "--charuco " + *error;
+      return false;
+    }
+    o->aruco = board;
   }
-  VideoReaderOptions vo;
-  vo.fps_override = args.fps;
-  vo.fields = ParseFields(args.fields);
+  if (!args.aruco.empty()) {
+    o->aruco = o->aruco.value_or(CharucoBoardSpec{});
+    o->aruco->dictionary = args.aruco;  // markers only
+  }
+  if (args.blobs.empty() && !args.blob_names.empty()) {
+    *error = "--blob-names needs --blobs bright|dark";
+    return false;
+  }
+  return o->IsValid(error);
+}
+
+int RunDetect(const DetectArgs& args) {
+  const std::string cmd = "detect";
+  std::string error;
+  DigitiseOptions options;
+  if (!MakeOptions(args, &options, &error)) return Fail(cmd, error, kExitUsage);
+  if (!args.blobs.empty()) {
+    BlobTrackerOptions blobs;
+    if (options.aruco) return Fail(cmd, "--blobs goes with neither --aruco nor --charuco", kExitUsage);
+    if (!MakeBlobTrackerOptions(args.blobs == "bright", args.blob_min_contrast, args.blob_names, &blobs, &error))
+      return Fail(cmd, error, kExitFailed);
+    options.blobs = blobs;
+  }
   const bool tty = isatty(STDERR_FILENO);
-  DetectResult result;
   const auto progress = [&](int frames) {
     if (tty) std::fprintf(stderr, "\rdetect: frame %d", frames);
   };
-  CharucoBoardSpec board;
-  if (!args.charuco.empty() && !CharucoBoardSpec::Parse(args.charuco, &board, &error)) {
-    std::cerr << "dltsync detect: --charuco " << error << "\n";
-    return 2;
-  }
-  if (!args.aruco.empty()) board.dictionary = args.aruco;  // markers only
-  if (!args.aruco.empty() && !CharucoDetector(board).ok()) {
-    std::cerr << "dltsync detect: --aruco '" << args.aruco << "': not an OpenCV dictionary (DICT_4X4_50, ...)\n";
-    return 2;
-  }
-  const bool use_aruco = !args.charuco.empty() || !args.aruco.empty();
-  BlobTrackerOptions blob_options;
-  if (!args.blobs.empty()) {
-    if (use_aruco) {
-      std::cerr << "dltsync detect: --blobs goes with neither --aruco nor --charuco\n";
-      return 2;
-    }
-    if (!MakeBlobTrackerOptions(args.blobs == "bright", args.blob_min_contrast, args.blob_names, &blob_options,
-                                &error)) {
-      std::cerr << "dltsync detect: " << error << "\n";
-      return 1;
-    }
-  } else if (!args.blob_names.empty()) {
-    std::cerr << "dltsync detect: --blob-names needs --blobs bright|dark\n";
-    return 2;
-  }
   // The rows stream into the CSV's temporary as they are found (memory stays
   // flat over long videos); it replaces --out only once all went well.
   AtomicFileWriter out;
-  if (!out.Open(args.out_path, &error) || !out.Write(DetectionsCsvHeader(), &error)) {
-    std::cerr << "dltsync detect: " << error << "\n";
-    return 1;
-  }
-  const DetectionStream stream = [&out](const DetectResult& r, size_t first, std::string* e) {
-    return out.Write(FormatDetectionLines(r, first), e);
+  if (!out.Open(args.out_path, &error) || !out.Write(DetectedRowsCsvHeader(), &error))
+    return Fail(cmd, error, kExitFailed);
+  const DetectionSink sink = [&out](const std::vector<DetectedRow>& rows, std::string* e) {
+    return out.Write(FormatDetectedRows(rows), e);
   };
-  const bool ok = DetectVideo(args.media, vo, options, progress, &result, &error, use_aruco ? &board : nullptr,
-                              args.overlay, stream, args.blobs.empty() ? nullptr : &blob_options);
+  DigitiseSummary summary;
+  const bool ok = Digitise(args.media, options, sink, progress, &summary, &error);
   if (tty) std::fprintf(stderr, "\n");
-  if (!ok) {
-    std::cerr << "dltsync detect: " << error << "; nothing written\n";
-    return 1;
-  }
-  for (const std::string& w : result.warnings) std::cerr << "warning: " << args.media << ": " << w << "\n";
-  if (!out.Commit(&error)) {
-    std::cerr << "dltsync detect: " << error << "\n";
-    return 1;
-  }
-  const DecodeStats& s = result.stats;
+  if (!ok) return Fail(cmd, error + "; nothing written", kExitFailed);
+  for (const std::string& w : summary.warnings) std::cerr << "warning: " << args.media << ": " << w << "\n";
+  if (!out.Commit(&error)) return Fail(cmd, error, kExitFailed);
+  const DecodeStats& s = summary.stats;
   std::printf("%s: %d frames%s, %lld detections", args.media.c_str(), s.frames,
-              s.interlaced ? " (split into fields)" : "", result.detections);
-  if (!use_aruco && args.blobs.empty())
-    std::printf(" (%d full-frame and %d region passes)", result.full_frame_passes, result.roi_passes);
+              s.interlaced ? " (split into fields)" : "", summary.detections);
+  if (!options.aruco && !options.blobs)
+    std::printf(" (%d full-frame and %d region passes)", summary.full_frame_passes, summary.roi_passes);
   std::printf(" -> %s\n", args.out_path.c_str());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace
@@ -125,9 +115,7 @@ CommandRunner AddDetectCommand(CLI::App* app) {
   app->add_option("--out", args->out_path, "digitised CSV to write")->required();
   app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
   AddTagCentresOption(app, &args->refine_by_coverage);
-  app->add_option("--fields", args->fields, "split interlaced video into fields: auto (as flagged), off, tff, bff")
-      ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
-      ->default_val("auto");
+  AddFieldsOption(app, &args->fields);
   app->add_option("--fps", args->fps, "ignore the timestamps: time = frame / FPS (for broken containers)")
       ->check(CLI::PositiveNumber);
   app->add_option("--full-frame-every", args->full_frame_interval, "search the whole frame every N frames for new tags")

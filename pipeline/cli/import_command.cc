@@ -10,8 +10,8 @@
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/io/interop.h"
 #include "dltsync/io/uv_csv.h"
-#include "pipeline/commands.h"
-#include "pipeline/inputs.h"
+#include "pipeline/cli/commands.h"
+#include "pipeline/cli/options.h"
 
 namespace dltsync {
 namespace {

@@ -10,13 +10,13 @@
 #include <memory>
 #include <thread>
 
-#include "dltsync/detect/tag_family.h"
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/json_file.h"
+#include "dltsync/markers/tag_family.h"
 #include "dltsync/synth/renderer.h"
 #include "dltsync/video/video_writer.h"
-#include "pipeline/commands.h"
+#include "pipeline/cli/commands.h"
 
 namespace dltsync {
 namespace {
@@ -147,6 +147,8 @@ int RunRender(const RenderArgs& args) {
                                                               : VideoWriterOptions::Scan::kBottomFieldFirst;
     VideoWriter writer;
     if (!writer.Open(temp_path, vo, &error)) return fail(error);
+    // Off a terminal, one line a camera: a log shows the long work going on.
+    if (!tty) std::fprintf(stderr, "%s: rendering %d frames\n", cam.name.c_str(), frames);
     // Frames are rendered two at a time on the two cores, written in order.
     const int batch = 2;
     std::vector<GrayImage> images(batch);

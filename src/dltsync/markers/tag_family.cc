@@ -1,4 +1,4 @@
-#include "dltsync/detect/tag_family.h"
+#include "dltsync/markers/tag_family.h"
 
 extern "C" {
 #include <apriltag/apriltag.h>

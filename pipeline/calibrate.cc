@@ -1,0 +1,113 @@
+#include "pipeline/calibrate.h"
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+namespace dltsync {
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Each control point's median image position in camera c over the frames
+// asked for. The object's tracks are loaded a few at a time, at most about
+// kMaxSamplesLoaded samples at once.
+bool MedianPositions(const CalibrationObject& object, const CameraSource& cameras, size_t c,
+                     const CameraCalibrationOptions& options, std::map<std::string, Eigen::Vector2d>* medians,
+                     std::string* error) {
+  constexpr size_t kMaxSamplesLoaded = 1 << 20;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const CameraData& cam = cameras.Extent(c);
+  const double frames = std::max(1.0, (cam.last_time_s - cam.first_time_s) / std::max(cam.frame_period_s, 1e-9));
+  const size_t per_load = std::max<size_t>(1, static_cast<size_t>(kMaxSamplesLoaded / frames));
+  std::set<std::string> group;
+  const auto measure = [&]() {
+    std::shared_ptr<const CameraData> data;
+    if (!cameras.Load(c, {{-kInf, kInf}}, &group, &data, error)) return false;
+    for (const Track& t : data->tracks) {
+      std::vector<double> u, v;
+      for (const auto& s : t.samples)
+        if (s.frame >= options.first_frame && s.frame <= options.last_frame) u.push_back(s.u_px), v.push_back(s.v_px);
+      if (!u.empty()) (*medians)[t.marker] = {Median(u), Median(v)};
+    }
+    group.clear();
+    return true;
+  };
+  for (const auto& p : object.points) {
+    if (cam.Find(p.name) == nullptr) continue;
+    group.insert(p.name);
+    if (group.size() >= per_load && !measure()) return false;
+  }
+  return group.empty() || measure();
+}
+
+const DltModelAssessment* ModelWith(const std::vector<DltModelAssessment>& models, int parameters) {
+  for (const DltModelAssessment& m : models)
+    if (m.parameters == parameters) return &m;
+  return nullptr;
+}
+
+}  // namespace
+
+bool CameraCalibrationOptions::IsValid(std::string* error) const {
+  if (first_frame < 0 || first_frame > last_frame) {
+    *error = "calibration frames " + std::to_string(first_frame) + ":" + std::to_string(last_frame) +
+             ": expected A:B with 0 <= A <= B";
+    return false;
+  }
+  if (parameters != 0 && parameters != 11 && parameters != 12 && parameters != 16) {
+    *error = "DLT model " + std::to_string(parameters) + ": expected 11, 12, 16 or auto";
+    return false;
+  }
+  return true;
+}
+
+int ObjectPointsSeen(const CalibrationObject& object, const CameraData& camera) {
+  int seen = 0;
+  for (const auto& p : object.points) seen += camera.Find(p.name) != nullptr;
+  return seen;
+}
+
+bool CalibrateCameras(const CalibrationObject& object, const CameraSource& cameras,
+                      const CameraCalibrationOptions& options, CalibrationResult* result, std::string* error) {
+  *result = CalibrationResult{};
+  if (!options.IsValid(error)) return false;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    const std::string& name = cameras.Extent(c).name;
+    std::map<std::string, Eigen::Vector2d> medians;
+    if (!MedianPositions(object, cameras, c, options, &medians, error)) return false;
+    std::vector<ControlPointObservation> points;
+    for (const auto& p : object.points) {
+      const auto m = medians.find(p.name);
+      if (m != medians.end()) points.push_back({p.name, p.xyz, m->second});
+    }
+    if (points.empty()) {
+      *error = name + ": none of the object's " + std::to_string(object.points.size()) + " points (" +
+               object.points.front().name + ", ...) is among this camera's markers; check the object file's names";
+      return false;
+    }
+    std::vector<DltModelAssessment> models = AssessDltModels(points);
+    const int recommended = RecommendDltModel(models);
+    const int used = options.parameters != 0 ? options.parameters : (recommended != 0 ? recommended : 11);
+    const DltModelAssessment* model = ModelWith(models, used);
+    if (model == nullptr || !model->calibration.ok()) {
+      *error = name + ": " + (model ? model->calibration.message : "no " + std::to_string(used) + "-parameter DLT") +
+               " (" + std::to_string(points.size()) + " of the object's " + std::to_string(object.points.size()) +
+               " points were seen)";
+      return false;
+    }
+    result->dlts.push_back(model->calibration.dlt);
+    result->per_camera.push_back(model->calibration);
+    result->models.push_back(std::move(models));
+    result->recommended.push_back(recommended);
+    result->observations.push_back(std::move(points));
+  }
+  if (result->dlts.size() >= 2) result->dlt_error = ComputeDltError(result->dlts, result->observations);
+  return true;
+}
+
+}  // namespace dltsync

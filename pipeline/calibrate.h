@@ -1,0 +1,51 @@
+// The pipeline's calibration stage: every camera's DLT from the control
+// points of a calibration object (interface.md, "calibrate").
+//
+// Each control point is taken at its median image position over the frames
+// [first_frame, last_frame] in which that camera saw it; the DLT of
+// `parameters` (11, 12 or 16 coefficients, dlt/calibrate.h; 0: per camera
+// the model that RecommendDltModel picks from the held-out errors) is fitted
+// to them. Every model is assessed on the way (reprojection and held-out
+// RMS, px) for the report. The object's tracks are read from the source a
+// few at a time, so a long recording is never whole in memory.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dltsync/core/camera_source.h"
+#include "dltsync/dlt/calibrate.h"
+#include "dltsync/io/object_json.h"
+
+namespace dltsync {
+
+struct CameraCalibrationOptions {
+  // Frames to take the control points from, both included (default: all).
+  int first_frame = 0;
+  int last_frame = std::numeric_limits<int>::max();
+  // DLT coefficients: 11, 12 or 16; 0 picks per camera.
+  int parameters = 11;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct CalibrationResult {
+  std::vector<Dlt> dlts;                                // per camera
+  std::vector<DltCalibration> per_camera;               // the model used
+  std::vector<std::vector<DltModelAssessment>> models;  // per camera: 11, 12, 16
+  std::vector<int> recommended;                         // per camera, parameters (0: none)
+  std::vector<std::vector<ControlPointObservation>> observations;
+  DltErrorReport dlt_error;  // control points reconstructed from every camera
+};
+
+// False with a message naming the camera when it sees none of the object's
+// points, too few, or a degenerate set of them.
+bool CalibrateCameras(const CalibrationObject& object, const CameraSource& cameras,
+                      const CameraCalibrationOptions& options, CalibrationResult* result, std::string* error);
+
+// The object's points among camera's markers; 0 means the object file and
+// the digitising disagree on names.
+int ObjectPointsSeen(const CalibrationObject& object, const CameraData& camera);
+
+}  // namespace dltsync

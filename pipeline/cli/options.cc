@@ -1,0 +1,122 @@
+#include "pipeline/cli/options.h"
+
+#include <iostream>
+#include <sstream>
+
+#include "dltsync/io/text_table.h"
+
+namespace dltsync {
+
+bool ParseHeights(const std::string& text, std::vector<double>* heights) {
+  heights->clear();
+  std::stringstream ss(text);
+  std::string field;
+  while (std::getline(ss, field, ',')) {
+    double h;
+    if (!ParseFiniteDouble(field, &h) || h <= 0) return false;
+    heights->push_back(h);
+  }
+  return !heights->empty();
+}
+
+bool ParseFrameRange(const std::string& text, int* first, int* last) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  return ParseInt(text.substr(0, colon), first) && ParseInt(text.substr(colon + 1), last) && *first >= 0 &&
+         *first <= *last;
+}
+
+int Fail(const std::string& command, const std::string& message, int status) {
+  std::cerr << "dltsync " << command << ": " << message << "\n";
+  return status;
+}
+
+void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
+}
+
+void AddSyncOptions(CLI::App* app, SyncOptions* o) {
+  app->add_option(
+         "--max-offset", o->max_offset_s,
+         "bound on |offset| of every camera, s (default: all offsets with half of the shorter recording overlapping)")
+      ->check(CLI::PositiveNumber);
+  app->add_option_function<std::string>(
+         "--rate", [o](const std::string& word) { o->free_rate = word == "free"; },
+         "fixed: clocks run at the same rate; free: estimate each camera's rate")
+      ->check(CLI::IsMember({"fixed", "free"}))
+      ->default_str("fixed");
+  app->add_option("--tolerance", o->tolerance_s, "genlock tolerance, s")
+      ->check(CLI::NonNegativeNumber)
+      ->default_val(0.0005);
+  app->add_option_function<int>(
+         "--reference", [o](int n) { o->reference = n - 1; }, "reference camera, 1-based")
+      ->default_str("1");
+  app->add_option("--sync-span", o->sync_span_s,
+                  "s of the reference recording the sync looks at: a longer one in 6 windows spread over it, so "
+                  "that memory does not grow with the recording")
+      ->check(CLI::PositiveNumber)
+      ->default_val(60);
+}
+
+void AddDltModelOption(CLI::App* app, int* parameters) {
+  app->add_option_function<std::string>(
+         "--model", [parameters](const std::string& word) { *parameters = word == "auto" ? 0 : std::stoi(word); },
+         "DLT model: 11, 12 (one radial distortion term), 16 (three radial, two decentering), or auto (per camera, "
+         "the one that predicts held-out control points best)")
+      ->check(CLI::IsMember({"11", "12", "16", "auto"}))
+      ->type_name("11|12|16|auto")
+      ->default_str("11");
+}
+
+void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage) {
+  app->add_option_function<std::string>(
+         "--tag-centres", [refine_by_coverage](const std::string& word) { *refine_by_coverage = word == "coverage"; },
+         "homography: libapriltag's own quad fit; coverage: each tag's corners and centre then refined from its "
+         "black border's edges by area coverage (better for large, sharp tags, 40 px and more; worse for small, "
+         "compressed ones)")
+      ->check(CLI::IsMember({"coverage", "homography"}))
+      ->type_name("coverage|homography")
+      ->default_str("homography");
+}
+
+void AddFieldsOption(CLI::App* app, VideoReaderOptions::Fields* fields) {
+  app->add_option_function<std::string>(
+         "--fields",
+         [fields](const std::string& word) {
+           *fields = word == "off"   ? VideoReaderOptions::Fields::kOff
+                     : word == "tff" ? VideoReaderOptions::Fields::kTopFirst
+                     : word == "bff" ? VideoReaderOptions::Fields::kBottomFirst
+                                     : VideoReaderOptions::Fields::kAuto;
+         },
+         "split interlaced video into fields: auto (as the stream is flagged), off, tff, bff")
+      ->check(CLI::IsMember({"auto", "off", "tff", "bff"}))
+      ->default_str("auto");
+}
+
+void AddDltdvOption(CLI::App* app, const std::string& help, std::vector<double>* heights) {
+  app->add_option_function<std::string>(
+         "--dltdv", [heights](const std::string& text) { ParseHeights(text, heights); }, help)
+      ->check(
+          [](const std::string& text) {
+            std::vector<double> h;
+            return ParseHeights(text, &h) ? std::string() : "expected image heights in px, H or H1,H2,...";
+          },
+          "HEIGHTS")
+      ->type_name("H[,H...]");
+}
+
+CLI::Option* AddFrameRangeOption(CLI::App* app, const std::string& name, const std::string& help, int* first,
+                                 int* last) {
+  return app
+      ->add_option_function<std::string>(
+          name, [first, last](const std::string& text) { ParseFrameRange(text, first, last); }, help)
+      ->check(
+          [](const std::string& text) {
+            int a, b;
+            return ParseFrameRange(text, &a, &b) ? std::string() : "expected A:B with 0 <= A <= B";
+          },
+          "A:B")
+      ->type_name("A:B");
+}
+
+}  // namespace dltsync

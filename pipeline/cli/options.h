@@ -1,0 +1,61 @@
+// What the commands share: the exit statuses and how a failure is told,
+// and the options several commands take, parsed into the library's own
+// Options structs (one mapping, here).
+//
+// One rule for every command (interface.md): a command-line option that is
+// malformed or out of range (CLI11's checks, or an Options::IsValid that
+// fails) is bad usage, exit 2; an input that cannot be read or parsed, or
+// work that fails, exit 1. Both print one line, "dltsync COMMAND: what".
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "dltsync/sync/offset_search.h"
+#include "dltsync/video/video_reader.h"
+
+namespace dltsync {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitNotGenlocked = 3;
+
+// Prints "dltsync <command>: <message>" on stderr and returns status.
+int Fail(const std::string& command, const std::string& message, int status);
+// Prints each warning as "warning: <w>" on stderr.
+void PrintWarnings(const std::vector<std::string>& warnings);
+
+// --max-offset, --rate, --tolerance, --reference (1-based on the command
+// line), --sync-span: the options sync, run and check-genlock share
+// (interface.md), straight into *options.
+void AddSyncOptions(CLI::App* app, SyncOptions* options);
+
+// --model 11|12|16|auto: the DLT that calibrate, run and check-genlock fit
+// (auto: for each camera the one whose held-out error is lowest, see
+// RecommendDltModel). Stored as the parameter count, 0 for auto.
+void AddDltModelOption(CLI::App* app, int* parameters);
+
+// --tag-centres coverage|homography: how AprilTag centres are measured
+// (AprilTagOptions::refine_by_coverage; homography, libapriltag's, is the
+// default).
+void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage);
+
+// --fields auto|off|tff|bff into *fields.
+void AddFieldsOption(CLI::App* app, VideoReaderOptions::Fields* fields);
+
+// --dltdv HEIGHT or H1,H2,...: image heights, px, of a DLT file in
+// DLTdv/Argus's convention (CLI11 checks the form).
+void AddDltdvOption(CLI::App* app, const std::string& help, std::vector<double>* heights);
+
+// "1080" or "1080,720" -> heights; false on anything else.
+bool ParseHeights(const std::string& text, std::vector<double>* heights);
+// "A:B" -> [A, B], both included, A <= B, both >= 0.
+bool ParseFrameRange(const std::string& text, int* first, int* last);
+
+// A:B frame range into first and last (both included, 0 <= A <= B).
+CLI::Option* AddFrameRangeOption(CLI::App* app, const std::string& name, const std::string& help, int* first,
+                                 int* last);
+
+}  // namespace dltsync

@@ -1,0 +1,226 @@
+// dltsync run VIDEO1 VIDEO2 [...] --object OBJECT.json --out DIR
+// dltsync check-genlock VIDEO1 VIDEO2 [...] --object OBJECT.json
+// Parse, call the pipeline (pipeline/run.h, reconstruct.h, outputs.h), print.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "dltsync/io/points_csv.h"
+#include "pipeline/cli/commands.h"
+#include "pipeline/cli/options.h"
+#include "pipeline/inputs.h"
+#include "pipeline/outputs.h"
+#include "pipeline/reconstruct.h"
+#include "pipeline/run.h"
+#include "pipeline/synchronise.h"
+
+namespace dltsync {
+namespace {
+
+struct RunArgs {
+  const CLI::App* app = nullptr;  // for the options used, in the report
+  RunOptions run;
+  std::string family = "tag36h11";
+  bool refine_by_coverage = false;
+  VideoReaderOptions::Fields fields = VideoReaderOptions::Fields::kAuto;
+  std::string blobs;                    // "", bright or dark
+  std::vector<std::string> blob_names;  // one marker set per video
+  double blob_min_contrast = 40.0;
+  // run only
+  std::string out_dir;
+  bool force = false;
+  std::string markers_path;
+  int fill_gaps = 0;
+  bool smooth = false;
+};
+
+void AddCommonOptions(CLI::App* app, RunArgs* args) {
+  RunOptions& run = args->run;
+  app->add_option("videos", run.videos, "the videos, one per camera, in order (at least 2)")
+      ->required()
+      ->expected(2, 1 << 20);
+  app->add_option("--object", run.object_path, "calibration object JSON (interface.md)")->required();
+  app->add_option("--dlt", run.dlt_path, "use these DLTs instead of calibrating from the videos");
+  app->add_option("--calib-video", run.calib_videos,
+                  "calibrate from these videos of the object, one per camera, in order");
+  AddFrameRangeOption(app, "--calib-frames",
+                      "calibrate from frames A:B (default: every frame, the object standing still)",
+                      &run.calibration.first_frame, &run.calibration.last_frame);
+  app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
+  AddTagCentresOption(app, &args->refine_by_coverage);
+  AddFieldsOption(app, &args->fields);
+  AddSyncOptions(app, &run.sync);
+  AddDltModelOption(app, &run.calibration.parameters);
+  AddDltdvOption(app, "the --dlt file is in DLTdv/Argus's convention; the images' heights, px", &run.dltdv_heights);
+  app->add_option("--blobs", args->blobs,
+                  "round blob markers instead of AprilTags: bright (retro-reflective) or dark (painted); needs "
+                  "--blob-names for every video, so that the cameras name them alike")
+      ->check(CLI::IsMember({"bright", "dark"}));
+  app->add_option("--blob-names", args->blob_names,
+                  "marker set of one video's blobs at its first frame, {\"markers\": [{\"name\": \"l_wrist\", "
+                  "\"uv\": [u, v]}, ...]}; one per video, in order (the object's points among them, unless --dlt)");
+  app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
+      ->check(CLI::PositiveNumber)
+      ->default_val(40);
+}
+
+// The digitising options, one per video: blobs are named by each video's
+// own marker set, so that the names agree across cameras. Returns the exit
+// status of a failure, or kExitOk.
+int MakeDigitiseOptions(const RunArgs& args, RunOptions* run, std::string* error) {
+  DigitiseOptions d;
+  d.tags.detector.family = args.family;
+  d.tags.detector.refine_by_coverage = args.refine_by_coverage;
+  d.video.fields = args.fields;
+  run->digitise.assign(1, d);
+  const size_t n = run->videos.size();
+  if (args.blobs.empty()) {
+    if (args.blob_names.empty()) return kExitOk;
+    *error = "--blob-names needs --blobs bright|dark";
+    return kExitUsage;
+  }
+  if (args.blob_names.size() != n) {
+    *error = "--blobs: give one --blob-names marker set per video (" + std::to_string(n) + "), in order; " +
+             std::to_string(args.blob_names.size()) + " given";
+    return kExitFailed;
+  }
+  run->digitise.assign(n, d);
+  for (size_t i = 0; i < n; ++i) {
+    BlobTrackerOptions blobs;
+    if (!MakeBlobTrackerOptions(args.blobs == "bright", args.blob_min_contrast, args.blob_names[i], &blobs, error))
+      return kExitFailed;
+    run->digitise[i].blobs = blobs;
+  }
+  return kExitOk;
+}
+
+// On a terminal, a line of frames digitised per camera, redrawn; else one
+// line when digitising starts (a log shows the long work has begun).
+DigitiseProgress ProgressLine(size_t videos) {
+  const bool tty = isatty(STDERR_FILENO);
+  if (!tty) std::fprintf(stderr, "digitising %zu videos\n", videos);
+  return [tty](const std::vector<int>& frames) {
+    if (!tty) return;
+    std::string line = "\rdigitising:";
+    for (size_t i = 0; i < frames.size(); ++i) line += " cam" + std::to_string(i + 1) + " " + std::to_string(frames[i]);
+    std::fprintf(stderr, "%s frames", line.c_str());
+  };
+}
+
+// Options, inputs and digitising up to the sync, as run and check-genlock
+// share it; the exit status of a failure, or kExitOk.
+int Prepare(const RunArgs& args, RunOptions* run, RunState* state, std::string* error) {
+  *run = args.run;
+  const int status = MakeDigitiseOptions(args, run, error);
+  if (status != kExitOk) return status;
+  if (!run->IsValid(error)) return kExitUsage;
+  return PrepareRun(*run, state, error) ? kExitOk : kExitFailed;
+}
+
+int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state) {
+  std::string error;
+  const bool ok = DigitiseCalibrateSynchronise(run, ProgressLine(run.videos.size()), state, &error);
+  if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
+  for (size_t i = 0; i < state->digitised.size(); ++i)
+    for (const std::string& w : state->digitised[i].warnings)
+      std::cerr << "warning: " << run.videos[i] << ": " << w << "\n";
+  PrintWarnings(DuplicateWarnings(state->cameras, run.videos));
+  return ok ? kExitOk : Fail(cmd, error, kExitFailed);
+}
+
+void PrintSummary(const RunState& s) {
+  for (const CameraSync& c : s.sync.cameras) {
+    if (c.is_reference) continue;
+    std::printf("%s: offset %+.3f ms = %+.4f frames, 95%% interval [%+.3f, %+.3f] ms%s\n", c.name.c_str(),
+                c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
+                c.note.empty() ? "" : (" (" + c.note + ")").c_str());
+  }
+  std::printf("genlock: %s: %s\n", ToString(s.sync.genlock), s.sync.reason.c_str());
+  if (!s.calibration.per_camera.empty()) {
+    std::printf("DLT parameters");
+    for (const Dlt& d : s.calibration.dlts) std::printf(" %d", d.parameter_count());
+    std::printf("; reprojection RMS");
+    for (const auto& c : s.calibration.per_camera) std::printf(" %.3f", c.rms_reprojection_px);
+    std::printf(" px; DLT error %.4f %s over %d points\n", s.calibration.dlt_error.rms_error, s.object.units.c_str(),
+                s.calibration.dlt_error.points_used);
+  }
+  std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used, s.sync.frames_used,
+              s.sync.global_rms_distance, s.object.units.c_str());
+}
+
+int RunRun(const RunArgs& args) {
+  const std::string cmd = "run";
+  std::string error;
+  RunOptions run;
+  RunState state;
+  RunOutputOptions outputs;
+  outputs.dir = args.out_dir;
+  const int status = Prepare(args, &run, &state, &error);
+  if (status != kExitOk) return Fail(cmd, error, status);
+  if (!CheckOutputDirectory(args.out_dir, args.force, &error) ||
+      (!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &outputs.labels, &error)))
+    return Fail(cmd, error, kExitFailed);
+  if (Synchronised(cmd, run, &state) != kExitOk) return kExitFailed;
+  ReconstructOptions reconstruct;
+  reconstruct.reference = state.sync.reference;
+  reconstruct.fill_gaps = args.fill_gaps;
+  reconstruct.smooth = args.smooth;
+  reconstruct.window_s = run.sync.sync_span_s;
+  reconstruct.splines = run.sync.splines;
+  ReconstructedPoints points;
+  std::vector<ClockMapping> mappings(state.sync.cameras.begin(), state.sync.cameras.end());
+  if (!Reconstruct(state.cameras, state.calibration.dlts, mappings, reconstruct, &points, &error))
+    return Fail(cmd, "reconstruction: " + error, kExitFailed);
+  outputs.provenance = {g_command_line, run.videos, OptionsUsed(*args.app)};
+  outputs.provenance.inputs.push_back(run.object_path);
+  if (!WriteRunOutputs(state, points.points(), outputs, &error)) return Fail(cmd, error, kExitFailed);
+  PrintSummary(state);
+  std::printf("%zu 3D points; results in %s\n", points.points().size(), args.out_dir.c_str());
+  return kExitOk;
+}
+
+int RunCheckGenlock(const RunArgs& args) {
+  const std::string cmd = "check-genlock";
+  std::string error;
+  RunOptions run;
+  RunState state;
+  const int status = Prepare(args, &run, &state, &error);
+  if (status != kExitOk) return Fail(cmd, error, status);
+  if (Synchronised(cmd, run, &state) != kExitOk) return kExitFailed;
+  const GenlockCheck check = CheckGenlock(state.cameras, state.calibration.dlts, state.sync, run.sync);
+  const CameraSync& worst = state.sync.cameras[check.worst];
+  std::printf("%s: %s offset %+.3f ms, 95%% interval [%+.3f, %+.3f] ms; %s\n", ToString(check.verdict),
+              worst.name.c_str(), worst.offset_s * 1e3, worst.ci95_s[0] * 1e3, worst.ci95_s[1] * 1e3,
+              check.reason.c_str());
+  std::printf("%s\n", check.drift.c_str());
+  return check.verdict == GenlockVerdict::kGenlocked ? kExitOk : kExitNotGenlocked;
+}
+
+}  // namespace
+
+CommandRunner AddRunCommand(CLI::App* app) {
+  auto args = std::make_shared<RunArgs>();
+  args->app = app;
+  AddCommonOptions(app, args.get());
+  app->add_option("--out", args->out_dir, "directory for the results")->required();
+  app->add_flag("--force", args->force, "replace a run already in --out");
+  app->add_option("--fill-gaps", args->fill_gaps,
+                  "fill 3D gaps of up to N reference frames with the splines (marked filled)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_flag("--smooth", args->smooth, "smooth the 3D trajectories with GCV quintic splines");
+  app->add_option("--markers", args->markers_path,
+                  "marker set JSON: labels for the TRC and C3D, {\"tag0\": \"head\", ...}");
+  return [args] { return RunRun(*args); };
+}
+
+CommandRunner AddCheckGenlockCommand(CLI::App* app) {
+  auto args = std::make_shared<RunArgs>();
+  args->app = app;
+  AddCommonOptions(app, args.get());
+  return [args] { return RunCheckGenlock(*args); };
+}
+
+}  // namespace dltsync

@@ -1,0 +1,92 @@
+// dltsync sync --dlt DLT.csv --uv UV1.csv --uv UV2.csv [--uv ...] --out REPORT.json
+#include <cstdio>
+#include <memory>
+
+#include "dltsync/io/atomic_file.h"
+#include "dltsync/io/report_json.h"
+#include "pipeline/cli/commands.h"
+#include "pipeline/cli/options.h"
+#include "pipeline/inputs.h"
+#include "pipeline/synchronise.h"
+
+namespace dltsync {
+namespace {
+
+struct SyncArgs {
+  const CLI::App* app = nullptr;  // for the options used, in the report
+  std::string dlt_path;
+  std::vector<std::string> uv_paths;
+  std::string out_path;
+  SyncOptions sync;
+  std::string uv_columns = "u,v";
+  std::vector<double> dltdv_heights;
+};
+
+void PrintSummary(const SyncResult& r) {
+  for (const CameraSync& c : r.cameras) {
+    if (c.is_reference) {
+      std::printf("%s: reference\n", c.name.c_str());
+      continue;
+    }
+    std::printf("%s: offset %+.3f ms (%+.4f frames), 95%% interval [%+.3f, %+.3f] ms, rate %.7f, sigma %.4g, k %.4g\n",
+                c.name.c_str(), c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
+                c.rate, c.sigma, c.k);
+    if (!c.note.empty()) std::printf("  note: %s\n", c.note.c_str());
+  }
+  std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
+              r.frames_used);
+  std::printf("genlock: %s (%s)\n", ToString(r.genlock), r.reason.c_str());
+}
+
+int RunSync(const SyncArgs& args) {
+  const std::string cmd = "sync";
+  std::string error;
+  const size_t comma = args.uv_columns.find(',');
+  if (comma == std::string::npos)
+    return Fail(cmd, "--uv-columns '" + args.uv_columns + "': expected two names, U,V", kExitUsage);
+  const UvCsvOptions uv{args.uv_columns.substr(0, comma), args.uv_columns.substr(comma + 1)};
+  if (args.sync.reference < 0 || args.sync.reference >= static_cast<int>(args.uv_paths.size()))
+    return Fail(cmd,
+                "--reference " + std::to_string(args.sync.reference + 1) + ": there are " +
+                    std::to_string(args.uv_paths.size()) + " cameras",
+                kExitUsage);
+  if (!args.sync.IsValid(&error)) return Fail(cmd, error, kExitUsage);
+  std::vector<Dlt> dlts;
+  DigitisedSpool cameras;
+  std::vector<std::string> warnings;
+  if (!SpoolDigitisedCsvs(args.uv_paths, uv, &cameras, &warnings, &error) ||
+      !LoadDlts(args.dlt_path, args.uv_paths.size(), args.dltdv_heights, &dlts, &error))
+    return Fail(cmd, error, kExitFailed);
+  PrintWarnings(warnings);
+  SyncResult result;
+  if (!Synchronise(cameras, dlts, args.sync, &result, &error)) return Fail(cmd, error, kExitFailed);
+  Provenance provenance{g_command_line, args.uv_paths, OptionsUsed(*args.app)};
+  provenance.inputs.insert(provenance.inputs.begin(), args.dlt_path);
+  if (!WriteFileAtomically(args.out_path, FormatReportJson(result, provenance), &error))
+    return Fail(cmd, error, kExitFailed);
+  PrintSummary(result);
+  return kExitOk;
+}
+
+}  // namespace
+
+CommandRunner AddSyncCommand(CLI::App* app) {
+  auto args = std::make_shared<SyncArgs>();
+  args->app = app;
+  app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
+  app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order (at least 2)")
+      ->required()
+      ->expected(2, 1 << 20);
+  app->add_option("--out", args->out_path, "sync report JSON to write")->required();
+  AddSyncOptions(app, &args->sync);
+  app->add_option("--bootstrap", args->sync.bootstrap_replicates, "bootstrap replicates for the 95% interval")
+      ->check(CLI::Range(50, 100000))
+      ->default_val(400);
+  app->add_option("--seed", args->sync.seed, "seed of the bootstrap")->default_val(1);
+  app->add_option("--uv-columns", args->uv_columns, "the CSV columns to read u and v from")->default_val("u,v");
+  AddDltdvOption(app, "the DLT file is in DLTdv/Argus's convention; the images' heights, px (H or H1,H2,...)",
+                 &args->dltdv_heights);
+  return [args] { return RunSync(*args); };
+}
+
+}  // namespace dltsync

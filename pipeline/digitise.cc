@@ -1,0 +1,182 @@
+#include "pipeline/digitise.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "dltsync/io/interrupt_cleanup.h"
+#include "dltsync/io/marker_positions.h"
+#include "pipeline/overlay.h"
+
+namespace dltsync {
+namespace {
+
+// One frame's markers, of the one kind asked for, in full-frame rows. One
+// detector per kind (libapriltag's decoding tables alone take 73 MB for
+// tag36h11).
+class FrameDigitiser {
+ public:
+  explicit FrameDigitiser(const DigitiseOptions& options) {
+    if (options.aruco)
+      charuco_ = std::make_unique<CharucoDetector>(*options.aruco);
+    else if (options.blobs)
+      blobs_ = std::make_unique<BlobTracker>(*options.blobs);
+    else
+      tags_ = std::make_unique<TagTracker>(options.tags);
+  }
+  void Digitise(const DecodedFrame& frame, std::vector<DetectedRow>* rows) {
+    rows->clear();
+    const auto add = [&](const std::string& marker, double u, double field_v, double margin, int hamming) {
+      rows->push_back({{frame.index, frame.time_s, marker, u, FrameRow(field_v, frame.field_parity)}, margin, hamming});
+    };
+    if (charuco_) {
+      for (const ArucoPoint& p : charuco_->Detect(frame.gray)) add(p.name, p.uv_px.x(), p.uv_px.y(), 0.0, 0);
+    } else if (blobs_) {
+      // The margin column holds the blob's peak contrast (grey levels).
+      for (const TrackedBlob& b : blobs_->Process(frame.gray, frame.time_s))
+        add(b.name, b.blob.centre_px.x(), b.blob.centre_px.y(), b.blob.contrast, 0);
+    } else {
+      for (const TagDetection& d : tags_->Process(frame.gray, frame.time_s))
+        add("tag" + std::to_string(d.id), d.centre_px.x(), d.centre_px.y(), d.decision_margin, d.hamming);
+    }
+  }
+  int full_frame_passes() const { return tags_ ? tags_->full_frame_passes() : 0; }
+  int roi_passes() const { return tags_ ? tags_->roi_passes() : 0; }
+
+ private:
+  std::unique_ptr<TagTracker> tags_;
+  std::unique_ptr<CharucoDetector> charuco_;
+  std::unique_ptr<BlobTracker> blobs_;
+};
+
+std::string MarkerKind(const DigitiseOptions& o) {
+  if (o.blobs) return std::string(o.blobs->blobs.bright ? "bright" : "dark") + " blob";
+  if (o.aruco) return o.aruco->dictionary;
+  return o.tags.detector.family;
+}
+
+// Why decoding or digitising the whole media failed, or "" when it did not.
+std::string MediaFailure(const std::string& media, const VideoReader& reader, const DigitiseOptions& options,
+                         long long detections) {
+  const DecodeStats& s = reader.stats();
+  if (!reader.error().empty() || s.truncated)
+    return media + ": the video is damaged or truncated: decoded " + std::to_string(s.frames) + " frames" +
+           (s.container_duration_s > 0
+                ? " of the " + std::to_string(static_cast<int>(std::lround(s.container_duration_s * s.nominal_fps))) +
+                      " its container declares"
+                : std::string()) +
+           (reader.error().empty() ? "" : " (" + reader.error() + ")");
+  if (s.frames == 0) return media + ": no frame could be decoded";
+  if (detections == 0)
+    return media + ": no " + MarkerKind(options) + " marker found in " + std::to_string(s.frames) + " frames";
+  return "";
+}
+
+// What users trip over in the decoding: VFR, gaps, repeats, rotation.
+std::vector<std::string> DecodeWarnings(const DecodeStats& s) {
+  std::vector<std::string> warnings;
+  char line[256];
+  if (s.repeated_timestamps) {
+    std::snprintf(line, sizeof line, "%d frames repeat the previous timestamp", s.repeated_timestamps);
+    warnings.push_back(line);
+  }
+  if (s.timestamp_gaps) {
+    std::snprintf(line, sizeof line, "%d timestamp gaps longer than 1.5 frames (dropped frames?)", s.timestamp_gaps);
+    warnings.push_back(line);
+  }
+  if (s.variable_frame_rate) {
+    std::snprintf(line, sizeof line, "variable frame rate: steps from %.3f to %.3f ms; the CSV keeps the true times",
+                  s.min_step_s * 1e3, s.max_step_s * 1e3);
+    warnings.push_back(line);
+  }
+  if (s.container_frames > 0 && s.container_frames != s.frames) {
+    std::snprintf(line, sizeof line, "the container claims %lld frames, %d were decoded", s.container_frames, s.frames);
+    warnings.push_back(line);
+  }
+  if (s.rotation_deg != 0.0) {
+    std::snprintf(line, sizeof line, "rotation metadata of %.0f degrees: coordinates are of the stored frames",
+                  s.rotation_deg);
+    warnings.push_back(line);
+  }
+  return warnings;
+}
+
+}  // namespace
+
+bool DigitiseOptions::IsValid(std::string* error) const {
+  if (aruco && blobs) {
+    *error = "blobs go with neither ArUco markers nor a ChArUco board";
+    return false;
+  }
+  if (aruco && !CharucoDetector(*aruco).ok()) {
+    *error = "'" + aruco->dictionary + "': not an OpenCV dictionary (DICT_4X4_50, ...)";
+    return false;
+  }
+  if (blobs) return blobs->blobs.IsValid(error);
+  if (!aruco && !tags.detector.IsValid(error)) return false;
+  return true;
+}
+
+bool Digitise(const std::string& media, const DigitiseOptions& options, const DetectionSink& sink,
+              const std::function<void(int)>& progress, DigitiseSummary* summary, std::string* error) {
+  *summary = DigitiseSummary{};
+  if (!options.IsValid(error)) return false;
+  VideoReader reader;
+  if (!reader.Open(media, options.video, error)) return false;
+  FrameDigitiser digitiser(options);
+  // The overlay goes to a temporary, renamed only if the digitising succeeds.
+  const std::string overlay_temp = options.overlay_path + ".partial.mp4";
+  std::unique_ptr<OverlayWriter> overlay;
+  InterruptGuard unfinished;
+  if (!options.overlay_path.empty()) {
+    overlay = std::make_unique<OverlayWriter>(overlay_temp);
+    unfinished.Add(overlay_temp);
+  }
+  const auto fail = [&](const std::string& message) {
+    *error = message;
+    overlay.reset();
+    std::error_code ignored;
+    if (!options.overlay_path.empty()) std::filesystem::remove(overlay_temp, ignored);
+    return false;
+  };
+  DecodedFrame frame;
+  std::vector<DetectedRow> rows;
+  while (reader.Next(&frame)) {
+    digitiser.Digitise(frame, &rows);
+    summary->detections += static_cast<long long>(rows.size());
+    if (progress && frame.index % 10 == 0) progress(frame.index + 1);
+    if (overlay && !overlay->Write(frame, rows, error)) return fail(*error);
+    if (!sink(rows, error)) return fail(*error);
+  }
+  summary->stats = reader.stats();
+  summary->full_frame_passes = digitiser.full_frame_passes();
+  summary->roi_passes = digitiser.roi_passes();
+  const std::string failure = MediaFailure(media, reader, options, summary->detections);
+  if (!failure.empty()) return fail(failure);
+  if (overlay) {
+    std::error_code ec;
+    if (!overlay->Close(error)) return fail(*error);
+    std::filesystem::rename(overlay_temp, options.overlay_path, ec);
+    if (ec) return fail(options.overlay_path + ": " + ec.message());
+  }
+  summary->warnings = DecodeWarnings(summary->stats);
+  return true;
+}
+
+bool MakeBlobTrackerOptions(bool bright, double min_contrast, const std::string& names_path,
+                            BlobTrackerOptions* options, std::string* error) {
+  *options = BlobTrackerOptions{};
+  options->blobs.bright = bright;
+  options->blobs.min_contrast = min_contrast;
+  if (!options->blobs.IsValid(error)) return false;
+  std::vector<MarkerPosition> names;
+  if (!names_path.empty() && !ReadMarkerPositions(names_path, &names, error)) {
+    *error = "--blob-names " + *error;
+    return false;
+  }
+  for (const auto& [name, uv] : names) options->names.push_back({name, uv});
+  return true;
+}
+
+}  // namespace dltsync

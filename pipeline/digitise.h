@@ -1,0 +1,72 @@
+// The pipeline's first stage: decode a video (or a photo) and digitise its
+// markers, each frame's (or field's) rows with its true time, fields back in
+// full-frame rows (interface.md, "Conventions").
+//
+// Markers: AprilTags (marker "tag<ID>", the default), ArUco markers and
+// ChArUco corners (`aruco`), or round blobs followed by the blob tracker
+// (`blobs`). The rows are streamed to a sink frame by frame and not kept,
+// so memory stays flat however long the video.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dltsync/core/digitised.h"
+#include "dltsync/detect/blob_tracker.h"
+#include "dltsync/detect/charuco_detector.h"
+#include "dltsync/detect/tag_tracker.h"
+#include "dltsync/video/video_reader.h"
+
+namespace dltsync {
+
+struct DigitiseOptions {
+  VideoReaderOptions video;
+  // AprilTags, unless aruco or blobs is set.
+  TagTrackerOptions tags;
+  // ArUco markers (and ChArUco corners, for a board) instead of AprilTags.
+  std::optional<CharucoBoardSpec> aruco;
+  // Blob markers instead of AprilTags (not with aruco).
+  std::optional<BlobTrackerOptions> blobs;
+  // When not empty, an H.264 video of the frames with every detection
+  // circled and named and each marker's last second of track drawn, so a
+  // user can see what was digitised (written whole, or not at all).
+  std::string overlay_path;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct DigitiseSummary {
+  DecodeStats stats;
+  int full_frame_passes = 0, roi_passes = 0;  // the tag tracker's
+  std::vector<std::string> warnings;          // what users trip over (VFR, gaps, ...)
+  long long detections = 0;                   // rows found
+};
+
+// Receives each frame's rows as soon as they are found.
+using DetectionSink = std::function<bool(const std::vector<DetectedRow>& frame_rows, std::string* error)>;
+
+// Decodes `media` and digitises it into sink; progress(frames_done) is
+// called now and then (may be empty). False with *error for undecodable,
+// truncated or marker-less media, or when the sink fails.
+bool Digitise(const std::string& media, const DigitiseOptions& options, const DetectionSink& sink,
+              const std::function<void(int)>& progress, DigitiseSummary* summary, std::string* error);
+
+// Blob digitising as a user asks for it: bright or dark blobs standing
+// min_contrast grey levels from their background, named from the marker set
+// at names_path (first-frame positions, io/marker_positions.h) or, when it
+// is empty, blob1, blob2, ...
+bool MakeBlobTrackerOptions(bool bright, double min_contrast, const std::string& names_path,
+                            BlobTrackerOptions* options, std::string* error);
+
+// Field row j of a frame split into fields of parity p (0 top, 1 bottom) is
+// frame row 2 j + p; parity < 0: a whole frame, rows unchanged.
+inline double FrameRow(double field_row_px, int field_parity) {
+  return field_parity < 0 ? field_row_px : 2.0 * field_row_px + field_parity;
+}
+inline double FieldRow(double frame_row_px, int field_parity) {
+  return field_parity < 0 ? frame_row_px : (frame_row_px - field_parity) / 2.0;
+}
+
+}  // namespace dltsync

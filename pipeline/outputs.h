@@ -1,0 +1,34 @@
+// The pipeline's last stage: run's directory of results (interface.md,
+// "run"): cam<N>_uv.csv from the digitised spool, dlt.csv, report.json,
+// points3d.csv, .trc, .c3d and report.html. Each file is written whole or
+// not at all (io/atomic_file.h), one after the other, so the outputs never
+// sit in memory together; if one fails, or the process is interrupted,
+// what this call wrote is removed, and the directory if it made it.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "dltsync/core/trajectory.h"
+#include "dltsync/io/report_json.h"
+#include "pipeline/run.h"
+
+namespace dltsync {
+
+struct RunOutputOptions {
+  std::string dir;
+  std::map<std::string, std::string> labels;  // marker -> label, for the TRC and C3D
+  Provenance provenance;
+};
+
+bool WriteRunOutputs(const RunState& state, const TrajectorySequence& points, const RunOutputOptions& options,
+                     std::string* error);
+
+// What report.html shows: the report, the calibration per camera, each
+// marker's RMS plane distance and its trajectory (every k-th point, at most
+// 2000 a marker). Two passes over the points, which may be spooled.
+bool HtmlReportData(const RunState& state, const nlohmann::json& report, const TrajectorySequence& points,
+                    const std::map<std::string, std::string>& labels, nlohmann::json* out, std::string* error);
+
+}  // namespace dltsync

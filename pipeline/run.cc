@@ -1,0 +1,132 @@
+#include "pipeline/run.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "pipeline/inputs.h"
+#include "pipeline/synchronise.h"
+
+namespace dltsync {
+
+bool RunOptions::IsValid(std::string* error) const {
+  const size_t n = videos.size();
+  if (n < 2) {
+    *error = "give at least 2 videos, one per camera";
+    return false;
+  }
+  if (digitise.size() != 1 && digitise.size() != n) {
+    *error = "digitising options: one for every video, or one each (" + std::to_string(n) + ")";
+    return false;
+  }
+  for (const DigitiseOptions& d : digitise)
+    if (!d.IsValid(error)) return false;
+  if (!calib_videos.empty() && (calib_videos.size() != n || !dlt_path.empty())) {
+    *error = "--calib-video: give one per camera (" + std::to_string(n) + "), and not with --dlt";
+    return false;
+  }
+  if (!calib_videos.empty() && digitise.front().blobs) {
+    *error = "--calib-video digitises AprilTags only: with --blobs, calibrate from the trial videos or give --dlt";
+    return false;
+  }
+  if (sync.reference < 0 || sync.reference >= static_cast<int>(n)) {
+    *error = "--reference " + std::to_string(sync.reference + 1) + ": there are " + std::to_string(n) + " videos";
+    return false;
+  }
+  return calibration.IsValid(error) && sync.IsValid(error);
+}
+
+const DigitiseOptions& RunOptions::DigitiseOptionsFor(size_t video) const {
+  return digitise.size() == 1 ? digitise.front() : digitise[video];
+}
+
+bool PrepareRun(const RunOptions& options, RunState* state, std::string* error) {
+  if (!options.IsValid(error) || !ReadObjectJson(options.object_path, &state->object, error)) return false;
+  if (!options.dlt_path.empty() &&
+      !LoadDlts(options.dlt_path, options.videos.size(), options.dltdv_heights, &state->given_dlts, error))
+    return false;
+  return ProbeMedia(options.videos, error) && ProbeMedia(options.calib_videos, error);
+}
+
+bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& options, const DigitiseProgress& progress,
+                    DigitisedSpool* spool, std::vector<DigitiseSummary>* summaries, std::string* error) {
+  const size_t n = videos.size();
+  summaries->assign(n, {});
+  std::vector<std::string> names;
+  for (size_t i = 0; i < n; ++i) names.push_back("cam" + std::to_string(i + 1));
+  if (!spool->Open(names, error)) return false;
+  std::vector<std::string> errors(n);
+  std::vector<char> ok(n, 0);
+  std::vector<std::atomic<int>> done(n);
+  std::atomic<size_t> next{0};
+  const auto work = [&] {
+    for (size_t i = next++; i < n; i = next++) {
+      DigitiseOptions o = options.DigitiseOptionsFor(i);
+      o.tags.detector.threads = 1;  // one video per core instead
+      ok[i] = Digitise(
+          videos[i], o,
+          [&, i](const std::vector<DetectedRow>& rows, std::string* e) { return spool->Append(i, rows, e); },
+          [&, i](int f) { done[i] = f; }, &(*summaries)[i], &errors[i]);
+    }
+  };
+  std::vector<std::thread> pool;
+  const unsigned threads = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
+  for (unsigned t = 0; t < threads; ++t) pool.emplace_back(work);
+  while (progress && next.load() < n + threads) {
+    std::vector<int> frames(n);
+    for (size_t i = 0; i < n; ++i) frames[i] = done[i].load();
+    progress(frames);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (auto& t : pool) t.join();
+  for (size_t i = 0; i < n; ++i) {
+    if (!ok[i]) {
+      *error = errors[i];
+      return false;
+    }
+    if (!spool->Finish(i, error)) {
+      *error = videos[i] + ": " + *error;
+      return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+
+// The DLTs: given, or calibrated from the calibration videos or the trial.
+bool CalibrateRun(const RunOptions& options, const DigitiseProgress& progress, RunState* state, std::string* error) {
+  if (!options.dlt_path.empty()) {
+    state->calibration.dlts = state->given_dlts;
+    return true;
+  }
+  if (!options.calib_videos.empty()) {
+    DigitisedSpool calib;
+    std::vector<DigitiseSummary> summaries;
+    return DigitiseVideos(options.calib_videos, options, progress, &calib, &summaries, error) &&
+           CalibrateCameras(state->object, calib, options.calibration, &state->calibration, error);
+  }
+  // The object's points must be what the videos show.
+  for (size_t c = 0; c < state->cameras.size(); ++c) {
+    const CameraData& cam = state->cameras.Extent(c);
+    if (ObjectPointsSeen(state->object, cam) == 0) {
+      *error = cam.name + ": none of the object's " + std::to_string(state->object.points.size()) + " points (" +
+               state->object.points.front().name +
+               ", ...) is among the markers found; check the object file and --family (or --blob-names)";
+      return false;
+    }
+  }
+  return CalibrateCameras(state->object, state->cameras, options.calibration, &state->calibration, error);
+}
+
+}  // namespace
+
+bool DigitiseCalibrateSynchronise(const RunOptions& options, const DigitiseProgress& progress, RunState* state,
+                                  std::string* error) {
+  return DigitiseVideos(options.videos, options, progress, &state->cameras, &state->digitised, error) &&
+         CalibrateRun(options, progress, state, error) &&
+         Synchronise(state->cameras, state->calibration.dlts, options.sync, &state->sync, error);
+}
+
+}  // namespace dltsync

@@ -1,0 +1,279 @@
+// The pipeline's stages called directly, on points and on the bundled
+// sample videos, not through the binary.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "dltsync/io/uv_csv.h"
+#include "pipeline/calibrate.h"
+#include "pipeline/digitise.h"
+#include "pipeline/inputs.h"
+#include "pipeline/reconstruct.h"
+#include "pipeline/synchronise.h"
+#include "synthetic_motion.h"
+
+namespace dltsync {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSamples = fs::path(DLTSYNC_SOURCE_DIR) / "sample_videos";
+
+// 27 control points on a 2 m cube's lattice, seen standing still in 5 frames.
+CalibrationObject Cube() {
+  CalibrationObject object;
+  object.name = "cube";
+  object.units = "m";
+  int id = 100;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        object.points.push_back({"tag" + std::to_string(id++), Eigen::Vector3d(i - 1.0, j - 1.0, 0.2 + k)});
+  return object;
+}
+
+CameraData SeeStill(const std::string& name, const Dlt& dlt, const CalibrationObject& object, double noise_px,
+                    unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_px);
+  std::vector<DigitisedRow> rows;
+  for (int f = 0; f < 5; ++f)
+    for (const auto& p : object.points) {
+      const Eigen::Vector2d uv = dlt.Project(p.xyz);
+      rows.push_back({f, f * 0.02, p.name, uv.x() + noise(rng), uv.y() + noise(rng)});
+    }
+  CameraData cam;
+  DigitisedIssues issues;
+  std::string error;
+  EXPECT_TRUE(BuildCameraData(name, rows, &cam, &issues, &error)) << error;
+  return cam;
+}
+
+TEST(CalibrateCameras, RecoversEachCamerasProjection) {
+  const auto dlts = testing::GymCameras(2);
+  const CalibrationObject object = Cube();
+  const std::vector<CameraData> cams = {SeeStill("cam1", dlts[0], object, 0.0, 1),
+                                        SeeStill("cam2", dlts[1], object, 0.0, 2)};
+  CalibrationResult result;
+  std::string error;
+  ASSERT_TRUE(CalibrateCameras(object, CamerasInMemory(cams), {}, &result, &error)) << error;
+  ASSERT_EQ(result.dlts.size(), 2u);
+  for (int c = 0; c < 2; ++c) {
+    EXPECT_EQ(result.dlts[c].parameter_count(), 11);
+    EXPECT_EQ(result.observations[c].size(), object.points.size());
+    for (const auto& p : object.points)
+      EXPECT_LT((result.dlts[c].Project(p.xyz) - dlts[c].Project(p.xyz)).norm(), 1e-6) << p.name;
+  }
+  EXPECT_LT(result.dlt_error.rms_error, 1e-6);
+}
+
+TEST(CalibrateCameras, OptionsAndNamesAreChecked) {
+  CameraCalibrationOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error));
+  o.first_frame = 5;
+  o.last_frame = 4;
+  EXPECT_FALSE(o.IsValid(&error));
+  o = {};
+  o.parameters = 13;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("11, 12, 16"), std::string::npos) << error;
+  // An object whose names the camera never saw: the camera is named.
+  const auto dlts = testing::GymCameras(1);
+  CalibrationObject other = Cube();
+  const std::vector<CameraData> cams = {SeeStill("cam1", dlts[0], Cube(), 0.0, 1)};
+  for (auto& p : other.points) p.name = "x" + p.name;
+  CalibrationResult result;
+  EXPECT_FALSE(CalibrateCameras(other, CamerasInMemory(cams), {}, &result, &error));
+  EXPECT_NE(error.find("cam1: none of the object's 27 points"), std::string::npos) << error;
+  EXPECT_EQ(ObjectPointsSeen(Cube(), cams[0]), 27);
+}
+
+TEST(CalibrateCameras, FramesOutsideTheRangeAreNotUsed) {
+  const auto dlts = testing::GymCameras(1);
+  const CalibrationObject object = Cube();
+  const std::vector<CameraData> cams = {SeeStill("cam1", dlts[0], object, 0.0, 1)};
+  CameraCalibrationOptions o;
+  o.first_frame = 10;  // the object is seen in frames 0-4 only
+  CalibrationResult result;
+  std::string error;
+  EXPECT_FALSE(CalibrateCameras(object, CamerasInMemory(cams), o, &result, &error));
+}
+
+std::vector<CameraData> Pair(double offset_s, const std::vector<Dlt>& dlts, double duration_s = 10.0) {
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  return {testing::SampleCamera("cam1", dlts[0], motion, {.duration_s = duration_s, .noise_px = 0.3, .seed = 1}),
+          testing::SampleCamera("cam2", dlts[1], motion,
+                                {.duration_s = duration_s, .offset_s = offset_s, .noise_px = 0.3, .seed = 2})};
+}
+
+TEST(Synchronise, FindsTheOffsetAndChecksItsInputs) {
+  const auto dlts = testing::GymCameras(2);
+  const auto cams = Pair(0.0123, dlts);
+  SyncResult result;
+  std::string error;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &result, &error)) << error;
+  EXPECT_NEAR(result.cameras[1].offset_s, 0.0123, 0.0003);
+  EXPECT_EQ(result.genlock, GenlockVerdict::kNotGenlocked);
+  EXPECT_FALSE(Synchronise(CamerasInMemory(cams), {dlts[0]}, {}, &result, &error));
+  SyncOptions bad;
+  bad.tolerance_s = -1;
+  EXPECT_FALSE(Synchronise(CamerasInMemory(cams), dlts, bad, &result, &error));
+  EXPECT_NE(error.find("tolerance_s"), std::string::npos) << error;
+}
+
+TEST(CheckGenlock, GenlockedCamerasPassAndTheDriftIsLookedAt) {
+  const auto dlts = testing::GymCameras(2);
+  const auto cams = Pair(0.0, dlts);
+  SyncResult whole;
+  std::string error;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &whole, &error)) << error;
+  const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, whole, {});
+  EXPECT_EQ(check.verdict, GenlockVerdict::kGenlocked) << check.reason;
+  EXPECT_EQ(check.worst, 1);
+  EXPECT_EQ(check.drift.find("too short"), std::string::npos) << check.drift;
+}
+
+TEST(CheckGenlock, ADriftingClockOverrulesAGenlockedWhole) {
+  // A 1000 ppm fast clock: over 10 s the offset moves by 10 ms, yet the
+  // whole recording, with the rate held at 1, could look genlocked. The
+  // verdict may only get stricter from the windows, never laxer.
+  const auto dlts = testing::GymCameras(2);
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  const std::vector<CameraData> cams = {
+      testing::SampleCamera("cam1", dlts[0], motion, {.noise_px = 0.3, .seed = 1}),
+      testing::SampleCamera("cam2", dlts[1], motion, {.rate = 1.001, .noise_px = 0.3, .seed = 2})};
+  SyncResult whole;
+  std::string error;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &whole, &error)) << error;
+  SyncResult genlocked_whole = whole;
+  genlocked_whole.genlock = GenlockVerdict::kGenlocked;
+  const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, genlocked_whole, {});
+  EXPECT_EQ(check.verdict, GenlockVerdict::kNotGenlocked) << check.drift;
+  EXPECT_EQ(check.reason, "the offset moves along the recording");
+}
+
+TEST(CheckGenlock, AShortRecordingIsNotCutIntoWindows) {
+  const auto dlts = testing::GymCameras(2);
+  const auto cams = Pair(0.0, dlts, 2.0);
+  SyncResult whole;
+  std::string error;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &whole, &error)) << error;
+  const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, whole, {});
+  EXPECT_EQ(check.drift, "recording too short to look for drift in windows");
+  EXPECT_EQ(check.verdict, whole.genlock);
+}
+
+TEST(Reconstruct, SpooledOrFilledTheLandmarksAreWhereTheyWere) {
+  const auto dlts = testing::GymCameras(2);
+  const auto cams = Pair(0.0123, dlts, 4.0);
+  const std::vector<ClockMapping> mappings = {{0.0, 1.0}, {0.0123, 1.0}};
+  for (const bool fill : {false, true}) {
+    ReconstructOptions o;
+    o.fill_gaps = fill ? 3 : 0;
+    ReconstructedPoints points;
+    std::string error;
+    ASSERT_TRUE(Reconstruct(CamerasInMemory(cams), dlts, mappings, o, &points, &error)) << error;
+    EXPECT_EQ(points.points().markers().size(), static_cast<size_t>(testing::kNumLandmarks));
+    double worst = 0.0;
+    ASSERT_TRUE(points.points().ForEach(
+        [&](const TrajectorySample& s) {
+          const int m = std::stoi(s.marker.substr(3));
+          worst = std::max(worst, (s.point_in_world - testing::GiantCircleLandmark(m, s.time_s, false)).norm());
+          return true;
+        },
+        &error));
+    EXPECT_LT(worst, 0.01) << "m, fill " << fill;  // 0.3 px of noise at about 9 m
+  }
+  ReconstructOptions bad;
+  bad.reference = 2;
+  ReconstructedPoints points;
+  std::string error;
+  EXPECT_FALSE(Reconstruct(CamerasInMemory(cams), dlts, mappings, bad, &points, &error));
+}
+
+TEST(Digitise, TheSampleVideoStreamsFrameByFrame) {
+  DigitiseOptions o;
+  std::string error;
+  ASSERT_TRUE(o.IsValid(&error)) << error;
+  long long rows = 0;
+  int frames = 0, last_frame = -1;
+  DigitiseSummary summary;
+  ASSERT_TRUE(Digitise((kSamples / "genlocked" / "cam1.mp4").string(), o,
+                       [&](const std::vector<DetectedRow>& frame_rows, std::string*) {
+                         ++frames;
+                         for (const DetectedRow& d : frame_rows) {
+                           EXPECT_GT(d.row.frame, last_frame - 1);
+                           EXPECT_EQ(d.row.marker.rfind("tag", 0), 0u);
+                           EXPECT_GT(d.decision_margin, 0.0);
+                         }
+                         if (!frame_rows.empty()) last_frame = frame_rows.front().row.frame;
+                         rows += static_cast<long long>(frame_rows.size());
+                         return true;
+                       },
+                       nullptr, &summary, &error))
+      << error;
+  EXPECT_EQ(frames, 150);
+  EXPECT_EQ(summary.stats.frames, 150);
+  EXPECT_EQ(rows, summary.detections);
+  EXPECT_GT(rows, 150 * 20);
+  // A sink that fails stops the work, with its message.
+  EXPECT_FALSE(Digitise((kSamples / "genlocked" / "cam1.mp4").string(), o,
+                        [](const std::vector<DetectedRow>&, std::string* e) {
+                          *e = "disk full";
+                          return false;
+                        },
+                        nullptr, &summary, &error));
+  EXPECT_EQ(error, "disk full");
+}
+
+TEST(Digitise, OptionsThatCannotGoTogetherAreRefused) {
+  DigitiseOptions o;
+  std::string error;
+  o.aruco = CharucoBoardSpec{};
+  o.blobs = BlobTrackerOptions{};
+  EXPECT_FALSE(o.IsValid(&error));
+  o.blobs.reset();
+  o.aruco->dictionary = "DICT_NONE";
+  EXPECT_FALSE(o.IsValid(&error));
+  o.aruco.reset();
+  o.tags.detector.family = "tag99h99";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("tag99h99"), std::string::npos) << error;
+  DigitiseSummary summary;
+  EXPECT_FALSE(Digitise(
+      "/nonexistent.mp4", {}, [](const auto&, std::string*) { return true; }, nullptr, &summary, &error));
+}
+
+TEST(Digitise, FieldRowsMapToFrameRowsAndBack) {
+  for (int parity : {-1, 0, 1})
+    for (double row : {0.0, 10.25, 359.5}) EXPECT_DOUBLE_EQ(FieldRow(FrameRow(row, parity), parity), row);
+  EXPECT_DOUBLE_EQ(FrameRow(10.0, 1), 21.0);
+  EXPECT_DOUBLE_EQ(FrameRow(10.0, -1), 10.0);
+}
+
+TEST(Inputs, TheOutputDirectoryIsCheckedBeforeTheWork) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "dltsync_inputs_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string error;
+  EXPECT_TRUE(CheckOutputDirectory((dir / "new" / "run").string(), false, &error)) << error;
+  EXPECT_FALSE(fs::exists(dir / "new")) << "checked, not made";
+  std::ofstream(dir / "a_file") << "x";
+  EXPECT_FALSE(CheckOutputDirectory((dir / "a_file" / "run").string(), false, &error));
+  std::ofstream(dir / "report.json") << "{}";
+  EXPECT_FALSE(CheckOutputDirectory(dir.string(), false, &error));
+  EXPECT_NE(error.find("--force"), std::string::npos) << error;
+  EXPECT_TRUE(CheckOutputDirectory(dir.string(), true, &error)) << error;
+  // A DLT file with the wrong number of lines, and a missing video.
+  std::ofstream(dir / "dlt.csv") << "1\n2\n3\n4\n5\n6\n7\n8\n9\n10\n";
+  std::vector<Dlt> dlts;
+  EXPECT_FALSE(LoadDlts((dir / "dlt.csv").string(), 2, {}, &dlts, &error));
+  EXPECT_FALSE(ProbeMedia({(dir / "missing.mp4").string()}, &error));
+  EXPECT_NE(error.find("missing.mp4"), std::string::npos) << error;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dltsync
