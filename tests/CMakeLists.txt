@@ -16,20 +16,20 @@ function(dltsync_test name)
 endfunction()
 
 dltsync_test(spline_test SOURCES spline/quintic_spline_test.cc spline/track_spline_test.cc LIBS dltsync_spline)
-dltsync_test(sync_test SOURCES sync/offset_search_test.cc sync/drift_test.cc sync/distortion_sync_test.cc sync/offset_bound_test.cc sync/trajectories_test.cc LIBS dltsync_sync dltsync_synth)
+dltsync_test(sync_test SOURCES sync/stages_test.cc sync/offset_search_test.cc sync/drift_test.cc sync/distortion_sync_test.cc sync/offset_bound_test.cc sync/trajectories_test.cc LIBS dltsync_sync dltsync_synth)
 dltsync_test(dlt_test SOURCES dlt/calibrate_test.cc dlt/distortion_test.cc LIBS dltsync_dlt dltsync_io dltsync_synth)
 dltsync_test(realdata_test SOURCES e2e/realdata_test.cc e2e/caliscope_distortion_test.cc
              LIBS dltsync_sync dltsync_io opencv_core opencv_calib3d nlohmann_json::nlohmann_json)
 dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io dltsync_synth nlohmann_json::nlohmann_json)
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc LIBS dltsync_core)
-dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/charuco_test.cc
+dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/charuco_test.cc detect/tag_tracker_test.cc
              LIBS dltsync_detect dltsync_video opencv_core opencv_imgproc opencv_aruco)
 dltsync_test(synth_test SOURCES synth/render_test.cc LIBS dltsync_synth dltsync_video dltsync_detect)
 dltsync_test(video_pipeline_test SOURCES e2e/video_pipeline_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(video_pipeline_test dltsync)
 dltsync_test(video_test SOURCES video/video_reader_test.cc LIBS dltsync_video)
-dltsync_test(io_test SOURCES io/c3d_test.cc io/interop_test.cc io/atomic_file_test.cc io/spool_test.cc LIBS dltsync_io)
+dltsync_test(io_test SOURCES io/report_json_test.cc io/c3d_test.cc io/interop_test.cc io/atomic_file_test.cc io/spool_test.cc LIBS dltsync_io)
 dltsync_test(bad_input_test SOURCES e2e/bad_input_test.cc)
 add_dependencies(bad_input_test dltsync)
 dltsync_test(blob_test SOURCES detect/blob_test.cc LIBS dltsync_detect dltsync_synth)

@@ -4,7 +4,6 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "dltsync/core/check.h"
 #include "dltsync/io/interrupt_cleanup.h"
 #include "pipeline/cli/commands.h"
 

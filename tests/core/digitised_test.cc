@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "dltsync/core/check.h"
+
 namespace dltsync {
 namespace {
 
@@ -33,6 +35,28 @@ TEST(BuildCameraData, TimesThatGoBackwardsAreAnError) {
   EXPECT_FALSE(BuildCameraData("cam1", {}, &cam, &issues, &error));
   const std::vector<DigitisedRow> clash = {{0, 0.0, "tag1", 1, 2}, {0, 0.5, "tag2", 1, 2}};
   EXPECT_FALSE(BuildCameraData("cam1", clash, &cam, &issues, &error));
+}
+
+}  // namespace
+}  // namespace dltsync
+
+namespace dltsync {
+namespace {
+
+// A precondition broken by the caller is a programming error: it throws,
+// naming the file, the line and the condition (core/check.h).
+TEST(Check, ABrokenPreconditionThrowsWithWhereAndWhat) {
+  const auto broken = [] { DLTSYNC_CHECK(1 + 1 == 3) << "arithmetic " << 42; };
+  try {
+    broken();
+    FAIL() << "no throw";
+  } catch (const CheckError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("digitised_test.cc:"), std::string::npos) << what;
+    EXPECT_NE(what.find("1 + 1 == 3"), std::string::npos) << what;
+    EXPECT_NE(what.find("arithmetic 42"), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW([] { DLTSYNC_CHECK(2 + 2 == 4) << "never formatted"; }());
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "dltsync/core/check.h"
+
 namespace dltsync {
 
 // One row as spooled: fixed size, its marker an index into the camera's names.
@@ -48,6 +50,7 @@ bool DigitisedSpool::Open(const std::vector<std::string>& names, std::string* er
 }
 
 bool DigitisedSpool::Append(size_t camera, const std::vector<DetectedRow>& rows, std::string* error) {
+  DLTSYNC_CHECK(camera < cameras_.size()) << "camera " << camera << " of " << cameras_.size();
   Camera& cam = cameras_[camera];
   std::vector<Record> records(rows.size());
   for (size_t k = 0; k < rows.size(); ++k) {
@@ -163,6 +166,7 @@ bool DigitisedSpool::SampleTimesIn(size_t camera, double begin_s, double end_s, 
 bool DigitisedSpool::Load(size_t camera, const std::vector<TimeInterval>& intervals,
                           const std::set<std::string>* markers, std::shared_ptr<const CameraData>* out,
                           std::string* error) const {
+  DLTSYNC_CHECK(camera < cameras_.size()) << "camera " << camera << " of " << cameras_.size();
   const Camera& cam = cameras_[camera];
   std::vector<char> wanted(cam.marker_names.size(), 1);
   if (markers != nullptr)

@@ -33,7 +33,7 @@ class DigitisedSpool : public CameraSource {
   // Opens one spool per camera.
   bool Open(const std::vector<std::string>& names, std::string* error);
   // Rows of whole frames, in frame order. Safe to call for different cameras
-  // from different threads.
+  // from different threads. camera < size() (DLTSYNC_CHECK), here and in Load.
   bool Append(size_t camera, const std::vector<DetectedRow>& rows, std::string* error);
   // Forgets every row of camera, to spool it again.
   bool Clear(size_t camera, std::string* error);

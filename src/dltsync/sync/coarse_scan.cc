@@ -1,0 +1,89 @@
+#include "dltsync/sync/coarse_scan.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dltsync/core/check.h"
+
+namespace dltsync {
+
+std::vector<int> CoarsePointIds(const SyncScene& scene, int max_frames) {
+  std::vector<double> frame_times;
+  for (const RefPoint& p : scene.points)
+    if (frame_times.empty() || p.t_ref != frame_times.back()) frame_times.push_back(p.t_ref);
+  const size_t stride = (frame_times.size() + max_frames - 1) / max_frames;
+  std::set<double> coarse_frames;
+  for (size_t i = 0; i < frame_times.size(); i += stride) coarse_frames.insert(frame_times[i]);
+  std::vector<int> ids;
+  for (int id = 0; id < static_cast<int>(scene.points.size()); ++id)
+    if (coarse_frames.count(scene.points[id].t_ref)) ids.push_back(id);
+  return ids;
+}
+
+bool AllowedOffsets(const CameraData& reference, const CameraData& cam, const SyncOptions& options, double* lo,
+                    double* hi) {
+  const double len_ref = reference.last_time_s - reference.first_time_s;
+  const double len_c = cam.last_time_s - cam.first_time_s;
+  const double need = options.min_overlap_fraction * std::min(len_ref, len_c);
+  *lo = std::max(reference.first_time_s + need - cam.last_time_s, -options.max_offset_s);
+  *hi = std::min(reference.last_time_s - need - cam.first_time_s, options.max_offset_s);
+  return *lo <= *hi;
+}
+
+CoarseScan::CoarseScan(double lo_s, double hi_s, double step_s)
+    : lo_s_(lo_s),
+      hi_s_(hi_s),
+      step_s_(step_s),
+      steps_(std::max(1, static_cast<int>(std::ceil((hi_s - lo_s) / step_s)))) {
+  DLTSYNC_CHECK(step_s > 0.0 && lo_s <= hi_s) << "[" << lo_s << ", " << hi_s << "] by " << step_s;
+  r2_sum_.assign(steps_ + 1, 0.0);
+  r2_count_.assign(steps_ + 1, 0);
+}
+
+double CoarseScan::Offset(int k) const { return std::min(hi_s_, lo_s_ + k * step_s_); }
+
+void CoarseScan::Add(const SyncScene& scene, const std::vector<int>& ids, int cam, double core_begin_s,
+                     double core_end_s) {
+  PlanePair planes[2];
+  for (int id : ids) {
+    const RefPoint& p = scene.points[id];
+    int k_first = 0, k_last = steps_;
+    // t = t_ref - o in [core_begin, core_end) for o in (t_ref - core_end, t_ref - core_begin].
+    if (std::isfinite(core_end_s))
+      k_first = std::max(0, static_cast<int>(std::floor((p.t_ref - core_end_s - lo_s_) / step_s_)) - 1);
+    if (std::isfinite(core_begin_s))
+      k_last = std::min(steps_, static_cast<int>(std::ceil((p.t_ref - core_begin_s - lo_s_) / step_s_)) + 1);
+    planes[0] = p.ref_planes;
+    for (int k = k_first; k <= k_last; ++k) {
+      const double t = p.t_ref - Offset(k);
+      if (t < core_begin_s || t >= core_end_s) continue;
+      if (!scene.Planes(cam, p.marker, t, &planes[1])) continue;
+      const double r2 = PointR2(planes);
+      if (std::isnan(r2)) continue;
+      r2_sum_[k] += r2;
+      ++r2_count_[k];
+    }
+  }
+}
+
+std::vector<std::pair<double, double>> CoarseScan::Curve() const {
+  std::vector<std::pair<double, double>> curve;
+  for (int k = 0; k <= steps_; ++k)
+    if (r2_count_[k] > 0) curve.emplace_back(Offset(k), std::sqrt(r2_sum_[k] / r2_count_[k]));
+  return curve;
+}
+
+std::vector<int> LocalMinima(const std::vector<std::pair<double, double>>& curve, size_t max_minima) {
+  std::vector<int> minima;
+  const int n = static_cast<int>(curve.size());
+  for (int k = 0; k < n; ++k) {
+    const bool left = k == 0 || curve[k].second <= curve[k - 1].second;
+    const bool right = k + 1 == n || curve[k].second <= curve[k + 1].second;
+    if (left && right) minima.push_back(k);
+  }
+  std::sort(minima.begin(), minima.end(), [&](int a, int b) { return curve[a].second < curve[b].second; });
+  if (minima.size() > max_minima) minima.resize(max_minima);
+  return minima;
+}
+
+}  // namespace dltsync

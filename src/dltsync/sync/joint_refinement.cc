@@ -1,0 +1,139 @@
+#include "dltsync/sync/joint_refinement.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+
+#include "dltsync/core/check.h"
+
+namespace dltsync {
+namespace {
+
+inline double ScalarPart(double x) { return x; }
+template <typename T, int N>
+double ScalarPart(const ceres::Jet<T, N>& x) {
+  return x.a;
+}
+
+template <typename T>
+void PlaneResiduals(const Dlt& dlt, const T& observed_u, const T& observed_v, const T* x, T* residual) {
+  T u, v;
+  dlt.Undistort(observed_u, observed_v, &u, &v);
+  const auto& L = dlt.L;
+  const T a[2][3] = {{L[0] - L[8] * u, L[1] - L[9] * u, L[2] - L[10] * u},
+                     {L[4] - L[8] * v, L[5] - L[9] * v, L[6] - L[10] * v}};
+  const T d[2] = {u - L[3], v - L[7]};
+  for (int r = 0; r < 2; ++r) {
+    const T norm = ceres::sqrt(a[r][0] * a[r][0] + a[r][1] * a[r][1] + a[r][2] * a[r][2]);
+    residual[r] = (a[r][0] * x[0] + a[r][1] * x[1] + a[r][2] * x[2] - d[r]) / norm;
+  }
+}
+
+// The reference camera's two planes at a point: they do not move.
+struct FixedPlanesCost {
+  PlanePair planes;
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    for (int r = 0; r < 2; ++r)
+      residual[r] =
+          planes.normals(r, 0) * x[0] + planes.normals(r, 1) * x[1] + planes.normals(r, 2) * x[2] - planes.offsets(r);
+    return true;
+  }
+};
+
+// Another camera's planes at a point, through its spline at
+// t_cam = (t_ref - offset) / (1 + ppm 1e-6). The spline is linearised at the
+// current t_cam, which gives Ceres the exact value and first derivative.
+// Points are chosen with a frame of margin inside their runs; a trial step
+// that still leaves a run is evaluated on the run's end tangent (a local
+// model for the solver only: the final offsets are re-checked by the slices).
+struct SplinePlanesCost {
+  const TrackSpline::Run* run;
+  const Dlt* dlt;
+  double t_ref;
+  template <typename T>
+  bool operator()(const T* offset, const T* ppm, const T* x, T* residual) const {
+    const T t = (T(t_ref) - offset[0]) / (T(1.0) + ppm[0] * 1e-6);
+    const double t0 = std::clamp(ScalarPart(t), run->u.t_begin(), run->u.t_end());
+    double u0, du, v0, dv;
+    run->u.EvaluateWithSlope(t0, &u0, &du);
+    run->v.EvaluateWithSlope(t0, &v0, &dv);
+    const T u = T(u0) + du * (t - t0), v = T(v0) + dv * (t - t0);
+    PlaneResiduals(*dlt, u, v, x, residual);
+    return true;
+  }
+};
+
+}  // namespace
+
+// All offsets (and rates) at once, with the 3D points as nuisance parameters
+// that the Schur complement eliminates.
+bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vector<ClockMapping>* maps,
+                   std::string* message) {
+  const int nc = scene.num_cameras;
+  DLTSYNC_CHECK(static_cast<int>(maps->size()) == nc) << maps->size() << " mappings for " << nc << " cameras";
+  std::vector<double> offset(nc), ppm(nc);
+  for (int c = 0; c < nc; ++c) {
+    offset[c] = (*maps)[c].offset_s;
+    ppm[c] = ((*maps)[c].rate - 1.0) * 1e6;
+  }
+  ceres::Problem problem;
+  std::vector<Eigen::Vector3d> points(scene.points.size());
+  std::vector<PlanePair> planes;
+  int used = 0;
+  for (size_t id = 0; id < scene.points.size(); ++id) {
+    const RefPoint& p = scene.points[id];
+    planes.assign(1, p.ref_planes);
+    std::vector<std::pair<int, const TrackSpline::Run*>> others;
+    for (int c = 0; c < nc; ++c) {
+      if (c == scene.ref || scene.splines[c][p.marker] == nullptr) continue;
+      const double t = (*maps)[c].ToCamera(p.t_ref);
+      // Keep a margin so that the steps of the solver stay inside the run.
+      const double margin = scene.frame_period_s[c];
+      const TrackSpline::Run* run = scene.RunCovering(c, p.marker, t - margin, t + margin);
+      PlanePair pp;
+      if (run == nullptr || !scene.Planes(c, p.marker, t, &pp)) continue;
+      planes.push_back(pp);
+      others.emplace_back(c, run);
+    }
+    double sum_sq;
+    if (others.empty() || !SolvePlanes(planes, &points[id], &sum_sq)) continue;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedPlanesCost, 2, 3>(new FixedPlanesCost{p.ref_planes}),
+                             nullptr, points[id].data());
+    for (const auto& [c, run] : others)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SplinePlanesCost, 2, 1, 1, 3>(
+                                   new SplinePlanesCost{run, &(*scene.dlts)[c], p.t_ref}),
+                               nullptr, &offset[c], &ppm[c], points[id].data());
+    ++used;
+  }
+  if (used == 0) {
+    *message = "no marker is seen by the reference and another camera at once";
+    return false;
+  }
+  for (int c = 0; c < nc; ++c) {
+    if (!problem.HasParameterBlock(&offset[c])) continue;
+    if (!options.free_rate) problem.SetParameterBlockConstant(&ppm[c]);
+  }
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_SCHUR;
+  solver.max_num_iterations = 50;
+  solver.function_tolerance = 1e-12;
+  solver.gradient_tolerance = 1e-14;
+  solver.parameter_tolerance = 1e-12;
+  solver.num_threads = 2;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  if (!summary.IsSolutionUsable()) {
+    *message = "the joint refinement failed: " + summary.message;
+    return false;
+  }
+  for (int c = 0; c < nc; ++c) {
+    if (c == scene.ref) continue;
+    (*maps)[c].offset_s = offset[c];
+    (*maps)[c].rate = 1.0 + ppm[c] * 1e-6;
+  }
+  return true;
+}
+
+}  // namespace dltsync

@@ -1,0 +1,24 @@
+// Joint refinement of every camera's clock mapping (step 3 of the offset
+// search): non-linear least squares (Ceres) over every camera's offset (and
+// rate, with options.free_rate) and the 3D position of every reference
+// point, the points being nuisance parameters that the Schur complement
+// eliminates. Residuals: each point's distance from the reference's two
+// normalised DLT planes (fixed) and from every other camera's, whose image
+// position is its spline at t_cam = (t_ref - offset) / rate. The reference's
+// mapping is held at (0, 1): that fixes the time origin and scale (gauge).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dltsync/sync/objective.h"
+#include "dltsync/sync/offset_search.h"
+
+namespace dltsync {
+
+// From *maps (the pairwise estimates, one per camera: DLTSYNC_CHECK) to the joint optimum; false with
+// *message when no point is shared or the solver fails.
+bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vector<ClockMapping>* maps,
+                   std::string* message);
+
+}  // namespace dltsync

@@ -1,0 +1,101 @@
+// The offset search's objective (Yeadon & King, eqs. 4 and 5), as the
+// stages of FindOffsets share it: the reference points (every moving marker
+// at every reference frame, with its two normalised DLT planes), every
+// camera's splines of its moving markers, and R^2 of a point, of a pair of
+// cameras, and of all cameras at given clock mappings.
+//   r^2 (one point)  = (sum of squared plane distances) / (2 * cameras)
+//   R^2 (all points) = mean of r^2 over the points that another camera covers
+// Units: seconds, pixels, object units.
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dltsync/core/camera_source.h"
+#include "dltsync/core/digitised.h"
+#include "dltsync/core/dlt_types.h"
+#include "dltsync/core/sync_types.h"
+#include "dltsync/dlt/reconstruct.h"
+#include "dltsync/spline/track_spline.h"
+
+namespace dltsync {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// One marker at one reference frame: the unit of the objective.
+struct RefPoint {
+  int marker = 0;
+  double t_ref = 0.0;
+  PlanePair ref_planes;  // from the reference camera's spline at t_ref
+};
+
+// One camera's moving-marker splines, as fitted from the part of its
+// recording that a stage read.
+struct FittedCamera {
+  std::vector<std::string> markers;  // per track
+  std::vector<TrackSpline> splines;  // per track; empty for markers that stand still
+};
+
+// The objective's data. splines[c][m] is null where camera c has no
+// spline of marker m (it stands still, or the part read does not hold it).
+struct SyncScene {
+  const std::vector<Dlt>* dlts = nullptr;
+  int ref = 0;
+  int num_cameras = 0;
+  std::vector<std::string> markers;
+  std::map<std::string, int> marker_index;
+  std::vector<std::vector<const TrackSpline*>> splines;       // [camera][marker], may be null
+  std::vector<std::shared_ptr<const FittedCamera>> attached;  // [camera]: what splines points into
+  std::vector<RefPoint> points;                               // in time order
+  std::vector<double> frame_period_s;
+
+  bool Planes(int cam, int marker, double t_cam, PlanePair* out) const {
+    const TrackSpline* s = splines[cam][marker];
+    double u, v;
+    if (s == nullptr || !s->Evaluate(t_cam, &u, &v)) return false;
+    *out = ObservationPlanes((*dlts)[cam], u, v);
+    return true;
+  }
+  // The run of camera cam's spline covering the whole interval, or nullptr.
+  const TrackSpline::Run* RunCovering(int cam, int marker, double t0, double t1) const {
+    const TrackSpline* s = splines[cam][marker];
+    if (s == nullptr) return nullptr;
+    const TrackSpline::Run* a = s->RunAt(std::min(t0, t1));
+    return (a != nullptr && a == s->RunAt(std::max(t0, t1))) ? a : nullptr;
+  }
+};
+
+// r^2 of one point from its planes (2 per camera); NaN when they do not
+// determine a point.
+double PointR2(std::span<const PlanePair> planes);
+
+// R^2 of the reference paired with camera `cam` alone at offset o (rate 1),
+// over the points where camera `cam` has data. *count: points used.
+double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, double offset_s, int* count);
+
+// R^2 summed over the reference points with every camera at its mapping
+// (points that no other camera covers are skipped); *count: points used.
+double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps, int* count);
+
+// Camera cam's splines in the objective are those of `fit` from now on.
+void Attach(SyncScene* scene, int cam, std::shared_ptr<const FittedCamera> fit);
+
+// The objective's data: a marker numbering (the reference's markers, by
+// name), every camera's splines as first fitted (`fitted`, the reference's
+// from ref_data) and the reference points. Returns the number of markers
+// left out because they stand still.
+int BuildScene(const CameraSource& source, const CameraData& ref_data,
+               const std::vector<std::shared_ptr<const FittedCamera>>& fitted, const std::vector<Dlt>& dlts,
+               int reference, const std::set<std::string>& moving, SyncScene* scene);
+
+// How far a marker travels in the image: the larger of the 5-95% ranges of
+// its u and v, px. Robust to a few outlying detections.
+double ImageMotionPx(const Track& track);
+// The markers that move by at least min_motion_px in some camera.
+std::set<std::string> MovingMarkersOf(const std::vector<const CameraData*>& cameras, double min_motion_px);
+
+}  // namespace dltsync

@@ -1,0 +1,130 @@
+#include "dltsync/sync/slice.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "dltsync/core/check.h"
+
+namespace dltsync {
+
+Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams,
+                    int var, double centre_s, double half_width_s, const std::vector<int>& point_ids) {
+  DLTSYNC_CHECK(var != scene.ref && var >= 0 && var < scene.num_cameras) << "camera " << var;
+  DLTSYNC_CHECK(static_cast<int>(maps.size()) == scene.num_cameras) << maps.size() << " mappings";
+  Slice slice;
+  slice.cam = var;
+  for (int g = 0; g < kSliceGridPoints; ++g)
+    slice.grid_s.push_back(centre_s + half_width_s * (2.0 * g / (kSliceGridPoints - 1) - 1.0));
+  const ClockMapping& m = maps[var];
+  std::vector<PlanePair> planes;
+  for (int id : point_ids) {
+    const RefPoint& p = scene.points[id];
+    const double t_lo = (p.t_ref - slice.grid_s.back()) / m.rate, t_hi = (p.t_ref - slice.grid_s.front()) / m.rate;
+    if (scene.RunCovering(var, p.marker, t_lo, t_hi) == nullptr) continue;
+    planes.clear();
+    planes.push_back(p.ref_planes);
+    for (int c : cams) {
+      if (c == var || c == scene.ref) continue;
+      PlanePair pp;
+      if (scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
+    }
+    planes.emplace_back();
+    std::array<double, kSliceGridPoints> row;
+    bool ok = true;
+    for (int g = 0; g < kSliceGridPoints && ok; ++g) {
+      scene.Planes(var, p.marker, (p.t_ref - slice.grid_s[g]) / m.rate, &planes.back());
+      row[g] = PointR2(planes);
+      ok = !std::isnan(row[g]);
+    }
+    if (!ok) continue;
+    slice.point_ids.push_back(id);
+    slice.r2.push_back(row);
+  }
+  slice.mean_r2.assign(kSliceGridPoints, kNaN);
+  if (slice.point_ids.empty()) return slice;
+  for (int g = 0; g < kSliceGridPoints; ++g) {
+    double s = 0.0;
+    for (const auto& row : slice.r2) s += row[g];
+    slice.mean_r2[g] = s / slice.r2.size();
+  }
+  const double centre = slice.mean_r2[kSliceGridPoints / 2];
+  const double edges = 0.5 * (slice.mean_r2.front() + slice.mean_r2.back());
+  slice.relative_rise = centre > 0.0 ? (edges - centre) / centre : (edges > 0.0 ? 1e30 : 0.0);
+  slice.fit = FitHyperbola(slice.grid_s, slice.mean_r2);
+  return slice;
+}
+
+Slice FitSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams, int var,
+               double centre_s, const SyncOptions& options, const std::vector<int>& point_ids) {
+  const double period = scene.frame_period_s[var];
+  double w = period;
+  Slice slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
+  while (!slice.point_ids.empty() && slice.relative_rise < kMinRise && w < options.max_window_frames * period) {
+    w *= 2.0;
+    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
+  }
+  for (int pass = 0; pass < 2 && slice.fit.ok && slice.relative_rise >= kMinRise; ++pass) {
+    const double w_target =
+        std::clamp(slice.fit.k > 0.0 ? std::sqrt(kTargetRise) * slice.fit.sigma / slice.fit.k : 0.0, period / 16, w);
+    const double c = std::clamp(slice.fit.t0_s, centre_s - w, centre_s + w);
+    if (w_target > 0.7 * w && std::abs(c - centre_s) < 0.25 * w) break;
+    centre_s = c;
+    w = w_target;
+    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
+  }
+  std::ostringstream note;
+  const double min_rise_r2 = (1.0 + options.min_relative_rise) * (1.0 + options.min_relative_rise) - 1.0;
+  if (slice.point_ids.empty()) {
+    note << "no marker is seen by this camera and the reference around the best offset";
+  } else if (slice.relative_rise < min_rise_r2 || !slice.fit.ok) {
+    note << "the motion does not pin the offset down: R changes by less than " << 100 * options.min_relative_rise
+         << "% over +/-" << w * 1e3 << " ms";
+  } else if (std::abs(slice.fit.t0_s - slice.grid_s[kSliceGridPoints / 2]) > w) {
+    note << "the residual curve has no clear minimum near " << centre_s << " s";
+  }
+  slice.note = note.str();
+  return slice;
+}
+
+bool RankCandidates(const SyncScene& scene, int cam, const std::vector<std::pair<double, double>>& curve,
+                    const std::vector<int>& minima, const std::vector<int>& coarse_ids, const SyncOptions& options,
+                    const AttachAround& attach_around, std::vector<OffsetCandidate>* candidates, std::string* error) {
+  const double step = scene.frame_period_s[cam];
+  const std::vector<int> pair_cams = {scene.ref, cam};
+  const std::vector<ClockMapping> maps(scene.num_cameras);
+  struct Refined {
+    double t0, sigma;
+  };
+  std::vector<Refined> refined;
+  for (int k : minima) {
+    const double at = curve[k].first;
+    if (!attach_around(at, error)) return false;
+    // On the coarse points: enough to rank the minima.
+    const Slice s = FitSlice(scene, maps, pair_cams, cam, at, options, coarse_ids);
+    const double t0 = s.note.empty() ? s.fit.t0_s : at;
+    // Ranked by R measured at the refined offset, not by the fitted sigma,
+    // which a poor fit (a minimum at the edge of the range) can drive to 0.
+    int count = 0;
+    const double r2_at_t0 = PairR2(scene, coarse_ids, cam, t0, &count);
+    const double sigma = std::isnan(r2_at_t0) ? curve[k].second : std::min(curve[k].second, std::sqrt(r2_at_t0));
+    // The same basin reached from two grid points: keep the better one.
+    bool duplicate = false;
+    for (Refined& r : refined)
+      if (std::abs(r.t0 - t0) < step) {
+        duplicate = true;
+        if (sigma < r.sigma) r = {t0, sigma};
+        break;
+      }
+    if (!duplicate) refined.push_back({t0, sigma});
+  }
+  std::sort(refined.begin(), refined.end(), [](const Refined& a, const Refined& b) { return a.sigma < b.sigma; });
+  const double best_sigma = refined.front().sigma;
+  candidates->clear();
+  for (const Refined& r : refined)
+    if (&r == &refined.front() || r.sigma <= options.ambiguity_ratio * std::max(best_sigma, 1e-300))
+      candidates->push_back({r.t0, r.sigma});
+  return true;
+}
+
+}  // namespace dltsync

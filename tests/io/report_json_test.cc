@@ -1,0 +1,81 @@
+// The sync report (interface.md, "Sync report"): every key the interface
+// names, the reference first in its cameras, numbers that JSON cannot hold
+// (an infinite interval) written as null, and the mappings read back.
+#include "dltsync/io/report_json.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+namespace dltsync {
+namespace {
+
+SyncResult ThreeCameras() {
+  SyncResult r;
+  r.ok = true;
+  r.reference = 1;
+  r.cameras.resize(3);
+  const char* names[] = {"cam1", "cam2", "cam3"};
+  for (int c = 0; c < 3; ++c) {
+    r.cameras[c].name = names[c];
+    r.cameras[c].frame_period_s = 0.02;
+  }
+  r.cameras[1].is_reference = true;
+  r.cameras[0].offset_s = -0.0123;
+  r.cameras[0].rate = 1.00001;
+  r.cameras[0].ci95_s[0] = -0.0124;
+  r.cameras[0].ci95_s[1] = -0.0122;
+  r.cameras[0].candidates = {{-0.0123, 0.004}, {1.5877, 0.0045}};
+  r.cameras[0].curve = {{-0.02, 0.03}, {0.0, 0.02}};
+  r.cameras[2].offset_s = 0.5;
+  r.cameras[2].ci95_s[0] = -std::numeric_limits<double>::infinity();
+  r.cameras[2].ci95_s[1] = std::numeric_limits<double>::infinity();
+  r.genlock = GenlockVerdict::kUndetermined;
+  r.reason = "cam1: 2 offsets fit nearly as well";
+  r.frames_used = 412;
+  r.markers_used = 15;
+  return r;
+}
+
+TEST(ReportJson, HoldsTheKeysOfTheInterface) {
+  const nlohmann::json j = ReportJson(ThreeCameras(), {"dltsync sync ...", {"dlt.csv"}, {{"--tolerance", "0.0005"}}});
+  for (const char* key : {"reference", "offset_s", "ci95_s", "offset_frames", "rate", "sigma", "k", "genlock", "reason",
+                          "tolerance_s", "frames_used", "markers_used", "candidates", "cameras", "curve", "provenance"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["reference"], "cam2");
+  // The two-camera keys describe the first camera that is not the reference.
+  EXPECT_DOUBLE_EQ(j["offset_s"].get<double>(), -0.0123);
+  EXPECT_DOUBLE_EQ(j["offset_frames"].get<double>(), -0.615);
+  EXPECT_DOUBLE_EQ(j["rate"].get<double>(), 1.00001);
+  EXPECT_EQ(j["candidates"].size(), 2u);
+  EXPECT_EQ(j["curve"].size(), 2u);
+  EXPECT_EQ(j["genlock"], "undetermined");
+  EXPECT_EQ(j["cameras"].size(), 3u);
+  EXPECT_TRUE(j["cameras"][2]["ci95_s"][0].is_null()) << "an infinite bound is not a number JSON can hold";
+  EXPECT_EQ(j["provenance"]["inputs"][0], "dlt.csv");
+  EXPECT_EQ(j["provenance"]["options"]["--tolerance"], "0.0005");
+  EXPECT_EQ(FormatReportJson(ThreeCameras(), {}), ReportJson(ThreeCameras(), {}).dump(1) + "\n");
+}
+
+TEST(ReportJson, ItsMappingsReadBack) {
+  const std::string path = ::testing::TempDir() + "/dltsync_report_test.json";
+  std::ofstream(path) << FormatReportJson(ThreeCameras(), {});
+  std::vector<ClockMapping> mappings;
+  int reference = -1;
+  std::string error;
+  ASSERT_TRUE(ReadReportMappings(path, &mappings, &reference, &error)) << error;
+  std::remove(path.c_str());
+  ASSERT_EQ(mappings.size(), 3u);
+  EXPECT_EQ(reference, 1);
+  EXPECT_DOUBLE_EQ(mappings[0].offset_s, -0.0123);
+  EXPECT_DOUBLE_EQ(mappings[0].rate, 1.00001);
+  EXPECT_DOUBLE_EQ(mappings[0].ToReference(1.0), 1.00001 - 0.0123);
+  EXPECT_DOUBLE_EQ(mappings[0].ToCamera(mappings[0].ToReference(2.5)), 2.5);
+  EXPECT_DOUBLE_EQ(mappings[1].offset_s, 0.0);
+}
+
+}  // namespace
+}  // namespace dltsync
