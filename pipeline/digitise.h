@@ -54,8 +54,8 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
               const std::function<void(int)>& progress, DigitiseSummary* summary, std::string* error);
 
 // Blob digitising as a user asks for it: bright or dark blobs standing
-// min_contrast grey levels from their background, named from the marker set
-// at names_path (first-frame positions, io/marker_positions.h) or, when it
+// min_contrast grey levels from their background, named from the first-frame
+// positions at names_path (io/marker_positions.h) or, when it
 // is empty, blob1, blob2, ...
 bool MakeBlobTrackerOptions(bool bright, double min_contrast, const std::string& names_path,
                             BlobTrackerOptions* options, std::string* error);

@@ -32,7 +32,7 @@ struct DetectArgs {
   std::string charuco;
   std::string aruco;
   std::string blobs;       // "", bright or dark
-  std::string blob_names;  // marker set of first-frame positions
+  std::string blob_names;  // first-frame positions (io/marker_positions.h)
   double blob_min_contrast = 40.0;
   std::string overlay;
 };
@@ -134,7 +134,7 @@ CommandRunner AddDetectCommand(CLI::App* app) {
                   "frame to frame and named blob1, blob2, ... or from --blob-names")
       ->check(CLI::IsMember({"bright", "dark"}));
   app->add_option("--blob-names", args->blob_names,
-                  "marker set of the blobs' first-frame positions: {\"markers\": [{\"name\": \"l_wrist\", "
+                  "the blobs' first-frame positions: {\"markers\": [{\"name\": \"l_wrist\", "
                   "\"uv\": [u, v]}, ...]}; blobs it does not name are not followed");
   app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
       ->check(CLI::PositiveNumber)

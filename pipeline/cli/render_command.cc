@@ -10,18 +10,12 @@
 #include <memory>
 #include <thread>
 
-#include "dltsync/io/atomic_file.h"
-#include "dltsync/io/interrupt_cleanup.h"
-#include "dltsync/io/json_file.h"
-#include "dltsync/markers/tag_family.h"
-#include "dltsync/synth/renderer.h"
-#include "dltsync/video/video_writer.h"
 #include "pipeline/cli/commands.h"
+#include "pipeline/cli/options.h"
+#include "pipeline/render.h"
 
 namespace dltsync {
 namespace {
-
-namespace fs = std::filesystem;
 
 struct RenderArgs {
   std::string scene_path;
@@ -30,156 +24,22 @@ struct RenderArgs {
   bool force = false;
 };
 
-nlohmann::json CameraTruth(const SynthScene& scene, int c, const Renderer& renderer, int frames) {
-  const SynthCamera& cam = scene.cameras[c];
-  const Dlt dlt = cam.TrueDlt();
-  nlohmann::json j = {{"name", cam.name},
-                      {"fps", cam.fps()},
-                      {"fps_num", cam.fps_num},
-                      {"fps_den", cam.fps_den},
-                      {"offset_s", cam.offset_s},
-                      {"rate", cam.rate()},
-                      {"L", std::vector<double>(dlt.L.begin(), dlt.L.end())},
-                      {"size", {cam.width, cam.height}},
-                      {"k1", cam.k1},
-                      {"k2", cam.k2},
-                      {"scan", cam.scan == SynthCamera::Scan::kProgressive     ? "progressive"
-                               : cam.scan == SynthCamera::Scan::kTopFieldFirst ? "tff"
-                                                                               : "bff"},
-                      {"exposure_s", cam.exposure_s},
-                      {"line_time_s", cam.line_time_s}};
-  nlohmann::json object_uv = nlohmann::json::object();
-  for (const ObjectTag& t : scene.object) {
-    Eigen::Vector2d uv;
-    if (cam.Project(t.centre, &uv)) object_uv[t.name] = {uv.x(), uv.y()};
-  }
-  j["object_uv"] = object_uv;
-  nlohmann::json samples = nlohmann::json::array();
-  for (int k = 0; k < frames; ++k)
-    for (const RenderSample& s : renderer.Samples(k)) {
-      const Renderer::LandmarkTruth truth = renderer.Truth(s);
-      nlohmann::json marks = nlohmann::json::object();
-      for (int i = 0; i < kNumLandmarks; ++i) {
-        const auto& p = truth.point_in_world[i];
-        marks[LandmarkMarkerName(scene, i)] = {{"xyz", {p.x(), p.y(), p.z()}},
-                                               {"uv", {truth.uv_px[i].x(), truth.uv_px[i].y()}},
-                                               {"visible", truth.visible[i]}};
-      }
-      samples.push_back({{"index", s.index},
-                         {"frame", s.frame},
-                         {"field", s.field_parity},
-                         {"time_s", s.time_s},
-                         {"true_time_s", s.true_time_s},
-                         {"landmarks", marks}});
-    }
-  j["samples"] = samples;
-  return j;
-}
-
 int RunRender(const RenderArgs& args) {
-  std::string error;
-  nlohmann::json scene_json;
-  SynthScene scene;
-  if (!ReadJsonFile(args.scene_path, &scene_json, &error)) {
-    std::cerr << "dltsync render: " << error << "\n";
-    return 1;
-  }
-  if (!SceneFromJson(scene_json, &scene, &error)) {
-    std::cerr << "dltsync render: " << args.scene_path << ": " << error << "\n";
-    return 1;
-  }
-  if (TagFamily(scene.family).ok() == false) {
-    std::cerr << "dltsync render: " << args.scene_path << ": unknown tag family '" << scene.family << "'\n";
-    return 1;
-  }
-  const bool created = !fs::exists(args.out_dir);
-  std::error_code ec;
-  fs::create_directories(args.out_dir, ec);
-  if (ec) {
-    std::cerr << "dltsync render: " << args.out_dir << ": cannot create (" << ec.message() << ")\n";
-    return 1;
-  }
-  if (!args.force && fs::exists(fs::path(args.out_dir) / "truth.json")) {
-    std::cerr << "dltsync render: " << args.out_dir << " already holds a rendering; use --force to replace it\n";
-    return 1;
-  }
-  std::vector<std::string> written;  // final names, renamed from temporaries at the end
-  std::vector<std::string> temporaries;
-  // Interrupted: the temporaries go, and what this rendering has put in place.
-  InterruptGuard unfinished;
-  if (created) unfinished.Add(args.out_dir, true);
-  const auto fail = [&](const std::string& message) {
-    std::cerr << "dltsync render: " << message << "\n";
-    for (const auto& t : temporaries) fs::remove(t, ec);
-    if (created) fs::remove_all(args.out_dir, ec);
-    return 1;
-  };
   const bool tty = isatty(STDERR_FILENO);
-  nlohmann::json truth = {{"scene", args.scene_path},
-                          {"seed", scene.seed},
-                          {"movement", ToString(scene.movement)},
-                          {"family", scene.family},
-                          {"body_tag_size_m", scene.body_tag_size_m},
-                          {"landmark_names", nlohmann::json::object()},
-                          {"cameras", nlohmann::json::array()}};
-  for (int i = 0; i < kNumLandmarks; ++i) truth["landmark_names"][LandmarkMarkerName(scene, i)] = kLandmarkNames[i];
-  for (size_t c = 0; c < scene.cameras.size(); ++c) {
-    const SynthCamera& cam = scene.cameras[c];
-    const Renderer renderer(scene, static_cast<int>(c));
-    int frames = renderer.num_frames();
-    if (args.max_frames > 0) frames = std::min(frames, args.max_frames);
-    const std::string ext = cam.codec == SynthCamera::Codec::kH264 ? ".mp4" : ".mkv";
-    const std::string final_path = (fs::path(args.out_dir) / ("cam" + std::to_string(c + 1) + ext)).string();
-    const std::string temp_path =
-        (fs::path(args.out_dir) / (".cam" + std::to_string(c + 1) + ".partial" + ext)).string();
-    temporaries.push_back(temp_path);
-    unfinished.Add(temp_path);
-    VideoWriterOptions vo;
-    vo.codec =
-        cam.codec == SynthCamera::Codec::kH264 ? VideoWriterOptions::Codec::kH264 : VideoWriterOptions::Codec::kFfv1;
-    vo.width = cam.width;
-    vo.height = cam.height;
-    vo.fps_num = cam.fps_num;
-    vo.fps_den = cam.fps_den;
-    vo.crf = cam.crf;
-    vo.scan = cam.scan == SynthCamera::Scan::kProgressive     ? VideoWriterOptions::Scan::kProgressive
-              : cam.scan == SynthCamera::Scan::kTopFieldFirst ? VideoWriterOptions::Scan::kTopFieldFirst
-                                                              : VideoWriterOptions::Scan::kBottomFieldFirst;
-    VideoWriter writer;
-    if (!writer.Open(temp_path, vo, &error)) return fail(error);
-    // Off a terminal, one line a camera: a log shows the long work going on.
-    if (!tty) std::fprintf(stderr, "%s: rendering %d frames\n", cam.name.c_str(), frames);
-    // Frames are rendered two at a time on the two cores, written in order.
-    const int batch = 2;
-    std::vector<GrayImage> images(batch);
-    for (int k0 = 0; k0 < frames; k0 += batch) {
-      const int n = std::min(batch, frames - k0);
-      std::vector<std::thread> workers;
-      for (int b = 1; b < n; ++b) workers.emplace_back([&, b] { renderer.RenderFrame(k0 + b, &images[b]); });
-      renderer.RenderFrame(k0, &images[0]);
-      for (auto& w : workers) w.join();
-      for (int b = 0; b < n; ++b)
-        if (!writer.Write(images[b].view(), &error)) return fail(error);
-      if (tty) std::fprintf(stderr, "\r%s: frame %d/%d", cam.name.c_str(), k0 + n, frames);
-    }
-    if (!writer.Close(&error)) return fail(error);
-    if (tty) std::fprintf(stderr, "\n");
-    truth["cameras"].push_back(CameraTruth(scene, static_cast<int>(c), renderer, frames));
-    written.push_back(final_path);
-  }
-  for (size_t i = 0; i < written.size(); ++i) {
-    fs::rename(temporaries[i], written[i], ec);
-    unfinished.Add(written[i]);
-  }
-  if (ec) return fail("cannot move the videos into place: " + ec.message());
-  temporaries.clear();
-  unfinished.Add((fs::path(args.out_dir) / "object.json").string());
-  if (!WriteFileAtomically((fs::path(args.out_dir) / "object.json").string(), ObjectJson(scene).dump(1) + "\n",
-                           &error) ||
-      !WriteFileAtomically((fs::path(args.out_dir) / "truth.json").string(), truth.dump() + "\n", &error))
-    return fail(error);
-  std::cout << "rendered " << scene.cameras.size() << " cameras to " << args.out_dir << "\n";
-  return 0;
+  // On a terminal a line redrawn; off one, a line a camera (a log shows the
+  // long work going on).
+  const RenderProgress progress = [tty](const std::string& camera, int done, int frames) {
+    if (tty)
+      std::fprintf(stderr, "\r%s: frame %d/%d%s", camera.c_str(), done, frames, done == frames ? "\n" : "");
+    else if (done == 0)
+      std::fprintf(stderr, "%s: rendering %d frames\n", camera.c_str(), frames);
+  };
+  int cameras = 0;
+  std::string error;
+  if (!RenderScene(args.scene_path, {args.out_dir, args.max_frames, args.force}, progress, &cameras, &error))
+    return Fail("render", error, kExitFailed);
+  std::cout << "rendered " << cameras << " cameras to " << args.out_dir << "\n";
+  return kExitOk;
 }
 
 }  // namespace

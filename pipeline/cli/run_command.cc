@@ -27,7 +27,7 @@ struct RunArgs {
   bool refine_by_coverage = false;
   VideoReaderOptions::Fields fields = VideoReaderOptions::Fields::kAuto;
   std::string blobs;                    // "", bright or dark
-  std::vector<std::string> blob_names;  // one marker set per video
+  std::vector<std::string> blob_names;  // first-frame positions, one file per video
   double blob_min_contrast = 40.0;
   // run only
   std::string out_dir;
@@ -60,7 +60,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
                   "--blob-names for every video, so that the cameras name them alike")
       ->check(CLI::IsMember({"bright", "dark"}));
   app->add_option("--blob-names", args->blob_names,
-                  "marker set of one video's blobs at its first frame, {\"markers\": [{\"name\": \"l_wrist\", "
+                  "first-frame positions of one video's blobs, {\"markers\": [{\"name\": \"l_wrist\", "
                   "\"uv\": [u, v]}, ...]}; one per video, in order (the object's points among them, unless --dlt)");
   app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
       ->check(CLI::PositiveNumber)
@@ -68,7 +68,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
 }
 
 // The digitising options, one per video: blobs are named by each video's
-// own marker set, so that the names agree across cameras. Returns the exit
+// own first-frame positions, so that the names agree across cameras. Returns the exit
 // status of a failure, or kExitOk.
 int MakeDigitiseOptions(const RunArgs& args, RunOptions* run, std::string* error) {
   DigitiseOptions d;
@@ -83,8 +83,8 @@ int MakeDigitiseOptions(const RunArgs& args, RunOptions* run, std::string* error
     return kExitUsage;
   }
   if (args.blob_names.size() != n) {
-    *error = "--blobs: give one --blob-names marker set per video (" + std::to_string(n) + "), in order; " +
-             std::to_string(args.blob_names.size()) + " given";
+    *error = "--blobs: give one --blob-names file of first-frame positions per video (" + std::to_string(n) +
+             "), in order; " + std::to_string(args.blob_names.size()) + " given";
     return kExitFailed;
   }
   run->digitise.assign(n, d);

@@ -171,7 +171,7 @@ TEST(BlobDetector, DarkBlobsOnLightGround) {
 }
 
 // Tracks over one second of giant circles: each track follows one landmark.
-// names: when given, the marker set of the first frame's true positions.
+// names: when given, the first frame's true positions.
 void TrackAndCheck(bool with_names) {
   const SynthScene scene = SphereScene(1.5, false);
   const Renderer renderer(scene, 0);
@@ -210,7 +210,7 @@ void TrackAndCheck(bool with_names) {
     }
   }
   std::printf("%s: %zu tracks, %d observations, %.4f of them on their track's landmark\n",
-              with_names ? "named from the marker set" : "named blob1, ...", votes.size(), observations,
+              with_names ? "named from first-frame positions" : "named blob1, ...", votes.size(), observations,
               static_cast<double>(consistent) / observations);
   EXPECT_GT(static_cast<double>(consistent) / observations, 0.99);
   EXPECT_LE(static_cast<int>(votes.size()), with_names ? kNumLandmarks : 2 * kNumLandmarks);

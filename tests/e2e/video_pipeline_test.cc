@@ -349,12 +349,12 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
 }
 
 // Blob markers end to end: spheres rendered on the body (H.264), digitised
-// by `detect --blobs bright`, named from a marker set of the first frame's
+// by `detect --blobs bright`, named from the first frame's
 // positions: every row carries a name of the set, sits on that landmark's
 // true position (sub-pixel), and each marker is followed through most
-// frames. Without a marker set the names are blob1, blob2, ...; a marker set
+// frames. Without first-frame positions the names are blob1, blob2, ...; first-frame positions
 // naming a marker twice is refused, naming the file.
-// A marker set for blobs as a user would write it: each blob that `detect
+// First-frame positions of blobs as a user would write them: each blob that `detect
 // --blobs` found in the first frame (unnamed_csv), named after the landmark
 // it shows in camera `camera` of the truth.
 nlohmann::json NameBlobsAsTheTruth(const fs::path& unnamed_csv, const nlohmann::json& truth, int camera) {
@@ -443,7 +443,7 @@ TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
   EXPECT_LT(std::sqrt(sum_sq / (2 * rows)), 0.1);  // per coordinate
   EXPECT_GT(rows, static_cast<int>(0.8 * frames * names["markers"].size()));
 
-  // A marker set that names a marker twice, and --blob-names without --blobs.
+  // First-frame positions that name a marker twice, and --blob-names without --blobs.
   std::ofstream(dir_ / "twice.json") << R"({"markers": [{"name": "a", "uv": [1, 2]}, {"name": "a", "uv": [3, 4]}]})";
   EXPECT_EQ(Dltsync("detect " + mp4 + " --blobs bright --blob-names " + (dir_ / "twice.json").string() + " --out " +
                         (dir_ / "x.csv").string(),
@@ -461,7 +461,7 @@ TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
 }
 
 // run with blob markers: two cameras of sphere markers, each video's blobs
-// named by its own marker set, the true DLTs given (--dlt: the object file
+// named by its own first-frame positions, the true DLTs given (--dlt: the object file
 // is then only read, its points need not be in view). What it measures is
 // the plumbing: names that agree between cameras and the offset found from
 // them. Two views either side of the bar keep every identity; from a camera
@@ -514,13 +514,13 @@ TEST_F(VideoPipeline, RunWithBlobMarkersFindsTheOffset) {
   std::printf("%d landmark points, RMS %.1f mm\n", n, rms * 1e3);
   EXPECT_GT(n, 500);
   EXPECT_LT(rms, 0.005);  // every point under its own landmark's name
-  // One marker set for two videos is refused, saying what is missing.
+  // One file of first-frame positions for two videos is refused, saying what is missing.
   EXPECT_EQ(Dltsync(common + " --blobs bright --blob-names " + (dir_ / "names0.json").string() + " --out " +
                         (dir_ / "x").string(),
                     dir_ / "e.txt"),
             1);
   const std::string message = ReadText(dir_ / "e.txt");
-  EXPECT_NE(message.find("one --blob-names marker set per video"), std::string::npos) << message;
+  EXPECT_NE(message.find("one --blob-names file of first-frame positions per video"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
 

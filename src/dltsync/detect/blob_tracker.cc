@@ -33,7 +33,7 @@ std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time
   }
   const auto merged_at_birth = [&](const Blob& b) { return b.area_px > options_.max_area_ratio * median_area; };
   if (first_frame_ && !options_.names.empty()) {
-    // The marker set's positions are the first frame's predictions.
+    // The first-frame positions are the first frame's predictions.
     for (const NamedStart& n : options_.names) tracks_.push_back({n.name, n.uv_px, n.uv_px, time_s, time_s, 0, 0, 0.0});
   }
   std::vector<int> assigned_blob(tracks_.size(), -1);
@@ -42,7 +42,7 @@ std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time
     for (size_t i = 0; i < tracks_.size(); ++i) {
       const Track& t = tracks_[i];
       const Eigen::Vector2d p = t.Predict(time_s);
-      const bool named_start = t.observations == 0;  // a marker set's first-frame position
+      const bool named_start = t.observations == 0;  // a named first-frame position
       const double gate = named_start          ? options_.gate_px
                           : t.observations < 2 ? options_.first_gate_px
                           : t.missing == 0     ? options_.gate_px + options_.gate_speed_fraction * (p - t.last).norm()
@@ -83,7 +83,7 @@ std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time
     out.push_back({t.name, b});
   }
   // Tracks missing too long end; unclaimed blobs start tracks (unless the
-  // names come from a marker set).
+  // names come from first-frame positions).
   std::erase_if(tracks_, [&](const Track& t) { return t.missing > options_.max_missing_frames; });
   if (options_.names.empty())
     for (size_t j = 0; j < blobs.size(); ++j) {

@@ -10,7 +10,7 @@
 // for one that has missed frames (its prediction has drifted with the
 // motion's acceleration: it may only take back a blob close by),
 // first_gate_px while a track has one observation and no velocity yet, and
-// gate_px for a marker set's first-frame positions;
+// gate_px for named first-frame positions;
 // and only if the blob is not much larger than the track's blobs so far
 // (max_area_ratio: two markers merged into one blob belong to neither); a
 // blob that large against the frame's median starts no track either.
@@ -19,7 +19,7 @@
 // more than max_missing_frames ends. So an identity is kept through short
 // occlusions and never guessed: where it cannot be told, a track ends and a
 // new name begins.
-// Names: from a marker set (name and image position in the first frame,
+// Names: from first-frame positions (name and image position in the first frame,
 // matched to the first frame's blobs within gate_px; blobs matching no name
 // are not followed), or, without one, "blob1", "blob2", ... in order of
 // first appearance (top to bottom, then left to right, within a frame).

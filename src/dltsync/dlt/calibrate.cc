@@ -86,73 +86,92 @@ const char* ToString(DltCalibration::Status status) {
   return "unknown";
 }
 
-DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, const CalibrateOptions& options) {
+namespace {
+
+// Hartley's normalisation: object points centred and scaled to a mean
+// distance of sqrt(3), image points to sqrt(2); X~ = T3 [X;1], u~ = T2 [u;1].
+struct Normalisation {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Vector2d centroid_uv = Eigen::Vector2d::Zero();
+  double s3 = 1.0, s2 = 1.0;
+  Eigen::Matrix4d t3 = Eigen::Matrix4d::Identity();
+  Eigen::Matrix3d t2 = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d X(const ControlPointObservation& p) const { return s3 * (p.point_in_world - centroid); }
+  Eigen::Vector2d Uv(const ControlPointObservation& p) const { return s2 * (p.uv_px - centroid_uv); }
+};
+
+DltCalibration Failed(DltCalibration::Status status, const std::string& message) {
   DltCalibration result;
+  result.status = status;
+  result.message = message;
+  return result;
+}
+
+// The points' normalisation, or the reason they cannot calibrate a DLT of
+// `parameters` (too few, on a line, in a plane, one image position).
+bool NormalisePoints(const std::vector<ControlPointObservation>& points, const CalibrateOptions& options,
+                     Normalisation* norm, DltCalibration* failure) {
   const int n = static_cast<int>(points.size());
   const int parameters = options.parameters;
   if (parameters != 11 && parameters != 12 && parameters != 16) {
-    result.status = DltCalibration::Status::kDegenerate;
-    result.message = "unknown DLT model " + std::to_string(parameters) + "; the models are 11, 12 and 16";
-    return result;
+    *failure = Failed(DltCalibration::Status::kDegenerate,
+                      "unknown DLT model " + std::to_string(parameters) + "; the models are 11, 12 and 16");
+    return false;
   }
-  const int terms = parameters - 11;
   const int min_points = parameters / 2 + 1;  // more equations than unknowns
   if (n < min_points) {
-    result.status = DltCalibration::Status::kTooFewPoints;
-    result.message = "the " + std::to_string(parameters) + "-parameter DLT needs at least " +
-                     std::to_string(min_points) + " control points, got " + std::to_string(n);
-    return result;
+    *failure = Failed(DltCalibration::Status::kTooFewPoints,
+                      "the " + std::to_string(parameters) + "-parameter DLT needs at least " +
+                          std::to_string(min_points) + " control points, got " + std::to_string(n));
+    return false;
   }
-
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  Eigen::Vector2d centroid_uv = Eigen::Vector2d::Zero();
-  for (const auto& p : points) centroid += p.point_in_world, centroid_uv += p.uv_px;
-  centroid /= n;
-  centroid_uv /= n;
+  for (const auto& p : points) norm->centroid += p.point_in_world, norm->centroid_uv += p.uv_px;
+  norm->centroid /= n;
+  norm->centroid_uv /= n;
   Eigen::MatrixXd centred(n, 3);
   double mean_dist = 0.0, mean_dist_uv = 0.0;
   for (int i = 0; i < n; ++i) {
-    centred.row(i) = (points[i].point_in_world - centroid).transpose();
+    centred.row(i) = (points[i].point_in_world - norm->centroid).transpose();
     mean_dist += centred.row(i).norm();
-    mean_dist_uv += (points[i].uv_px - centroid_uv).norm();
+    mean_dist_uv += (points[i].uv_px - norm->centroid_uv).norm();
   }
   mean_dist /= n;
   mean_dist_uv /= n;
-
   const Eigen::Vector3d spread = Eigen::JacobiSVD<Eigen::MatrixXd>(centred).singularValues();
   if (!(spread(0) > 0.0) || spread(1) < options.min_thickness_ratio * spread(0)) {
-    result.status = DltCalibration::Status::kCollinear;
-    result.message = "the control points lie (nearly) on a line; the DLT needs a 3D object";
-    return result;
+    *failure = Failed(DltCalibration::Status::kCollinear,
+                      "the control points lie (nearly) on a line; the DLT needs a 3D object");
+    return false;
   }
   if (spread(2) < options.min_thickness_ratio * spread(0)) {
     std::ostringstream os;
     os << "the control points lie (nearly) in a plane (thickness " << spread(2) / spread(0) << " of their extent, need "
        << options.min_thickness_ratio << "); the DLT needs points off the plane";
-    result.status = DltCalibration::Status::kCoplanar;
-    result.message = os.str();
-    return result;
+    *failure = Failed(DltCalibration::Status::kCoplanar, os.str());
+    return false;
   }
   if (!(mean_dist_uv > 0.0)) {
-    result.status = DltCalibration::Status::kDegenerate;
-    result.message = "all control points have the same image position";
-    return result;
+    *failure = Failed(DltCalibration::Status::kDegenerate, "all control points have the same image position");
+    return false;
   }
+  norm->s3 = std::sqrt(3.0) / mean_dist;
+  norm->s2 = std::sqrt(2.0) / mean_dist_uv;
+  norm->t3.topLeftCorner<3, 3>() *= norm->s3;
+  norm->t3.topRightCorner<3, 1>() = -norm->s3 * norm->centroid;
+  norm->t2.topLeftCorner<2, 2>() *= norm->s2;
+  norm->t2.topRightCorner<2, 1>() = -norm->s2 * norm->centroid_uv;
+  return true;
+}
 
-  // Normalising transforms: X~ = T3 [X;1], u~ = T2 [u;1].
-  const double s3 = std::sqrt(3.0) / mean_dist, s2 = std::sqrt(2.0) / mean_dist_uv;
-  Eigen::Matrix4d t3 = Eigen::Matrix4d::Identity();
-  t3.topLeftCorner<3, 3>() *= s3;
-  t3.topRightCorner<3, 1>() = -s3 * centroid;
-  Eigen::Matrix3d t2 = Eigen::Matrix3d::Identity();
-  t2.topLeftCorner<2, 2>() *= s2;
-  t2.topRightCorner<2, 1>() = -s2 * centroid_uv;
-
+// The 11 coefficients of the normalised points by linear least squares
+// (the DLT's 2 equations a point, L12 = 1); false when they are not determined.
+bool SolveLinearDlt(const std::vector<ControlPointObservation>& points, const Normalisation& norm, Eigen::VectorXd* l) {
+  const int n = static_cast<int>(points.size());
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n, 11);
   Eigen::VectorXd b(2 * n);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d x = s3 * (points[i].point_in_world - centroid);
-    const Eigen::Vector2d uv = s2 * (points[i].uv_px - centroid_uv);
+    const Eigen::Vector3d x = norm.X(points[i]);
+    const Eigen::Vector2d uv = norm.Uv(points[i]);
     a.row(2 * i) << x.x(), x.y(), x.z(), 1, 0, 0, 0, 0, -uv.x() * x.x(), -uv.x() * x.y(), -uv.x() * x.z();
     a.row(2 * i + 1) << 0, 0, 0, 0, x.x(), x.y(), x.z(), 1, -uv.y() * x.x(), -uv.y() * x.y(), -uv.y() * x.z();
     b(2 * i) = uv.x();
@@ -160,61 +179,70 @@ DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, 
   }
   const Eigen::BDCSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const auto& sv = svd.singularValues();
-  if (!(sv(10) > 1e-10 * sv(0))) {
-    result.status = DltCalibration::Status::kDegenerate;
-    result.message = "the control points do not determine the 11 DLT coefficients";
-    return result;
+  if (!(sv(10) > 1e-10 * sv(0))) return false;
+  *l = svd.solve(b);
+  return true;
+}
+
+// The distortion terms (and the 11 refined with them) in normalised units,
+// from options.start when it has as many terms, else from the linear
+// solution (16 through 12: from the linear one the valley is long and flat,
+// and the solver can stall in it). scale[k] turns term k into pixel units.
+bool FitDistortion(const std::vector<ControlPointObservation>& points, const Normalisation& norm,
+                   const CalibrateOptions& options, int terms, const double scale[5], Eigen::VectorXd* l,
+                   double d_normalised[5]) {
+  const int n = static_cast<int>(points.size());
+  std::vector<Eigen::Vector3d> x(n);
+  std::vector<Eigen::Vector2d> uv(n);
+  for (int i = 0; i < n; ++i) x[i] = norm.X(points[i]), uv[i] = norm.Uv(points[i]);
+  bool converged = true;
+  if (options.start && options.start->distortion_terms == terms) {
+    Eigen::Matrix<double, 3, 4> start = norm.t2 * options.start->Matrix() * norm.t3.inverse();
+    start /= start(2, 3);
+    for (int k = 0; k < 11; ++k) (*l)(k) = start(k / 4, k % 4);
+    for (int k = 0; k < terms; ++k) d_normalised[k] = options.start->D[k] / scale[k];
+  } else if (terms == 5) {
+    converged = RefineWithDistortion(x, uv, 1, l->data(), d_normalised);
   }
-  Eigen::VectorXd l = svd.solve(b);
+  return converged && RefineWithDistortion(x, uv, terms, l->data(), d_normalised);
+}
+
+}  // namespace
+
+DltCalibration CalibrateDlt(const std::vector<ControlPointObservation>& points, const CalibrateOptions& options) {
+  DltCalibration result;
+  Normalisation norm;
+  if (!NormalisePoints(points, options, &norm, &result)) return result;
+  const int parameters = options.parameters, terms = parameters - 11;
+  Eigen::VectorXd l;
+  if (!SolveLinearDlt(points, norm, &l))
+    return Failed(DltCalibration::Status::kDegenerate, "the control points do not determine the 11 DLT coefficients");
   // Normalised image coordinates are s2 (u - centroid): a distortion term of
   // degree n in r scales by s2^n (the distortion centre maps with the
   // similarity, so it stays the principal point).
+  const double s2 = norm.s2;
   const double scale[5] = {s2 * s2, std::pow(s2, 4), std::pow(s2, 6), s2, s2};
   double d_normalised[5] = {0, 0, 0, 0, 0};
-  if (terms > 0) {
-    std::vector<Eigen::Vector3d> x(n);
-    std::vector<Eigen::Vector2d> uv(n);
-    for (int i = 0; i < n; ++i) {
-      x[i] = s3 * (points[i].point_in_world - centroid);
-      uv[i] = s2 * (points[i].uv_px - centroid_uv);
-    }
-    bool converged = true;
-    if (options.start && options.start->distortion_terms == terms) {
-      Eigen::Matrix<double, 3, 4> start = t2 * options.start->Matrix() * t3.inverse();
-      start /= start(2, 3);
-      for (int k = 0; k < 11; ++k) l(k) = start(k / 4, k % 4);
-      for (int k = 0; k < terms; ++k) d_normalised[k] = options.start->D[k] / scale[k];
-    } else if (terms == 5) {
-      // The 16 parameters from the 12-parameter solution: from the linear
-      // one their valley is long and flat, and the solver can stall in it.
-      converged = RefineWithDistortion(x, uv, 1, l.data(), d_normalised);
-    }
-    if (!converged || !RefineWithDistortion(x, uv, terms, l.data(), d_normalised)) {
-      result.status = DltCalibration::Status::kDegenerate;
-      result.message = "the " + std::to_string(parameters) + "-parameter DLT found no usable solution";
-      return result;
-    }
-  }
+  if (terms > 0 && !FitDistortion(points, norm, options, terms, scale, &l, d_normalised))
+    return Failed(DltCalibration::Status::kDegenerate,
+                  "the " + std::to_string(parameters) + "-parameter DLT found no usable solution");
   Eigen::Matrix<double, 3, 4> p_normalised;
   p_normalised << l(0), l(1), l(2), l(3), l(4), l(5), l(6), l(7), l(8), l(9), l(10), 1.0;
-  Eigen::Matrix<double, 3, 4> p = t2.inverse() * p_normalised * t3;
-  if (!(std::abs(p(2, 3)) > 1e-12 * p.norm())) {
-    result.status = DltCalibration::Status::kDegenerate;
-    result.message = "the object origin lies on the camera's principal plane; move the origin";
-    return result;
-  }
+  Eigen::Matrix<double, 3, 4> p = norm.t2.inverse() * p_normalised * norm.t3;
+  if (!(std::abs(p(2, 3)) > 1e-12 * p.norm()))
+    return Failed(DltCalibration::Status::kDegenerate,
+                  "the object origin lies on the camera's principal plane; move the origin");
   p /= p(2, 3);
   for (int k = 0; k < 11; ++k) result.dlt.L[k] = p(k / 4, k % 4);
   result.dlt.distortion_terms = terms;
   for (int k = 0; k < terms; ++k) result.dlt.D[k] = d_normalised[k] * scale[k];
-
   double sum_sq = 0.0;
   for (const auto& pt : points) {
     const double e = (result.dlt.Project(pt.point_in_world) - pt.uv_px).norm();
     result.reprojection_error_px.push_back(e);
     sum_sq += e * e;
   }
-  result.rms_reprojection_px = std::sqrt(sum_sq / n);
+  result.rms_reprojection_px = std::sqrt(sum_sq / static_cast<double>(points.size()));
   result.status = DltCalibration::Status::kOk;
   return result;
 }

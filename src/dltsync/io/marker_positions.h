@@ -1,6 +1,7 @@
-// The marker set of blob markers: each marker's name and where it is in a
-// video's first frame, so the blob tracker can name what it follows
-// (detect/blob_tracker.h):
+// First-frame marker positions (--blob-names; not to be confused with a
+// marker set, --markers, which labels markers for TRC and C3D): each
+// marker's name and where it is in a video's first frame, so the blob
+// tracker can name what it follows (detect/blob_tracker.h):
 //   {"markers": [{"name": "l_wrist", "uv": [u, v]}, ...]}
 // u, v in pixels (OpenCV convention). Names are unique and non-empty.
 #pragma once

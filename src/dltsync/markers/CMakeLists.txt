@@ -3,6 +3,6 @@
 # Debian's libapriltag splits the image helpers (image_u8_*) into apriltag-utils.
 find_library(APRILTAG_LIBRARY apriltag REQUIRED)
 find_library(APRILTAG_UTILS_LIBRARY apriltag-utils REQUIRED)
-add_library(dltsync_markers tag_family.cc)
+add_library(dltsync_markers tag_family.cc tag_sheet.cc)
 target_link_libraries(dltsync_markers PUBLIC dltsync_core PRIVATE ${APRILTAG_LIBRARY} ${APRILTAG_UTILS_LIBRARY})
 dltsync_publish_headers(dltsync_markers dltsync/markers)
