@@ -62,34 +62,31 @@ class RunDirectory {
   InterruptGuard unfinished_;
 };
 
-nlohmann::json CalibrationData(const RunState& s) {
-  nlohmann::json calibration = nlohmann::json::array();
+std::vector<CameraCalibrationReport> CalibrationReports(const RunState& s) {
+  std::vector<CameraCalibrationReport> reports;
   for (size_t c = 0; c < s.calibration.per_camera.size(); ++c) {
-    nlohmann::json pts = nlohmann::json::array();
-    for (size_t i = 0; i < s.calibration.observations[c].size(); ++i)
-      pts.push_back({{"name", s.calibration.observations[c][i].name},
-                     {"error_px", s.calibration.per_camera[c].reprojection_error_px[i]}});
-    nlohmann::json models = nlohmann::json::array();
+    CameraCalibrationReport r;
+    r.camera = s.cameras.Extent(c).name;
+    r.parameters = s.calibration.dlts[c].parameter_count();
+    r.recommended = s.calibration.recommended[c];
     for (const DltModelAssessment& m : s.calibration.models[c])
-      if (m.calibration.ok())
-        models.push_back({{"parameters", m.parameters},
-                          {"rms_reprojection_px", m.calibration.rms_reprojection_px},
-                          {"rms_held_out_px", m.rms_held_out_px}});
-    calibration.push_back({{"camera", s.cameras.Extent(c).name},
-                           {"parameters", s.calibration.dlts[c].parameter_count()},
-                           {"recommended", s.calibration.recommended[c]},
-                           {"models", models},
-                           {"points", pts}});
+      if (m.calibration.ok()) r.models.push_back({m.parameters, m.calibration.rms_reprojection_px, m.rms_held_out_px});
+    for (size_t i = 0; i < s.calibration.observations[c].size(); ++i)
+      r.point_errors.emplace_back(s.calibration.observations[c][i].name,
+                                  s.calibration.per_camera[c].reprojection_error_px[i]);
+    reports.push_back(std::move(r));
   }
-  return calibration;
+  return reports;
 }
 
 }  // namespace
 
-bool HtmlReportData(const RunState& s, const nlohmann::json& report, const TrajectorySequence& points,
-                    const std::map<std::string, std::string>& labels, nlohmann::json* out, std::string* error) {
-  nlohmann::json data = {{"report", report}, {"units", s.object.units}};
-  data["calibration"] = CalibrationData(s);
+bool BuildRunReport(const RunState& s, const TrajectorySequence& points, const RunOutputOptions& options,
+                    RunReport* report, std::string* error) {
+  report->sync = s.sync;
+  report->provenance = options.provenance;
+  report->units = s.object.units;
+  report->calibration = CalibrationReports(s);
   std::map<std::string, std::pair<double, int>> per_marker;
   if (!points.ForEach(
           [&](const TrajectorySample& p) {
@@ -104,28 +101,21 @@ bool HtmlReportData(const RunState& s, const nlohmann::json& report, const Traje
   // recording would otherwise make the report (and run's memory) grow.
   constexpr int kMaxPlotted = 2000;
   std::map<std::string, int> seen;
-  nlohmann::json trajectories = nlohmann::json::object();
   if (!points.ForEach(
           [&](const TrajectorySample& p) {
             const int stride = (per_marker[p.marker].second + kMaxPlotted - 1) / kMaxPlotted;
             if (seen[p.marker]++ % stride == 0)
-              trajectories[p.marker].push_back(
+              report->trajectories[p.marker].push_back(
                   {p.time_s, p.point_in_world.x(), p.point_in_world.y(), p.point_in_world.z()});
             return true;
           },
           error))
     return false;
-  nlohmann::json markers = nlohmann::json::array();
   for (const auto& [m, acc] : per_marker) {
-    const auto label = labels.find(m);
-    markers.push_back({{"marker", m},
-                       {"label", label == labels.end() ? "" : label->second},
-                       {"points", acc.second},
-                       {"rms_distance", std::sqrt(acc.first / acc.second)}});
+    const auto label = options.labels.find(m);
+    report->markers.push_back(
+        {m, label == options.labels.end() ? "" : label->second, acc.second, std::sqrt(acc.first / acc.second)});
   }
-  data["markers"] = markers;
-  data["trajectories"] = trajectories;
-  *out = std::move(data);
   return true;
 }
 
@@ -137,12 +127,13 @@ bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const 
     const auto copy = [&, c](const TextSink& sink, std::string* e) { return s.cameras.CopyTo(c, sink, e); };
     if (!dir.Write("cam" + std::to_string(c + 1) + "_uv.csv", copy, error)) return false;
   }
-  const nlohmann::json report = ReportJson(s.sync, options.provenance);
+  RunReport report;
+  if (!BuildRunReport(s, points, options, &report, error)) return false;
   const double rate_hz = 1.0 / s.cameras.Extent(s.sync.reference).frame_period_s;
   const std::string& units = s.object.units;
   const bool ok =
       dir.WriteText("dlt.csv", FormatDltCsv(s.calibration.dlts), error) &&
-      dir.WriteText("report.json", report.dump(1) + "\n", error) &&
+      dir.WriteText("report.json", FormatReportJson(report.sync, report.provenance), error) &&
       dir.Write(
           "points3d.csv", [&](const TextSink& f, std::string* e) { return WritePointsCsv(points, f, e); }, error) &&
       dir.Write(
@@ -155,13 +146,7 @@ bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const 
           "points3d.c3d",
           [&](const TextSink& f, std::string* e) { return WriteC3d(points, rate_hz, units, options.labels, f, e); },
           error) &&
-      dir.Write(
-          "report.html",
-          [&](const TextSink& f, std::string* e) {
-            nlohmann::json data;
-            return HtmlReportData(s, report, points, options.labels, &data, e) && f(FormatHtmlReport(data), e);
-          },
-          error);
+      dir.WriteText("report.html", FormatHtmlReport(report), error);
   if (ok) dir.Keep();
   return ok;
 }

@@ -12,6 +12,7 @@
 
 #include "dltsync/core/trajectory.h"
 #include "dltsync/io/report_json.h"
+#include "dltsync/io/run_report.h"
 #include "pipeline/run.h"
 
 namespace dltsync {
@@ -25,10 +26,11 @@ struct RunOutputOptions {
 bool WriteRunOutputs(const RunState& state, const TrajectorySequence& points, const RunOutputOptions& options,
                      std::string* error);
 
-// What report.html shows: the report, the calibration per camera, each
-// marker's RMS plane distance and its trajectory (every k-th point, at most
-// 2000 a marker). Two passes over the points, which may be spooled.
-bool HtmlReportData(const RunState& state, const nlohmann::json& report, const TrajectorySequence& points,
-                    const std::map<std::string, std::string>& labels, nlohmann::json* out, std::string* error);
+// The report model (io/run_report.h) that report.json and report.html are
+// written from: the sync, the calibration per camera, each marker's RMS
+// plane distance and its trajectory (every k-th point, at most 2000 a
+// marker). Two passes over the points, which may be spooled.
+bool BuildRunReport(const RunState& state, const TrajectorySequence& points, const RunOutputOptions& options,
+                    RunReport* report, std::string* error);
 
 }  // namespace dltsync

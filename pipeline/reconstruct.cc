@@ -49,7 +49,7 @@ bool Reconstruct(const CameraSource& cameras, const std::vector<Dlt>& dlts, cons
         out->in_memory_.insert(out->in_memory_.end(), window.begin(), window.end());
         return true;
       },
-      error);
+      error, options.spline_cache);
   if (!ok) return false;
   if (whole) {
     std::shared_ptr<const CameraData> ref;

@@ -15,6 +15,7 @@
 #include "dltsync/core/sync_types.h"
 #include "dltsync/io/trajectory_spool.h"
 #include "dltsync/spline/track_spline.h"
+#include "dltsync/spline/track_spline_cache.h"
 
 namespace dltsync {
 
@@ -27,6 +28,9 @@ struct ReconstructOptions {
   // The reference recording is reconstructed in windows this long, s.
   double window_s = 60.0;
   TrackSplineOptions splines;  // as the sync fitted them
+  // The sync's splines (SyncOptions::spline_cache), used where they fit the
+  // same tracks instead of fitting them again; may be null.
+  TrackSplineCache* spline_cache = nullptr;
 
   bool IsValid(size_t cameras, std::string* error) const;
 };

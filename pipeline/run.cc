@@ -124,9 +124,13 @@ bool CalibrateRun(const RunOptions& options, const DigitiseProgress& progress, R
 
 bool DigitiseCalibrateSynchronise(const RunOptions& options, const DigitiseProgress& progress, RunState* state,
                                   std::string* error) {
-  return DigitiseVideos(options.videos, options, progress, &state->cameras, &state->digitised, error) &&
-         CalibrateRun(options, progress, state, error) &&
-         Synchronise(state->cameras, state->calibration.dlts, options.sync, &state->sync, error);
+  if (!DigitiseVideos(options.videos, options, progress, &state->cameras, &state->digitised, error) ||
+      !CalibrateRun(options, progress, state, error))
+    return false;
+  state->splines = std::make_unique<TrackSplineCache>(options.sync.splines);
+  SyncOptions sync = options.sync;
+  sync.spline_cache = state->splines.get();
+  return Synchronise(state->cameras, state->calibration.dlts, sync, &state->sync, error);
 }
 
 }  // namespace dltsync

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,8 @@ struct RunState {
   std::vector<DigitiseSummary> digitised;
   CalibrationResult calibration;  // dlts always set; the rest only when calibrated here
   SyncResult sync;
+  // The splines the sync fitted to whole recordings, for the reconstruction.
+  std::unique_ptr<TrackSplineCache> splines;
 };
 
 // Frames digitised so far, per video; called from the caller's thread.

@@ -170,6 +170,7 @@ int RunRun(const RunArgs& args) {
   reconstruct.smooth = args.smooth;
   reconstruct.window_s = run.sync.sync_span_s;
   reconstruct.splines = run.sync.splines;
+  reconstruct.spline_cache = state.splines.get();
   ReconstructedPoints points;
   std::vector<ClockMapping> mappings(state.sync.cameras.begin(), state.sync.cameras.end());
   if (!Reconstruct(state.cameras, state.calibration.dlts, mappings, reconstruct, &points, &error))

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <limits>
 
+#include "dltsync/io/html_report.h"
+
 namespace dltsync {
 namespace {
 
@@ -75,6 +77,30 @@ TEST(ReportJson, ItsMappingsReadBack) {
   EXPECT_DOUBLE_EQ(mappings[0].ToReference(1.0), 1.00001 - 0.0123);
   EXPECT_DOUBLE_EQ(mappings[0].ToCamera(mappings[0].ToReference(2.5)), 2.5);
   EXPECT_DOUBLE_EQ(mappings[1].offset_s, 0.0);
+}
+
+// report.html from the same model: the page embeds report.json's object and
+// the rest, and a name that holds "</" cannot end its <script> early.
+TEST(HtmlReport, EmbedsTheModelSafely) {
+  RunReport report;
+  report.sync = ThreeCameras();
+  report.units = "m";
+  report.markers.push_back({"tag3</script>", "head", 120, 0.0021});
+  report.trajectories["tag3</script>"] = {{0.0, 1.0, 2.0, 3.0}};
+  report.calibration.push_back({"cam1", 11, 12, {{11, 0.2, 0.3}}, {{"tag0", 0.15}}});
+  const std::string page = FormatHtmlReport(report);
+  EXPECT_EQ(page.find("tag3</script>"), std::string::npos);
+  const size_t begin = page.find("<script id=\"data\" type=\"application/json\">");
+  ASSERT_NE(begin, std::string::npos);
+  const size_t from = page.find('>', begin) + 1, to = page.find("</script>", from);
+  std::string json = page.substr(from, to - from);
+  for (size_t at; (at = json.find("<\\/")) != std::string::npos;) json.replace(at, 3, "</");
+  const nlohmann::json data = nlohmann::json::parse(json);
+  EXPECT_EQ(data["report"], ReportJson(report.sync, report.provenance));
+  EXPECT_EQ(data["markers"][0]["marker"], "tag3</script>");
+  EXPECT_EQ(data["markers"][0]["label"], "head");
+  EXPECT_EQ(data["calibration"][0]["recommended"], 12);
+  EXPECT_EQ(data["trajectories"]["tag3</script>"][0][3], 3.0);
 }
 
 }  // namespace

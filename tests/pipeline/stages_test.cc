@@ -193,6 +193,41 @@ TEST(Reconstruct, SpooledOrFilledTheLandmarksAreWhereTheyWere) {
   EXPECT_FALSE(Reconstruct(CamerasInMemory(cams), dlts, mappings, bad, &points, &error));
 }
 
+// The splines the sync fitted feed the reconstruction: the same points as
+// fitting them again, with the moving markers' splines taken from the cache.
+TEST(Reconstruct, UsesTheSyncsSplinesAndGetsTheSamePoints) {
+  const auto dlts = testing::GymCameras(2);
+  const auto cams = Pair(0.0123, dlts, 4.0);
+  TrackSplineCache cache({});
+  SyncOptions sync;
+  sync.spline_cache = &cache;
+  SyncResult result;
+  std::string error;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, sync, &result, &error)) << error;
+  EXPECT_EQ(cache.size(), 2u * testing::kNumLandmarks) << "every moving track of both cameras";
+  const std::vector<ClockMapping> mappings(result.cameras.begin(), result.cameras.end());
+  std::vector<std::vector<TrajectorySample>> got;
+  for (TrackSplineCache* c : {static_cast<TrackSplineCache*>(nullptr), &cache}) {
+    ReconstructOptions o;
+    o.spline_cache = c;
+    ReconstructedPoints points;
+    ASSERT_TRUE(Reconstruct(CamerasInMemory(cams), dlts, mappings, o, &points, &error)) << error;
+    got.emplace_back();
+    ASSERT_TRUE(points.points().ForEach(
+        [&](const TrajectorySample& p) {
+          got.back().push_back(p);
+          return true;
+        },
+        &error));
+  }
+  EXPECT_EQ(cache.hits(), 2u * testing::kNumLandmarks);
+  ASSERT_EQ(got[0].size(), got[1].size());
+  for (size_t i = 0; i < got[0].size(); ++i) {
+    EXPECT_EQ(got[0][i].point_in_world, got[1][i].point_in_world);
+    EXPECT_EQ(got[0][i].rms_distance, got[1][i].rms_distance);
+  }
+}
+
 TEST(Digitise, TheSampleVideoStreamsFrameByFrame) {
   DigitiseOptions o;
   std::string error;

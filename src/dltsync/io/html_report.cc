@@ -1,5 +1,7 @@
 #include "dltsync/io/html_report.h"
 
+#include <nlohmann/json.hpp>
+
 namespace dltsync {
 namespace {
 
@@ -144,9 +146,44 @@ try {
 </script></body></html>
 )HTML";
 
+nlohmann::json CalibrationJson(const std::vector<CameraCalibrationReport>& cameras) {
+  nlohmann::json calibration = nlohmann::json::array();
+  for (const CameraCalibrationReport& c : cameras) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const auto& [name, error_px] : c.point_errors) pts.push_back({{"name", name}, {"error_px", error_px}});
+    nlohmann::json models = nlohmann::json::array();
+    for (const auto& m : c.models)
+      models.push_back({{"parameters", m.parameters},
+                        {"rms_reprojection_px", m.rms_reprojection_px},
+                        {"rms_held_out_px", m.rms_held_out_px}});
+    calibration.push_back({{"camera", c.camera},
+                           {"parameters", c.parameters},
+                           {"recommended", c.recommended},
+                           {"models", models},
+                           {"points", pts}});
+  }
+  return calibration;
+}
+
+nlohmann::json PageData(const RunReport& r) {
+  nlohmann::json data = {{"report", ReportJson(r.sync, r.provenance)}, {"units", r.units}};
+  data["calibration"] = CalibrationJson(r.calibration);
+  nlohmann::json markers = nlohmann::json::array();
+  for (const MarkerReport& m : r.markers)
+    markers.push_back(
+        {{"marker", m.marker}, {"label", m.label}, {"points", m.points}, {"rms_distance", m.rms_distance}});
+  data["markers"] = markers;
+  nlohmann::json trajectories = nlohmann::json::object();
+  for (const auto& [marker, samples] : r.trajectories)
+    for (const auto& s : samples) trajectories[marker].push_back({s[0], s[1], s[2], s[3]});
+  data["trajectories"] = trajectories;
+  return data;
+}
+
 }  // namespace
 
-std::string FormatHtmlReport(const nlohmann::json& data) {
+std::string FormatHtmlReport(const RunReport& report) {
+  const nlohmann::json data = PageData(report);
   std::string page = kTemplate;
   // Inside <script>, "</" would end the element: escape it.
   std::string json = data.dump();

@@ -9,14 +9,17 @@
 // check it.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <string>
+
+#include "dltsync/io/run_report.h"
 
 namespace dltsync {
 
-// data: {"report": <the report.json object>, "calibration": [{"camera", "points":
-// [{"name", "error_px"}]}], "markers": [{"marker", "label", "rms_distance",
-// "points"}], "trajectories": {marker: [[t, x, y, z], ...]}, "units": "m"}.
-std::string FormatHtmlReport(const nlohmann::json& data);
+// The page of report (io/run_report.h); its data are embedded as
+// {"report": <report.json's object>, "units", "calibration": [{"camera",
+// "parameters", "recommended", "models", "points": [{"name", "error_px"}]}],
+// "markers": [{"marker", "label", "points", "rms_distance"}],
+// "trajectories": {marker: [[t, x, y, z], ...]}}.
+std::string FormatHtmlReport(const RunReport& report);
 
 }  // namespace dltsync

@@ -1,3 +1,3 @@
-add_library(dltsync_spline quintic_spline.cc track_spline.cc)
+add_library(dltsync_spline quintic_spline.cc track_spline.cc track_spline_cache.cc)
 target_link_libraries(dltsync_spline PUBLIC dltsync_core)
 dltsync_publish_headers(dltsync_spline dltsync/spline)

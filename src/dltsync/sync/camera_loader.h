@@ -42,7 +42,7 @@ class SyncLoader {
     if (IsWhole(c) && whole_fit_[c]) return whole_fit_[c];
     auto fit = std::make_shared<FittedCamera>();
     for (const Track& t : data.tracks) fit->markers.push_back(t.marker);
-    fit->splines = FitTrackSplines(data, options_.splines, &moving_);
+    fit->splines = FitTrackSplines(data, options_.splines, &moving_, options_.spline_cache, c, IsWhole(c));
     if (IsWhole(c)) {
       whole_fit_[c] = fit;
       whole_data_[c].reset();  // the splines are what is needed from now on

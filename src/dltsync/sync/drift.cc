@@ -13,6 +13,7 @@ DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>
   const double span = (b - a) / num_windows;
   SyncOptions window_options = options;
   window_options.max_offset_s = std::numeric_limits<double>::infinity();
+  window_options.spline_cache = nullptr;  // a window's tracks are its own: nothing to share
   for (int w = 0; w < num_windows; ++w) {
     WindowOffsets win;
     win.begin_s = a + w * span;

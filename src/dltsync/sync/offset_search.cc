@@ -42,7 +42,8 @@ bool SyncOptions::IsValid(std::string* error) const {
 }
 
 std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSplineOptions& options,
-                                         const std::set<std::string>* only) {
+                                         const std::set<std::string>* only, TrackSplineCache* cache, int camera_index,
+                                         bool keep) {
   std::vector<TrackSpline> splines(camera.tracks.size());
   std::vector<size_t> jobs;
   for (size_t k = 0; k < camera.tracks.size(); ++k)
@@ -51,7 +52,8 @@ std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSp
   std::atomic<size_t> next{0};
   const auto work = [&] {
     for (size_t j = next++; j < jobs.size(); j = next++)
-      splines[jobs[j]] = TrackSpline::Fit(camera.tracks[jobs[j]], options);
+      splines[jobs[j]] = cache ? cache->FitOrFind(camera_index, camera.tracks[jobs[j]], keep)
+                               : TrackSpline::Fit(camera.tracks[jobs[j]], options);
   };
   const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   std::vector<std::thread> pool;

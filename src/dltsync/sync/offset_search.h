@@ -36,6 +36,7 @@
 #include "dltsync/core/dlt_types.h"
 #include "dltsync/core/sync_types.h"
 #include "dltsync/spline/track_spline.h"
+#include "dltsync/spline/track_spline_cache.h"
 
 namespace dltsync {
 
@@ -78,6 +79,10 @@ struct SyncOptions {
   // whole.
   double sync_span_s = 60.0;
   int sync_windows = 6;
+  // When given (with the options of `splines`), the splines of every camera
+  // read whole are taken from it and kept in it, so that a later stage (the
+  // reconstruction) does not fit them again. Not owned; may be null.
+  TrackSplineCache* spline_cache = nullptr;
 
   bool IsValid(std::string* error) const;
 };
@@ -108,8 +113,11 @@ class RmsDistanceFunction {
 // The splines that FindOffsets fits for one camera: one TrackSpline per
 // track of camera, same order (the tracks shared out over the cores); with
 // `only`, the tracks of other markers are left empty (not fitted).
+// With a cache, the splines are found there or fitted with the cache's
+// options, and fitted ones kept when keep (camera: the index they are kept under).
 std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSplineOptions& options,
-                                         const std::set<std::string>* only = nullptr);
+                                         const std::set<std::string>* only = nullptr, TrackSplineCache* cache = nullptr,
+                                         int camera_index = 0, bool keep = false);
 // The markers whose image moves by at least min_motion_px in some camera
 // (SyncOptions::min_motion_px): the ones that can tell time.
 std::set<std::string> MovingMarkers(const std::vector<CameraData>& cameras, double min_motion_px);

@@ -18,7 +18,7 @@ namespace {
 std::vector<TrajectorySample> Reconstruct(const std::vector<const CameraData*>& cameras,
                                           const TrackSplineOptions& spline_options, const std::vector<Dlt>& dlts,
                                           const std::vector<ClockMapping>& mappings, int reference, double from_s,
-                                          double to_s) {
+                                          double to_s, TrackSplineCache* cache) {
   std::vector<TrajectorySample> out;
   // marker -> (camera, its track)
   std::map<std::string, std::vector<std::pair<int, const Track*>>> by_marker;
@@ -32,10 +32,13 @@ std::vector<TrajectorySample> Reconstruct(const std::vector<const CameraData*>& 
     // next marker: memory holds one marker's splines, not every track's.
     std::vector<TrackSpline> splines(tracks.size());
     {
+      const auto fit = [&](size_t i) {
+        splines[i] = cache ? cache->FitOrFind(tracks[i].first, *tracks[i].second, false)
+                           : TrackSpline::Fit(*tracks[i].second, spline_options);
+      };
       std::vector<std::thread> fits;
-      for (size_t i = 1; i < tracks.size(); ++i)
-        fits.emplace_back([&, i] { splines[i] = TrackSpline::Fit(*tracks[i].second, spline_options); });
-      splines[0] = TrackSpline::Fit(*tracks[0].second, spline_options);
+      for (size_t i = 1; i < tracks.size(); ++i) fits.emplace_back(fit, i);
+      fit(0);
       for (auto& f : fits) f.join();
     }
     for (const TrackSample& s : track.samples) {
@@ -68,7 +71,7 @@ constexpr double kSplineContextS = 1.0;
 
 bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptions& spline_options,
                              const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& mappings, int reference,
-                             double window_s, const TrajectorySink& sink, std::string* error) {
+                             double window_s, const TrajectorySink& sink, std::string* error, TrackSplineCache* cache) {
   const CameraData& ref = cameras.Extent(reference);
   const double length = ref.last_time_s - ref.first_time_s;
   const int windows = length <= window_s ? 1 : static_cast<int>(std::ceil(length / window_s));
@@ -87,7 +90,7 @@ bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptio
         return false;
       pointers.push_back(loaded[c].get());
     }
-    if (!sink(Reconstruct(pointers, spline_options, dlts, mappings, reference, from, to), error)) return false;
+    if (!sink(Reconstruct(pointers, spline_options, dlts, mappings, reference, from, to, cache), error)) return false;
   }
   return true;
 }

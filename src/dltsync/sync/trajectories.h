@@ -14,6 +14,7 @@
 #include "dltsync/core/sync_types.h"
 #include "dltsync/core/trajectory.h"
 #include "dltsync/spline/track_spline.h"
+#include "dltsync/spline/track_spline_cache.h"
 
 namespace dltsync {
 
@@ -26,9 +27,12 @@ namespace dltsync {
 // window_s long is one window, read whole. False when a read or the sink
 // fails.
 using TrajectorySink = std::function<bool(std::vector<TrajectorySample>&& samples, std::string* error)>;
+// cache: when given, splines are taken from it where it holds them (the
+// sync's, for the same tracks) and fitted with its options otherwise.
 bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptions& spline_options,
                              const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& mappings, int reference,
-                             double window_s, const TrajectorySink& sink, std::string* error);
+                             double window_s, const TrajectorySink& sink, std::string* error,
+                             TrackSplineCache* cache = nullptr);
 
 // Optional post-processing of the 3D trajectories with the same quintic
 // splines: gaps of up to max_gap_frames reference frames are filled (the new

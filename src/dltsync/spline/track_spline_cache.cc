@@ -1,0 +1,39 @@
+#include "dltsync/spline/track_spline_cache.h"
+
+namespace dltsync {
+
+TrackSplineCache::Key TrackSplineCache::KeyOf(int camera, const Track& track) {
+  if (track.samples.empty()) return {camera, track.marker, 0, 0, 0, 0.0, 0.0};
+  const TrackSample &a = track.samples.front(), &b = track.samples.back();
+  return {camera, track.marker, track.samples.size(), a.frame, b.frame, a.time_s, b.time_s};
+}
+
+TrackSpline TrackSplineCache::FitOrFind(int camera, const Track& track, bool keep) {
+  const Key key = KeyOf(camera, track);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = splines_.find(key);
+    if (it != splines_.end()) {
+      ++hits_;
+      return it->second;
+    }
+  }
+  TrackSpline fitted = TrackSpline::Fit(track, options_);
+  if (keep) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    splines_.emplace(key, fitted);
+  }
+  return fitted;
+}
+
+size_t TrackSplineCache::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+size_t TrackSplineCache::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return splines_.size();
+}
+
+}  // namespace dltsync
