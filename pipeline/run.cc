@@ -64,10 +64,15 @@ bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& op
     for (size_t i = next++; i < n; i = next++) {
       DigitiseOptions o = options.DigitiseOptionsFor(i);
       o.tags.detector.threads = 1;  // one video per core instead
+      // The rows as the CSV will hold them (RoundAsWritten).
+      std::vector<DetectedRow> rounded;
+      const DetectionSink sink = [&, i](const std::vector<DetectedRow>& rows, std::string* e) {
+        rounded = rows;
+        RoundAsWritten(&rounded);
+        return spool->Append(i, rounded, e);
+      };
       ok[i] = Digitise(
-          videos[i], o,
-          [&, i](const std::vector<DetectedRow>& rows, std::string* e) { return spool->Append(i, rows, e); },
-          [&, i](int f) { done[i] = f; }, &(*summaries)[i], &errors[i]);
+          videos[i], o, sink, [&, i](int f) { done[i] = f; }, &(*summaries)[i], &errors[i]);
     }
   };
   std::vector<std::thread> pool;

@@ -1,8 +1,6 @@
 #include "dltsync/io/digitised_spool.h"
 
 #include <algorithm>
-#include <charconv>
-#include <cstdio>
 #include <cstring>
 
 #include "dltsync/core/check.h"
@@ -22,17 +20,6 @@ struct DigitisedSpool::Record {
 };
 
 namespace {
-
-// x as the CSV writes it (printf's %.<decimals>f) and a reader parses it
-// back: what the spool keeps, so that a run's stages see exactly the
-// numbers of the *_uv.csv it writes, and sync on those files agrees with it.
-double AsWritten(double x, int decimals) {
-  char text[64];
-  const int n = std::snprintf(text, sizeof text, "%.*f", decimals, x);
-  double y = x;
-  std::from_chars(text, text + n, y);
-  return y;
-}
 
 // Spooled records are read back in pieces of this many.
 constexpr size_t kRecordsPerPiece = 1 << 16;
@@ -62,7 +49,7 @@ bool DigitisedSpool::Append(size_t camera, const std::vector<DetectedRow>& rows,
         return false;
       }
       cam.frames.push_back(row.frame);
-      cam.times_s.push_back(AsWritten(row.time_s, 9));
+      cam.times_s.push_back(row.time_s);
       cam.first.push_back(cam.count + k);
     }
     const auto [it, added] = cam.marker_index.emplace(row.marker, static_cast<int>(cam.marker_names.size()));
@@ -71,9 +58,9 @@ bool DigitisedSpool::Append(size_t camera, const std::vector<DetectedRow>& rows,
     r.frame = row.frame;
     r.marker = it->second;
     r.hamming = rows[k].hamming;
-    r.time_s = AsWritten(row.time_s, 9);
-    r.u_px = AsWritten(row.u_px, 4);
-    r.v_px = AsWritten(row.v_px, 4);
+    r.time_s = row.time_s;
+    r.u_px = row.u_px;
+    r.v_px = row.v_px;
     r.decision_margin = rows[k].decision_margin;
   }
   // Repeated (marker, frame) pairs, counted for the user's warning.

@@ -1,6 +1,7 @@
 #include "dltsync/io/uv_csv.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 
 #include "dltsync/io/text_table.h"
@@ -113,6 +114,25 @@ std::string FormatUvCsv(const std::vector<DigitisedRow>& rows) {
 }  // namespace dltsync
 
 namespace dltsync {
+
+namespace {
+// x printed with `decimals` (correctly rounded, as printf does) and parsed back.
+double AsWritten(double x, int decimals) {
+  char text[64];
+  const auto printed = std::to_chars(text, text + sizeof text, x, std::chars_format::fixed, decimals);
+  double y = x;
+  std::from_chars(text, printed.ptr, y);
+  return y;
+}
+}  // namespace
+
+void RoundAsWritten(std::vector<DetectedRow>* rows) {
+  for (DetectedRow& d : *rows) {
+    d.row.time_s = AsWritten(d.row.time_s, 9);
+    d.row.u_px = AsWritten(d.row.u_px, 4);
+    d.row.v_px = AsWritten(d.row.v_px, 4);
+  }
+}
 
 std::string DetectedRowsCsvHeader() { return "frame,time_s,marker,u,v,decision_margin,hamming\n"; }
 

@@ -36,5 +36,10 @@ std::string FormatUvCsv(const std::vector<DigitisedRow>& rows);
 // hamming. The header line, and one line per row.
 std::string DetectedRowsCsvHeader();
 std::string FormatDetectedRows(const std::vector<DetectedRow>& rows);
+// Each row's time, u and v as FormatDetectedRows writes them (9 and 4
+// decimals) and a reader parses them back: what run's stages work on, so
+// that they see exactly the numbers of the *_uv.csv it writes, and sync on
+// those files agrees with it to the last digit.
+void RoundAsWritten(std::vector<DetectedRow>* rows);
 
 }  // namespace dltsync
