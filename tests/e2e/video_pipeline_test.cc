@@ -106,7 +106,7 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
 // the 3D points are reconstructed in 2 windows through the spools. It still
 // finds the offset, gives the same points as the whole recording to within
 // their noise, and its offset is the one `sync` gives from the CSVs it
-// wrote.
+// wrote (and calibrate and reconstruct give its DLTs and points).
 TEST_F(VideoPipeline, RunInWindowsAsALongRecordingIs) {
   const fs::path whole = dir_ / "whole", windows = dir_ / "windows";
   ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + whole.string(), dir_ / "whole.txt"), 0);
@@ -133,9 +133,27 @@ TEST_F(VideoPipeline, RunInWindowsAsALongRecordingIs) {
                          " --dlt " + (windows / "dlt.csv").string();
   ASSERT_EQ(Dltsync("sync" + uv + " --sync-span 1.5 --out " + (dir_ / "sync.json").string(), dir_ / "sync.txt"), 0)
       << ReadText(dir_ / "sync.txt");
-  const auto again = Json(dir_ / "sync.json");
-  EXPECT_EQ(again["offset_s"].get<double>(), report["offset_s"].get<double>());
-  EXPECT_EQ(again["ci95_s"], report["ci95_s"]);
+  // One data path: sync, calibrate and reconstruct on run's own files give
+  // run's results to the last byte (the provenance aside).
+  auto again = Json(dir_ / "sync.json"), ran = report;
+  again.erase("provenance");
+  ran.erase("provenance");
+  EXPECT_EQ(again, ran);
+  ASSERT_EQ(Dltsync("calibrate --object " + (kSamples / "giant_circles" / "object.json").string() + " --uv " +
+                        (windows / "cam1_uv.csv").string() + " --uv " + (windows / "cam2_uv.csv").string() + " --out " +
+                        (dir_ / "dlt.csv").string(),
+                    dir_ / "calibrate.txt"),
+            0);
+  EXPECT_TRUE(ReadText(dir_ / "dlt.csv") == ReadText(windows / "dlt.csv"));
+  // (reconstruct's windows are of 60 s: the whole run's points.)
+  const std::string whole_uv = " --uv " + (whole / "cam1_uv.csv").string() + " --uv " +
+                               (whole / "cam2_uv.csv").string() + " --dlt " + (whole / "dlt.csv").string();
+  ASSERT_EQ(Dltsync("reconstruct" + whole_uv + " --report " + (whole / "report.json").string() + " --out " +
+                        (dir_ / "points3d.csv").string(),
+                    dir_ / "reconstruct.txt"),
+            0)
+      << ReadText(dir_ / "reconstruct.txt");
+  EXPECT_TRUE(ReadText(dir_ / "points3d.csv") == ReadText(whole / "points3d.csv"));
 }
 
 TEST_F(VideoPipeline, CheckGenlockTellsTheGenlockedPairFromTheOther) {
