@@ -64,11 +64,18 @@ std::map<std::string, Param> ReadParameters(const std::string& file) {
   return out;
 }
 
-TEST(FormatC3d, ReadsBackAgainstTheSpec) {
+// The whole file at 50 Hz in metres, as one string.
+std::string C3dOf(const std::vector<TrajectorySample>& samples, const std::map<std::string, std::string>& labels) {
+  std::string file, error;
+  EXPECT_TRUE(WriteC3d(TrajectoriesInMemory(samples), 50.0, "m", labels, CollectInto(&file), &error)) << error;
+  return file;
+}
+
+TEST(WriteC3d, ReadsBackAgainstTheSpec) {
   std::vector<TrajectorySample> samples = {{0.00, "tag100", {1.0, 2.0, 3.0}, 0.001, 2},
                                            {0.00, "tag101", {4.0, 5.0, 6.0}, 0.001, 2},
                                            {0.02, "tag101", {4.5, 5.5, 6.5}, 0.002, 2}};
-  const std::string file = FormatC3d(samples, 50.0, "m", {{"tag100", "l_wrist"}});
+  const std::string file = C3dOf(samples, {{"tag100", "l_wrist"}});
   ASSERT_EQ(file.size() % 512, 0u);
   // Header block.
   EXPECT_EQ(file[0], 2);
@@ -106,11 +113,11 @@ TEST(FormatC3d, ReadsBackAgainstTheSpec) {
 // A long recording (40,000 frames: 13 min at 50 fps) keeps every frame: the
 // count beyond 32767 is POINT:FRAMES as a float, the header's 16-bit last
 // frame holds it unsigned (c3d.org, "The C3D frame count").
-TEST(FormatC3d, EveryFrameOfALongRecordingIsWritten) {
+TEST(WriteC3d, EveryFrameOfALongRecordingIsWritten) {
   constexpr int kFrames = 40000;
   std::vector<TrajectorySample> samples;
   for (int f = 0; f < kFrames; ++f) samples.push_back({f * 0.02, "tag100", {f * 1e-3, 0.0, 1.0}, 0.001, 2});
-  const std::string file = FormatC3d(samples, 50.0, "m", {});
+  const std::string file = C3dOf(samples, {});
   const auto params = ReadParameters(file);
   const Param& frames = params.at("POINT:FRAMES");
   EXPECT_EQ(frames.type, 4);

@@ -279,9 +279,14 @@ TEST(TrajectorySpool, WritersGiveTheSameFilesAsFromMemory) {
   ASSERT_TRUE(WritePointsCsv(spool, CollectInto(&csv), &error)) << error;
   ASSERT_TRUE(WriteTrc(spool, 50.0, "m", "points3d.trc", labels, CollectInto(&trc), &error)) << error;
   ASSERT_TRUE(WriteC3d(spool, 50.0, "m", labels, CollectInto(&c3d), &error)) << error;
-  EXPECT_EQ(csv, FormatPointsCsv(samples));
-  EXPECT_EQ(trc, FormatTrc(samples, 50.0, "m", "points3d.trc", labels));
-  EXPECT_EQ(c3d, FormatC3d(samples, 50.0, "m", labels));
+  const TrajectoriesInMemory in_memory(samples);
+  std::string csv_m, trc_m, c3d_m;
+  ASSERT_TRUE(WritePointsCsv(in_memory, CollectInto(&csv_m), &error)) << error;
+  ASSERT_TRUE(WriteTrc(in_memory, 50.0, "m", "points3d.trc", labels, CollectInto(&trc_m), &error)) << error;
+  ASSERT_TRUE(WriteC3d(in_memory, 50.0, "m", labels, CollectInto(&c3d_m), &error)) << error;
+  EXPECT_EQ(csv, csv_m);
+  EXPECT_EQ(trc, trc_m);
+  EXPECT_EQ(c3d, c3d_m);
   EXPECT_NE(trc.find("left_wrist"), std::string::npos);
 }
 

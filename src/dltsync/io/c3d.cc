@@ -93,11 +93,6 @@ class Parameters {
 
 }  // namespace
 
-bool WriteC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-              const std::map<std::string, std::string>& labels, const TextSink& sink, std::string* error) {
-  return WriteC3d(TrajectoriesInMemory(samples), frame_rate_hz, units, labels, sink, error);
-}
-
 bool WriteC3d(const TrajectorySequence& samples, double frame_rate_hz, const std::string& units,
               const std::map<std::string, std::string>& labels, const TextSink& sink, std::string* error) {
   const std::vector<std::string>& markers = samples.markers();
@@ -187,14 +182,6 @@ bool WriteC3d(const TrajectorySequence& samples, double frame_rate_hz, const std
   const size_t length = writer.handed_on() + writer.text().size();
   writer.text().resize(writer.text().size() + (kBlock - length % kBlock) % kBlock, '\0');
   return writer.Finish(error);
-}
-
-std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::map<std::string, std::string>& labels) {
-  std::string file;
-  std::string unused;
-  WriteC3d(samples, frame_rate_hz, units, labels, CollectInto(&file), &unused);
-  return file;
 }
 
 }  // namespace dltsync

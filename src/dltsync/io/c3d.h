@@ -16,13 +16,8 @@
 namespace dltsync {
 
 // labels: marker name -> label (markers without one keep their name).
-// WriteC3d: the bytes go to sink in pieces (text_sink.h); FormatC3d: the
-// whole file as one string.
+// The bytes go to sink in pieces (text_sink.h; CollectInto for a string).
 bool WriteC3d(const TrajectorySequence& samples, double frame_rate_hz, const std::string& units,
               const std::map<std::string, std::string>& labels, const TextSink& sink, std::string* error);
-bool WriteC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-              const std::map<std::string, std::string>& labels, const TextSink& sink, std::string* error);
-std::string FormatC3d(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::map<std::string, std::string>& labels);
 
 }  // namespace dltsync

@@ -36,17 +36,6 @@ bool WritePointsCsv(const TrajectorySequence& samples, const TextSink& sink, std
          out.Finish(error);
 }
 
-bool WritePointsCsv(const std::vector<TrajectorySample>& samples, const TextSink& sink, std::string* error) {
-  return WritePointsCsv(TrajectoriesInMemory(samples), sink, error);
-}
-
-std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples) {
-  std::string text;
-  std::string unused;
-  WritePointsCsv(samples, CollectInto(&text), &unused);
-  return text;
-}
-
 bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std::string& units,
               const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
               std::string* error) {
@@ -91,20 +80,6 @@ bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std
              },
              error) &&
          writer.Finish(error);
-}
-
-bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-              const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
-              std::string* error) {
-  return WriteTrc(TrajectoriesInMemory(samples), frame_rate_hz, units, file_name, labels, sink, error);
-}
-
-std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::string& file_name, const std::map<std::string, std::string>& labels) {
-  std::string text;
-  std::string unused;
-  WriteTrc(samples, frame_rate_hz, units, file_name, labels, CollectInto(&text), &unused);
-  return text;
 }
 
 }  // namespace dltsync

@@ -14,24 +14,16 @@
 
 namespace dltsync {
 
-// Write*: the text goes to sink in pieces (text_sink.h), so a long recording
-// is never whole in memory; false when the sink fails. Format*: the same
-// text as one string.
-// The samples go in (time, marker) order (core/trajectory.h); a sequence
-// read from a spool is never whole in memory.
+// The text goes to sink in pieces (text_sink.h; CollectInto for a string),
+// so a long recording is never whole in memory; false when the sink fails.
+// The samples go in (time, marker) order (core/trajectory.h): spooled
+// (io/trajectory_spool.h) or in memory (TrajectoriesInMemory).
 bool WritePointsCsv(const TrajectorySequence& samples, const TextSink& sink, std::string* error);
-bool WritePointsCsv(const std::vector<TrajectorySample>& samples, const TextSink& sink, std::string* error);
-std::string FormatPointsCsv(const std::vector<TrajectorySample>& samples);
 
 // labels: marker name -> label (markers without one keep their name).
 bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std::string& units,
               const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
               std::string* error);
-bool WriteTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-              const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
-              std::string* error);
-std::string FormatTrc(const std::vector<TrajectorySample>& samples, double frame_rate_hz, const std::string& units,
-                      const std::string& file_name, const std::map<std::string, std::string>& labels = {});
 
 // The marker set file (interface.md): {"tag0": "head", ...}.
 bool ReadMarkerSet(const std::string& path, std::map<std::string, std::string>* labels, std::string* error);
