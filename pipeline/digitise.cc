@@ -17,13 +17,14 @@ namespace {
 // tag36h11).
 class FrameDigitiser {
  public:
-  explicit FrameDigitiser(const DigitiseOptions& options) {
+  // fields: the images are fields of interlaced video (half height).
+  FrameDigitiser(const DigitiseOptions& options, bool fields) {
     if (options.aruco)
       charuco_ = std::make_unique<CharucoDetector>(*options.aruco);
     else if (options.blobs)
       blobs_ = std::make_unique<BlobTracker>(*options.blobs);
     else
-      tags_ = std::make_unique<TagTracker>(options.tags);
+      tags_ = std::make_unique<TagTracker>(fields ? ForFields(options.tags) : options.tags);
   }
   void Digitise(const DecodedFrame& frame, std::vector<DetectedRow>* rows) {
     rows->clear();
@@ -124,7 +125,7 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   if (!options.IsValid(error)) return false;
   VideoReader reader;
   if (!reader.Open(media, options.video, error)) return false;
-  FrameDigitiser digitiser(options);
+  std::unique_ptr<FrameDigitiser> digitiser;  // made at the first frame, which says if they are fields
   // The overlay goes to a temporary, renamed only if the digitising succeeds.
   const std::string overlay_temp = options.overlay_path + ".partial.mp4";
   std::unique_ptr<OverlayWriter> overlay;
@@ -143,15 +144,17 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   DecodedFrame frame;
   std::vector<DetectedRow> rows;
   while (reader.Next(&frame)) {
-    digitiser.Digitise(frame, &rows);
+    if (!digitiser) digitiser = std::make_unique<FrameDigitiser>(options, frame.field_parity >= 0);
+    digitiser->Digitise(frame, &rows);
     summary->detections += static_cast<long long>(rows.size());
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);
     if (overlay && !overlay->Write(frame, rows, error)) return fail(*error);
     if (!sink(rows, error)) return fail(*error);
   }
   summary->stats = reader.stats();
-  summary->full_frame_passes = digitiser.full_frame_passes();
-  summary->roi_passes = digitiser.roi_passes();
+  summary->full_frame_passes = digitiser ? digitiser->full_frame_passes() : 0;
+  summary->roi_passes = digitiser ? digitiser->roi_passes() : 0;
+  summary->fields = frame.field_parity >= 0;
   const std::string failure = MediaFailure(media, reader, options, summary->detections);
   if (!failure.empty()) return fail(failure);
   if (overlay) {

@@ -42,6 +42,7 @@ struct DigitiseSummary {
   int full_frame_passes = 0, roi_passes = 0;  // the tag tracker's
   std::vector<std::string> warnings;          // what users trip over (VFR, gaps, ...)
   long long detections = 0;                   // rows found
+  bool fields = false;                        // the video was split into fields (rows are per field)
 };
 
 // Receives each frame's rows as soon as they are found.

@@ -21,14 +21,7 @@ namespace {
 struct DetectArgs {
   std::string media;
   std::string out_path;
-  std::string family = "tag36h11";
-  VideoReaderOptions::Fields fields = VideoReaderOptions::Fields::kAuto;
-  double fps = 0.0;
-  int full_frame_interval = 10;
-  bool no_tracking = false;
-  float quad_decimate = 2.0f;
-  bool refine_by_coverage = false;
-  double min_margin = 15.0;
+  DigitiseOptions digitise;  // the shared options (AddDigitiseOptions)
   std::string charuco;
   std::string aruco;
   std::string blobs;       // "", bright or dark
@@ -39,15 +32,7 @@ struct DetectArgs {
 
 // The DigitiseOptions that detect's arguments ask for; false on bad usage.
 bool MakeOptions(const DetectArgs& args, DigitiseOptions* o, std::string* error) {
-  o->tags.detector.family = args.family;
-  o->tags.detector.quad_decimate = args.quad_decimate;
-  o->tags.detector.min_decision_margin = args.min_margin;
-  o->tags.detector.refine_by_coverage = args.refine_by_coverage;
-  o->tags.full_frame_decimate = args.quad_decimate;
-  o->tags.full_frame_interval = args.full_frame_interval;
-  o->tags.tracking = !args.no_tracking;
-  o->video.fps_override = args.fps;
-  o->video.fields = args.fields;
+  *o = args.digitise;
   o->overlay_path = args.overlay;
   if (!args.charuco.empty()) {
     CharucoBoardSpec board;
@@ -99,8 +84,12 @@ int RunDetect(const DetectArgs& args) {
   for (const std::string& w : summary.warnings) std::cerr << "warning: " << args.media << ": " << w << "\n";
   if (!out.Commit(&error)) return Fail(cmd, error, kExitFailed);
   const DecodeStats& s = summary.stats;
-  std::printf("%s: %d frames%s, %lld detections", args.media.c_str(), s.frames,
-              s.interlaced ? " (split into fields)" : "", summary.detections);
+  if (summary.fields)
+    std::printf("%s: %d fields (%d frames split), %lld detections", args.media.c_str(), 2 * s.frames, s.frames,
+                summary.detections);
+  else
+    std::printf("%s: %d frames%s, %lld detections", args.media.c_str(), s.frames,
+                s.interlaced ? " (flagged interlaced, not split)" : "", summary.detections);
   if (!options.aruco && !options.blobs)
     std::printf(" (%d full-frame and %d region passes)", summary.full_frame_passes, summary.roi_passes);
   std::printf(" -> %s\n", args.out_path.c_str());
@@ -113,18 +102,7 @@ CommandRunner AddDetectCommand(CLI::App* app) {
   auto args = std::make_shared<DetectArgs>();
   app->add_option("media", args->media, "video or photo (anything FFmpeg reads)")->required();
   app->add_option("--out", args->out_path, "digitised CSV to write")->required();
-  app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
-  AddTagCentresOption(app, &args->refine_by_coverage);
-  AddFieldsOption(app, &args->fields);
-  app->add_option("--fps", args->fps, "ignore the timestamps: time = frame / FPS (for broken containers)")
-      ->check(CLI::PositiveNumber);
-  app->add_option("--full-frame-every", args->full_frame_interval, "search the whole frame every N frames for new tags")
-      ->check(CLI::Range(1, 10000))
-      ->default_val(10);
-  app->add_flag("--no-tracking", args->no_tracking, "search the whole frame every frame (slower)");
-  app->add_option("--quad-decimate", args->quad_decimate, "decimation of the whole-frame search (1: full resolution)")
-      ->check(CLI::Range(1.0, 8.0))
-      ->default_val(2.0);
+  AddDigitiseOptions(app, &args->digitise);
   app->add_option("--charuco", args->charuco,
                   "a ChArUco board instead of AprilTags: COLSxROWS:SQUARE_M:MARKER_M:DICT[:inverted]");
   app->add_option("--overlay", args->overlay, "also write an MP4 showing every detection and its track");
@@ -139,8 +117,6 @@ CommandRunner AddDetectCommand(CLI::App* app) {
   app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
       ->check(CLI::PositiveNumber)
       ->default_val(40);
-  app->add_option("--min-margin", args->min_margin, "drop detections with a decision margin below this")
-      ->default_val(15.0);
   return [args] { return RunDetect(*args); };
 }
 

@@ -79,6 +79,34 @@ void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage) {
       ->default_str("homography");
 }
 
+void AddDigitiseOptions(CLI::App* app, DigitiseOptions* o) {
+  app->add_option("--family", o->tags.detector.family, "AprilTag family")->default_val("tag36h11");
+  AddTagCentresOption(app, &o->tags.detector.refine_by_coverage);
+  AddFieldsOption(app, &o->video.fields);
+  app->add_option("--fps", o->video.fps_override, "ignore the timestamps: time = frame / FPS (for broken containers)")
+      ->check(CLI::PositiveNumber);
+  app->add_option_function<float>(
+         "--quad-decimate",
+         [o](float d) {
+           o->tags.detector.quad_decimate = d;
+           o->tags.full_frame_decimate = d;
+         },
+         "decimation of the whole-frame search for tags (1: full resolution); halved on the fields of interlaced "
+         "video, which are half as tall")
+      ->check(CLI::Range(1.0, 8.0))
+      ->default_str("2");
+  app->add_option("--full-frame-every", o->tags.full_frame_interval,
+                  "search the whole frame every N frames for new tags")
+      ->check(CLI::Range(1, 10000))
+      ->default_val(10);
+  app->add_flag_function(
+      "--no-tracking", [o](std::int64_t count) { o->tags.tracking = count == 0; },
+      "search the whole frame every frame (slower)");
+  app->add_option("--min-margin", o->tags.detector.min_decision_margin,
+                  "drop tag detections with a decision margin below this")
+      ->default_val(15.0);
+}
+
 void AddFieldsOption(CLI::App* app, VideoReaderOptions::Fields* fields) {
   app->add_option_function<std::string>(
          "--fields",

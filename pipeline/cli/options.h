@@ -14,6 +14,7 @@
 
 #include "dltsync/sync/offset_search.h"
 #include "dltsync/video/video_reader.h"
+#include "pipeline/digitise.h"
 
 namespace dltsync {
 
@@ -41,6 +42,11 @@ void AddDltModelOption(CLI::App* app, int* parameters);
 // (AprilTagOptions::refine_by_coverage; homography, libapriltag's, is the
 // default).
 void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage);
+
+// The digitising options detect, run and check-genlock share, one
+// definition, straight into *options: --family, --tag-centres, --fields,
+// --fps, --quad-decimate, --full-frame-every, --no-tracking, --min-margin.
+void AddDigitiseOptions(CLI::App* app, DigitiseOptions* options);
 
 // --fields auto|off|tff|bff into *fields.
 void AddFieldsOption(CLI::App* app, VideoReaderOptions::Fields* fields);

@@ -23,9 +23,7 @@ namespace {
 struct RunArgs {
   const CLI::App* app = nullptr;  // for the options used, in the report
   RunOptions run;
-  std::string family = "tag36h11";
-  bool refine_by_coverage = false;
-  VideoReaderOptions::Fields fields = VideoReaderOptions::Fields::kAuto;
+  DigitiseOptions digitise;             // the shared options (AddDigitiseOptions)
   std::string blobs;                    // "", bright or dark
   std::vector<std::string> blob_names;  // first-frame positions, one file per video
   double blob_min_contrast = 40.0;
@@ -49,9 +47,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
   AddFrameRangeOption(app, "--calib-frames",
                       "calibrate from frames A:B (default: every frame, the object standing still)",
                       &run.calibration.first_frame, &run.calibration.last_frame);
-  app->add_option("--family", args->family, "AprilTag family")->default_val("tag36h11");
-  AddTagCentresOption(app, &args->refine_by_coverage);
-  AddFieldsOption(app, &args->fields);
+  AddDigitiseOptions(app, &args->digitise);
   AddSyncOptions(app, &run.sync);
   AddDltModelOption(app, &run.calibration.parameters);
   AddDltdvOption(app, "the --dlt file is in DLTdv/Argus's convention; the images' heights, px", &run.dltdv_heights);
@@ -71,10 +67,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
 // own first-frame positions, so that the names agree across cameras. Returns the exit
 // status of a failure, or kExitOk.
 int MakeDigitiseOptions(const RunArgs& args, RunOptions* run, std::string* error) {
-  DigitiseOptions d;
-  d.tags.detector.family = args.family;
-  d.tags.detector.refine_by_coverage = args.refine_by_coverage;
-  d.video.fields = args.fields;
+  const DigitiseOptions& d = args.digitise;
   run->digitise.assign(1, d);
   const size_t n = run->videos.size();
   if (args.blobs.empty()) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "dltsync/core/image.h"
 #include "dltsync/markers/tag_family.h"
 
@@ -65,6 +67,40 @@ TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {
     EXPECT_EQ(found.size(), hidden ? 0u : 1u) << "frame " << f;
   }
   EXPECT_EQ(tracker.full_frame_passes(), 2) << "found again by its region, not by waiting for a whole-frame pass";
+}
+
+// Fields of interlaced video are half as tall: the frames' decimation of 2
+// loses small tags there, ForFields keeps them (issue 17: 2,722 against 3,941
+// detections on a 25i pair).
+TEST(TagTracker, FieldsKeepTheirSmallTagsWithTheFieldOptions) {
+  const TagFamily family("tag36h11");
+  int total = 0, at_border = 0;
+  family.Pattern(0, &total, &at_border);
+  constexpr int kCell = 2;  // 20 px tags in the frame, 10 px tall in a field
+  int found[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    TagTracker tracker(pass == 0 ? TagTrackerOptions{} : ForFields(TagTrackerOptions{}));
+    for (int f = 0; f < 20; ++f) {
+      GrayImage frame(640, 360, 128);
+      for (int id = 0; id < 6; ++id) {
+        const std::vector<unsigned char> cells = family.Pattern(id, &total, &at_border);
+        const int u0 = 40 + 95 * id + f, v0 = 100 + 20 * (id % 3);
+        for (int r = 0; r < total * kCell; ++r)
+          for (int c = 0; c < total * kCell; ++c)
+            frame.pixels[static_cast<size_t>(v0 + r) * frame.width + u0 + c] =
+                cells[static_cast<size_t>(r / kCell) * total + c / kCell];
+      }
+      GrayImage field(640, 180);  // the top field: every other row
+      for (int r = 0; r < 180; ++r)
+        std::copy_n(frame.pixels.begin() + 2 * r * 640, 640, field.pixels.begin() + r * 640);
+      found[pass] += static_cast<int>(tracker.Process(field.view(), f / 50.0).size());
+    }
+  }
+  EXPECT_EQ(found[1], 6 * 20) << "with the field options";
+  EXPECT_LT(found[0], found[1]) << "the frames' options lose some (else this test shows nothing)";
+  const TagTrackerOptions fields = ForFields(TagTrackerOptions{});
+  EXPECT_EQ(fields.full_frame_decimate, 1.0f);
+  EXPECT_EQ(fields.detector.quad_decimate, 1.0f);
 }
 
 }  // namespace

@@ -227,6 +227,12 @@ const std::vector<BadInput> kBadInputs = {
     {"calibrate --frames backwards", {}, kCalibrate + "{S}genlocked/object.json --frames 5:2", 2, "--frames"},
     {"run --calib-frames backwards", {}, kRun + " --out {D}/run --calib-frames 5:2", 2, "--calib-frames", true},
     {"run --tolerance below 0", {}, kRun + " --out {D}/run --tolerance -1", 2, "--tolerance", true},
+    {"run --quad-decimate below 1 (detect's options, one definition)",
+     {},
+     kRun + " --out {D}/run --quad-decimate 0.5",
+     2,
+     "--quad-decimate",
+     true},
     {"reconstruct to an unknown format",
      {},
      "reconstruct --dlt {C}dlt.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv "

@@ -7,6 +7,13 @@
 
 namespace dltsync {
 
+TagTrackerOptions ForFields(TagTrackerOptions o) {
+  o.detector.quad_decimate = std::max(1.0f, o.detector.quad_decimate / 2);
+  o.full_frame_decimate = std::max(1.0f, o.full_frame_decimate / 2);
+  o.min_decimated_tag_px *= 2;
+  return o;
+}
+
 TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options) {
   // Each detector holds its own copy of its family's decoding tables (about
   // 73 MB of heap for tag36h11 by heaptrack; detect's peak RSS fell 47 MB

@@ -49,6 +49,15 @@ struct TagTrackerOptions {
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
 };
 
+// The options for images that are fields of interlaced video (half the
+// frame's height): a decimation of d in both directions would leave a tag
+// 1/(2d) of its height, so every decimation is halved (at least 1) and a
+// region is decimated only for a tag twice as large. Measured on a rendered
+// 25i giant-circles pair (720p, 150 fields): 2,722 detections on cam1 with
+// the frames' options against 3,959 for libapriltag at full resolution on
+// every field.
+TagTrackerOptions ForFields(TagTrackerOptions options);
+
 class TagTracker {
  public:
   explicit TagTracker(const TagTrackerOptions& options);
