@@ -27,12 +27,8 @@ bool SpoolDigitisedCsvs(const std::vector<std::string>& uv_paths, const UvCsvOpt
 
 std::vector<std::string> DuplicateWarnings(const DigitisedSpool& spool, const std::vector<std::string>& what) {
   std::vector<std::string> warnings;
-  for (size_t c = 0; c < spool.size(); ++c) {
-    const DigitisedSpool::Duplicates& d = spool.duplicates(c);
-    if (d.count == 0) continue;
-    warnings.push_back(what[c] + ": " + std::to_string(d.count) + " (marker, frame) pairs have several rows (first: " +
-                       d.first_marker + " in frame " + std::to_string(d.first_frame) + "); left out of those frames");
-  }
+  for (size_t c = 0; c < spool.size(); ++c)
+    for (const std::string& line : spool.repeated(c).Lines()) warnings.push_back(what[c] + ": " + line);
   return warnings;
 }
 

@@ -74,7 +74,13 @@ int RunDetect(const DetectArgs& args) {
   AtomicFileWriter out;
   if (!out.Open(args.out_path, &error) || !out.Write(DetectedRowsCsvHeader(), &error))
     return Fail(cmd, error, kExitFailed);
-  const DetectionSink sink = [&out](const std::vector<DetectedRow>& rows, std::string* e) {
+  // Every detection is written; a marker seen twice in a frame is said once.
+  RepeatedMarkers repeated;
+  std::vector<std::string> markers;
+  const DetectionSink sink = [&](const std::vector<DetectedRow>& rows, std::string* e) {
+    markers.clear();
+    for (const DetectedRow& d : rows) markers.push_back(d.row.marker);
+    if (!rows.empty()) repeated.AddFrame(rows.front().row.frame, markers);
     return out.Write(FormatDetectedRows(rows), e);
   };
   DigitiseSummary summary;
@@ -82,6 +88,7 @@ int RunDetect(const DetectArgs& args) {
   if (tty) std::fprintf(stderr, "\n");
   if (!ok) return Fail(cmd, error + "; nothing written", kExitFailed);
   for (const std::string& w : summary.warnings) std::cerr << "warning: " << args.media << ": " << w << "\n";
+  for (const std::string& w : repeated.Lines()) std::cerr << "warning: " << args.media << ": " << w << "\n";
   if (!out.Commit(&error)) return Fail(cmd, error, kExitFailed);
   const DecodeStats& s = summary.stats;
   if (summary.fields)

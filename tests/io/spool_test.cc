@@ -179,9 +179,9 @@ TEST(DigitisedSpool, RepeatedMarkersStayInTheCsvAndLeaveTheTracks) {
   ASSERT_TRUE(spool.Append(0, Detected({{1, 0.02, "a", 1, 2}, {1, 0.02, "a", 5, 6}, {1, 0.02, "b", 3, 4}}), &error));
   ASSERT_TRUE(spool.Append(0, Detected({{2, 0.04, "a", 1, 2}, {2, 0.04, "a", 5, 6}, {2, 0.04, "a", 7, 8}}), &error));
   ASSERT_TRUE(spool.Finish(0, &error)) << error;
-  EXPECT_EQ(spool.duplicates(0).count, 2u);
-  EXPECT_EQ(spool.duplicates(0).first_marker, "a");
-  EXPECT_EQ(spool.duplicates(0).first_frame, 1);
+  ASSERT_EQ(spool.repeated(0).Lines().size(), 1u);
+  EXPECT_EQ(spool.repeated(0).Lines()[0].rfind("a: several rows in 2 frames (first 1, at most 3 in one)", 0), 0u)
+      << spool.repeated(0).Lines()[0];
   std::shared_ptr<const CameraData> loaded;
   ASSERT_TRUE(spool.LoadWhole(0, &loaded, &error)) << error;
   ASSERT_NE(loaded->Find("a"), nullptr);

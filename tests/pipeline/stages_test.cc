@@ -2,6 +2,7 @@
 // sample videos, not through the binary.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -261,6 +262,64 @@ TEST(Digitise, TheSampleVideoStreamsFrameByFrame) {
                         },
                         nullptr, &summary, &error));
   EXPECT_EQ(error, "disk full");
+}
+
+// Every tag of one of the AprilTag project's regression photos, every one
+// id 0: each is a row, at the corners' centre the AprilTag test expects
+// (libapriltag's convention, +0.5 px from ours), and the repeat is told once.
+void ExpectEveryTagOfThePhoto(const std::string& base) {
+  std::vector<Eigen::Vector2d> expected;
+  std::ifstream in(base + ".txt");
+  for (std::string line; std::getline(in, line);) {
+    double x[8];
+    int id;
+    if (std::sscanf(line.c_str(), "%d, (%lf %lf), (%lf %lf), (%lf %lf), (%lf %lf)", &id, &x[0], &x[1], &x[2], &x[3],
+                    &x[4], &x[5], &x[6], &x[7]) != 9)
+      continue;
+    expected.emplace_back((x[0] + x[2] + x[4] + x[6]) / 4 - 0.5, (x[1] + x[3] + x[5] + x[7]) / 4 - 0.5);
+  }
+  ASSERT_GE(expected.size(), 10u);
+  std::vector<DetectedRow> rows;
+  DigitiseSummary summary;
+  std::string error;
+  // A photo's small tags need the search at full resolution (--quad-decimate
+  // 1): at the default 2 it finds 34 of the 47.
+  DigitiseOptions options;
+  options.tags.detector.quad_decimate = options.tags.full_frame_decimate = 1.0f;
+  ASSERT_TRUE(Digitise(
+      base + ".jpg", options,
+      [&](const std::vector<DetectedRow>& frame_rows, std::string*) {
+        rows.insert(rows.end(), frame_rows.begin(), frame_rows.end());
+        return true;
+      },
+      nullptr, &summary, &error))
+      << error;
+  // 46 of the 47: one tag of the second photo is not found.
+  EXPECT_LE(rows.size(), expected.size());
+  EXPECT_GE(rows.size() + 1, expected.size());
+  std::vector<double> distance;
+  for (const Eigen::Vector2d& e : expected) {
+    double nearest = 1e9;
+    for (const DetectedRow& d : rows) nearest = std::min(nearest, (Eigen::Vector2d(d.row.u_px, d.row.v_px) - e).norm());
+    if (nearest < 5.0) distance.push_back(nearest);  // the one not found is not a distance
+  }
+  std::sort(distance.begin(), distance.end());
+  EXPECT_LT(distance[distance.size() / 2], 0.5) << "median distance to the expected centres, px";
+  RepeatedMarkers repeated;
+  std::vector<std::string> markers;
+  for (const DetectedRow& d : rows) markers.push_back(d.row.marker);
+  repeated.AddFrame(0, markers);
+  ASSERT_EQ(repeated.Lines().size(), 1u);
+  EXPECT_EQ(repeated.Lines()[0].rfind("tag0: " + std::to_string(rows.size()) + " rows in frame 0", 0), 0u)
+      << repeated.Lines()[0];
+}
+
+// The AprilTag project's regression photos: 47 tags, every one id 0.
+TEST(Digitise, RepeatedIdsAreEveryOneARow) {
+  for (const char* photo : {"33369213973_9d9bb4cc96_c", "34085369442_304b6bafd9_c", "34139872896_defdb2f8d9_c"}) {
+    SCOPED_TRACE(photo);
+    ExpectEveryTagOfThePhoto(std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/apriltag_photos/" + photo);
+  }
 }
 
 TEST(Digitise, OptionsThatCannotGoTogetherAreRefused) {

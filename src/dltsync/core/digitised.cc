@@ -105,4 +105,29 @@ bool BuildCameraData(const std::string& name, const std::vector<DigitisedRow>& r
   return builder.Finish(name, camera, issues, error);
 }
 
+void RepeatedMarkers::Add(const std::string& marker, int frame, int rows) {
+  Seen& s = markers_[marker];
+  if (s.frames++ == 0) s.first_frame = frame;
+  s.most = std::max(s.most, rows);
+}
+
+void RepeatedMarkers::AddFrame(int frame, const std::vector<std::string>& markers_of_rows) {
+  std::map<std::string, int> count;
+  for (const std::string& m : markers_of_rows) ++count[m];
+  for (const auto& [marker, rows] : count)
+    if (rows > 1) Add(marker, frame, rows);
+}
+
+std::vector<std::string> RepeatedMarkers::Lines() const {
+  std::vector<std::string> lines;
+  for (const auto& [marker, s] : markers_)
+    lines.push_back(marker + ": " +
+                    (s.frames == 1
+                         ? std::to_string(s.most) + " rows in frame " + std::to_string(s.first_frame)
+                         : "several rows in " + std::to_string(s.frames) + " frames (first " +
+                               std::to_string(s.first_frame) + ", at most " + std::to_string(s.most) + " in one)") +
+                    "; left out of those frames by calibrate, sync, reconstruct and run");
+  return lines;
+}
+
 }  // namespace dltsync

@@ -59,6 +59,29 @@ struct DigitisedIssues {
   std::vector<int> non_monotonic_frames;
 };
 
+// Markers seen more than once in one frame (an id printed twice, a sheet of
+// identical tags): interface.md has detect write every row and every
+// consumer leave such a marker out of that frame and say so. Collected frame
+// by frame; told as one line per marker, not one per frame.
+class RepeatedMarkers {
+ public:
+  // marker had `rows` rows (> 1) in frame.
+  void Add(const std::string& marker, int frame, int rows);
+  // One frame's rows: each marker with more than one is added.
+  void AddFrame(int frame, const std::vector<std::string>& markers_of_rows);
+  bool empty() const { return markers_.empty(); }
+  size_t size() const { return markers_.size(); }
+  // "tag0: 12 rows in frame 0" or "tag0: several rows in 14 frames (first
+  // 3, at most 2 in one)", one per marker, with what a consumer does with it.
+  std::vector<std::string> Lines() const;
+
+ private:
+  struct Seen {
+    int frames = 0, first_frame = 0, most = 0;
+  };
+  std::map<std::string, Seen> markers_;
+};
+
 // Builds a CameraData from rows given one at a time, in any order, holding
 // only what the CameraData will: one TrackSample (32 bytes) per row and one
 // time per frame. So a long video can be digitised straight into its tracks,

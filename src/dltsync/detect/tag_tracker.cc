@@ -63,6 +63,21 @@ std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayVie
   return results;
 }
 
+std::map<int, std::vector<TagDetection>> TagTracker::PlacesOfEachId(
+    const std::vector<std::vector<TagDetection>>& results, size_t searches) {
+  std::map<int, std::vector<TagDetection>> places;
+  for (size_t i = 0; i < searches; ++i)
+    for (const TagDetection& d : results[i]) {
+      auto& seen = places[d.id];
+      // The strips overlap: a tag found in two of them is one place.
+      const bool same_place = std::any_of(seen.begin(), seen.end(), [&](const TagDetection& p) {
+        return (p.centre_px - d.centre_px).norm() < 0.5 * std::max(p.size_px, d.size_px);
+      });
+      if (!same_place) seen.push_back(d);
+    }
+  return places;
+}
+
 void TagTracker::Seed(const TagDetection& d, double time_s) {
   tracks_[d.id] = {d, Eigen::Vector2d::Zero(), time_s, 0.5 * d.size_px, 0};
   largest_tag_px_ = std::max(largest_tag_px_, d.size_px);
@@ -130,19 +145,28 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
   keep_nearest(results, first_region);
   // The search's new tags (and tracked ones their region missed) are
   // measured by a region pass of their own, in this frame.
+  std::vector<TagDetection> repeated;  // ids the search saw at two places or more
   if (first_region > 0) {
     std::vector<Region> seeded;
-    std::map<int, TagDetection> searched;  // a tag in two strips once
-    for (size_t i = 0; i < first_region; ++i)
-      for (const TagDetection& d : results[i]) searched.emplace(d.id, d);
-    for (const auto& [id, d] : searched)
+    for (const auto& [id, places] : PlacesOfEachId(results, first_region)) {
+      if (places.size() > 1) {
+        // Which one a track would follow cannot be told: every place is
+        // given, none is tracked (consumers leave the id out of the frame).
+        repeated.insert(repeated.end(), places.begin(), places.end());
+        tracks_.erase(id);
+        best.erase(id);
+        continue;
+      }
+      const TagDetection& d = places.front();
       if (!best.count(id)) {
         Seed(d, time_s);
         predicted[d.id] = d.centre_px;
         seeded.push_back(RegionAround(image, d.centre_px, d, 0.0));
       }
+    }
     roi_passes_ += static_cast<int>(seeded.size());
     keep_nearest(DetectInRegions(image, seeded), 0);
+    for (const TagDetection& d : repeated) best.erase(d.id);  // a region may have found one of them
   }
   std::vector<TagDetection> found;
   for (auto it = tracks_.begin(); it != tracks_.end();) {
@@ -166,7 +190,11 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
     }
   }
   ++frame_;
-  return found;  // tracks_ is ordered by id
+  // tracks_ is ordered by id; the repeated ids go in among them.
+  found.insert(found.end(), repeated.begin(), repeated.end());
+  std::stable_sort(found.begin(), found.end(),
+                   [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
+  return found;
 }
 
 }  // namespace dltsync

@@ -10,7 +10,11 @@
 // (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two). The strips
 // overlap by 0.75 of the largest tag seen so far (the first frame, searched
 // in one piece, sets it): a tag larger than any before it that stands still
-// across a strip boundary can be missed.
+// across a strip boundary can be missed. An id that a whole-frame search
+// sees at two places or more (a sheet of identical tags, an id printed
+// twice) is given at every place, in that frame only, and not tracked: which
+// one a track would follow cannot be told (interface.md: consumers leave it
+// out of that frame).
 #pragma once
 
 #include <map>
@@ -88,6 +92,10 @@ class TagTracker {
                       double uncertainty_px) const;
   // Detections in each region, shared out between the region detectors.
   std::vector<std::vector<TagDetection>> DetectInRegions(const GrayView& image, const std::vector<Region>& regions);
+  // The distinct places of each id in the first `searches` results (the
+  // whole-frame strips).
+  static std::map<int, std::vector<TagDetection>> PlacesOfEachId(const std::vector<std::vector<TagDetection>>& results,
+                                                                 size_t searches);
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
 

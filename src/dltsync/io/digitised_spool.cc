@@ -63,16 +63,15 @@ bool DigitisedSpool::Append(size_t camera, const std::vector<DetectedRow>& rows,
     r.v_px = row.v_px;
     r.decision_margin = rows[k].decision_margin;
   }
-  // Repeated (marker, frame) pairs, counted for the user's warning.
+  // Markers with several rows in a frame, for the user's warning.
   std::vector<std::pair<int, int>> keys;
   for (const Record& r : records) keys.emplace_back(r.frame, r.marker);
   std::sort(keys.begin(), keys.end());
-  for (size_t k = 1; k < keys.size(); ++k) {
-    if (keys[k] != keys[k - 1] || (k >= 2 && keys[k] == keys[k - 2])) continue;
-    if (cam.duplicates.count++ == 0) {
-      cam.duplicates.first_marker = cam.marker_names[keys[k].second];
-      cam.duplicates.first_frame = keys[k].first;
-    }
+  for (size_t k = 0; k < keys.size();) {
+    size_t end = k + 1;
+    while (end < keys.size() && keys[end] == keys[k]) ++end;
+    if (end - k > 1) cam.repeated.Add(cam.marker_names[keys[k].second], keys[k].first, static_cast<int>(end - k));
+    k = end;
   }
   cam.count += records.size();
   return cam.records->Write(std::string(reinterpret_cast<const char*>(records.data()), records.size() * sizeof(Record)),

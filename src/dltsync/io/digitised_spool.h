@@ -11,7 +11,7 @@
 // Rows go in frame by frame, in increasing frame order (as detect finds
 // them). Every row is kept (the CSV written back holds them all); a marker
 // with several rows in one frame is left out of that frame when the camera
-// is loaded (interface.md), and counted in duplicates().
+// is loaded (interface.md), and listed in repeated().
 #pragma once
 
 #include <functional>
@@ -44,13 +44,8 @@ class DigitisedSpool : public CameraSource {
   bool CopyTo(size_t camera, const TextSink& sink, std::string* error) const;
   // The times of the frames that have rows, ascending.
   std::vector<double> FrameTimes(size_t camera) const;
-  // (marker, frame) pairs with several rows: how many, and the first.
-  struct Duplicates {
-    size_t count = 0;
-    std::string first_marker;
-    int first_frame = 0;
-  };
-  const Duplicates& duplicates(size_t camera) const { return cameras_[camera].duplicates; }
+  // The markers with several rows in a frame (core/digitised.h).
+  const RepeatedMarkers& repeated(size_t camera) const { return cameras_[camera].repeated; }
 
   size_t size() const override { return cameras_.size(); }
   const CameraData& Extent(size_t camera) const override { return cameras_[camera].extent; }
@@ -71,7 +66,7 @@ class DigitisedSpool : public CameraSource {
     std::vector<size_t> first;              // per frame: its first record
     std::vector<std::string> marker_names;  // a record's marker, by index
     std::map<std::string, int> marker_index;
-    Duplicates duplicates;
+    RepeatedMarkers repeated;
     CameraData extent;
   };
   std::vector<Camera> cameras_;
