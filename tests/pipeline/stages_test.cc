@@ -282,12 +282,9 @@ void ExpectEveryTagOfThePhoto(const std::string& base) {
   std::vector<DetectedRow> rows;
   DigitiseSummary summary;
   std::string error;
-  // A photo's small tags need the search at full resolution (--quad-decimate
-  // 1): at the default 2 it finds 34 of the 47.
-  DigitiseOptions options;
-  options.tags.detector.quad_decimate = options.tags.full_frame_decimate = 1.0f;
+  // Default options: a photo is a first frame, searched at full resolution.
   ASSERT_TRUE(Digitise(
-      base + ".jpg", options,
+      base + ".jpg", {},
       [&](const std::vector<DetectedRow>& frame_rows, std::string*) {
         rows.insert(rows.end(), frame_rows.begin(), frame_rows.end());
         return true;

@@ -102,9 +102,12 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
     const int n = tracks_.empty() ? 1 : static_cast<int>(region_detectors_.size());
     const int rows = (image.height + n - 1) / n;
     const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
+    // The first frame (a photo is one) at full resolution: small tags that a
+    // decimated search misses are found once, then tracked.
+    const float decimate = frame_ == 0 ? 1.0f : options_.full_frame_decimate;
     for (int k = 0; k < n; ++k)
       regions.push_back({0, std::max(0, k * rows - overlap), image.width,
-                         std::min(image.height, (k + 1) * rows + overlap), options_.full_frame_decimate});
+                         std::min(image.height, (k + 1) * rows + overlap), decimate});
   }
   const size_t first_region = regions.size();
   for (auto& [id, t] : tracks_) {

@@ -3,7 +3,8 @@
 // constant-velocity prediction, as small as the tag and the track's recent
 // prediction error allow. New and lost tags are found by a coarse search
 // (decimated) of the whole frame every full_frame_interval frames, and on any
-// frame with nothing tracked (the first, a photo, after every tag was lost);
+// frame with nothing tracked (the first, a photo, after every tag was lost;
+// the first frame, a photo, at full resolution, so that small tags are found);
 // a tag found there is then measured by a region pass in the same frame. The
 // search is cut into one strip per core and shared out with the regions, so
 // it scales with the cores where libapriltag's own thread pool does not
