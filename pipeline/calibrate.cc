@@ -86,8 +86,14 @@ bool CalibrateCameras(const CalibrationObject& object, const CameraSource& camer
       if (m != medians.end()) points.push_back({p.name, p.xyz, m->second});
     }
     if (points.empty()) {
-      *error = name + ": none of the object's " + std::to_string(object.points.size()) + " points (" +
-               object.points.front().name + ", ...) is among this camera's markers; check the object file's names";
+      const std::string which =
+          std::to_string(object.points.size()) + " points (" + object.points.front().name + ", ...)";
+      *error = ObjectPointsSeen(object, cameras.Extent(c)) == 0
+                   ? name + ": none of the object's " + which +
+                         " is among this camera's markers; check the object file's names and the markers "
+                         "digitised (--family, --blob-names)"
+                   : name + ": none of the object's " + which + " is seen in the calibration frames " +
+                         std::to_string(options.first_frame) + ":" + std::to_string(options.last_frame);
       return false;
     }
     std::vector<DltModelAssessment> models = AssessDltModels(points);

@@ -144,7 +144,10 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   DecodedFrame frame;
   std::vector<DetectedRow> rows;
   while (reader.Next(&frame)) {
-    if (!digitiser) digitiser = std::make_unique<FrameDigitiser>(options, frame.field_parity >= 0);
+    if (!digitiser) {
+      summary->fields = frame.field_parity >= 0;
+      digitiser = std::make_unique<FrameDigitiser>(options, summary->fields);
+    }
     digitiser->Digitise(frame, &rows);
     summary->detections += static_cast<long long>(rows.size());
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);
@@ -154,7 +157,6 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   summary->stats = reader.stats();
   summary->full_frame_passes = digitiser ? digitiser->full_frame_passes() : 0;
   summary->roi_passes = digitiser ? digitiser->roi_passes() : 0;
-  summary->fields = frame.field_parity >= 0;
   const std::string failure = MediaFailure(media, reader, options, summary->detections);
   if (!failure.empty()) return fail(failure);
   if (overlay) {

@@ -20,12 +20,12 @@ bool SpoolDigitisedCsvs(const std::vector<std::string>& uv_paths, const UvCsvOpt
   if (!spool->Open(names, error)) return false;
   for (size_t i = 0; i < uv_paths.size(); ++i)
     if (!SpoolUvCsv(uv_paths[i], options, i, spool, error)) return false;
-  const std::vector<std::string> w = DuplicateWarnings(*spool, uv_paths);
+  const std::vector<std::string> w = RepeatedMarkerWarnings(*spool, uv_paths);
   warnings->insert(warnings->end(), w.begin(), w.end());
   return true;
 }
 
-std::vector<std::string> DuplicateWarnings(const DigitisedSpool& spool, const std::vector<std::string>& what) {
+std::vector<std::string> RepeatedMarkerWarnings(const DigitisedSpool& spool, const std::vector<std::string>& what) {
   std::vector<std::string> warnings;
   for (size_t c = 0; c < spool.size(); ++c)
     for (const std::string& line : spool.repeated(c).Lines()) warnings.push_back(what[c] + ": " + line);

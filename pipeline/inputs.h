@@ -20,7 +20,7 @@ bool SpoolDigitisedCsvs(const std::vector<std::string>& uv_paths, const UvCsvOpt
 
 // A warning for each camera of spool whose rows repeat a marker in a frame
 // (left out of that frame, interface.md); `what` names the camera's source.
-std::vector<std::string> DuplicateWarnings(const DigitisedSpool& spool, const std::vector<std::string>& what);
+std::vector<std::string> RepeatedMarkerWarnings(const DigitisedSpool& spool, const std::vector<std::string>& what);
 
 // dltdv_heights: empty for a file in dltsync's pixel convention; else the
 // file is in DLTdv's (--dltdv) and these are the image heights, px (one for

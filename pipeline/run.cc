@@ -112,16 +112,6 @@ bool CalibrateRun(const RunOptions& options, const DigitiseProgress& progress, R
     return DigitiseVideos(options.calib_videos, options, progress, &calib, &summaries, error) &&
            CalibrateCameras(state->object, calib, options.calibration, &state->calibration, error);
   }
-  // The object's points must be what the videos show.
-  for (size_t c = 0; c < state->cameras.size(); ++c) {
-    const CameraData& cam = state->cameras.Extent(c);
-    if (ObjectPointsSeen(state->object, cam) == 0) {
-      *error = cam.name + ": none of the object's " + std::to_string(state->object.points.size()) + " points (" +
-               state->object.points.front().name +
-               ", ...) is among the markers found; check the object file and --family (or --blob-names)";
-      return false;
-    }
-  }
   return CalibrateCameras(state->object, state->cameras, options.calibration, &state->calibration, error);
 }
 

@@ -120,7 +120,7 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state)
   for (size_t i = 0; i < state->digitised.size(); ++i)
     for (const std::string& w : state->digitised[i].warnings)
       std::cerr << "warning: " << run.videos[i] << ": " << w << "\n";
-  PrintWarnings(DuplicateWarnings(state->cameras, run.videos));
+  PrintWarnings(RepeatedMarkerWarnings(state->cameras, run.videos));
   return ok ? kExitOk : Fail(cmd, error, kExitFailed);
 }
 

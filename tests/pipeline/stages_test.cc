@@ -100,6 +100,7 @@ TEST(CalibrateCameras, FramesOutsideTheRangeAreNotUsed) {
   CalibrationResult result;
   std::string error;
   EXPECT_FALSE(CalibrateCameras(object, CamerasInMemory(cams), o, &result, &error));
+  EXPECT_NE(error.find("is seen in the calibration frames 10:"), std::string::npos) << error;
 }
 
 std::vector<CameraData> Pair(double offset_s, const std::vector<Dlt>& dlts, double duration_s = 10.0) {
