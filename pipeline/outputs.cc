@@ -132,7 +132,9 @@ bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const 
   const double rate_hz = 1.0 / s.cameras.Extent(s.sync.reference).frame_period_s;
   const std::string& units = s.object.units;
   const bool ok =
-      dir.WriteText("dlt.csv", FormatDltCsv(s.calibration.dlts), error) &&
+      dir.WriteText("dlt.csv", FormatDltCsv(s.dlts), error) &&
+      (!s.sync.calibration.used ||
+       dir.WriteText("dlt_before_refinement.csv", FormatDltCsv(s.calibration.dlts), error)) &&
       dir.WriteText("report.json", FormatReportJson(report.sync, report.provenance), error) &&
       dir.Write(
           "points3d.csv", [&](const TextSink& f, std::string* e) { return WritePointsCsv(points, f, e); }, error) &&

@@ -125,7 +125,8 @@ bool DigitiseCalibrateSynchronise(const RunOptions& options, const DigitiseProgr
   state->splines = std::make_unique<TrackSplineCache>(options.sync.splines);
   SyncOptions sync = options.sync;
   sync.spline_cache = state->splines.get();
-  return Synchronise(state->cameras, state->calibration.dlts, sync, &state->sync, error);
+  return Synchronise(state->cameras, state->calibration.dlts, state->calibration.observations, sync, &state->sync,
+                     &state->dlts, error);
 }
 
 }  // namespace dltsync

@@ -44,6 +44,10 @@ struct RunState {
   std::vector<DigitiseSummary> digitised;
   CalibrationResult calibration;  // dlts always set; the rest only when calibrated here
   SyncResult sync;
+  // The DLTs sync comes from and the 3D is reconstructed with: the
+  // calibration's, refined jointly with the timing when that was kept
+  // (sync.calibration says).
+  std::vector<Dlt> dlts;
   // The splines the sync fitted to whole recordings, for the reconstruction.
   std::unique_ptr<TrackSplineCache> splines;
 };

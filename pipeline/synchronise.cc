@@ -1,21 +1,66 @@
 #include "pipeline/synchronise.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include "dltsync/sync/calibration_refinement.h"
 #include "dltsync/sync/drift.h"
 
 namespace dltsync {
 
-bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options,
-                 SyncResult* result, std::string* error) {
+namespace {
+
+// Why the refinement is not tried, or "" when it is.
+std::string RefinementNotTried(const std::vector<std::vector<ControlPointObservation>>& control,
+                               const SyncOptions& options, const SyncResult& found) {
+  if (!options.refine_calibration) return "not asked for (--refine-calibration on)";
+  if (std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
+    return "no control points: the DLTs are used as given";
+  if (!found.determined) return "the offsets are not determined";
+  return "";
+}
+
+// The second answer's offsets are the first's minima (within half a frame).
+bool SameMinima(const SyncResult& first, const SyncResult& second) {
+  for (size_t c = 0; c < first.cameras.size(); ++c)
+    if (std::abs(first.cameras[c].offset_s - second.cameras[c].offset_s) > 0.5 * first.cameras[c].frame_period_s)
+      return false;
+  return true;
+}
+
+}  // namespace
+
+bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
+                 const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,
+                 SyncResult* result, std::vector<Dlt>* dlts_used, std::string* error) {
   if (!options.IsValid(error)) return false;
-  if (dlts.size() != cameras.size()) {
+  if (dlts.size() != cameras.size() || (!control.empty() && control.size() != cameras.size())) {
     *error = std::to_string(dlts.size()) + " DLTs for " + std::to_string(cameras.size()) + " cameras";
     return false;
   }
-  *result = FindOffsets(cameras, dlts, options);
-  if (!result->ok) *error = result->message;
-  return result->ok;
+  *dlts_used = dlts;
+  const auto* points = control.empty() ? nullptr : &control;
+  *result = FindOffsets(cameras, dlts, options, points);
+  if (!result->ok) {
+    *error = result->message;
+    return false;
+  }
+  result->calibration.reason = RefinementNotTried(control, options, *result);
+  if (!result->calibration.reason.empty()) return true;
+  CalibrationRefinement refinement = RefineCalibration(cameras, dlts, control, *result, options);
+  if (refinement.report.used) {
+    SyncResult again = FindOffsets(cameras, refinement.dlts, options, points);
+    if (again.ok && again.determined && SameMinima(*result, again)) {
+      again.calibration = refinement.report;
+      *result = std::move(again);
+      *dlts_used = std::move(refinement.dlts);
+      return true;
+    }
+    refinement.report.used = false;
+    refinement.report.reason = "the search from the refined DLTs does not confirm the first answer";
+  }
+  result->calibration = refinement.report;
+  return true;
 }
 
 GenlockCheck CheckGenlock(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,

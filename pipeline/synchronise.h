@@ -2,19 +2,31 @@
 // the reference, its 95% interval and the genlock verdict (FindOffsets,
 // sync/offset_search.h), and check-genlock's look for drift along the
 // recording (sync/drift.h).
+//
+// With control points (and SyncOptions::refine_calibration), a determined
+// answer is followed by the calibration refined jointly with the timing
+// (sync/calibration_refinement.h) and the search again from the refined
+// DLTs; its answer stands, with the calibration's share added to the
+// intervals, unless it is not determined or moves an offset by more than
+// half a frame (a different minimum): then the first answer stands, and
+// the report says why.
 #pragma once
 
 #include <string>
 
 #include "dltsync/core/camera_source.h"
 #include "dltsync/core/dlt_types.h"
+#include "dltsync/dlt/calibrate.h"
 #include "dltsync/sync/offset_search.h"
 
 namespace dltsync {
 
-// FindOffsets; false with its message when the search could not run.
-bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options,
-                 SyncResult* result, std::string* error);
+// control[c]: camera c's control-point observations (none: no refinement).
+// *dlts_used: the DLTs the result comes from. False with the search's
+// message when it could not run.
+bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
+                 const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,
+                 SyncResult* result, std::vector<Dlt>* dlts_used, std::string* error);
 
 // check-genlock's answer: the whole recording's verdict, overruled to
 // not-genlocked when the offset moves between windows along it.

@@ -56,6 +56,17 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
                   "that memory does not grow with the recording")
       ->check(CLI::PositiveNumber)
       ->default_val(60);
+  app->add_option_function<std::string>(
+         "--refine-calibration", [o](const std::string& word) { o->refine_calibration = word == "on"; },
+         "on: with control points, refine every DLT jointly with the timing from the moving markers (kept only when "
+         "it lowers the held-out DLT error; experimental, see the README); off: the DLTs as calibrated")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->type_name("on|off")
+      ->default_str("off");
+  app->add_option("--survey-sigma", o->survey_sigma,
+                  "the control points' survey uncertainty, object units (weights them in the refinement)")
+      ->check(CLI::PositiveNumber)
+      ->default_val(0.0005);
 }
 
 void AddDltModelOption(CLI::App* app, int* parameters) {

@@ -127,8 +127,9 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state)
 void PrintSummary(const RunState& s) {
   for (const CameraSync& c : s.sync.cameras) {
     if (c.is_reference) continue;
-    std::printf("%s: offset %+.3f ms = %+.4f frames, 95%% interval [%+.3f, %+.3f] ms%s\n", c.name.c_str(),
+    std::printf("%s: offset %+.3f ms = %+.4f frames, 95%% interval [%+.3f, %+.3f] ms%s%s\n", c.name.c_str(),
                 c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
+                s.sync.interval_includes_calibration ? " (calibration included)" : "",
                 c.note.empty() ? "" : (" (" + c.note + ")").c_str());
   }
   std::printf("genlock: %s: %s\n", ToString(s.sync.genlock), s.sync.reason.c_str());
@@ -140,6 +141,13 @@ void PrintSummary(const RunState& s) {
     std::printf(" px; DLT error %.4f %s over %d points\n", s.calibration.dlt_error.rms_error, s.object.units.c_str(),
                 s.calibration.dlt_error.points_used);
   }
+  const CalibrationRefinementReport& refinement = s.sync.calibration;
+  if (refinement.used)
+    std::printf("calibration refined with the timing: DLT error %.4f -> %.4f %s, held out %.4f -> %.4f\n",
+                refinement.dlt_error_before, refinement.dlt_error_after, s.object.units.c_str(),
+                refinement.held_out_before, refinement.held_out_after);
+  else if (refinement.tried)
+    std::printf("calibration not refined: %s\n", refinement.reason.c_str());
   std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used, s.sync.frames_used,
               s.sync.global_rms_distance, s.object.units.c_str());
 }
@@ -166,7 +174,7 @@ int RunRun(const RunArgs& args) {
   reconstruct.spline_cache = state.splines.get();
   ReconstructedPoints points;
   std::vector<ClockMapping> mappings(state.sync.cameras.begin(), state.sync.cameras.end());
-  if (!Reconstruct(state.cameras, state.calibration.dlts, mappings, reconstruct, &points, &error))
+  if (!Reconstruct(state.cameras, state.dlts, mappings, reconstruct, &points, &error))
     return Fail(cmd, "reconstruction: " + error, kExitFailed);
   outputs.provenance = {g_command_line, run.videos, OptionsUsed(*args.app)};
   outputs.provenance.inputs.push_back(run.object_path);
@@ -184,7 +192,7 @@ int RunCheckGenlock(const RunArgs& args) {
   const int status = Prepare(args, &run, &state, &error);
   if (status != kExitOk) return Fail(cmd, error, status);
   if (Synchronised(cmd, run, &state) != kExitOk) return kExitFailed;
-  const GenlockCheck check = CheckGenlock(state.cameras, state.calibration.dlts, state.sync, run.sync);
+  const GenlockCheck check = CheckGenlock(state.cameras, state.dlts, state.sync, run.sync);
   const CameraSync& worst = state.sync.cameras[check.worst];
   std::printf("%s: %s offset %+.3f ms, 95%% interval [%+.3f, %+.3f] ms; %s\n", ToString(check.verdict),
               worst.name.c_str(), worst.offset_s * 1e3, worst.ci95_s[0] * 1e3, worst.ci95_s[1] * 1e3,

@@ -1,9 +1,12 @@
-// dltsync sync --dlt DLT.csv --uv UV1.csv --uv UV2.csv [--uv ...] --out REPORT.json
+// dltsync sync --dlt DLT.csv --uv UV1.csv --uv UV2.csv [--uv ...] [--object OBJECT.json] --out REPORT.json
 #include <cstdio>
 #include <memory>
 
 #include "dltsync/io/atomic_file.h"
+#include "dltsync/io/dlt_csv.h"
+#include "dltsync/io/object_json.h"
 #include "dltsync/io/report_json.h"
+#include "pipeline/calibrate.h"
 #include "pipeline/cli/commands.h"
 #include "pipeline/cli/options.h"
 #include "pipeline/inputs.h"
@@ -20,6 +23,9 @@ struct SyncArgs {
   SyncOptions sync;
   std::string uv_columns = "u,v";
   std::vector<double> dltdv_heights;
+  std::string object_path;  // control points for the refinement, from the uv files
+  CameraCalibrationOptions calibration;
+  std::string dlt_out_path;
 };
 
 void PrintSummary(const SyncResult& r) {
@@ -36,6 +42,19 @@ void PrintSummary(const SyncResult& r) {
   std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
               r.frames_used);
   std::printf("genlock: %s (%s)\n", ToString(r.genlock), r.reason.c_str());
+}
+
+// The object's points in the digitised files, at their medians over the
+// frames chosen (as calibrate takes them).
+bool ControlPoints(const SyncArgs& args, const CameraSource& cameras,
+                   std::vector<std::vector<ControlPointObservation>>* control, std::string* error) {
+  CalibrationObject object;
+  CalibrationResult calibration;
+  if (!ReadObjectJson(args.object_path, &object, error) ||
+      !CalibrateCameras(object, cameras, args.calibration, &calibration, error))
+    return false;
+  *control = std::move(calibration.observations);
+  return true;
 }
 
 int RunSync(const SyncArgs& args) {
@@ -58,11 +77,16 @@ int RunSync(const SyncArgs& args) {
       !LoadDlts(args.dlt_path, args.uv_paths.size(), args.dltdv_heights, &dlts, &error))
     return Fail(cmd, error, kExitFailed);
   PrintWarnings(warnings);
+  std::vector<std::vector<ControlPointObservation>> control;
+  if (!args.object_path.empty() && !ControlPoints(args, cameras, &control, &error))
+    return Fail(cmd, error, kExitFailed);
   SyncResult result;
-  if (!Synchronise(cameras, dlts, args.sync, &result, &error)) return Fail(cmd, error, kExitFailed);
+  std::vector<Dlt> used;
+  if (!Synchronise(cameras, dlts, control, args.sync, &result, &used, &error)) return Fail(cmd, error, kExitFailed);
   Provenance provenance{g_command_line, args.uv_paths, OptionsUsed(*args.app)};
   provenance.inputs.insert(provenance.inputs.begin(), args.dlt_path);
-  if (!WriteFileAtomically(args.out_path, FormatReportJson(result, provenance), &error))
+  if (!WriteFileAtomically(args.out_path, FormatReportJson(result, provenance), &error) ||
+      (!args.dlt_out_path.empty() && !WriteFileAtomically(args.dlt_out_path, FormatDltCsv(used), &error)))
     return Fail(cmd, error, kExitFailed);
   PrintSummary(result);
   return kExitOk;
@@ -86,6 +110,12 @@ CommandRunner AddSyncCommand(CLI::App* app) {
   app->add_option("--uv-columns", args->uv_columns, "the CSV columns to read u and v from")->default_val("u,v");
   AddDltdvOption(app, "the DLT file is in DLTdv/Argus's convention; the images' heights, px (H or H1,H2,...)",
                  &args->dltdv_heights);
+  app->add_option("--object", args->object_path,
+                  "calibration object JSON: its points in the --uv files refine the DLTs jointly with the timing "
+                  "(--refine-calibration)");
+  AddFrameRangeOption(app, "--calib-frames", "frames to take the object's points from, A:B (default all)",
+                      &args->calibration.first_frame, &args->calibration.last_frame);
+  app->add_option("--dlt-out", args->dlt_out_path, "write the DLTs the offsets come from (refined or as given)");
   return [args] { return RunSync(*args); };
 }
 

@@ -73,6 +73,10 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   EXPECT_NEAR(report["offset_s"].get<double>(), true_offset, frame_s / 20);
   EXPECT_LE(report["ci95_s"][0].get<double>(), true_offset);
   EXPECT_GE(report["ci95_s"][1].get<double>(), true_offset);
+  // The interval includes the calibration's share (control points given).
+  EXPECT_EQ(report["interval_includes"], nlohmann::json({"digitising noise", "calibration"}));
+  EXPECT_GT(report["cameras"][1]["calibration_sigma_s"].get<double>(), 0.0);
+  EXPECT_FALSE(report["calibration_refinement"]["tried"].get<bool>());
   EXPECT_EQ(report["genlock"], "not-genlocked");
   // Landmarks against the truth at the reference frames: millimetres.
   int n = 0;
@@ -131,7 +135,10 @@ TEST_F(VideoPipeline, RunInWindowsAsALongRecordingIs) {
   // The same numbers from run's own files.
   const std::string uv = " --uv " + (windows / "cam1_uv.csv").string() + " --uv " + (windows / "cam2_uv.csv").string() +
                          " --dlt " + (windows / "dlt.csv").string();
-  ASSERT_EQ(Dltsync("sync" + uv + " --sync-span 1.5 --out " + (dir_ / "sync.json").string(), dir_ / "sync.txt"), 0)
+  // (--object: the control points for the calibration's share of the interval.)
+  const std::string object = " --object " + (kSamples / "giant_circles" / "object.json").string();
+  ASSERT_EQ(
+      Dltsync("sync" + uv + object + " --sync-span 1.5 --out " + (dir_ / "sync.json").string(), dir_ / "sync.txt"), 0)
       << ReadText(dir_ / "sync.txt");
   // One data path: sync, calibrate and reconstruct on run's own files give
   // run's results to the last byte (the provenance aside).
@@ -154,6 +161,34 @@ TEST_F(VideoPipeline, RunInWindowsAsALongRecordingIs) {
             0)
       << ReadText(dir_ / "reconstruct.txt");
   EXPECT_TRUE(ReadText(dir_ / "points3d.csv") == ReadText(whole / "points3d.csv"));
+}
+
+// --refine-calibration on: the refinement is tried and either kept (dlt.csv
+// the refined DLTs, dlt_before_refinement.csv the calibration's) or not,
+// with the reason; either way the offset stays within its interval of the
+// truth and report.json says the DLT errors before and after.
+TEST_F(VideoPipeline, RefinedCalibrationIsReportedAndKeptOnlyWhenChecked) {
+  const fs::path out = dir_ / "refined";
+  ASSERT_EQ(
+      Dltsync("run " + Videos("giant_circles") + " --refine-calibration on --out " + out.string(), dir_ / "log.txt"), 0)
+      << ReadText(dir_ / "log.txt");
+  const auto truth = Json(kSamples / "giant_circles" / "truth.json");
+  const auto report = Json(out / "report.json");
+  const auto& refinement = report["calibration_refinement"];
+  ASSERT_TRUE(refinement["tried"].get<bool>());
+  const bool used = refinement["used"].get<bool>();
+  EXPECT_EQ(used, refinement["reason"].get<std::string>().empty()) << refinement.dump();
+  EXPECT_EQ(used, fs::exists(out / "dlt_before_refinement.csv"));
+  EXPECT_GT(refinement["dlt_error_before"].get<double>(), 0.0);
+  EXPECT_GT(refinement["held_out_dlt_error_before"].get<double>(), 0.0);
+  const double true_offset = truth["cameras"][1]["offset_s"].get<double>();
+  EXPECT_LE(report["ci95_s"][0].get<double>(), true_offset);
+  EXPECT_GE(report["ci95_s"][1].get<double>(), true_offset);
+  std::printf("refinement %s (%s): offset %+.3f ms (truth %+.3f), held-out DLT error %.4f -> %.4f m\n",
+              used ? "kept" : "not kept", refinement["reason"].get<std::string>().c_str(),
+              report["offset_s"].get<double>() * 1e3, true_offset * 1e3,
+              refinement["held_out_dlt_error_before"].get<double>(),
+              refinement["held_out_dlt_error_after"].get<double>());
 }
 
 TEST_F(VideoPipeline, CheckGenlockTellsTheGenlockedPairFromTheOther) {

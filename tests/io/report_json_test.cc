@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -101,6 +102,35 @@ TEST(HtmlReport, EmbedsTheModelSafely) {
   EXPECT_EQ(data["markers"][0]["label"], "head");
   EXPECT_EQ(data["calibration"][0]["recommended"], 12);
   EXPECT_EQ(data["trajectories"]["tag3</script>"][0][3], 3.0);
+}
+
+// A 9-minute scan over every allowed offset (one point a frame, 54,000) is
+// stored in at most a few thousand points: every minimum's neighbourhood
+// whole, the lowest and highest point elsewhere, in order.
+TEST(ReportJson, LongScanCurvesAreDecimatedKeepingTheMinima) {
+  CameraSync cam;
+  cam.frame_period_s = 0.02;
+  for (int i = 0; i < 54000; ++i) {
+    const double t = -540.0 + 0.02 * i;
+    cam.curve.emplace_back(t, 0.01 + 0.001 * std::sin(t) + 0.0001 * std::abs(t - 123.46));
+  }
+  cam.candidates = {{123.46, 0.01}, {-200.0, 0.011}};
+  const auto stored = StoredCurve(cam);
+  EXPECT_LT(stored.size(), kMaxStoredCurvePoints + 2 * 81);
+  EXPECT_TRUE(std::is_sorted(stored.begin(), stored.end()));
+  // Around each candidate every point is kept: the 79 within 40 frames.
+  for (double candidate : {123.46, -200.0})
+    EXPECT_GE(std::count_if(stored.begin(), stored.end(),
+                            [&](const auto& p) { return std::abs(p.first - candidate) < 0.79; }),
+              79);
+  // The whole curve's lowest point survives, and no point is invented.
+  const auto lowest = *std::min_element(cam.curve.begin(), cam.curve.end(),
+                                        [](const auto& a, const auto& b) { return a.second < b.second; });
+  EXPECT_NE(std::find(stored.begin(), stored.end(), lowest), stored.end());
+  for (const auto& p : stored) EXPECT_NE(std::find(cam.curve.begin(), cam.curve.end(), p), cam.curve.end());
+  // A short curve is stored whole.
+  cam.curve.resize(500);
+  EXPECT_EQ(StoredCurve(cam), cam.curve);
 }
 
 }  // namespace

@@ -115,13 +115,14 @@ TEST(Synchronise, FindsTheOffsetAndChecksItsInputs) {
   const auto cams = Pair(0.0123, dlts);
   SyncResult result;
   std::string error;
-  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &result, &error)) << error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &result, &used_dlts, &error)) << error;
   EXPECT_NEAR(result.cameras[1].offset_s, 0.0123, 0.0003);
   EXPECT_EQ(result.genlock, GenlockVerdict::kNotGenlocked);
-  EXPECT_FALSE(Synchronise(CamerasInMemory(cams), {dlts[0]}, {}, &result, &error));
+  EXPECT_FALSE(Synchronise(CamerasInMemory(cams), {dlts[0]}, {}, {}, &result, &used_dlts, &error));
   SyncOptions bad;
   bad.tolerance_s = -1;
-  EXPECT_FALSE(Synchronise(CamerasInMemory(cams), dlts, bad, &result, &error));
+  EXPECT_FALSE(Synchronise(CamerasInMemory(cams), dlts, {}, bad, &result, &used_dlts, &error));
   EXPECT_NE(error.find("tolerance_s"), std::string::npos) << error;
 }
 
@@ -130,7 +131,8 @@ TEST(CheckGenlock, GenlockedCamerasPassAndTheDriftIsLookedAt) {
   const auto cams = Pair(0.0, dlts);
   SyncResult whole;
   std::string error;
-  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &whole, &error)) << error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &whole, &used_dlts, &error)) << error;
   const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, whole, {});
   EXPECT_EQ(check.verdict, GenlockVerdict::kGenlocked) << check.reason;
   EXPECT_EQ(check.worst, 1);
@@ -148,7 +150,8 @@ TEST(CheckGenlock, ADriftingClockOverrulesAGenlockedWhole) {
       testing::SampleCamera("cam2", dlts[1], motion, {.rate = 1.001, .noise_px = 0.3, .seed = 2})};
   SyncResult whole;
   std::string error;
-  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &whole, &error)) << error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &whole, &used_dlts, &error)) << error;
   SyncResult genlocked_whole = whole;
   genlocked_whole.genlock = GenlockVerdict::kGenlocked;
   const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, genlocked_whole, {});
@@ -161,7 +164,8 @@ TEST(CheckGenlock, AShortRecordingIsNotCutIntoWindows) {
   const auto cams = Pair(0.0, dlts, 2.0);
   SyncResult whole;
   std::string error;
-  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, &whole, &error)) << error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &whole, &used_dlts, &error)) << error;
   const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, whole, {});
   EXPECT_EQ(check.drift, "recording too short to look for drift in windows");
   EXPECT_EQ(check.verdict, whole.genlock);
@@ -205,7 +209,8 @@ TEST(Reconstruct, UsesTheSyncsSplinesAndGetsTheSamePoints) {
   sync.spline_cache = &cache;
   SyncResult result;
   std::string error;
-  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, sync, &result, &error)) << error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, sync, &result, &used_dlts, &error)) << error;
   EXPECT_EQ(cache.size(), 2u * testing::kNumLandmarks) << "every moving track of both cameras";
   const std::vector<ClockMapping> mappings(result.cameras.begin(), result.cameras.end());
   std::vector<std::vector<TrajectorySample>> got;

@@ -44,6 +44,25 @@ struct CameraSync : ClockMapping {
   // Minima that fit nearly as well, best first (one entry when unambiguous).
   std::vector<OffsetCandidate> candidates;
   std::string note;  // why this camera's offset is not trusted, if it is not
+  // The calibration's share of offset_s's standard deviation, s, included
+  // in ci95_s (sync/calibration_interval.h); 0 when no control points were
+  // given, NaN when it could not be measured (the interval is then unbounded).
+  double calibration_sigma_s = 0.0;
+};
+
+// What the joint refinement of the calibration with the timing did
+// (sync/calibration_refinement.h). Errors in object units.
+struct CalibrationRefinementReport {
+  bool tried = false;             // control points were given and every offset was determined
+  bool used = false;              // the result comes from the refined DLTs
+  std::string reason;             // why it was not tried or not used; empty when used
+  int control_points = 0;         // with a survey, seen by some camera
+  int image_observations = 0;     // image positions fitted (control points and moving markers)
+  double survey_sigma = 0.0;      // the control points' stated survey uncertainty
+  double pixel_sigma_px = 0.0;    // the moving markers' image noise the residuals show, per coordinate
+  double control_sigma_px = 0.0;  // the control points' (from the given calibration's residuals)
+  double dlt_error_before = 0.0, dlt_error_after = 0.0;  // control points reconstructed, RMS
+  double held_out_before = 0.0, held_out_after = 0.0;    // the same for points left out of the fit
 };
 
 struct SyncResult {
@@ -58,7 +77,9 @@ struct SyncResult {
   std::string reason;  // the verdict in a sentence a user understands
   double tolerance_s = 0.0005;
   bool ambiguous = false;
-  bool determined = false;  // every offset pinned down (not ambiguous, not flat)
+  bool determined = false;                     // every offset pinned down (not ambiguous, not flat)
+  bool interval_includes_calibration = false;  // control points were given (calibration_sigma_s)
+  CalibrationRefinementReport calibration;
 };
 
 }  // namespace dltsync

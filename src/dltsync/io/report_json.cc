@@ -1,6 +1,8 @@
 #include "dltsync/io/report_json.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "dltsync/io/json_file.h"
@@ -9,7 +11,62 @@ namespace dltsync {
 namespace {
 // JSON has no NaN: a value that could not be computed is written as null.
 nlohmann::json Number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+// The points of curve kept in the report: see StoredCurve in the header.
+std::vector<std::pair<double, double>> Decimated(const std::vector<std::pair<double, double>>& curve,
+                                                 const std::vector<double>& keep_around_s, double keep_half_width_s) {
+  if (curve.size() <= kMaxStoredCurvePoints) return curve;
+  const auto near = [&](double t) {
+    for (double k : keep_around_s)
+      if (std::abs(t - k) <= keep_half_width_s) return true;
+    return false;
+  };
+  const size_t bins = kMaxStoredCurvePoints / 2;
+  const double t0 = curve.front().first, span = curve.back().first - t0;
+  std::vector<std::pair<double, double>> out;
+  size_t i = 0;
+  for (size_t b = 0; b < bins && i < curve.size(); ++b) {
+    const double end = b + 1 == bins ? std::numeric_limits<double>::infinity() : t0 + span * (b + 1) / bins;
+    size_t lo = curve.size(), hi = curve.size();
+    for (; i < curve.size() && curve[i].first < end; ++i) {
+      if (near(curve[i].first)) {
+        out.push_back(curve[i]);
+        continue;
+      }
+      if (std::isnan(curve[i].second)) continue;
+      if (lo == curve.size() || curve[i].second < curve[lo].second) lo = i;
+      if (hi == curve.size() || curve[i].second > curve[hi].second) hi = i;
+    }
+    for (size_t k : {std::min(lo, hi), std::max(lo, hi)})
+      if (k < curve.size() && (out.empty() || out.back() != curve[k])) out.push_back(curve[k]);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+nlohmann::json CalibrationRefinementJson(const SyncResult& r) {
+  const CalibrationRefinementReport& c = r.calibration;
+  nlohmann::json j = {{"tried", c.tried}, {"used", c.used}, {"reason", c.reason}};
+  if (!c.tried) return j;
+  j["control_points"] = c.control_points;
+  j["image_observations"] = c.image_observations;
+  j["survey_sigma"] = Number(c.survey_sigma);
+  j["pixel_sigma_px"] = Number(c.pixel_sigma_px);
+  j["control_sigma_px"] = Number(c.control_sigma_px);
+  j["dlt_error_before"] = Number(c.dlt_error_before);
+  j["dlt_error_after"] = Number(c.dlt_error_after);
+  j["held_out_dlt_error_before"] = Number(c.held_out_before);
+  j["held_out_dlt_error_after"] = Number(c.held_out_after);
+  return j;
+}
 }  // namespace
+
+std::vector<std::pair<double, double>> StoredCurve(const CameraSync& camera) {
+  std::vector<double> around;
+  for (const OffsetCandidate& c : camera.candidates) around.push_back(c.offset_s);
+  return Decimated(camera.curve, around, kStoredCurveKeepFrames * camera.frame_period_s);
+}
 
 nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
   nlohmann::json j;
@@ -53,21 +110,25 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
                          {"frame_period_s", Number(c.frame_period_s)},
                          {"sigma", Number(c.sigma)},
                          {"k", Number(c.k)},
+                         {"calibration_sigma_s", Number(c.calibration_sigma_s)},
                          {"note", c.note}};
     nlohmann::json cc = nlohmann::json::array();
     for (const auto& k : c.candidates)
       cc.push_back({{"offset_s", Number(k.offset_s)}, {"R", Number(k.global_rms_distance)}});
     cj["candidates"] = cc;
     nlohmann::json curve = nlohmann::json::array();
-    for (const auto& [t, rr] : c.curve) curve.push_back({Number(t), Number(rr)});
+    for (const auto& [t, rr] : StoredCurve(c)) curve.push_back({Number(t), Number(rr)});
     cj["curve"] = curve;
     cams.push_back(cj);
   }
   j["cameras"] = cams;
   nlohmann::json curve = nlohmann::json::array();
   if (second)
-    for (const auto& [t, rr] : second->curve) curve.push_back({Number(t), Number(rr)});
+    for (const auto& [t, rr] : StoredCurve(*second)) curve.push_back({Number(t), Number(rr)});
   j["curve"] = curve;
+  j["calibration_refinement"] = CalibrationRefinementJson(r);
+  j["interval_includes"] = r.interval_includes_calibration ? nlohmann::json{"digitising noise", "calibration"}
+                                                           : nlohmann::json{"digitising noise"};
   nlohmann::json options = nlohmann::json::object();
   for (const auto& [name, value] : provenance.options) options[name] = value;
   j["provenance"] = {{"version", DLTSYNC_VERSION},

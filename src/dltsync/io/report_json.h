@@ -17,6 +17,16 @@ struct Provenance {
   std::vector<std::pair<std::string, std::string>> options;  // every option's value, defaults included
 };
 
+// A camera's coarse curve as the report stores it: whole up to
+// kMaxStoredCurvePoints; a longer one (a long recording scanned over every
+// offset it allows) keeps every point within kStoredCurveKeepFrames frame
+// periods of a candidate (the hyperbola's neighbourhood) and elsewhere the
+// lowest and highest point of each of kMaxStoredCurvePoints / 2 equal bins
+// of offset, so that the plotted envelope and every minimum survive.
+constexpr size_t kMaxStoredCurvePoints = 2000;
+constexpr double kStoredCurveKeepFrames = 40.0;
+std::vector<std::pair<double, double>> StoredCurve(const CameraSync& camera);
+
 // The report as a JSON object (what report.html embeds), and as report.json's text.
 nlohmann::json ReportJson(const SyncResult& result, const Provenance& provenance);
 std::string FormatReportJson(const SyncResult& result, const Provenance& provenance);

@@ -75,4 +75,18 @@ class SyncLoader {
 std::vector<TimeInterval> MappedWindows(const std::vector<TimeInterval>& windows, const ClockMapping& map,
                                         double margin_s);
 
+// The reference's windows (its whole recording when it is short), and every
+// other camera over the same times of its own clock: enough to tell which
+// markers move, and which the cameras share. *static_markers: those left
+// out because they stand still.
+bool BuildSearchScene(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options,
+                      const std::vector<TimeInterval>& windows, SyncLoader* loader, SyncScene* scene,
+                      int* static_markers, std::string* error);
+
+// Every camera other than the reference read around the reference windows
+// at its mapping (for the joint stages and the final slices).
+bool AttachAtMappings(const CameraSource& source, const std::vector<ClockMapping>& maps,
+                      const std::vector<TimeInterval>& windows, const SyncOptions& options, SyncLoader* loader,
+                      SyncScene* scene, std::string* error);
+
 }  // namespace dltsync

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "dltsync/sync/bootstrap.h"
+#include "dltsync/sync/calibration_interval.h"
 #include "dltsync/sync/camera_loader.h"
 #include "dltsync/sync/coarse_scan.h"
 #include "dltsync/sync/genlock.h"
@@ -30,6 +31,8 @@ bool SyncOptions::IsValid(std::string* error) const {
     os << "bootstrap_replicates must be >= 0";
   else if (!(sync_span_s > 0.0) || sync_windows < 1)
     os << "sync_span_s must be > 0 and sync_windows >= 1";
+  else if (!(survey_sigma > 0.0 && std::isfinite(survey_sigma)))
+    os << "survey_sigma must be a finite number > 0";
   else if (coarse_max_frames < 3)
     os << "coarse_max_frames must be >= 3";
   else if (max_window_frames < 1)
@@ -141,28 +144,6 @@ bool StartResult(const CameraSource& source, const std::vector<Dlt>& dlts, const
   return true;
 }
 
-// The reference's windows (its whole recording when it is short), and every
-// other camera over the same times of its own clock: enough to tell which
-// markers move, and which the cameras share. *static_markers: those left
-// out because they stand still.
-bool BuildSearchScene(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options,
-                      const std::vector<TimeInterval>& windows, SyncLoader* loader, SyncScene* scene,
-                      int* static_markers, std::string* error) {
-  const int nc = static_cast<int>(source.size());
-  std::vector<std::shared_ptr<const CameraData>> probes(nc);
-  std::vector<const CameraData*> probe_pointers;
-  for (int c = 0; c < nc; ++c) {
-    if (!loader->Load(c, windows, &probes[c], error)) return false;
-    probe_pointers.push_back(probes[c].get());
-  }
-  const std::set<std::string> moving = MovingMarkersOf(probe_pointers, options.min_motion_px);
-  loader->set_moving(moving);
-  std::vector<std::shared_ptr<const FittedCamera>> fitted;
-  for (int c = 0; c < nc; ++c) fitted.push_back(loader->Fit(c, *probes[c]));
-  *static_markers = BuildScene(source, *probes[options.reference], fitted, dlts, options.reference, moving, scene);
-  return true;
-}
-
 // An honest answer, not an error: nothing moved, so no offset can be told.
 void StaticScene(int static_markers, const SyncOptions& options, SyncResult* result) {
   result->ok = true;
@@ -252,24 +233,6 @@ bool PairwiseOffset(const CameraSource& source, int c, const std::vector<int>& c
   return true;
 }
 
-// Every camera around the reference windows at its mapping, for steps 3 and 4.
-bool AttachAtMappings(const CameraSource& source, const std::vector<ClockMapping>& maps,
-                      const std::vector<TimeInterval>& windows, const SyncOptions& options, SyncLoader* loader,
-                      SyncScene* scene, std::string* error) {
-  const CameraData& ref_extent = source.Extent(options.reference);
-  for (int c = 0; c < scene->num_cameras; ++c) {
-    if (c == options.reference) continue;
-    double margin = 2.0 * options.max_window_frames * scene->frame_period_s[c] + kSplineContextS;
-    // A free rate may move the mapping along the recording (1000 ppm).
-    if (options.free_rate)
-      margin += 1e-3 * std::max(std::abs(ref_extent.first_time_s), std::abs(ref_extent.last_time_s));
-    std::shared_ptr<const FittedCamera> fit;
-    if (!loader->LoadFitted(c, MappedWindows(windows, maps[c], margin), &fit, error)) return false;
-    Attach(scene, c, fit);
-  }
-  return true;
-}
-
 // Step 4 for camera c: the hyperbola at the joint optimum (others held
 // there) and its bootstrap interval; the points it used go to the sets.
 void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& range, const SyncOptions& options,
@@ -309,7 +272,8 @@ void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& 
 
 }  // namespace
 
-SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options) {
+SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options,
+                       const std::vector<std::vector<ControlPointObservation>>* control) {
   SyncResult result;
   if (!StartResult(source, dlts, options, &result)) return result;
   const int nc = static_cast<int>(source.size()), ref = options.reference;
@@ -344,6 +308,12 @@ SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts,
   std::set<double> frames_used;
   for (int c = 0; c < nc; ++c)
     if (c != ref) FinalSlice(scene, c, range[c], options, &maps, &result.cameras[c], &markers_used, &frames_used);
+  if (control != nullptr && control->size() == dlts.size()) {
+    const std::vector<double> share = CalibrationOffsetSigma(scene, *control, maps, options);
+    for (int c = 0; c < nc; ++c) result.cameras[c].calibration_sigma_s = share[c];
+    WidenIntervals(share, &result);
+    result.interval_includes_calibration = true;
+  }
   result.ok = true;
   result.ambiguous = false;
   result.determined = true;

@@ -17,7 +17,8 @@
 //      the pairwise estimates;
 //   4. per camera, the hyperbola at the joint optimum (others held there)
 //      gives offset_s, sigma and k, and a block bootstrap over reference
-//      frames gives the 95% interval.
+//      frames gives the 95% interval, widened by the calibration's share
+//      where the control points are given.
 // A reference recording longer than SyncOptions::sync_span_s contributes
 // its reference frames from windows spread over it, and the cameras are read
 // in parts (CameraSource), so memory does not grow with the recording.
@@ -35,6 +36,7 @@
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
 #include "dltsync/core/sync_types.h"
+#include "dltsync/dlt/calibrate.h"
 #include "dltsync/spline/track_spline.h"
 #include "dltsync/spline/track_spline_cache.h"
 
@@ -79,6 +81,13 @@ struct SyncOptions {
   // whole.
   double sync_span_s = 60.0;
   int sync_windows = 6;
+  // The calibration refined jointly with the timing where control points
+  // are given (sync/calibration_refinement.h); survey_sigma: the control
+  // points' survey uncertainty, object units (0.5 mm in metres). Off by
+  // default: on the rendered evaluation it raised the held-out DLT error in
+  // most trials (the moving tags' own biases pull the DLTs).
+  bool refine_calibration = false;
+  double survey_sigma = 0.0005;
   // When given (with the options of `splines`), the splines of every camera
   // read whole are taken from it and kept in it, so that a later stage (the
   // reconstruction) does not fit them again. Not owned; may be null.
@@ -89,9 +98,13 @@ struct SyncOptions {
 
 // Camera i of source and dlts[i] belong together; names come from the
 // source. The cameras are read (core/camera_source.h) as each stage needs
-// them: a recording spooled to disk is never whole in memory. Never throws
-// for bad data: result.ok = false and result.message say why.
-SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options);
+// them: a recording spooled to disk is never whole in memory. With control
+// (control[c]: the control points camera c's DLT was calibrated from), each
+// interval also includes the calibration's share of the error
+// (sync/calibration_interval.h). Never throws for bad data: result.ok =
+// false and result.message say why.
+SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options,
+                       const std::vector<std::vector<ControlPointObservation>>* control = nullptr);
 // The reference times the sync uses (see SyncOptions::sync_span_s).
 std::vector<TimeInterval> SyncWindows(const CameraData& reference, const SyncOptions& options);
 

@@ -1,0 +1,379 @@
+#include "dltsync/sync/calibration_refinement.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+
+#include "dltsync/core/check.h"
+#include "dltsync/sync/calibration_interval.h"
+#include "dltsync/sync/camera_loader.h"
+
+namespace dltsync {
+namespace {
+
+constexpr double kHuberWhitened = 3.0;
+constexpr int kHeldOutFoldsBA = 2;
+constexpr double kMaxDltErrorGrowth = 1.1;
+constexpr double kMinPixelSigma = 1e-3;
+
+inline double ScalarPart(double x) { return x; }
+template <typename T, int N>
+double ScalarPart(const ceres::Jet<T, N>& x) {
+  return x.a;
+}
+
+// The image noise, px per coordinate, of the two kinds of observation: the
+// control points' medians (set by the static tags' systematic errors) and
+// the moving markers' splines (smoothed over frames).
+struct PixelNoise {
+  double control_px = 1.0;
+  double moving_px = 1.0;
+};
+
+// Projection minus undistorted observation, in the ideal image, whitened.
+template <typename T>
+void IdealImageResidual(const T* L, const T* D, int terms, const T& u_obs, const T& v_obs, const T* x, double inv_sigma,
+                        T* residual) {
+  T u = u_obs, v = v_obs;
+  if (terms > 0) {
+    T du, dv;
+    DltDistortionCorrection(L, D, terms, u_obs, v_obs, &du, &dv);
+    u += du;
+    v += dv;
+  }
+  const T w = L[8] * x[0] + L[9] * x[1] + L[10] * x[2] + T(1.0);
+  residual[0] = ((L[0] * x[0] + L[1] * x[1] + L[2] * x[2] + L[3]) / w - u) * inv_sigma;
+  residual[1] = ((L[4] * x[0] + L[5] * x[1] + L[6] * x[2] + L[7]) / w - v) * inv_sigma;
+}
+
+// An image position that does not move with the timing: a control point's
+// median, or the reference camera's spline at its own frame time.
+struct FixedObservationCost {
+  double u, v;
+  int terms;
+  const double* inv_sigma;
+  template <typename T>
+  bool operator()(const T* L, const T* D, const T* x, T* residual) const {
+    IdealImageResidual(L, D, terms, T(u), T(v), x, *inv_sigma, residual);
+    return true;
+  }
+};
+
+// Another camera's spline at t_cam = (t_ref - offset) / (1 + ppm 1e-6),
+// linearised at the current t_cam (exact value and first derivative; a step
+// that leaves the run is evaluated on its end tangent, as joint_refinement.cc).
+struct TimedObservationCost {
+  const TrackSpline::Run* run;
+  double t_ref;
+  int terms;
+  const double* inv_sigma;
+  template <typename T>
+  bool operator()(const T* L, const T* D, const T* offset, const T* ppm, const T* x, T* residual) const {
+    const T t = (T(t_ref) - offset[0]) / (T(1.0) + ppm[0] * 1e-6);
+    const double t0 = std::clamp(ScalarPart(t), run->u.t_begin(), run->u.t_end());
+    double u0, du, v0, dv;
+    run->u.EvaluateWithSlope(t0, &u0, &du);
+    run->v.EvaluateWithSlope(t0, &v0, &dv);
+    IdealImageResidual(L, D, terms, T(u0) + du * (t - t0), T(v0) + dv * (t - t0), x, *inv_sigma, residual);
+    return true;
+  }
+};
+
+struct SurveyCost {
+  Eigen::Vector3d surveyed;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    for (int k = 0; k < 3; ++k) residual[k] = (x[k] - surveyed[k]) * inv_sigma;
+    return true;
+  }
+};
+
+// One bundle adjustment: its unknowns and the problem over them. Control
+// points named in `left_out` take no part (for the held-out folds).
+class Adjustment {
+ public:
+  Adjustment(const SyncScene& scene, const std::vector<std::vector<ControlPointObservation>>& control,
+             const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& maps, const SyncOptions& options,
+             const std::set<std::string>& left_out, const PixelNoise& noise)
+      : scene_(scene),
+        dlts_(dlts),
+        inv_sigma_control_(1.0 / noise.control_px),
+        inv_sigma_moving_(1.0 / noise.moving_px) {
+    const int nc = scene.num_cameras;
+    L_.resize(nc);
+    D_.resize(nc);
+    offset_.resize(nc);
+    ppm_.resize(nc);
+    for (int c = 0; c < nc; ++c) {
+      std::copy(dlts[c].L.begin(), dlts[c].L.end(), L_[c].begin());
+      std::copy(dlts[c].D.begin(), dlts[c].D.end(), D_[c].begin());
+      offset_[c] = maps[c].offset_s;
+      ppm_[c] = (maps[c].rate - 1.0) * 1e6;
+    }
+    AddControlPoints(control, options, left_out);
+    AddMovingMarkers(maps);
+    HoldGauge(options);
+  }
+
+  int image_observations() const { return static_cast<int>(control_blocks_.size() + moving_blocks_.size()); }
+  int control_points() const { return static_cast<int>(control_x_.size()); }
+
+  bool Solve(std::string* why) {
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::DENSE_SCHUR;
+    solver.max_num_iterations = 100;
+    solver.function_tolerance = 1e-12;
+    solver.parameter_tolerance = 1e-12;
+    solver.num_threads = 2;
+    solver.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem_, &summary);
+    if (summary.termination_type == ceres::CONVERGENCE) return true;
+    *why = "the refinement did not converge (" + summary.message + ")";
+    return false;
+  }
+
+  // The moving markers' image noise the residuals show, px per coordinate:
+  // their sum of squares over their degrees of freedom (less the points'
+  // coordinates and the timing's unknowns).
+  double MovingSigma() {
+    ceres::Problem::EvaluateOptions eval;
+    eval.residual_blocks = moving_blocks_;
+    eval.apply_loss_function = false;
+    std::vector<double> r;
+    problem_.Evaluate(eval, nullptr, &r, nullptr, nullptr);
+    double sum_sq = 0.0;
+    for (double x : r) sum_sq += x * x;
+    const double dof = static_cast<double>(r.size()) - 3.0 * moving_points_ - timing_parameters_;
+    return dof > 0.0 ? std::sqrt(sum_sq / dof) / inv_sigma_moving_ : 0.0;
+  }
+
+  std::vector<Dlt> Dlts() const {
+    std::vector<Dlt> out = dlts_;
+    for (size_t c = 0; c < out.size(); ++c) {
+      std::copy(L_[c].begin(), L_[c].end(), out[c].L.begin());
+      std::copy(D_[c].begin(), D_[c].end(), out[c].D.begin());
+    }
+    return out;
+  }
+
+ private:
+  void AddImageResidual(ceres::CostFunction* cost, std::vector<double*> blocks,
+                        std::vector<ceres::ResidualBlockId>* group) {
+    group->push_back(problem_.AddResidualBlock(cost, new ceres::HuberLoss(kHuberWhitened), blocks));
+  }
+
+  void AddControlPoints(const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,
+                        const std::set<std::string>& left_out) {
+    const double inv_survey = 1.0 / options.survey_sigma;
+    for (size_t c = 0; c < control.size(); ++c)
+      for (const ControlPointObservation& o : control[c]) {
+        if (left_out.count(o.name)) continue;
+        auto [it, added] = control_x_.try_emplace(o.name, o.point_in_world);
+        double* x = it->second.data();
+        if (added)
+          problem_.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<SurveyCost, 3, 3>(new SurveyCost{o.point_in_world, inv_survey}), nullptr,
+              x);
+        AddImageResidual(new ceres::AutoDiffCostFunction<FixedObservationCost, 2, 11, 5, 3>(new FixedObservationCost{
+                             o.uv_px.x(), o.uv_px.y(), dlts_[c].distortion_terms, &inv_sigma_control_}),
+                         {L_[c].data(), D_[c].data(), x}, &control_blocks_);
+      }
+  }
+
+  // Every reference point that another camera covers (with a frame of
+  // margin inside its run), started where the planes meet.
+  void AddMovingMarkers(const std::vector<ClockMapping>& maps) {
+    const int nc = scene_.num_cameras, ref = scene_.ref;
+    moving_x_.resize(scene_.points.size());
+    std::vector<PlanePair> planes;
+    for (size_t id = 0; id < scene_.points.size(); ++id) {
+      const RefPoint& p = scene_.points[id];
+      double u_ref, v_ref;
+      if (!scene_.splines[ref][p.marker]->Evaluate(p.t_ref, &u_ref, &v_ref)) continue;
+      planes.assign(1, p.ref_planes);
+      std::vector<std::pair<int, const TrackSpline::Run*>> others;
+      for (int c = 0; c < nc; ++c) {
+        if (c == ref || scene_.splines[c][p.marker] == nullptr) continue;
+        const double t = maps[c].ToCamera(p.t_ref), margin = scene_.frame_period_s[c];
+        const TrackSpline::Run* run = scene_.RunCovering(c, p.marker, t - margin, t + margin);
+        PlanePair pp;
+        if (run == nullptr || !scene_.Planes(c, p.marker, t, &pp)) continue;
+        planes.push_back(pp);
+        others.emplace_back(c, run);
+      }
+      double sum_sq;
+      double* x = moving_x_[id].data();
+      if (others.empty() || !SolvePlanes(planes, &moving_x_[id], &sum_sq)) continue;
+      ++moving_points_;
+      AddImageResidual(new ceres::AutoDiffCostFunction<FixedObservationCost, 2, 11, 5, 3>(
+                           new FixedObservationCost{u_ref, v_ref, dlts_[ref].distortion_terms, &inv_sigma_moving_}),
+                       {L_[ref].data(), D_[ref].data(), x}, &moving_blocks_);
+      for (const auto& [c, run] : others)
+        AddImageResidual(new ceres::AutoDiffCostFunction<TimedObservationCost, 2, 11, 5, 1, 1, 3>(
+                             new TimedObservationCost{run, p.t_ref, dlts_[c].distortion_terms, &inv_sigma_moving_}),
+                         {L_[c].data(), D_[c].data(), &offset_[c], &ppm_[c], x}, &moving_blocks_);
+    }
+  }
+
+  // Unused distortion terms, the reference's clock and fixed rates held.
+  void HoldGauge(const SyncOptions& options) {
+    for (size_t c = 0; c < D_.size(); ++c) {
+      if (!problem_.HasParameterBlock(D_[c].data())) continue;
+      const int terms = dlts_[c].distortion_terms;
+      if (terms == 0) {
+        problem_.SetParameterBlockConstant(D_[c].data());
+      } else if (terms < 5) {
+        std::vector<int> held;
+        for (int k = terms; k < 5; ++k) held.push_back(k);
+        problem_.SetManifold(D_[c].data(), new ceres::SubsetManifold(5, held));
+      }
+    }
+    for (size_t c = 0; c < offset_.size(); ++c) {
+      if (!problem_.HasParameterBlock(&offset_[c])) continue;
+      if (static_cast<int>(c) == scene_.ref) problem_.SetParameterBlockConstant(&offset_[c]);
+      if (static_cast<int>(c) == scene_.ref || !options.free_rate) problem_.SetParameterBlockConstant(&ppm_[c]);
+      timing_parameters_ += static_cast<int>(c) == scene_.ref ? 0 : options.free_rate ? 2 : 1;
+    }
+  }
+
+  const SyncScene& scene_;
+  const std::vector<Dlt>& dlts_;
+  double inv_sigma_control_, inv_sigma_moving_;
+  ceres::Problem problem_;
+  std::vector<std::array<double, 11>> L_;
+  std::vector<std::array<double, 5>> D_;
+  std::vector<double> offset_, ppm_;
+  std::vector<Eigen::Vector3d> moving_x_;
+  std::map<std::string, Eigen::Vector3d> control_x_;
+  std::vector<ceres::ResidualBlockId> control_blocks_, moving_blocks_;
+  int moving_points_ = 0;
+  int timing_parameters_ = 0;  // offsets and rates solved for
+};
+
+std::vector<std::vector<ControlPointObservation>> OnlyNamed(
+    const std::vector<std::vector<ControlPointObservation>>& control, const std::set<std::string>& names,
+    bool keep_named) {
+  std::vector<std::vector<ControlPointObservation>> out(control.size());
+  for (size_t c = 0; c < control.size(); ++c)
+    for (const ControlPointObservation& o : control[c])
+      if (names.count(o.name) == static_cast<size_t>(keep_named)) out[c].push_back(o);
+  return out;
+}
+
+// The held-out DLT error, RMS over kHeldOutFoldsBA folds of the control
+// points: each fold reconstructed from DLTs made without it, linearly
+// calibrated (*linear) and refined (*refined). False when a fold leaves a
+// camera too few points to calibrate.
+bool HeldOutErrors(const SyncScene& scene, const std::vector<std::vector<ControlPointObservation>>& control,
+                   const std::vector<Dlt>& dlts, const std::vector<Dlt>& refined, const std::vector<ClockMapping>& maps,
+                   const SyncOptions& options, const PixelNoise& noise, double* linear, double* refined_error) {
+  std::set<std::string> names;
+  for (const auto& camera : control)
+    for (const ControlPointObservation& o : camera) names.insert(o.name);
+  double sum_linear = 0.0, sum_refined = 0.0;
+  int n_linear = 0, n_refined = 0, index = 0;
+  std::vector<std::set<std::string>> folds(kHeldOutFoldsBA);
+  for (const std::string& name : names) folds[index++ % kHeldOutFoldsBA].insert(name);
+  for (const std::set<std::string>& fold : folds) {
+    const auto kept = OnlyNamed(control, fold, false), held = OnlyNamed(control, fold, true);
+    std::vector<Dlt> linear_dlts = dlts;
+    for (size_t c = 0; c < dlts.size(); ++c) {
+      CalibrateOptions o;
+      o.parameters = dlts[c].parameter_count();
+      const DltCalibration k = CalibrateDlt(kept[c], o);
+      if (!k.ok()) return false;
+      linear_dlts[c] = k.dlt;
+    }
+    Adjustment adjustment(scene, control, refined, maps, options, fold, noise);
+    std::string why;
+    if (!adjustment.Solve(&why)) return false;
+    const DltErrorReport a = ComputeDltError(linear_dlts, held), b = ComputeDltError(adjustment.Dlts(), held);
+    sum_linear += a.rms_error * a.rms_error * a.points_used;
+    n_linear += a.points_used;
+    sum_refined += b.rms_error * b.rms_error * b.points_used;
+    n_refined += b.points_used;
+  }
+  if (n_linear == 0 || n_refined == 0) return false;
+  *linear = std::sqrt(sum_linear / n_linear);
+  *refined_error = std::sqrt(sum_refined / n_refined);
+  return true;
+}
+
+// The scene of the search at the mappings found.
+bool SceneAt(const CameraSource& source, const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& maps,
+             const SyncOptions& options, SyncLoader* loader, SyncScene* scene, std::string* error) {
+  const std::vector<TimeInterval> windows = SyncWindows(source.Extent(options.reference), options);
+  int static_markers = 0;
+  if (!BuildSearchScene(source, dlts, options, windows, loader, scene, &static_markers, error)) return false;
+  if (scene->points.empty()) {
+    *error = "no moving marker to refine the calibration with";
+    return false;
+  }
+  return AttachAtMappings(source, maps, windows, options, loader, scene, error);
+}
+
+}  // namespace
+
+CalibrationRefinement RefineCalibration(const CameraSource& source, const std::vector<Dlt>& dlts,
+                                        const std::vector<std::vector<ControlPointObservation>>& control,
+                                        const SyncResult& found, const SyncOptions& options) {
+  DLTSYNC_CHECK(found.ok && found.determined) << "the refinement starts from a determined answer";
+  DLTSYNC_CHECK(control.size() == dlts.size()) << control.size() << " control sets for " << dlts.size() << " DLTs";
+  CalibrationRefinement out;
+  out.dlts = dlts;
+  CalibrationRefinementReport& report = out.report;
+  report.tried = true;
+  report.survey_sigma = options.survey_sigma;
+  report.dlt_error_before = report.dlt_error_after = ComputeDltError(dlts, control).rms_error;
+  std::vector<ClockMapping> maps(found.cameras.begin(), found.cameras.end());
+  SyncLoader loader(source, options);
+  SyncScene scene;
+  if (!SceneAt(source, dlts, maps, options, &loader, &scene, &report.reason)) return out;
+  PixelNoise noise;
+  // The control points' noise of the given calibration, over every camera.
+  double sum_sq = 0.0;
+  for (size_t c = 0; c < dlts.size(); ++c) sum_sq += std::pow(ControlPointNoisePx(dlts[c], control[c]), 2);
+  noise.control_px = noise.moving_px = std::max(kMinPixelSigma, std::sqrt(sum_sq / dlts.size()));
+  std::vector<Dlt> refined;
+  {
+    // First with the moving markers at the control points' noise, then at
+    // the noise their refined residuals show.
+    Adjustment first(scene, control, dlts, maps, options, {}, noise);
+    if (!first.Solve(&report.reason)) return out;
+    noise.moving_px = std::max(kMinPixelSigma, first.MovingSigma());
+    refined = first.Dlts();
+  }
+  Adjustment adjustment(scene, control, refined, maps, options, {}, noise);
+  if (!adjustment.Solve(&report.reason)) return out;
+  refined = adjustment.Dlts();
+  report.pixel_sigma_px = adjustment.MovingSigma();
+  report.control_sigma_px = noise.control_px;
+  report.control_points = adjustment.control_points();
+  report.image_observations = adjustment.image_observations();
+  report.dlt_error_after = ComputeDltError(refined, control).rms_error;
+  if (!HeldOutErrors(scene, control, dlts, refined, maps, options, noise, &report.held_out_before,
+                     &report.held_out_after)) {
+    report.reason = "too few control points to hold half of them out: the refinement cannot be checked";
+    return out;
+  }
+  if (report.held_out_after >= report.held_out_before) {
+    report.reason = "the refinement does not lower the held-out DLT error";
+    return out;
+  }
+  if (report.dlt_error_after > kMaxDltErrorGrowth * report.dlt_error_before) {
+    report.reason = "the refinement raises the DLT error over the control points";
+    return out;
+  }
+  report.used = true;
+  out.dlts = std::move(refined);
+  return out;
+}
+
+}  // namespace dltsync

@@ -1,0 +1,60 @@
+// Every camera's DLT refined jointly with the timing (bundle adjustment),
+// from the answer of the offset search.
+//
+// Unknowns: each camera's DLT (L1..L11 and its distortion terms, 11, 12 or
+// 16 parameters, dlt_types.h), every non-reference camera's offset (and
+// rate, with SyncOptions::free_rate), the 3D position of every moving
+// marker at every reference frame and of every control point. Residuals,
+// all in the ideal (undistorted) image, px, whitened by their noise:
+//   control point j in camera c:   (P_c(X_j) - U_c(u_cj, v_cj)) / sigma_control
+//   moving marker at reference time t in the reference camera:
+//                                  (P_ref(X) - U_ref(s_ref(t))) / sigma_moving
+//   ... and in camera c:           (P_c(X) - U_c(s_c((t - offset_c) / rate_c))) / sigma_moving
+//   control point j's survey:      (X_j - X_j,surveyed) / survey_sigma
+// with P_c the DLT's ideal projection, U_c its undistortion and s_c the
+// camera's quintic spline of the marker (the sub-frame interpolation the
+// offset search uses). Huber loss at 3 sigma on the image residuals.
+// The two kinds of image position have their own noise: the control
+// points', from the given calibration's residuals (calibration_interval.h),
+// and the moving markers', from their own residuals over their degrees of
+// freedom (two solves: the first at the control points' noise).
+//
+// Gauge: the surveyed control points fix the world frame, its scale and the
+// projective ambiguity that image points alone leave (at least 6 of them,
+// not coplanar, seen by every camera, as the linear calibration already
+// needs); the reference's mapping is held at (0, 1), which fixes the time
+// origin and scale; L12 of the 3x4 projection matrix is 1 (dlt_types.h),
+// which fixes each DLT's scale. The moving markers' and control points'
+// positions are eliminated by the Schur complement.
+//
+// The refinement is kept only when it converges, lowers the control
+// points' held-out DLT error (2 folds of them: each fold's points
+// reconstructed from DLTs refined and calibrated without them) and the DLT
+// error over all of them grows by no more than 10%; otherwise the reason is
+// recorded and the given DLTs stand.
+// Units: seconds, pixels, object units.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dltsync/core/camera_source.h"
+#include "dltsync/core/dlt_types.h"
+#include "dltsync/core/sync_types.h"
+#include "dltsync/dlt/calibrate.h"
+#include "dltsync/sync/offset_search.h"
+
+namespace dltsync {
+
+struct CalibrationRefinement {
+  CalibrationRefinementReport report;
+  std::vector<Dlt> dlts;  // refined, or the given ones when not used
+};
+
+// control[c]: camera c's control-point observations (dlt/calibrate.h),
+// found: FindOffsets' answer with `dlts` (ok and determined, DLTSYNC_CHECK).
+CalibrationRefinement RefineCalibration(const CameraSource& source, const std::vector<Dlt>& dlts,
+                                        const std::vector<std::vector<ControlPointObservation>>& control,
+                                        const SyncResult& found, const SyncOptions& options);
+
+}  // namespace dltsync

@@ -1,0 +1,145 @@
+// The calibration's part in the offset: its share of the 95% interval
+// (sync/calibration_interval.h) and the joint refinement of the DLTs with
+// the timing (sync/calibration_refinement.h), on analytic motion seen by
+// synthetic cameras calibrated from noisy control points, against the truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "dltsync/core/camera_source.h"
+#include "dltsync/dlt/calibrate.h"
+#include "dltsync/sync/calibration_interval.h"
+#include "dltsync/sync/calibration_refinement.h"
+#include "dltsync/sync/offset_search.h"
+#include "synthetic_motion.h"
+
+namespace dltsync {
+namespace {
+
+constexpr double kTrueOffsetS = 0.0123;
+
+// A frame of 24 control points around the bar (as the giant-circles
+// object), seen by every camera with frozen image errors of control_px.
+struct CalibratedPair {
+  std::vector<Dlt> truth, dlts;
+  std::vector<std::vector<ControlPointObservation>> control;
+  std::vector<CameraData> cams;
+};
+
+CalibratedPair MakePair(std::uint32_t seed, double control_px, double moving_px, double duration_s = 4.0) {
+  CalibratedPair p;
+  p.truth = testing::GymCameras(2);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, control_px);
+  p.control.resize(2);
+  for (size_t c = 0; c < 2; ++c) {
+    int index = 0;
+    for (double x : {-3.0, -1.0, 1.0, 3.0})
+      for (double y : {-1.0, 1.0})
+        for (double z : {0.4, 1.5, 2.6}) {
+          const Eigen::Vector3d point(x, y, z);
+          const Eigen::Vector2d uv = p.truth[c].Project(point) + Eigen::Vector2d(noise(rng), noise(rng));
+          p.control[c].push_back({"cp" + std::to_string(index++), point, uv});
+        }
+    const DltCalibration k = CalibrateDlt(p.control[c]);
+    EXPECT_TRUE(k.ok()) << k.message;
+    p.dlts.push_back(k.dlt);
+  }
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  p.cams = {testing::SampleCamera("cam1", p.truth[0], motion,
+                                  {.duration_s = duration_s, .noise_px = moving_px, .seed = seed * 7 + 1}),
+            testing::SampleCamera(
+                "cam2", p.truth[1], motion,
+                {.duration_s = duration_s, .offset_s = kTrueOffsetS, .noise_px = moving_px, .seed = seed * 7 + 2})};
+  return p;
+}
+
+TEST(ControlPointNoise, IsTheResidualsOverTheirDegreesOfFreedom) {
+  const CalibratedPair p = MakePair(3, 0.4, 0.05);
+  // 24 points, 48 coordinates, 11 coefficients: the estimate is within 25%.
+  for (size_t c = 0; c < 2; ++c) EXPECT_NEAR(ControlPointNoisePx(p.dlts[c], p.control[c]), 0.4, 0.1);
+  EXPECT_EQ(ControlPointNoisePx(p.dlts[0], {p.control[0].begin(), p.control[0].begin() + 5}), 0.0);
+}
+
+// Frozen control-point errors of 0.5 px against 0.05 px on the moving
+// markers: the calibration, not the noise, sets the error. The bootstrap's
+// interval alone then misses the truth in most trials; with the
+// calibration's share it covers it at about its nominal rate, and the
+// share matches the spread of the errors.
+TEST(CalibrationInterval, CoversTheTruthWhenTheCalibrationDominates) {
+  constexpr int kTrials = 12;
+  int covered_without = 0, covered_with = 0;
+  double sum_sq_error = 0.0, sum_sq_sigma = 0.0;
+  SyncOptions options;
+  options.bootstrap_replicates = 200;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const CalibratedPair p = MakePair(100 + trial, 0.5, 0.05);
+    const CamerasInMemory source(p.cams);
+    const SyncResult without = FindOffsets(source, p.dlts, options);
+    const SyncResult with = FindOffsets(source, p.dlts, options, &p.control);
+    ASSERT_TRUE(without.ok && with.ok) << without.message << with.message;
+    ASSERT_TRUE(with.interval_includes_calibration);
+    const CameraSync &a = without.cameras[1], &b = with.cameras[1];
+    EXPECT_EQ(a.offset_s, b.offset_s);  // the interval changes, not the offset
+    EXPECT_GT(b.calibration_sigma_s, 0.0);
+    EXPECT_LE(b.ci95_s[0], a.ci95_s[0]);
+    EXPECT_GE(b.ci95_s[1], a.ci95_s[1]);
+    covered_without += a.ci95_s[0] <= kTrueOffsetS && kTrueOffsetS <= a.ci95_s[1];
+    covered_with += b.ci95_s[0] <= kTrueOffsetS && kTrueOffsetS <= b.ci95_s[1];
+    sum_sq_error += std::pow(b.offset_s - kTrueOffsetS, 2);
+    sum_sq_sigma += std::pow(b.calibration_sigma_s, 2);
+  }
+  const double ratio = std::sqrt(sum_sq_error / sum_sq_sigma);
+  std::printf("covered %d of %d without the calibration's share, %d with; RMS error / RMS share %.2f\n",
+              covered_without, kTrials, covered_with, ratio);
+  EXPECT_GE(covered_with, kTrials - 2);
+  EXPECT_LT(covered_without, covered_with);
+  EXPECT_GT(ratio, 0.5);
+  EXPECT_LT(ratio, 2.0);
+}
+
+// The refinement's checks: with moving markers as clean as these (no bias
+// of their own), it lowers the held-out DLT error and is kept; the DLTs it
+// gives then project closer to the truth's than the linear calibration's.
+TEST(CalibrationRefinement, KeepsWhatLowersTheHeldOutErrorAndSaysWhy) {
+  const CalibratedPair p = MakePair(7, 0.5, 0.05);
+  const CamerasInMemory source(p.cams);
+  SyncOptions options;
+  const SyncResult found = FindOffsets(source, p.dlts, options, &p.control);
+  ASSERT_TRUE(found.ok && found.determined) << found.message;
+  const CalibrationRefinement r = RefineCalibration(source, p.dlts, p.control, found, options);
+  std::printf("held-out DLT error %.5f -> %.5f m; %s\n", r.report.held_out_before, r.report.held_out_after,
+              r.report.reason.c_str());
+  ASSERT_TRUE(r.report.tried);
+  ASSERT_TRUE(r.report.used) << r.report.reason;
+  EXPECT_LT(r.report.held_out_after, r.report.held_out_before);
+  EXPECT_GT(r.report.image_observations, 1000);
+  EXPECT_EQ(r.report.control_points, 24);
+  // The moving markers' noise: 0.05 px per coordinate, smoothed by the splines.
+  EXPECT_GT(r.report.pixel_sigma_px, 0.005);
+  EXPECT_LT(r.report.pixel_sigma_px, 0.06);
+  const auto projection_error = [&](const std::vector<Dlt>& dlts) {
+    double sum_sq = 0.0;
+    int n = 0;
+    for (size_t c = 0; c < 2; ++c)
+      for (int m = 0; m < testing::kNumLandmarks; ++m)
+        for (double t = 0.0; t < 4.0; t += 0.1) {
+          const Eigen::Vector3d x = testing::GiantCircleLandmark(m, t, false);
+          sum_sq += (dlts[c].Project(x) - p.truth[c].Project(x)).squaredNorm();
+          ++n;
+        }
+    return std::sqrt(sum_sq / n);
+  };
+  EXPECT_LT(projection_error(r.dlts), projection_error(p.dlts));
+  // A camera without control points: the refinement cannot be checked.
+  std::vector<std::vector<ControlPointObservation>> few = p.control;
+  few[1].resize(8);
+  const CalibrationRefinement unchecked = RefineCalibration(source, p.dlts, few, found, options);
+  EXPECT_FALSE(unchecked.report.used);
+  EXPECT_FALSE(unchecked.report.reason.empty());
+}
+
+}  // namespace
+}  // namespace dltsync
