@@ -1,8 +1,11 @@
 #include "pipeline/calibrate.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <set>
+
+#include "dltsync/dlt/camera_geometry.h"
 
 namespace dltsync {
 namespace {
@@ -72,6 +75,47 @@ int ObjectPointsSeen(const CalibrationObject& object, const CameraData& camera) 
   return seen;
 }
 
+namespace {
+
+std::string FormatPx(double px) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f px", px);
+  return text;
+}
+
+// A calibration that cannot be right fails, naming the camera; one that
+// leaves far more error than detections have is warned about.
+bool CheckCalibrations(const CameraSource& cameras, CalibrationResult* result, std::string* error) {
+  std::vector<std::string> names;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  int points = 0;
+  for (size_t c = 0; c < result->dlts.size(); ++c) {
+    names.push_back(cameras.Extent(c).name);
+    const DltCalibration& k = result->per_camera[c];
+    const std::string rms = FormatPx(k.rms_reprojection_px);
+    const std::string over = " over its " + std::to_string(result->observations[c].size()) + " control points";
+    if (k.rms_reprojection_px > kMaxCalibrationRmsPx) {
+      *error = names[c] + ": its DLT leaves " + rms + " RMS of reprojection error" + over +
+               ", where detections are good to a pixel: the points it sees do not fit one camera (a video of "
+               "another scene, or an object file whose names are on other points?)";
+      return false;
+    }
+    if (k.rms_reprojection_px > kWarnCalibrationRmsPx) {
+      const int recommended = result->recommended[c];
+      result->warnings.push_back(
+          names[c] + ": the " + std::to_string(k.dlt.parameter_count()) + "-parameter DLT leaves " + rms +
+          " RMS of reprojection error" + over + ", far more than detections have" +
+          (recommended != 0 && recommended != k.dlt.parameter_count()
+               ? "; the held-out errors recommend " + std::to_string(recommended) + " parameters (--model auto)"
+               : "; check the object's coordinates and the points' names"));
+    }
+    for (const ControlPointObservation& o : result->observations[c]) centroid += o.point_in_world, ++points;
+  }
+  return CheckTriangulation(result->dlts, names, Eigen::Vector3d(centroid / std::max(points, 1)), error);
+}
+
+}  // namespace
+
 bool CalibrateCameras(const CalibrationObject& object, const CameraSource& cameras,
                       const CameraCalibrationOptions& options, CalibrationResult* result, std::string* error) {
   *result = CalibrationResult{};
@@ -112,6 +156,7 @@ bool CalibrateCameras(const CalibrationObject& object, const CameraSource& camer
     result->recommended.push_back(recommended);
     result->observations.push_back(std::move(points));
   }
+  if (!CheckCalibrations(cameras, result, error)) return false;
   if (result->dlts.size() >= 2) result->dlt_error = ComputeDltError(result->dlts, result->observations);
   return true;
 }

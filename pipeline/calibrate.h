@@ -24,11 +24,19 @@ struct CameraCalibrationOptions {
   // Frames to take the control points from, both included (default: all).
   int first_frame = 0;
   int last_frame = std::numeric_limits<int>::max();
-  // DLT coefficients: 11, 12 or 16; 0 picks per camera.
-  int parameters = 11;
+  // DLT coefficients: 11, 12 or 16; 0 (the default) picks per camera by
+  // held-out error (RecommendDltModel).
+  int parameters = 0;
 
   bool IsValid(std::string* error) const;
 };
+
+// A camera whose DLT leaves more reprojection error than kMaxCalibrationRmsPx
+// is not calibrated (its points do not fit one camera); above
+// kWarnCalibrationRmsPx it is, with a warning. Tag detections are good to a
+// few tenths of a pixel and hand digitising to about one.
+constexpr double kMaxCalibrationRmsPx = 20.0;
+constexpr double kWarnCalibrationRmsPx = 1.5;
 
 struct CalibrationResult {
   std::vector<Dlt> dlts;                                // per camera
@@ -36,11 +44,14 @@ struct CalibrationResult {
   std::vector<std::vector<DltModelAssessment>> models;  // per camera: 11, 12, 16
   std::vector<int> recommended;                         // per camera, parameters (0: none)
   std::vector<std::vector<ControlPointObservation>> observations;
-  DltErrorReport dlt_error;  // control points reconstructed from every camera
+  DltErrorReport dlt_error;           // control points reconstructed from every camera
+  std::vector<std::string> warnings;  // each names its camera
 };
 
 // False with a message naming the camera when it sees none of the object's
-// points, too few, or a degenerate set of them.
+// points, too few, or a degenerate set of them, when its DLT cannot be right
+// (kMaxCalibrationRmsPx), or naming the pair when two cameras cannot
+// triangulate (dlt/camera_geometry.h).
 bool CalibrateCameras(const CalibrationObject& object, const CameraSource& cameras,
                       const CameraCalibrationOptions& options, CalibrationResult* result, std::string* error);
 

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
+#include "dltsync/dlt/camera_geometry.h"
 #include "dltsync/sync/calibration_refinement.h"
 #include "dltsync/sync/drift.h"
 
@@ -18,6 +20,18 @@ std::string RefinementNotTried(const std::vector<std::vector<ControlPointObserva
     return "no control points: the DLTs are used as given";
   if (!found.determined) return "the offsets are not determined";
   return "";
+}
+
+// Where the scene is: the control points' centroid, or where the cameras
+// look together.
+std::optional<Eigen::Vector3d> ScenePoint(const std::vector<Dlt>& dlts,
+                                          const std::vector<std::vector<ControlPointObservation>>& control) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const auto& camera : control)
+    for (const ControlPointObservation& o : camera) sum += o.point_in_world, ++n;
+  if (n > 0) return Eigen::Vector3d(sum / n);
+  return WhereTheCamerasLook(dlts);
 }
 
 // The second answer's offsets are the first's minima (within half a frame).
@@ -38,6 +52,9 @@ bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
     *error = std::to_string(dlts.size()) + " DLTs for " + std::to_string(cameras.size()) + " cameras";
     return false;
   }
+  std::vector<std::string> names;
+  for (size_t c = 0; c < cameras.size(); ++c) names.push_back(cameras.Extent(c).name);
+  if (!CheckTriangulation(dlts, names, ScenePoint(dlts, control), error)) return false;
   *dlts_used = dlts;
   const auto* points = control.empty() ? nullptr : &control;
   *result = FindOffsets(cameras, dlts, options, points);

@@ -21,6 +21,8 @@
 
 namespace dltsync {
 
+// Fails first, naming the pair, when two cameras cannot triangulate
+// (dlt/camera_geometry.h) at the control points, or where the cameras look.
 // control[c]: camera c's control-point observations (none: no refinement).
 // *dlts_used: the DLTs the result comes from. False with the search's
 // message when it could not run.

@@ -65,6 +65,7 @@ int RunCalibrate(const CalibrateArgs& args) {
   PrintWarnings(warnings);
   CalibrationResult calibration;
   if (!CalibrateCameras(object, cameras, args.calibration, &calibration, &error)) return Fail(cmd, error, kExitFailed);
+  PrintWarnings(calibration.warnings);
   PrintCalibration(calibration, cameras, object.units);
   const std::vector<double>& h = args.dltdv_heights;
   if (!h.empty())

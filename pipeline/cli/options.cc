@@ -76,7 +76,7 @@ void AddDltModelOption(CLI::App* app, int* parameters) {
          "the one that predicts held-out control points best)")
       ->check(CLI::IsMember({"11", "12", "16", "auto"}))
       ->type_name("11|12|16|auto")
-      ->default_str("11");
+      ->default_str("auto");
 }
 
 void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage) {

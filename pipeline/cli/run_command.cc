@@ -121,6 +121,7 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state)
     for (const std::string& w : state->digitised[i].warnings)
       std::cerr << "warning: " << run.videos[i] << ": " << w << "\n";
   PrintWarnings(RepeatedMarkerWarnings(state->cameras, run.videos));
+  PrintWarnings(state->calibration.warnings);
   return ok ? kExitOk : Fail(cmd, error, kExitFailed);
 }
 

@@ -51,15 +51,28 @@ const std::string kTwoCameraDlt = [] {
   }
   return out.str();
 }();
+// The caliscope session's first camera, as both.
+const std::string kSameCameraTwiceDlt = [] {
+  std::stringstream in(Read(kCaliscope + "dlt.csv")), out;
+  for (std::string line; std::getline(in, line);) {
+    const std::string first = line.substr(0, line.find(','));
+    out << first << "," << first << "\n";
+  }
+  return out.str();
+}();
 const std::string kSync2 = "sync --dlt {D}/dlt2.csv --out {D}/out.json --uv {C}cam1_uv.csv --uv ";
 const std::string kCalibrate = "calibrate --uv {C}cam1_uv.csv --out {D}/out.csv --object ";
 const std::string kRun = "run {S}genlocked/cam1.mp4 {S}genlocked/cam2.mp4 --object {S}genlocked/object.json";
-std::string Points(int n, bool coplanar) {
+// n points on a 0.1 m grid; with shuffle > 1 (coprime to n), point i is
+// given the place of point (i * shuffle) % n: names on other points.
+std::string Points(int n, bool coplanar, int shuffle = 1) {
   std::string json = R"({"units": "m", "points": [)";
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
+    const int j = (i * shuffle) % n;
     json += (i ? "," : "") + std::string(R"({"name": "charuco)") + std::to_string(i) + R"(", "xyz": [)" +
-            std::to_string(0.1 * (i % 3)) + "," + std::to_string(0.1 * (i / 3)) + "," +
-            (coplanar ? "0" : std::to_string(0.07 * ((i * 7) % 5))) + "]}";
+            std::to_string(0.1 * (j % 3)) + "," + std::to_string(0.1 * (j / 3)) + "," +
+            (coplanar ? "0" : std::to_string(0.07 * ((j * 7) % 5))) + "]}";
+  }
   return json + "]}";
 }
 
@@ -141,6 +154,26 @@ const std::vector<BadInput> kBadInputs = {
      1,
      "at least 6"},
     {"coplanar object", {{"object.json", Points(12, true)}}, kCalibrate + "{D}/object.json", 1, "plane"},
+    {"object whose points' names are on other points (a calibration no camera fits)",
+     {{"object.json", Points(12, false, 7)}},
+     kCalibrate + "{D}/object.json",
+     1,
+     "do not fit one camera"},
+    {"object that is not the one filmed (calibrated, with a warning)",
+     {{"object.json", Points(12, false)}},
+     kCalibrate + "{D}/object.json",
+     0,
+     "far more than detections have"},
+    {"the same DLT given for both cameras",
+     {{"same.csv", kSameCameraTwiceDlt}},
+     "sync --dlt {D}/same.csv --out {D}/out.json --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv",
+     1,
+     "cam1 and cam2 see the scene from the same place"},
+    {"the same video given twice (run)",
+     {},
+     "run {S}genlocked/cam1.mp4 {S}genlocked/cam1.mp4 --object {S}genlocked/object.json --out {D}/run",
+     1,
+     "cam1 and cam2 see the scene from the same place"},
     {"object whose point names the digitised file lacks",
      {{"object.json", R"({"units": "m", "points": [{"name": "pole1", "xyz": [0, 0, 0]}]})"}},
      kCalibrate + "{D}/object.json",

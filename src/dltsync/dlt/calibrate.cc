@@ -319,7 +319,9 @@ int RecommendDltModel(const std::vector<DltModelAssessment>& models) {
   const DltModelAssessment* best = nullptr;
   for (const DltModelAssessment& m : models) {
     if (!m.calibration.ok() || m.held_out_points == 0) continue;
-    if (best == nullptr || m.rms_held_out_px < 0.9 * best->rms_held_out_px) best = &m;
+    if (best == nullptr || (m.rms_held_out_px < 0.9 * best->rms_held_out_px &&
+                            m.rms_held_out_px < best->rms_held_out_px - kMinHeldOutGainPx))
+      best = &m;
   }
   return best ? best->parameters : 0;
 }

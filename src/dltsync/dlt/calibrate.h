@@ -80,7 +80,11 @@ struct DltModelAssessment {
 std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointObservation>& points,
                                                 const CalibrateOptions& options = {});
 // The recommended model's parameter count: the fewest parameters unless more
-// lower the held-out error by over 10% (0 when no model calibrated).
+// lower the held-out error by over 10% and by over kMinHeldOutGainPx (a
+// gain below any detection's noise is a fit to nothing: noiseless points
+// leave every model's held-out error at rounding level). 0 when no model
+// calibrated.
+constexpr double kMinHeldOutGainPx = 0.01;
 int RecommendDltModel(const std::vector<DltModelAssessment>& models);
 
 }  // namespace dltsync
