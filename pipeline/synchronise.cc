@@ -42,11 +42,10 @@ bool SameMinima(const SyncResult& first, const SyncResult& second) {
   return true;
 }
 
-}  // namespace
-
-bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
-                 const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,
-                 SyncResult* result, std::vector<Dlt>* dlts_used, std::string* error) {
+// The search over the whole recording, with the refinement when asked for.
+bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
+                      const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,
+                      SyncResult* result, std::vector<Dlt>* dlts_used, std::string* error) {
   if (!options.IsValid(error)) return false;
   if (dlts.size() != cameras.size() || (!control.empty() && control.size() != cameras.size())) {
     *error = std::to_string(dlts.size()) + " DLTs for " + std::to_string(cameras.size()) + " cameras";
@@ -80,8 +79,31 @@ bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
   return true;
 }
 
-GenlockCheck CheckGenlock(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,
-                          const SyncOptions& options) {
+// Does one constant offset fit? The offset in 3 windows along the recording.
+void LookForDrift(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options,
+                  SyncResult* result) {
+  const CameraData& ref = cameras.Extent(result->reference);
+  if (ref.last_time_s - ref.first_time_s < 3 * kMinDriftWindowS) {
+    result->drift = "recording too short to look for drift in windows";
+    return;
+  }
+  const DriftReport d = OffsetsInWindows(cameras, dlts, *result, options, 3);
+  result->drift = d.summary;
+  result->offset_moves = d.moves;
+  if (d.moves && !options.free_rate) result->drift += "; if a clock runs at another rate, try --rate free";
+}
+
+}  // namespace
+
+bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
+                 const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,
+                 SyncResult* result, std::vector<Dlt>* dlts_used, std::string* error) {
+  if (!SynchroniseWhole(cameras, dlts, control, options, result, dlts_used, error)) return false;
+  LookForDrift(cameras, *dlts_used, options, result);
+  return true;
+}
+
+GenlockCheck CheckGenlock(const SyncResult& whole) {
   GenlockCheck check;
   for (size_t c = 0; c < whole.cameras.size(); ++c) {
     const CameraSync& cam = whole.cameras[c];
@@ -91,15 +113,8 @@ GenlockCheck CheckGenlock(const CameraSource& cameras, const std::vector<Dlt>& d
   }
   check.verdict = whole.genlock;
   check.reason = whole.reason;
-  // Drift and dropped fields: the offset in windows along the recording.
-  const CameraData& ref = cameras.Extent(whole.reference);
-  if (ref.last_time_s - ref.first_time_s < 3 * kMinDriftWindowS) {
-    check.drift = "recording too short to look for drift in windows";
-    return check;
-  }
-  const DriftReport d = OffsetsInWindows(cameras, dlts, whole, options, 3);
-  check.drift = d.summary;
-  if (d.moves && check.verdict == GenlockVerdict::kGenlocked) {
+  check.drift = whole.drift;
+  if (whole.offset_moves && check.verdict == GenlockVerdict::kGenlocked) {
     check.verdict = GenlockVerdict::kNotGenlocked;
     check.reason = "the offset moves along the recording";
   }

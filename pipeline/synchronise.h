@@ -23,6 +23,15 @@ namespace dltsync {
 
 // Fails first, naming the pair, when two cameras cannot triangulate
 // (dlt/camera_geometry.h) at the control points, or where the cameras look.
+// A reference recording at least 3 * kMinDriftWindowS long is then looked
+// at in 3 windows (sync/drift.h): when an offset moves between them beyond
+// their intervals and the tolerance, a constant offset may not fit (a
+// drifting clock with the rate fixed, or dropped fields): SyncResult::drift
+// and offset_moves say so, and the commands warn. It does not overrule the
+// answer: the windows' intervals leave the calibration out (the same DLTs
+// for all), and where the calibration's error changes with where the
+// markers are, windows of a few frames can disagree by that much (the
+// caliscope webcams: 78 ms at 6 frames/s).
 // control[c]: camera c's control-point observations (none: no refinement).
 // *dlts_used: the DLTs the result comes from. False with the search's
 // message when it could not run.
@@ -30,8 +39,9 @@ bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
                  const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,
                  SyncResult* result, std::vector<Dlt>* dlts_used, std::string* error);
 
-// check-genlock's answer: the whole recording's verdict, overruled to
-// not-genlocked when the offset moves between windows along it.
+// check-genlock's answer, from Synchronise's result: its verdict, overruled
+// to not-genlocked when the offset moves along the recording (genlocked
+// cameras cannot drift), and what the windows showed.
 struct GenlockCheck {
   GenlockVerdict verdict = GenlockVerdict::kUndetermined;
   std::string reason;  // in a sentence a user understands
@@ -39,10 +49,7 @@ struct GenlockCheck {
   int worst = -1;      // the non-reference camera with the largest |offset|
 };
 
-// The recording is looked at in 3 windows of the reference when it is at
-// least 3 * kMinDriftWindowS long, else not at all (said in drift).
 constexpr double kMinDriftWindowS = 0.8;
-GenlockCheck CheckGenlock(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,
-                          const SyncOptions& options);
+GenlockCheck CheckGenlock(const SyncResult& whole);
 
 }  // namespace dltsync

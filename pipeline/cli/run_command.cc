@@ -181,6 +181,7 @@ int RunRun(const RunArgs& args) {
   outputs.provenance.inputs.push_back(run.object_path);
   if (!WriteRunOutputs(state, points.points(), outputs, &error)) return Fail(cmd, error, kExitFailed);
   PrintSummary(state);
+  if (state.sync.offset_moves) PrintWarnings({"a constant offset may not fit: " + state.sync.drift});
   std::printf("%zu 3D points; results in %s\n", points.points().size(), args.out_dir.c_str());
   return kExitOk;
 }
@@ -193,7 +194,7 @@ int RunCheckGenlock(const RunArgs& args) {
   const int status = Prepare(args, &run, &state, &error);
   if (status != kExitOk) return Fail(cmd, error, status);
   if (Synchronised(cmd, run, &state) != kExitOk) return kExitFailed;
-  const GenlockCheck check = CheckGenlock(state.cameras, state.dlts, state.sync, run.sync);
+  const GenlockCheck check = CheckGenlock(state.sync);
   const CameraSync& worst = state.sync.cameras[check.worst];
   std::printf("%s: %s offset %+.3f ms, 95%% interval [%+.3f, %+.3f] ms; %s\n", ToString(check.verdict),
               worst.name.c_str(), worst.offset_s * 1e3, worst.ci95_s[0] * 1e3, worst.ci95_s[1] * 1e3,

@@ -89,6 +89,7 @@ int RunSync(const SyncArgs& args) {
       (!args.dlt_out_path.empty() && !WriteFileAtomically(args.dlt_out_path, FormatDltCsv(used), &error)))
     return Fail(cmd, error, kExitFailed);
   PrintSummary(result);
+  if (result.offset_moves) PrintWarnings({"a constant offset may not fit: " + result.drift});
   return kExitOk;
 }
 

@@ -133,16 +133,16 @@ TEST(CheckGenlock, GenlockedCamerasPassAndTheDriftIsLookedAt) {
   std::string error;
   std::vector<Dlt> used_dlts;
   ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &whole, &used_dlts, &error)) << error;
-  const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, whole, {});
+  const GenlockCheck check = CheckGenlock(whole);
   EXPECT_EQ(check.verdict, GenlockVerdict::kGenlocked) << check.reason;
   EXPECT_EQ(check.worst, 1);
   EXPECT_EQ(check.drift.find("too short"), std::string::npos) << check.drift;
 }
 
-TEST(CheckGenlock, ADriftingClockOverrulesAGenlockedWhole) {
-  // A 1000 ppm fast clock: over 10 s the offset moves by 10 ms, yet the
-  // whole recording, with the rate held at 1, could look genlocked. The
-  // verdict may only get stricter from the windows, never laxer.
+TEST(CheckGenlock, ADriftingClockIsNotAConstantOffset) {
+  // A 1000 ppm fast clock: over 10 s the offset moves by 10 ms. With the
+  // rate held at 1 no constant offset fits: the windows say so, and a
+  // whole recording that looked genlocked is not; a free rate fits it.
   const auto dlts = testing::GymCameras(2);
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
   const std::vector<CameraData> cams = {
@@ -152,11 +152,18 @@ TEST(CheckGenlock, ADriftingClockOverrulesAGenlockedWhole) {
   std::string error;
   std::vector<Dlt> used_dlts;
   ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &whole, &used_dlts, &error)) << error;
+  EXPECT_TRUE(whole.offset_moves) << whole.drift;
+  EXPECT_NE(whole.drift.find("--rate free"), std::string::npos) << whole.drift;
   SyncResult genlocked_whole = whole;
   genlocked_whole.genlock = GenlockVerdict::kGenlocked;
-  const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, genlocked_whole, {});
+  const GenlockCheck check = CheckGenlock(genlocked_whole);
   EXPECT_EQ(check.verdict, GenlockVerdict::kNotGenlocked) << check.drift;
   EXPECT_EQ(check.reason, "the offset moves along the recording");
+  SyncOptions free_rate;
+  free_rate.free_rate = true;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, free_rate, &whole, &used_dlts, &error)) << error;
+  EXPECT_FALSE(whole.offset_moves) << whole.drift;
+  EXPECT_NEAR(whole.cameras[1].rate, 1.001, 2e-5);
 }
 
 TEST(CheckGenlock, AShortRecordingIsNotCutIntoWindows) {
@@ -166,7 +173,7 @@ TEST(CheckGenlock, AShortRecordingIsNotCutIntoWindows) {
   std::string error;
   std::vector<Dlt> used_dlts;
   ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &whole, &used_dlts, &error)) << error;
-  const GenlockCheck check = CheckGenlock(CamerasInMemory(cams), dlts, whole, {});
+  const GenlockCheck check = CheckGenlock(whole);
   EXPECT_EQ(check.drift, "recording too short to look for drift in windows");
   EXPECT_EQ(check.verdict, whole.genlock);
 }

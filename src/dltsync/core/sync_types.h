@@ -77,7 +77,13 @@ struct SyncResult {
   std::string reason;  // the verdict in a sentence a user understands
   double tolerance_s = 0.0005;
   bool ambiguous = false;
-  bool determined = false;                     // every offset pinned down (not ambiguous, not flat)
+  bool determined = false;  // every offset pinned down (not ambiguous, not flat)
+  // Whether one constant offset fits the whole recording: the offset in
+  // windows along it (pipeline/synchronise.h). drift: what they showed, one
+  // sentence; offset_moves: some camera's offset moved beyond the windows'
+  // intervals and the tolerance.
+  std::string drift;
+  bool offset_moves = false;
   bool interval_includes_calibration = false;  // control points were given (calibration_sigma_s)
   CalibrationRefinementReport calibration;
 };

@@ -126,6 +126,8 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
   if (second)
     for (const auto& [t, rr] : StoredCurve(*second)) curve.push_back({Number(t), Number(rr)});
   j["curve"] = curve;
+  j["drift"] = r.drift;
+  j["offset_moves"] = r.offset_moves;
   j["calibration_refinement"] = CalibrationRefinementJson(r);
   j["interval_includes"] = r.interval_includes_calibration ? nlohmann::json{"digitising noise", "calibration"}
                                                            : nlohmann::json{"digitising noise"};
