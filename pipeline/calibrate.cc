@@ -1,7 +1,6 @@
 #include "pipeline/calibrate.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -84,42 +83,6 @@ std::string FormatPx(double px) {
   return text;
 }
 
-// Control points that disagree with the others (a tag half hidden behind
-// the bar, a mislabelled point): while the worst leave-one-out error exceeds
-// kOutlierFactor times their median and kMinOutlierPx, that point is left
-// out, up to a fifth of the points and never below the model's minimum and
-// 4 more; not when their median is itself beyond kWarnCalibrationRmsPx (the
-// points do not fit as a whole). Each one left out is said in a warning.
-// True when any was.
-bool LeaveOutOutliers(const std::string& camera, int parameters, std::vector<ControlPointObservation>* points,
-                      std::vector<std::string>* warnings) {
-  const size_t keep_at_least = std::max<size_t>(MinimumPoints(parameters) + 4, points->size() - points->size() / 5);
-  bool any = false;
-  CalibrateOptions options;
-  options.parameters = parameters;
-  while (points->size() > keep_at_least) {
-    const std::vector<double> errors = LeaveOneOutErrorsPx(*points, options);
-    std::vector<double> finite;
-    for (double e : errors)
-      if (std::isfinite(e)) finite.push_back(e);
-    if (finite.size() != errors.size()) break;
-    const double median = Median(finite);
-    // Points that do not fit as a whole are not rescued by leaving one out.
-    if (median > kWarnCalibrationRmsPx) break;
-    const size_t worst = std::max_element(errors.begin(), errors.end()) - errors.begin();
-    if (errors[worst] <= std::max(kOutlierFactor * median, kMinOutlierPx)) break;
-    char text[256];
-    std::snprintf(text, sizeof text,
-                  "%s: control point %s left out of the calibration: %.2f px from where the other %zu put it "
-                  "(their median %.2f px)",
-                  camera.c_str(), (*points)[worst].name.c_str(), errors[worst], points->size() - 1, median);
-    warnings->push_back(text);
-    points->erase(points->begin() + static_cast<long>(worst));
-    any = true;
-  }
-  return any;
-}
-
 // A calibration that cannot be right fails, naming the camera; one that
 // leaves far more error than detections have is warned about.
 bool CheckCalibrations(const CameraSource& cameras, CalibrationResult* result, std::string* error) {
@@ -131,10 +94,7 @@ bool CheckCalibrations(const CameraSource& cameras, CalibrationResult* result, s
     const DltCalibration& k = result->per_camera[c];
     const std::string rms = FormatPx(k.rms_reprojection_px);
     const std::string over = " over its " + std::to_string(result->observations[c].size()) + " control points";
-    bool some_model_fits = false;
-    for (const DltModelAssessment& m : result->models[c])
-      some_model_fits |= m.calibration.ok() && m.calibration.rms_reprojection_px <= kMaxCalibrationRmsPx;
-    if (!some_model_fits) {
+    if (k.rms_reprojection_px > kMaxCalibrationRmsPx) {
       *error = names[c] + ": its DLT leaves " + rms + " RMS of reprojection error" + over +
                ", where detections are good to a pixel: the points it sees do not fit one camera (a video of "
                "another scene, or an object file whose names are on other points?)";
@@ -181,13 +141,8 @@ bool CalibrateCameras(const CalibrationObject& object, const CameraSource& camer
       return false;
     }
     std::vector<DltModelAssessment> models = AssessDltModels(points);
-    int recommended = RecommendDltModel(models);
-    int used = options.parameters != 0 ? options.parameters : (recommended != 0 ? recommended : 11);
-    if (LeaveOutOutliers(name, used, &points, &result->warnings)) {
-      models = AssessDltModels(points);
-      recommended = RecommendDltModel(models);
-      if (options.parameters == 0 && recommended != 0) used = recommended;
-    }
+    const int recommended = RecommendDltModel(models);
+    const int used = options.parameters != 0 ? options.parameters : (recommended != 0 ? recommended : 11);
     const DltModelAssessment* model = ModelWith(models, used);
     if (model == nullptr || !model->calibration.ok()) {
       *error = name + ": " + (model ? model->calibration.message : "no " + std::to_string(used) + "-parameter DLT") +

@@ -32,18 +32,10 @@ struct CameraCalibrationOptions {
 };
 
 // A camera whose DLT leaves more reprojection error than kMaxCalibrationRmsPx
-// under every model is not calibrated (its points do not fit one camera);
-// above kWarnCalibrationRmsPx it is, with a warning (that names the model
-// the held-out errors recommend, when it is another). Tag detections are good to a
+// is not calibrated (its points do not fit one camera); above
+// kWarnCalibrationRmsPx it is, with a warning. Tag detections are good to a
 // few tenths of a pixel and hand digitising to about one.
 constexpr double kMaxCalibrationRmsPx = 20.0;
-// A control point whose leave-one-out error is over kOutlierFactor times
-// the camera's median and over kMinOutlierPx is left out (calibrate.cc).
-// Points at the edge of the object have larger leave-one-out errors (their
-// leverage): with noise alone the worst of 27 reaches about 3.3 times the
-// median, so the floor is what keeps them at the noise of tags.
-constexpr double kOutlierFactor = 3.0;
-constexpr double kMinOutlierPx = 0.25;
 constexpr double kWarnCalibrationRmsPx = 1.5;
 
 struct CalibrationResult {
@@ -56,8 +48,6 @@ struct CalibrationResult {
   std::vector<std::string> warnings;  // each names its camera
 };
 
-// A control point that disagrees with the camera's others (kOutlierFactor)
-// is left out of that camera's calibration, with a warning.
 // False with a message naming the camera when it sees none of the object's
 // points, too few, or a degenerate set of them, when its DLT cannot be right
 // (kMaxCalibrationRmsPx), or naming the pair when two cameras cannot

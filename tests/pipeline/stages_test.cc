@@ -69,27 +69,6 @@ TEST(CalibrateCameras, RecoversEachCamerasProjection) {
   EXPECT_LT(result.dlt_error.rms_error, 1e-6);
 }
 
-// A tag half hidden behind the bar: its median lies 1 px off in one camera.
-// That camera's calibration leaves it out and says so; the other keeps it.
-TEST(CalibrateCameras, AControlPointThatDisagreesIsLeftOut) {
-  const auto dlts = testing::GymCameras(2);
-  const CalibrationObject object = Cube();
-  std::vector<CameraData> cams = {SeeStill("cam1", dlts[0], object, 0.05, 1),
-                                  SeeStill("cam2", dlts[1], object, 0.05, 2)};
-  for (Track& t : cams[1].tracks)
-    if (t.marker == "tag113")
-      for (TrackSample& s : t.samples) s.u_px += 1.0;
-  CalibrationResult result;
-  std::string error;
-  ASSERT_TRUE(CalibrateCameras(object, CamerasInMemory(cams), {}, &result, &error)) << error;
-  ASSERT_EQ(result.warnings.size(), 1u);
-  EXPECT_NE(result.warnings[0].find("cam2: control point tag113 left out"), std::string::npos) << result.warnings[0];
-  EXPECT_EQ(result.observations[0].size(), object.points.size());
-  EXPECT_EQ(result.observations[1].size(), object.points.size() - 1);
-  for (const auto& p : object.points)
-    EXPECT_LT((result.dlts[1].Project(p.xyz) - dlts[1].Project(p.xyz)).norm(), 0.1) << p.name;
-}
-
 TEST(CalibrateCameras, OptionsAndNamesAreChecked) {
   CameraCalibrationOptions o;
   std::string error;

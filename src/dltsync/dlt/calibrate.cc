@@ -5,7 +5,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 namespace dltsync {
@@ -119,7 +118,7 @@ bool NormalisePoints(const std::vector<ControlPointObservation>& points, const C
                       "unknown DLT model " + std::to_string(parameters) + "; the models are 11, 12 and 16");
     return false;
   }
-  const int min_points = MinimumPoints(parameters);
+  const int min_points = parameters / 2 + 1;  // more equations than unknowns
   if (n < min_points) {
     *failure = Failed(DltCalibration::Status::kTooFewPoints,
                       "the " + std::to_string(parameters) + "-parameter DLT needs at least " +
@@ -326,26 +325,5 @@ int RecommendDltModel(const std::vector<DltModelAssessment>& models) {
   }
   return best ? best->parameters : 0;
 }
-
-std::vector<double> LeaveOneOutErrorsPx(const std::vector<ControlPointObservation>& points,
-                                        const CalibrateOptions& options) {
-  std::vector<double> errors(points.size(), std::numeric_limits<double>::quiet_NaN());
-  CalibrateOptions o = options;
-  if (o.parameters > 11 && !o.start) {
-    const DltCalibration all = CalibrateDlt(points, o);
-    if (!all.ok()) return errors;
-    o.start = all.dlt;
-  }
-  std::vector<ControlPointObservation> others;
-  for (size_t i = 0; i < points.size(); ++i) {
-    others.assign(points.begin(), points.end());
-    others.erase(others.begin() + static_cast<long>(i));
-    const DltCalibration k = CalibrateDlt(others, o);
-    if (k.ok()) errors[i] = (k.dlt.Project(points[i].point_in_world) - points[i].uv_px).norm();
-  }
-  return errors;
-}
-
-int MinimumPoints(int parameters) { return parameters / 2 + 1; }  // more equations than unknowns
 
 }  // namespace dltsync

@@ -79,16 +79,6 @@ struct DltModelAssessment {
 };
 std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointObservation>& points,
                                                 const CalibrateOptions& options = {});
-// Each point's leave-one-out error: its reprojection error, px, under the
-// DLT of options' model calibrated from the other points (started, for the
-// distortion models, from the fit to all of them); NaN where that fails.
-std::vector<double> LeaveOneOutErrorsPx(const std::vector<ControlPointObservation>& points,
-                                        const CalibrateOptions& options = {});
-
-// The fewest points each model needs (more equations than unknowns): 6, 7
-// and 9 for 11, 12 and 16 parameters.
-int MinimumPoints(int parameters);
-
 // The recommended model's parameter count: the fewest parameters unless more
 // lower the held-out error by over 10% and by over kMinHeldOutGainPx (a
 // gain below any detection's noise is a fit to nothing: noiseless points
