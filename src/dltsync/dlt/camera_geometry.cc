@@ -66,8 +66,8 @@ bool CheckTriangulation(const std::vector<Dlt>& dlts, const std::vector<std::str
       if (!coincide && angle >= kMinTriangulationAngleDeg) continue;
       char text[320];
       std::snprintf(text, sizeof text,
-                    "%s and %s see the scene from %s: their centres are %.3g apart, %.2g degrees at the scene "
-                    "(need %.0g); they cannot triangulate%s",
+                    "%s and %s see the scene from %s: their DLTs put them %.3g object units apart, %.2g degrees "
+                    "apart as seen from the scene (need %.0g); they cannot triangulate%s",
                     names[a].c_str(), names[b].c_str(), coincide ? "the same place" : "nearly the same place", baseline,
                     angle, kMinTriangulationAngleDeg,
                     coincide ? " (the same video given twice, or the same DLT for both?)" : "");

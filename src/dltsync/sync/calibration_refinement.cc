@@ -187,30 +187,18 @@ class Adjustment {
       }
   }
 
-  // Every reference point that another camera covers (with a frame of
-  // margin inside its run), started where the planes meet.
+  // Every reference point that another camera covers (CoverPoint).
   void AddMovingMarkers(const std::vector<ClockMapping>& maps) {
-    const int nc = scene_.num_cameras, ref = scene_.ref;
+    const int ref = scene_.ref;
     moving_x_.resize(scene_.points.size());
-    std::vector<PlanePair> planes;
+    CoveringRuns others;
     for (size_t id = 0; id < scene_.points.size(); ++id) {
       const RefPoint& p = scene_.points[id];
       double u_ref, v_ref;
-      if (!scene_.splines[ref][p.marker]->Evaluate(p.t_ref, &u_ref, &v_ref)) continue;
-      planes.assign(1, p.ref_planes);
-      std::vector<std::pair<int, const TrackSpline::Run*>> others;
-      for (int c = 0; c < nc; ++c) {
-        if (c == ref || scene_.splines[c][p.marker] == nullptr) continue;
-        const double t = maps[c].ToCamera(p.t_ref), margin = scene_.frame_period_s[c];
-        const TrackSpline::Run* run = scene_.RunCovering(c, p.marker, t - margin, t + margin);
-        PlanePair pp;
-        if (run == nullptr || !scene_.Planes(c, p.marker, t, &pp)) continue;
-        planes.push_back(pp);
-        others.emplace_back(c, run);
-      }
-      double sum_sq;
+      if (!scene_.splines[ref][p.marker]->Evaluate(p.t_ref, &u_ref, &v_ref) ||
+          !CoverPoint(scene_, p, maps, &others, &moving_x_[id]))
+        continue;
       double* x = moving_x_[id].data();
-      if (others.empty() || !SolvePlanes(planes, &moving_x_[id], &sum_sq)) continue;
       ++moving_points_;
       AddImageResidual(new ceres::AutoDiffCostFunction<FixedObservationCost, 2, 11, 5, 3>(
                            new FixedObservationCost{u_ref, v_ref, dlts_[ref].distortion_terms, &inv_sigma_moving_}),

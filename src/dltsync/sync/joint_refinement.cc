@@ -79,25 +79,11 @@ bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vect
   }
   ceres::Problem problem;
   std::vector<Eigen::Vector3d> points(scene.points.size());
-  std::vector<PlanePair> planes;
+  CoveringRuns others;
   int used = 0;
   for (size_t id = 0; id < scene.points.size(); ++id) {
     const RefPoint& p = scene.points[id];
-    planes.assign(1, p.ref_planes);
-    std::vector<std::pair<int, const TrackSpline::Run*>> others;
-    for (int c = 0; c < nc; ++c) {
-      if (c == scene.ref || scene.splines[c][p.marker] == nullptr) continue;
-      const double t = (*maps)[c].ToCamera(p.t_ref);
-      // Keep a margin so that the steps of the solver stay inside the run.
-      const double margin = scene.frame_period_s[c];
-      const TrackSpline::Run* run = scene.RunCovering(c, p.marker, t - margin, t + margin);
-      PlanePair pp;
-      if (run == nullptr || !scene.Planes(c, p.marker, t, &pp)) continue;
-      planes.push_back(pp);
-      others.emplace_back(c, run);
-    }
-    double sum_sq;
-    if (others.empty() || !SolvePlanes(planes, &points[id], &sum_sq)) continue;
+    if (!CoverPoint(scene, p, *maps, &others, &points[id])) continue;
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedPlanesCost, 2, 3>(new FixedPlanesCost{p.ref_planes}),
                              nullptr, points[id].data());
     for (const auto& [c, run] : others)

@@ -50,6 +50,23 @@ double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps
   return sum;
 }
 
+bool CoverPoint(const SyncScene& scene, const RefPoint& p, const std::vector<ClockMapping>& maps, CoveringRuns* others,
+                Eigen::Vector3d* start) {
+  std::vector<PlanePair> planes(1, p.ref_planes);
+  others->clear();
+  for (int c = 0; c < scene.num_cameras; ++c) {
+    if (c == scene.ref || scene.splines[c][p.marker] == nullptr) continue;
+    const double t = maps[c].ToCamera(p.t_ref), margin = scene.frame_period_s[c];
+    const TrackSpline::Run* run = scene.RunCovering(c, p.marker, t - margin, t + margin);
+    PlanePair pp;
+    if (run == nullptr || !scene.Planes(c, p.marker, t, &pp)) continue;
+    planes.push_back(pp);
+    others->emplace_back(c, run);
+  }
+  double sum_sq;
+  return !others->empty() && SolvePlanes(planes, start, &sum_sq);
+}
+
 void Attach(SyncScene* scene, int cam, std::shared_ptr<const FittedCamera> fit) {
   std::fill(scene->splines[cam].begin(), scene->splines[cam].end(), nullptr);
   for (size_t k = 0; k < fit->markers.size(); ++k) {

@@ -69,6 +69,15 @@ struct SyncScene {
   }
 };
 
+// The other cameras that cover reference point p at the mappings, each with
+// the run of its spline that holds a frame of margin either side (so that a
+// solver's steps stay inside it), and the point where all the planes meet:
+// what the joint stages start each point from. False when no other camera
+// covers p or the planes do not determine a point.
+using CoveringRuns = std::vector<std::pair<int, const TrackSpline::Run*>>;
+bool CoverPoint(const SyncScene& scene, const RefPoint& p, const std::vector<ClockMapping>& maps, CoveringRuns* others,
+                Eigen::Vector3d* start);
+
 // r^2 of one point from its planes (2 per camera); NaN when they do not
 // determine a point.
 double PointR2(std::span<const PlanePair> planes);
