@@ -39,10 +39,12 @@ struct DecodedFrames {
 long DetectDecoded(const DecodedFrames& frames, const TagTrackerOptions& options) {
   TagTracker tracker(options);
   long n = 0;
+  const auto count = [&n](const std::vector<TrackedFrame>& done) {
+    for (const TrackedFrame& t : done) n += static_cast<long>(t.detections.size());
+  };
   for (size_t k = 0; k < frames.pixels.size(); ++k)
-    n += static_cast<long>(
-        tracker.Process({frames.width, frames.height, frames.width, frames.pixels[k].data()}, frames.times_s[k])
-            .size());
+    count(tracker.Process({frames.width, frames.height, frames.width, frames.pixels[k].data()}, frames.times_s[k]));
+  count(tracker.Finish());
   return n;
 }
 
@@ -53,7 +55,11 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
   TagTracker tracker(options);
   DecodedFrame f;
   long n = 0;
-  while (reader.Next(&f)) n += static_cast<long>(tracker.Process(f.gray, f.time_s).size());
+  const auto count = [&n](const std::vector<TrackedFrame>& done) {
+    for (const TrackedFrame& t : done) n += static_cast<long>(t.detections.size());
+  };
+  while (reader.Next(&f)) count(tracker.Process(f.gray, f.time_s));
+  count(tracker.Finish());
   *full_passes = tracker.full_frame_passes();
   return n;
 }

@@ -16,11 +16,16 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+struct MedianPosition {
+  Eigen::Vector2d uv_px;
+  int frames = 0;  // in which it was seen
+};
+
 // Each control point's median image position in camera c over the frames
 // asked for. The object's tracks are loaded a few at a time, at most about
 // kMaxSamplesLoaded samples at once.
 bool MedianPositions(const CalibrationObject& object, const CameraSource& cameras, size_t c,
-                     const CameraCalibrationOptions& options, std::map<std::string, Eigen::Vector2d>* medians,
+                     const CameraCalibrationOptions& options, std::map<std::string, MedianPosition>* medians,
                      std::string* error) {
   constexpr size_t kMaxSamplesLoaded = 1 << 20;
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -35,7 +40,7 @@ bool MedianPositions(const CalibrationObject& object, const CameraSource& camera
       std::vector<double> u, v;
       for (const auto& s : t.samples)
         if (s.frame >= options.first_frame && s.frame <= options.last_frame) u.push_back(s.u_px), v.push_back(s.v_px);
-      if (!u.empty()) (*medians)[t.marker] = {Median(u), Median(v)};
+      if (!u.empty()) (*medians)[t.marker] = {{Median(u), Median(v)}, static_cast<int>(u.size())};
     }
     group.clear();
     return true;
@@ -52,6 +57,30 @@ const DltModelAssessment* ModelWith(const std::vector<DltModelAssessment>& model
   for (const DltModelAssessment& m : models)
     if (m.parameters == parameters) return &m;
   return nullptr;
+}
+
+// Leaves out of *medians the points seen in fewer than half as many frames
+// as the camera's best-seen point (calibrate.h says why), as
+// long as kMinControlPointsKept remain; says which in *warnings.
+void LeaveOutIntermittentPoints(const std::string& camera, std::map<std::string, MedianPosition>* medians,
+                                std::vector<std::string>* warnings) {
+  int best = 0;
+  for (const auto& [name, m] : *medians) best = std::max(best, m.frames);
+  std::vector<std::string> intermittent;
+  for (const auto& [name, m] : *medians)
+    if (2 * m.frames < best) intermittent.push_back(name + " (" + std::to_string(m.frames) + ")");
+  if (intermittent.empty()) return;
+  std::string list;
+  for (const std::string& i : intermittent) list += (list.empty() ? "" : ", ") + i;
+  const std::string seen =
+      " seen in fewer than half of the " + std::to_string(best) + " frames its best-seen control point is: " + list;
+  if (medians->size() - intermittent.size() < kMinControlPointsKept) {
+    warnings->push_back(camera + ": kept, as too few would remain, the control points" + seen);
+    return;
+  }
+  for (auto it = medians->begin(); it != medians->end();)
+    it = 2 * it->second.frames < best ? medians->erase(it) : std::next(it);
+  warnings->push_back(camera + ": left out, as hidden or cut where not seen, the control points" + seen);
 }
 
 }  // namespace
@@ -122,12 +151,13 @@ bool CalibrateCameras(const CalibrationObject& object, const CameraSource& camer
   if (!options.IsValid(error)) return false;
   for (size_t c = 0; c < cameras.size(); ++c) {
     const std::string& name = cameras.Extent(c).name;
-    std::map<std::string, Eigen::Vector2d> medians;
+    std::map<std::string, MedianPosition> medians;
     if (!MedianPositions(object, cameras, c, options, &medians, error)) return false;
+    LeaveOutIntermittentPoints(name, &medians, &result->warnings);
     std::vector<ControlPointObservation> points;
     for (const auto& p : object.points) {
       const auto m = medians.find(p.name);
-      if (m != medians.end()) points.push_back({p.name, p.xyz, m->second});
+      if (m != medians.end()) points.push_back({p.name, p.xyz, m->second.uv_px});
     }
     if (points.empty()) {
       const std::string which =

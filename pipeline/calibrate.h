@@ -2,7 +2,14 @@
 // points of a calibration object (interface.md, "calibrate").
 //
 // Each control point is taken at its median image position over the frames
-// [first_frame, last_frame] in which that camera saw it; the DLT of
+// [first_frame, last_frame] in which that camera saw it. A point seen in
+// fewer than half as many of those frames as the camera's best-seen point is
+// left out (with a warning, as long as kMinControlPointsKept remain): the
+// object stands still, so a point missing from most frames is hidden there,
+// and where it is found, partly hidden (its edge may be the occluder's: on
+// the giant-circles sample, cam2's tag17, behind a wrist's plate, is found
+// in 47 of 150 frames and 0.49 px off its true centre in every one). A
+// hand-digitised object, each point in one frame, loses none. The DLT of
 // `parameters` (11, 12 or 16 coefficients, dlt/calibrate.h; 0: per camera
 // the model that RecommendDltModel picks from the held-out errors) is fitted
 // to them. Every model is assessed on the way (reprojection and held-out
@@ -37,6 +44,8 @@ struct CameraCalibrationOptions {
 // few tenths of a pixel and hand digitising to about one.
 constexpr double kMaxCalibrationRmsPx = 20.0;
 constexpr double kWarnCalibrationRmsPx = 1.5;
+// Intermittent control points are left out only while this many remain.
+constexpr size_t kMinControlPointsKept = 12;
 
 struct CalibrationResult {
   std::vector<Dlt> dlts;                                // per camera

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <memory>
 
@@ -12,13 +13,22 @@
 namespace dltsync {
 namespace {
 
-// One frame's markers, of the one kind asked for, in full-frame rows. One
+// A frame whose rows are final, with what the overlay draws them on.
+struct DigitisedFrame {
+  DecodedFrame frame;  // frame.gray views image when the overlay is drawn, else nothing
+  GrayImage image;
+  std::vector<DetectedRow> rows;
+};
+
+// Each frame's markers, of the one kind asked for, in full-frame rows. One
 // detector per kind (libapriltag's decoding tables alone take 73 MB for
-// tag36h11).
+// tag36h11). The tag tracker gives its frames back late (it looks back from
+// each whole-frame search, tag_tracker.h): the frames wait here meanwhile.
 class FrameDigitiser {
  public:
-  // fields: the images are fields of interlaced video (half height).
-  FrameDigitiser(const DigitiseOptions& options, bool fields) {
+  // fields: the images are fields of interlaced video (half height);
+  // keep_images: the overlay needs each frame's image with its rows.
+  FrameDigitiser(const DigitiseOptions& options, bool fields, bool keep_images) : keep_images_(keep_images) {
     if (options.aruco)
       charuco_ = std::make_unique<CharucoDetector>(*options.aruco);
     else if (options.blobs)
@@ -26,26 +36,65 @@ class FrameDigitiser {
     else
       tags_ = std::make_unique<TagTracker>(fields ? ForFields(options.tags) : options.tags);
   }
-  void Digitise(const DecodedFrame& frame, std::vector<DetectedRow>* rows) {
-    rows->clear();
-    const auto add = [&](const std::string& marker, double u, double field_v, double margin, int hamming) {
-      rows->push_back({{frame.index, frame.time_s, marker, u, FrameRow(field_v, frame.field_parity)}, margin, hamming});
-    };
+  // Takes the next frame; appends to *ready the frames now final, in order.
+  void Push(const DecodedFrame& frame, std::vector<DigitisedFrame>* ready) {
+    DigitisedFrame f{frame, {}, {}};
+    if (keep_images_) {
+      f.image = GrayImage(frame.gray.width, frame.gray.height);
+      for (int r = 0; r < frame.gray.height; ++r)
+        std::copy_n(frame.gray.data + static_cast<long>(r) * frame.gray.stride_bytes, frame.gray.width,
+                    f.image.pixels.begin() + static_cast<long>(r) * frame.gray.width);
+    }
+    f.frame.gray = GrayView{};
+    waiting_.push_back(std::move(f));
     if (charuco_) {
-      for (const ArucoPoint& p : charuco_->Detect(frame.gray)) add(p.name, p.uv_px.x(), p.uv_px.y(), 0.0, 0);
+      for (const ArucoPoint& p : charuco_->Detect(frame.gray)) Add(p.name, p.uv_px, 0.0, 0, &waiting_.back());
     } else if (blobs_) {
       // The margin column holds the blob's peak contrast (grey levels).
       for (const TrackedBlob& b : blobs_->Process(frame.gray, frame.time_s))
-        add(b.name, b.blob.centre_px.x(), b.blob.centre_px.y(), b.blob.contrast, 0);
+        Add(b.name, b.blob.centre_px, b.blob.contrast, 0, &waiting_.back());
     } else {
-      for (const TagDetection& d : tags_->Process(frame.gray, frame.time_s))
-        add("tag" + std::to_string(d.id), d.centre_px.x(), d.centre_px.y(), d.decision_margin, d.hamming);
+      Hand(tags_->Process(frame.gray, frame.time_s), ready);
+      return;
     }
+    Hand({}, ready);
+  }
+  // At the end of the video: every frame still waiting.
+  void Finish(std::vector<DigitisedFrame>* ready) {
+    if (tags_) Hand(tags_->Finish(), ready);
   }
   int full_frame_passes() const { return tags_ ? tags_->full_frame_passes() : 0; }
   int roi_passes() const { return tags_ ? tags_->roi_passes() : 0; }
+  long long overlapping_left_out() const { return tags_ ? tags_->overlapping_left_out() : 0; }
+  long long found_looking_back() const { return tags_ ? tags_->found_looking_back() : 0; }
 
  private:
+  static void Add(const std::string& marker, const Eigen::Vector2d& uv_field, double margin, int hamming,
+                  DigitisedFrame* f) {
+    f->rows.push_back(
+        {{f->frame.index, f->frame.time_s, marker, uv_field.x(), FrameRow(uv_field.y(), f->frame.field_parity)},
+         margin,
+         hamming});
+  }
+  // The tracker's frames (in order, each the oldest waiting) with their
+  // rows; without a tracker, the frame just taken.
+  void Hand(const std::vector<TrackedFrame>& tracked, std::vector<DigitisedFrame>* ready) {
+    if (!tags_) tracked_up_to_ = waiting_.size();
+    for (const TrackedFrame& t : tracked) {
+      DigitisedFrame& f = waiting_[tracked_up_to_++];
+      for (const TagDetection& d : t.detections)
+        Add("tag" + std::to_string(d.id), d.centre_px, d.decision_margin, d.hamming, &f);
+    }
+    for (; tracked_up_to_ > 0; --tracked_up_to_) {
+      ready->push_back(std::move(waiting_.front()));
+      waiting_.pop_front();
+      if (keep_images_) ready->back().frame.gray = ready->back().image.view();
+    }
+  }
+
+  bool keep_images_;
+  std::deque<DigitisedFrame> waiting_;
+  size_t tracked_up_to_ = 0;  // waiting_[0, tracked_up_to_) have their rows
   std::unique_ptr<TagTracker> tags_;
   std::unique_ptr<CharucoDetector> charuco_;
   std::unique_ptr<BlobTracker> blobs_;
@@ -142,21 +191,32 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
     return false;
   };
   DecodedFrame frame;
-  std::vector<DetectedRow> rows;
+  std::vector<DigitisedFrame> ready;
+  const auto hand_on = [&]() {
+    for (DigitisedFrame& f : ready) {
+      summary->detections += static_cast<long long>(f.rows.size());
+      if (overlay && !overlay->Write(f.frame, f.rows, error)) return false;
+      if (!sink(f.rows, error)) return false;
+    }
+    ready.clear();
+    return true;
+  };
   while (reader.Next(&frame)) {
     if (!digitiser) {
       summary->fields = frame.field_parity >= 0;
-      digitiser = std::make_unique<FrameDigitiser>(options, summary->fields);
+      digitiser = std::make_unique<FrameDigitiser>(options, summary->fields, overlay != nullptr);
     }
-    digitiser->Digitise(frame, &rows);
-    summary->detections += static_cast<long long>(rows.size());
+    digitiser->Push(frame, &ready);
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);
-    if (overlay && !overlay->Write(frame, rows, error)) return fail(*error);
-    if (!sink(rows, error)) return fail(*error);
+    if (!hand_on()) return fail(*error);
   }
+  if (digitiser) digitiser->Finish(&ready);
+  if (!hand_on()) return fail(*error);
   summary->stats = reader.stats();
   summary->full_frame_passes = digitiser ? digitiser->full_frame_passes() : 0;
   summary->roi_passes = digitiser ? digitiser->roi_passes() : 0;
+  summary->overlapping_left_out = digitiser ? digitiser->overlapping_left_out() : 0;
+  summary->found_looking_back = digitiser ? digitiser->found_looking_back() : 0;
   const std::string failure = MediaFailure(media, reader, options, summary->detections);
   if (!failure.empty()) return fail(failure);
   if (overlay) {

@@ -98,7 +98,8 @@ int RunDetect(const DetectArgs& args) {
     std::printf("%s: %d frames%s, %lld detections", args.media.c_str(), s.frames,
                 s.interlaced ? " (flagged interlaced, not split)" : "", summary.detections);
   if (!options.aruco && !options.blobs)
-    std::printf(" (%d full-frame and %d region passes)", summary.full_frame_passes, summary.roi_passes);
+    std::printf(" (%d full-frame and %d region passes; %lld left out, their plate overlapping another or the edge)",
+                summary.full_frame_passes, summary.roi_passes, summary.overlapping_left_out);
   std::printf(" -> %s\n", args.out_path.c_str());
   return kExitOk;
 }

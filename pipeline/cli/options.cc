@@ -102,8 +102,9 @@ void AddDigitiseOptions(CLI::App* app, DigitiseOptions* o) {
            o->tags.detector.quad_decimate = d;
            o->tags.full_frame_decimate = d;
          },
-         "decimation of the whole-frame search for tags (1: full resolution); halved on the fields of interlaced "
-         "video, which are half as tall")
+         "decimation of the whole-frame search for tags (1: full resolution; 1.5 or a whole number, others are "
+         "taken down to one of those); less where the smallest tag seen would be under 12 px, and halved on the "
+         "fields of interlaced video, which are half as tall")
       ->check(CLI::Range(1.0, 8.0))
       ->default_str("2");
   app->add_option("--full-frame-every", o->tags.full_frame_interval,
@@ -113,6 +114,9 @@ void AddDigitiseOptions(CLI::App* app, DigitiseOptions* o) {
   app->add_flag_function(
       "--no-tracking", [o](std::int64_t count) { o->tags.tracking = count == 0; },
       "search the whole frame every frame (slower)");
+  app->add_flag("--keep-overlapping-tags", o->tags.keep_overlapping_plates,
+                "keep tags whose plate (the tag and its white border) overlaps another's or leaves the image; by "
+                "default they are left out of that frame, as the edge libapriltag fits may be the other plate's");
   app->add_option("--min-margin", o->tags.detector.min_decision_margin,
                   "drop tag detections with a decision margin below this")
       ->default_val(15.0);

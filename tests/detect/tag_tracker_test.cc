@@ -35,18 +35,28 @@ TEST(TagTracker, FollowsMovingTagsToTheirDrawnCentres) {
   TagTracker tracker(options);
   ASSERT_TRUE(tracker.ok());
   constexpr int kFrames = 30;
+  const auto u3 = [](int f) { return 40 + 3 * f; };
+  const auto v3 = [](int f) { return 60 + f; };
+  const auto u7 = [](int f) { return 400 - 2 * f; };
+  std::vector<TrackedFrame> frames;
   for (int f = 0; f < kFrames; ++f) {
     GrayImage image(640, 360, 128);
-    const int u3 = 40 + 3 * f, v3 = 60 + f, u7 = 400 - 2 * f, v7 = 200;
-    DrawTag(family, 3, u3, v3, &image);
-    DrawTag(family, 7, u7, v7, &image);
-    const std::vector<TagDetection> found = tracker.Process(image.view(), f / 50.0);
+    DrawTag(family, 3, u3(f), v3(f), &image);
+    DrawTag(family, 7, u7(f), 200, &image);
+    for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
+    EXPECT_LE(frames.size(), static_cast<size_t>(f + 1));
+  }
+  for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+  ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
+  for (int f = 0; f < kFrames; ++f) {
+    const std::vector<TagDetection>& found = frames[f].detections;
+    EXPECT_EQ(frames[f].serial, f);
     ASSERT_EQ(found.size(), 2u) << "frame " << f;
     EXPECT_EQ(found[0].id, 3);
     EXPECT_EQ(found[1].id, 7);
     // The centre of the drawn square, in OpenCV's convention (pixel centres).
-    const Eigen::Vector2d want3(u3 + size_px / 2 - 0.5, v3 + size_px / 2 - 0.5);
-    const Eigen::Vector2d want7(u7 + size_px / 2 - 0.5, v7 + size_px / 2 - 0.5);
+    const Eigen::Vector2d want3(u3(f) + size_px / 2 - 0.5, v3(f) + size_px / 2 - 0.5);
+    const Eigen::Vector2d want7(u7(f) + size_px / 2 - 0.5, 200 + size_px / 2 - 0.5);
     EXPECT_LT((found[0].centre_px - want3).norm(), 0.25) << "frame " << f;
     EXPECT_LT((found[1].centre_px - want7).norm(), 0.25) << "frame " << f;
     EXPECT_EQ(found[0].hamming, 0);
@@ -63,10 +73,54 @@ TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {
     GrayImage image(320, 240, 128);
     const bool hidden = f >= 5 && f < 8;  // a limb passes in front of it
     if (!hidden) DrawTag(family, 11, 100, 80, &image);
-    const auto found = tracker.Process(image.view(), f / 50.0);
-    EXPECT_EQ(found.size(), hidden ? 0u : 1u) << "frame " << f;
+    for (const TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) {
+      const bool was_hidden = t.serial >= 5 && t.serial < 8;
+      EXPECT_EQ(t.detections.size(), was_hidden ? 0u : 1u) << "frame " << t.serial;
+    }
   }
+  EXPECT_EQ(tracker.Finish().size(), 10u) << "the last full_frame_interval frames are held to the end";
   EXPECT_EQ(tracker.full_frame_passes(), 2) << "found again by its region, not by waiting for a whole-frame pass";
+}
+
+// A tag that comes into view between two whole-frame searches is found by
+// the next one and followed back to the frame it appeared in.
+TEST(TagTracker, ANewTagIsFollowedBackToTheFrameItAppearedIn) {
+  const TagFamily family("tag36h11");
+  TagTracker tracker(TagTrackerOptions{});
+  std::vector<TrackedFrame> frames;
+  for (int f = 0; f < 30; ++f) {
+    GrayImage image(640, 360, 128);
+    DrawTag(family, 1, 40, 40, &image);                        // tracked from frame 0
+    if (f >= 3) DrawTag(family, 9, 200 + 4 * f, 150, &image);  // from frame 3, moving
+    for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
+  }
+  for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+  ASSERT_EQ(frames.size(), 30u);
+  for (const TrackedFrame& t : frames) {
+    const bool has9 =
+        std::any_of(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 9; });
+    EXPECT_EQ(has9, t.serial >= 3) << "frame " << t.serial;
+  }
+  EXPECT_EQ(tracker.found_looking_back(), 7) << "frames 3 to 9, before the search of frame 10 found it";
+}
+
+// libapriltag decimates by 1.5 or a whole number and scales quads back by
+// the factor asked for: others would put every quad in the wrong place.
+TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {
+  EXPECT_EQ(SupportedDecimation(1.0f), 1.0f);
+  EXPECT_EQ(SupportedDecimation(1.4f), 1.0f);
+  EXPECT_EQ(SupportedDecimation(1.7f), 1.5f);
+  EXPECT_EQ(SupportedDecimation(2.0f), 2.0f);
+  EXPECT_EQ(SupportedDecimation(2.9f), 2.0f);
+  EXPECT_EQ(SupportedDecimation(3.0f), 3.0f);
+  const TagFamily family("tag36h11");
+  GrayImage image(640, 360, 128);
+  DrawTag(family, 4, 300, 100, &image);
+  AprilTagOptions options;
+  options.quad_decimate = 1.7f;  // taken as 1.5
+  const std::vector<TagDetection> found = AprilTagDetector(options).Detect(image.view());
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_LT((found[0].centre_px - Eigen::Vector2d(300 + 25 - 0.5, 100 + 25 - 0.5)).norm(), 0.25);
 }
 
 // Fields of interlaced video are half as tall: the frames' decimation of 2
@@ -94,8 +148,10 @@ TEST(TagTracker, FieldsKeepTheirSmallTagsWithTheFieldOptions) {
       GrayImage field(640, 180);  // the top field: every other row
       for (int r = 0; r < 180; ++r)
         std::copy_n(frame.pixels.begin() + 2 * r * 640, 640, field.pixels.begin() + r * 640);
-      found[pass] += static_cast<int>(tracker.Process(field.view(), f / 50.0).size());
+      for (const TrackedFrame& t : tracker.Process(field.view(), f / 50.0))
+        found[pass] += static_cast<int>(t.detections.size());
     }
+    for (const TrackedFrame& t : tracker.Finish()) found[pass] += static_cast<int>(t.detections.size());
   }
   EXPECT_EQ(found[1], 6 * 19) << "with the field options";
   EXPECT_LT(found[0], found[1]) << "the frames' options lose some (else this test shows nothing)";

@@ -117,7 +117,7 @@ const std::vector<BadInput> kBadInputs = {
      {{"dlt2.csv", kTwoCameraDlt}},
      kSync2 + "{D}/dup.csv",
      0,
-     "dup.csv"},
+     "rows in frame"},
     {"DLT file of 13 lines",
      {{"dlt13.csv",
        [] {
@@ -356,9 +356,11 @@ TEST_P(BadInputs, ExitStatusAndMessage) {
   }
   if (c.before_work) EXPECT_EQ(err.find("digitising"), std::string::npos) << "told only after digitising: " << err;
   if (const char* table = std::getenv("DLTSYNC_BAD_INPUT_TABLE")) {
-    // One Markdown row: what, the command, the exit status, the message.
-    std::string shown = err.substr(0, err.find_last_not_of('\n') + 1);
-    shown = shown.substr(shown.find_last_of('\n') + 1);
+    // One Markdown row: what, the command, the exit status, the message
+    // (the line that holds what the row expects).
+    const size_t expected_at = err.find(Expand(c.message, dir));
+    const size_t line_start = err.rfind('\n', expected_at) == std::string::npos ? 0 : err.rfind('\n', expected_at) + 1;
+    std::string shown = err.substr(line_start, err.find('\n', expected_at) - line_start);
     for (size_t at; (at = shown.find(dir.string())) != std::string::npos;) shown.replace(at, dir.string().size(), ".");
     for (size_t at; (at = shown.find(kCaliscope)) != std::string::npos;) shown.replace(at, kCaliscope.size(), "");
     for (size_t at; (at = shown.find('|')) != std::string::npos;) shown.replace(at, 1, "/");

@@ -326,6 +326,50 @@ TEST_F(VideoPipeline, UnwritableDirectoryExitsOne) {
   EXPECT_NE(ss.str().find("cannot create"), std::string::npos) << ss.str();
 }
 
+// A tag id seen at two places in one frame (interface.md): run writes both
+// rows to the camera's CSV, says which id repeats, and reconstructs nothing
+// of that marker in those frames. Here the body's first four plates carry
+// the ids of four of the object's (tag20 to tag23).
+TEST_F(VideoPipeline, RunLeavesARepeatedMarkerOutOfItsFrames) {
+  nlohmann::json scene = Json(kSamples / "giant_circles.json");
+  scene["duration_s"] = 1.0;
+  scene["body_first_id"] = 20;
+  std::ofstream(dir_ / "twice.json") << scene.dump();
+  const fs::path video = dir_ / "twice";
+  ASSERT_EQ(Dltsync("render " + (dir_ / "twice.json").string() + " --out " + video.string(), dir_ / "r.txt"), 0);
+  const std::string videos = (video / "cam1.mp4").string() + " " + (video / "cam2.mp4").string() + " --object " +
+                             (video / "object.json").string();
+  ASSERT_EQ(Dltsync("run " + videos + " --out " + (dir_ / "run").string(), dir_ / "run.txt"), 0)
+      << ReadText(dir_ / "run.txt");
+  const std::string log = ReadText(dir_ / "run.txt");
+  EXPECT_NE(log.find("cam1.mp4: tag21: several rows in"), std::string::npos) << log;
+  // Which frames of the reference have a marker twice, and at what time.
+  std::map<std::string, std::map<std::string, int>> rows_at;  // time -> marker -> rows
+  std::ifstream uv(dir_ / "run" / "cam1_uv.csv");
+  std::string line;
+  std::getline(uv, line);
+  while (std::getline(uv, line)) {
+    std::stringstream ss(line);
+    std::string frame, time, marker;
+    std::getline(ss, frame, ','), std::getline(ss, time, ','), std::getline(ss, marker, ',');
+    ++rows_at[time][marker];
+  }
+  int repeated = 0, reconstructed_there = 0;
+  for (const auto& [time, markers] : rows_at)
+    for (const auto& [marker, n] : markers) repeated += n > 1;
+  std::ifstream points(dir_ / "run" / "points3d.csv");
+  std::getline(points, line);
+  while (std::getline(points, line)) {
+    std::stringstream ss(line);
+    std::string time, marker;
+    std::getline(ss, time, ','), std::getline(ss, marker, ',');
+    const auto t = rows_at.find(time);
+    reconstructed_there += t != rows_at.end() && t->second.count(marker) && t->second.at(marker) > 1;
+  }
+  EXPECT_GT(repeated, 4) << "every row of a repeated id is written";
+  EXPECT_EQ(reconstructed_there, 0);
+}
+
 // The scenes not committed as videos: rendered here, then run and
 // check-genlock as a user would. Each recovers its true offset to within
 // 1/20 of a frame and is called not genlocked.
@@ -383,7 +427,9 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
         0);
     int n = 0;
     c.landmark_rms = LandmarkRms(truth, out / "points3d.csv", &n);
-    EXPECT_GT(n, 500) << c.name;
+    // Landmarks over 150 frames: about 330 once the plates seen behind
+    // another are left out (detect/plate_overlap.h), 500 before.
+    EXPECT_GT(n, 250) << c.name;
     std::ifstream dlt(out / "dlt.csv");
     c.dlt_lines = std::count(std::istreambuf_iterator<char>(dlt), std::istreambuf_iterator<char>(), '\n');
     c.offset_error_s =

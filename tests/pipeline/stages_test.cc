@@ -103,6 +103,41 @@ TEST(CalibrateCameras, FramesOutsideTheRangeAreNotUsed) {
   EXPECT_NE(error.find("is seen in the calibration frames 10:"), std::string::npos) << error;
 }
 
+// A static control point found in only a few frames is hidden in the others
+// and may be cut where found: left out (and said), unless too few would
+// remain.
+TEST(CalibrateCameras, APointSeenInFewOfTheFramesIsLeftOut) {
+  const auto dlts = testing::GymCameras(1);
+  for (const size_t points : {27u, 12u}) {
+    CalibrationObject object = Cube();
+    object.points.resize(points);
+    const std::string& intermittent = object.points[4].name;
+    std::vector<DigitisedRow> rows;
+    for (int f = 0; f < 5; ++f)
+      for (const auto& p : object.points) {
+        const Eigen::Vector2d uv =
+            dlts[0].Project(p.xyz) + (p.name == intermittent ? Eigen::Vector2d(2, 0) : Eigen::Vector2d::Zero());
+        if (p.name != intermittent || f < 2) rows.push_back({f, f * 0.02, p.name, uv.x(), uv.y()});
+      }
+    std::vector<CameraData> cams(1);
+    DigitisedIssues issues;
+    std::string error;
+    ASSERT_TRUE(BuildCameraData("cam1", rows, &cams[0], &issues, &error)) << error;
+    CalibrationResult result;
+    ASSERT_TRUE(CalibrateCameras(object, CamerasInMemory(cams), {}, &result, &error)) << error;
+    ASSERT_EQ(result.warnings.size(), 1u);
+    EXPECT_NE(result.warnings[0].find(intermittent + " (2)"), std::string::npos) << result.warnings[0];
+    if (points == 27) {
+      EXPECT_EQ(result.observations[0].size(), 26u);
+      EXPECT_EQ(result.warnings[0].rfind("cam1: left out", 0), 0u) << result.warnings[0];
+      EXPECT_LT(result.per_camera[0].rms_reprojection_px, 1e-6);
+    } else {
+      EXPECT_EQ(result.observations[0].size(), 12u) << "11 would remain: kept";
+      EXPECT_EQ(result.warnings[0].rfind("cam1: kept", 0), 0u) << result.warnings[0];
+    }
+  }
+}
+
 std::vector<CameraData> Pair(double offset_s, const std::vector<Dlt>& dlts, double duration_s = 10.0) {
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
   return {testing::SampleCamera("cam1", dlts[0], motion, {.duration_s = duration_s, .noise_px = 0.3, .seed = 1}),

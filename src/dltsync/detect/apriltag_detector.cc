@@ -7,6 +7,7 @@ extern "C" {
 }
 
 #include <algorithm>
+#include <cmath>
 
 #include "dltsync/detect/edge_refine.h"
 #include "dltsync/markers/tag_family.h"
@@ -27,6 +28,12 @@ bool AprilTagOptions::IsValid(std::string* error) const {
     return false;
   }
   return true;
+}
+
+float SupportedDecimation(float d) {
+  if (d < 1.5f) return 1.0f;
+  if (d < 2.0f) return 1.5f;
+  return std::floor(d);
 }
 
 struct AprilTagDetector::Impl {
@@ -57,6 +64,7 @@ AprilTagDetector::AprilTagDetector(const AprilTagOptions& options) : impl_(std::
 
 AprilTagDetector::~AprilTagDetector() = default;
 bool AprilTagDetector::ok() const { return impl_->td != nullptr; }
+double AprilTagDetector::plate_scale() const { return impl_->family->plate_scale(); }
 
 std::vector<TagDetection> AprilTagDetector::Detect(const GrayView& image) const {
   return DetectInRegion(image, 0, 0, image.width, image.height, impl_->options.quad_decimate);
@@ -72,7 +80,7 @@ std::vector<TagDetection> AprilTagDetector::DetectInRegion(const GrayView& image
   // A view into the caller's buffer: libapriltag only reads it.
   image_u8_t view = {x1 - x0, y1 - y0, image.stride_bytes,
                      const_cast<uint8_t*>(image.data + static_cast<long>(y0) * image.stride_bytes + x0)};
-  impl_->td->quad_decimate = quad_decimate;
+  impl_->td->quad_decimate = SupportedDecimation(quad_decimate);
   zarray_t* detections = apriltag_detector_detect(impl_->td, &view);
   for (int i = 0; i < zarray_size(detections); ++i) {
     apriltag_detection_t* d;

@@ -25,6 +25,9 @@ struct AprilTagOptions {
   // Quads are found on an image decimated by this factor (1: full
   // resolution). Higher is faster and finds fewer small tags; the pose and
   // centre are still refined on the full image. 2 is libapriltag's default.
+  // libapriltag decimates by 1.5 or by a whole number, but scales the quads
+  // back by the factor given: any other factor is taken down to one of
+  // those (SupportedDecimation).
   float quad_decimate = 2.0f;
   // Gaussian blur before quad finding, pixels (0: none). Helps noisy images.
   float quad_sigma = 0.0f;
@@ -60,6 +63,10 @@ struct TagDetection {
   bool coverage_refined = false;  // centre and corners from edge_refine.h
 };
 
+// The factor libapriltag decimates by when asked for d >= 1: 1.5, or the
+// whole number at or below d (1 below 1.5).
+float SupportedDecimation(float d);
+
 class AprilTagDetector {
  public:
   explicit AprilTagDetector(const AprilTagOptions& options);
@@ -67,7 +74,8 @@ class AprilTagDetector {
   AprilTagDetector(const AprilTagDetector&) = delete;
   AprilTagDetector& operator=(const AprilTagDetector&) = delete;
 
-  bool ok() const;  // false if the family is unknown
+  bool ok() const;             // false if the family is unknown
+  double plate_scale() const;  // TagFamily::plate_scale of its family
   // Detections in the whole image, or in the region [u0, u0 + w) x [v0, v0 + h)
   // (clamped to the image); coordinates are always full-image.
   std::vector<TagDetection> Detect(const GrayView& image) const;

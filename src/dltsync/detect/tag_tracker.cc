@@ -5,7 +5,15 @@
 #include <cmath>
 #include <thread>
 
+#include "dltsync/detect/plate_overlap.h"
+
 namespace dltsync {
+
+namespace {
+
+long Area(const TagTracker::Region& r) { return static_cast<long>(r.u1 - r.u0) * (r.v1 - r.v0); }
+
+}  // namespace
 
 TagTrackerOptions ForFields(TagTrackerOptions o) {
   o.detector.quad_decimate = std::max(1.0f, o.detector.quad_decimate / 2);
@@ -14,7 +22,7 @@ TagTrackerOptions ForFields(TagTrackerOptions o) {
   return o;
 }
 
-TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options) {
+TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options), family_(options.detector.family) {
   // Each detector holds its own copy of its family's decoding tables (about
   // 73 MB of heap for tag36h11 by heaptrack; detect's peak RSS fell 47 MB
   // when the unused whole-frame one went): only those used are built.
@@ -81,14 +89,103 @@ std::map<int, std::vector<TagDetection>> TagTracker::PlacesOfEachId(
 void TagTracker::Seed(const TagDetection& d, double time_s) {
   tracks_[d.id] = {d, Eigen::Vector2d::Zero(), time_s, 0.5 * d.size_px, 0};
   largest_tag_px_ = std::max(largest_tag_px_, d.size_px);
+  smallest_tag_px_ = std::min(smallest_tag_px_, d.size_px);
 }
 
-std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time_s) {
+std::vector<TagDetection> TagTracker::WhollyInView(std::vector<TagDetection> found, const GrayView& image) {
+  std::stable_sort(found.begin(), found.end(),
+                   [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
+  if (options_.keep_overlapping_plates) return found;
+  const std::vector<bool> flagged = PlatesNotWhollyInView(found, family_, image);
+  std::vector<TagDetection> kept;
+  for (size_t i = 0; i < found.size(); ++i)
+    if (!flagged[i]) kept.push_back(found[i]);
+  overlapping_left_out_ += static_cast<long long>(found.size() - kept.size());
+  return kept;
+}
+
+std::vector<TrackedFrame> TagTracker::Process(const GrayView& image, double time_s) {
   if (!options_.tracking) {
     ++full_frame_passes_;
-    ++frame_;
-    return whole_frame_detector_->Detect(image);
+    return {{frame_++, WhollyInView(whole_frame_detector_->Detect(image), image)}};
   }
+  std::vector<TagDetection> found_anew;
+  HeldFrame now{frame_, time_s, std::move(spare_), Track(image, time_s, &found_anew)};
+  LookBack(std::move(found_anew), time_s);
+  now.image.width = image.width;
+  now.image.height = image.height;
+  now.image.pixels.resize(static_cast<size_t>(image.width) * image.height);
+  for (int r = 0; r < image.height; ++r)
+    std::copy_n(image.data + static_cast<long>(r) * image.stride_bytes, image.width,
+                now.image.pixels.begin() + static_cast<long>(r) * image.width);
+  held_.push_back(std::move(now));
+  ++frame_;
+  return Release(false);
+}
+
+std::vector<TrackedFrame> TagTracker::Finish() { return Release(true); }
+
+std::vector<TrackedFrame> TagTracker::Release(bool finishing) {
+  std::vector<TrackedFrame> released;
+  const size_t keep = finishing ? 0 : static_cast<size_t>(std::max(1, options_.full_frame_interval));
+  while (held_.size() > keep) {
+    HeldFrame& f = held_.front();
+    released.push_back({f.serial, WhollyInView(std::move(f.detections), f.image.view())});
+    spare_ = std::move(f.image);
+    held_.pop_front();
+  }
+  return released;
+}
+
+void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
+  struct Trace {
+    TagDetection last;  // its detection in the frame after the one looked at
+    double time_s;
+    Eigen::Vector2d velocity_px_per_s;
+    double uncertainty_px;  // as a track's prediction error; a tag's size at first (no velocity yet)
+  };
+  std::vector<Trace> traces;
+  for (const TagDetection& d : found_anew) traces.push_back({d, time_s, Eigen::Vector2d::Zero(), d.size_px});
+  for (auto held = held_.rbegin(); held != held_.rend() && !traces.empty(); ++held) {
+    // A tag this frame already has is where the looking back ends.
+    traces.erase(std::remove_if(traces.begin(), traces.end(),
+                                [&](const Trace& t) {
+                                  return std::any_of(held->detections.begin(), held->detections.end(),
+                                                     [&](const TagDetection& d) { return d.id == t.last.id; });
+                                }),
+                 traces.end());
+    const GrayView view = held->image.view();
+    std::vector<Region> regions;
+    std::vector<Eigen::Vector2d> predicted;
+    for (const Trace& t : traces) {
+      predicted.push_back(t.last.centre_px + t.velocity_px_per_s * (held->time_s - t.time_s));
+      regions.push_back(RegionAround(view, predicted.back(), t.last, t.uncertainty_px));
+    }
+    roi_passes_ += static_cast<int>(regions.size());
+    const std::vector<std::vector<TagDetection>> results = DetectInRegions(view, regions);
+    std::vector<Trace> going_on;
+    for (size_t i = 0; i < traces.size(); ++i) {
+      const TagDetection* nearest = nullptr;
+      for (const TagDetection& d : results[i])
+        if (d.id == traces[i].last.id &&
+            (!nearest || (d.centre_px - predicted[i]).norm() < (nearest->centre_px - predicted[i]).norm()))
+          nearest = &d;
+      if (!nearest) continue;  // lost: the frames before keep what they have
+      const Trace& t = traces[i];
+      const double dt = t.time_s - held->time_s;
+      const double error = (nearest->centre_px - predicted[i]).norm();
+      going_on.push_back({*nearest, held->time_s,
+                          dt > 0 ? Eigen::Vector2d((t.last.centre_px - nearest->centre_px) / dt) : t.velocity_px_per_s,
+                          std::max(error, 0.5 * t.uncertainty_px)});
+      held->detections.push_back(*nearest);
+      ++found_looking_back_;
+    }
+    traces = std::move(going_on);
+  }
+}
+
+std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s,
+                                            std::vector<TagDetection>* found_anew) {
   // The work: on every full_frame_interval-th frame the whole frame, cut
   // into one horizontal strip per worker (overlapping by 0.75 of the largest
   // tag seen, so that each tag of that size lies whole in one), or in one
@@ -104,7 +201,10 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
     const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
     // The first frame (a photo is one) at full resolution: small tags that a
     // decimated search misses are found once, then tracked.
-    const float decimate = frame_ == 0 ? 1.0f : options_.full_frame_decimate;
+    const float decimate = frame_ == 0
+                               ? 1.0f
+                               : static_cast<float>(std::clamp(smallest_tag_px_ / options_.min_searched_tag_px, 1.0,
+                                                               static_cast<double>(options_.full_frame_decimate)));
     for (int k = 0; k < n; ++k)
       regions.push_back({0, std::max(0, k * rows - overlap), image.width,
                          std::min(image.height, (k + 1) * rows + overlap), decimate});
@@ -113,7 +213,9 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
   for (auto& [id, t] : tracks_) {
     const Eigen::Vector2d p = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
     predicted[id] = p;
-    const Region r = RegionAround(image, p, t.last, t.prediction_error_px * (1 + t.missing));
+    const double uncertainty =
+        std::min(t.prediction_error_px * (1 + t.missing), options_.max_uncertainty_tags * t.last.size_px);
+    const Region r = RegionAround(image, p, t.last, uncertainty);
     if (r.u0 < r.u1 && r.v0 < r.v1) regions.push_back(r);
   }
   for (bool merged = true; merged;) {
@@ -122,9 +224,10 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
       for (size_t b = a + 1; b < regions.size() && !merged; ++b) {
         const Region& x = regions[a];
         const Region& y = regions[b];
-        if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1) {
-          regions[a] = {std::min(x.u0, y.u0), std::min(x.v0, y.v0), std::max(x.u1, y.u1), std::max(x.v1, y.v1),
-                        std::min(x.decimate, y.decimate)};
+        const Region both = {std::min(x.u0, y.u0), std::min(x.v0, y.v0), std::max(x.u1, y.u1), std::max(x.v1, y.v1),
+                             std::min(x.decimate, y.decimate)};
+        if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1 && Area(both) <= Area(x) + Area(y)) {
+          regions[a] = both;
           regions.erase(regions.begin() + static_cast<long>(b));
           merged = true;
         }
@@ -149,6 +252,7 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
   // The search's new tags (and tracked ones their region missed) are
   // measured by a region pass of their own, in this frame.
   std::vector<TagDetection> repeated;  // ids the search saw at two places or more
+  std::vector<int> seeded_ids;         // found by it, not by their track
   if (first_region > 0) {
     std::vector<Region> seeded;
     for (const auto& [id, places] : PlacesOfEachId(results, first_region)) {
@@ -162,6 +266,7 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
       }
       const TagDetection& d = places.front();
       if (!best.count(id)) {
+        seeded_ids.push_back(id);
         Seed(d, time_s);
         predicted[d.id] = d.centre_px;
         seeded.push_back(RegionAround(image, d.centre_px, d, 0.0));
@@ -170,6 +275,9 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
     roi_passes_ += static_cast<int>(seeded.size());
     keep_nearest(DetectInRegions(image, seeded), 0);
     for (const TagDetection& d : repeated) best.erase(d.id);  // a region may have found one of them
+    found_anew->clear();
+    for (const int id : seeded_ids)
+      if (best.count(id)) found_anew->push_back(best[id]);
   }
   std::vector<TagDetection> found;
   for (auto it = tracks_.begin(); it != tracks_.end();) {
@@ -184,6 +292,7 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
       t.time_s = time_s;
       t.missing = 0;
       largest_tag_px_ = std::max(largest_tag_px_, t.last.size_px);
+      smallest_tag_px_ = std::min(smallest_tag_px_, t.last.size_px);
       found.push_back(b->second);
       ++it;
     } else if (++t.missing > options_.max_missing_frames) {
@@ -192,11 +301,7 @@ std::vector<TagDetection> TagTracker::Process(const GrayView& image, double time
       ++it;
     }
   }
-  ++frame_;
-  // tracks_ is ordered by id; the repeated ids go in among them.
-  found.insert(found.end(), repeated.begin(), repeated.end());
-  std::stable_sort(found.begin(), found.end(),
-                   [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
+  found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;
 }
 

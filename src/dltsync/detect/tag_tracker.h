@@ -15,14 +15,28 @@
 // sees at two places or more (a sheet of identical tags, an id printed
 // twice) is given at every place, in that frame only, and not tracked: which
 // one a track would follow cannot be told (interface.md: consumers leave it
-// out of that frame).
+// out of that frame). A tag whose plate is not wholly in view is left out of
+// that frame (detect/plate_overlap.h) unless keep_overlapping_plates.
+//
+// Looking back: a tag that a whole-frame search finds (new, or found again
+// after it was lost) was often in view, unfound, in the frames since the
+// last search (a small blurred foot that the decimated search misses, a
+// plate turning towards the camera). It is followed backwards through them,
+// region by region, from its detection, until a frame where it is not
+// found. So a frame's detections are final only once the next whole-frame
+// search has looked back over it: Process gives each frame back
+// full_frame_interval frames late (with copies of those frames held: 9 MB at
+// 720p, 21 MB at 1080p for the default 10), and Finish gives the rest.
 #pragma once
 
+#include <cmath>
+#include <deque>
 #include <map>
 #include <memory>
 #include <vector>
 
 #include "dltsync/detect/apriltag_detector.h"
+#include "dltsync/markers/tag_family.h"
 
 namespace dltsync {
 
@@ -31,8 +45,15 @@ struct TagTrackerOptions {
   // The whole frame is searched for new tags every this many frames.
   int full_frame_interval = 10;
   // Decimation of that search: it only finds tags, the region pass then
-  // measures them.
+  // measures them. Less where the smallest tag found so far (the first
+  // frame is searched at full resolution) would be under
+  // min_searched_tag_px across in the decimated image: libapriltag misses
+  // quads much smaller (on a cluttered 720p scene at decimation 2, the 19 px
+  // body tags: 788 body-tag detections on cam1 and 911 on cam2, against
+  // 846 and 1063 at decimation 1 and 866 and 1068 for a full-resolution
+  // search of every frame).
   float full_frame_decimate = 2.0f;
+  double min_searched_tag_px = 12.0;
   // A region is searched at decimation 2 when its tag is at least twice this
   // many pixels across (libapriltag finds the quad on the decimated image and
   // refines its edges on the full one), else at full resolution: 4x fewer
@@ -44,14 +65,24 @@ struct TagTrackerOptions {
   // moved to the prediction and grown on every side by region_margin_px +
   // region_margin_tag_fraction x its size (tag36h11's white border is 1/8 of
   // the black square) + 2 x the track's prediction error (its recent
-  // largest) x (1 + frames missed).
+  // largest) x (1 + frames missed), that last within max_uncertainty_tags.
   double region_margin_px = 3.0;
   double region_margin_tag_fraction = 0.125;
+  // The prediction error x (1 + frames missed) is taken as at most this many
+  // of the tag's sizes: a tag lost for longer is left to the whole-frame
+  // search, which finds it and follows it back. Uncapped, the regions of
+  // lost small tags grew over much of a cluttered 720p frame: 4.6 s against
+  // 1.3 s to digitise its 150 frames, for the same detections.
+  double max_uncertainty_tags = 2.0;
   // Frames a tag may be missing before its track is dropped (a static tag
   // behind a passing limb is then found again where it was, not at the next
   // full-frame search).
   int max_missing_frames = 25;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
+  // Give tags whose plate overlaps another's or leaves the image
+  // (detect/plate_overlap.h); by default they are left out of the frame's
+  // detections, though still followed.
+  bool keep_overlapping_plates = false;
 };
 
 // The options for images that are fields of interlaced video (half the
@@ -63,15 +94,34 @@ struct TagTrackerOptions {
 // every field.
 TagTrackerOptions ForFields(TagTrackerOptions options);
 
+// One frame's detections, in increasing id; serial counts the frames given
+// to Process from 0.
+struct TrackedFrame {
+  int serial = 0;
+  std::vector<TagDetection> detections;
+};
+
 class TagTracker {
  public:
   explicit TagTracker(const TagTrackerOptions& options);
   bool ok() const;
-  // The detections of the next frame, at time_s, in increasing id.
-  std::vector<TagDetection> Process(const GrayView& image, double time_s);
+  // Takes the next frame, at time_s; gives back, in order, the frames whose
+  // detections are now final (see "Looking back"; each frame at once
+  // without tracking).
+  std::vector<TrackedFrame> Process(const GrayView& image, double time_s);
+  // The frames still held, at the end of the video.
+  std::vector<TrackedFrame> Finish();
 
   int full_frame_passes() const { return full_frame_passes_; }
+  struct Region {
+    int u0, v0, u1, v1;  // inclusive-exclusive pixel box
+    float decimate;
+  };
   int roi_passes() const { return roi_passes_; }
+  // Detections left out because their plate was not wholly in view.
+  long long overlapping_left_out() const { return overlapping_left_out_; }
+  // Detections found by looking back from a whole-frame search.
+  long long found_looking_back() const { return found_looking_back_; }
 
  private:
   struct TrackState {
@@ -83,10 +133,20 @@ class TagTracker {
     double prediction_error_px = 0.0;
     int missing = 0;
   };
-  struct Region {
-    int u0, v0, u1, v1;  // inclusive-exclusive pixel box
-    float decimate;
+  // A frame held until no search can look back to it.
+  struct HeldFrame {
+    int serial = 0;
+    double time_s = 0.0;
+    GrayImage image;
+    std::vector<TagDetection> detections;
   };
+  // The current frame's detections (tracked and newly found); *found_anew:
+  // those a whole-frame search found that no track followed here.
+  std::vector<TagDetection> Track(const GrayView& image, double time_s, std::vector<TagDetection>* found_anew);
+  // Follows each of found_anew (seen at time_s) backwards through held_.
+  void LookBack(std::vector<TagDetection> found_anew, double time_s);
+  // The held frames no search can reach any more (all when finishing).
+  std::vector<TrackedFrame> Release(bool finishing);
   // The region where a tag last seen as `last` and predicted at centre is
   // searched.
   Region RegionAround(const GrayView& image, const Eigen::Vector2d& centre, const TagDetection& last,
@@ -99,16 +159,24 @@ class TagTracker {
                                                                  size_t searches);
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
+  // found without the tags whose plate is not wholly in view (unless
+  // keep_overlapping_plates), in increasing id.
+  std::vector<TagDetection> WhollyInView(std::vector<TagDetection> found, const GrayView& image);
 
   TagTrackerOptions options_;
+  TagFamily family_;  // for the plates' patterns (plate_overlap.h)
   // tracking == false: every frame whole, on libapriltag's thread pool.
   std::unique_ptr<AprilTagDetector> whole_frame_detector_;
   // Otherwise one single-threaded detector per worker, for strips and regions.
   std::vector<std::unique_ptr<AprilTagDetector>> region_detectors_;
   std::map<int, TrackState> tracks_;
-  double largest_tag_px_ = 0.0;  // of every tag found so far: the strips' overlap
+  double largest_tag_px_ = 0.0;        // of every tag found so far: the strips' overlap
+  double smallest_tag_px_ = INFINITY;  // of every tag found so far: the search's decimation
   int frame_ = 0;
   int full_frame_passes_ = 0, roi_passes_ = 0;
+  long long overlapping_left_out_ = 0, found_looking_back_ = 0;
+  std::deque<HeldFrame> held_;
+  GrayImage spare_;  // a released frame's buffer, for the next copy
 };
 
 }  // namespace dltsync

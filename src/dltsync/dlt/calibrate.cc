@@ -319,8 +319,13 @@ int RecommendDltModel(const std::vector<DltModelAssessment>& models) {
   const DltModelAssessment* best = nullptr;
   for (const DltModelAssessment& m : models) {
     if (!m.calibration.ok() || m.held_out_points == 0) continue;
-    if (best == nullptr || (m.rms_held_out_px < 0.9 * best->rms_held_out_px &&
-                            m.rms_held_out_px < best->rms_held_out_px - kMinHeldOutGainPx))
+    if (best == nullptr) {
+      best = &m;
+      continue;
+    }
+    const double gain = std::max(kMinHeldOutGainFraction, 1.0 / std::sqrt(std::max(1, best->held_out_points)));
+    if (m.rms_held_out_px < (1.0 - gain) * best->rms_held_out_px &&
+        m.rms_held_out_px < best->rms_held_out_px - kMinHeldOutGainPx)
       best = &m;
   }
   return best ? best->parameters : 0;

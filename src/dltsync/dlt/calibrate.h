@@ -80,10 +80,16 @@ struct DltModelAssessment {
 std::vector<DltModelAssessment> AssessDltModels(const std::vector<ControlPointObservation>& points,
                                                 const CalibrateOptions& options = {});
 // The recommended model's parameter count: the fewest parameters unless more
-// lower the held-out error by over 10% and by over kMinHeldOutGainPx (a
-// gain below any detection's noise is a fit to nothing: noiseless points
-// leave every model's held-out error at rounding level). 0 when no model
-// calibrated.
+// lower the held-out error by over kMinHeldOutGainFraction and 1/sqrt(n) of
+// it, n the points held out, and by over kMinHeldOutGainPx (a gain below any
+// detection's noise is a fit to nothing: noiseless points leave every
+// model's held-out error at rounding level). The held-out RMS over n points
+// is itself uncertain by about 1/sqrt(2n) of it: on a vault trial without
+// distortion (19 points) the 16-parameter DLT's gain of 10.5% was chance,
+// and through it the landmarks came out 79 mm off against 2 mm with 11
+// parameters, the distortion terms extrapolated beyond the points. 0 when
+// no model calibrated.
+constexpr double kMinHeldOutGainFraction = 0.10;
 constexpr double kMinHeldOutGainPx = 0.01;
 int RecommendDltModel(const std::vector<DltModelAssessment>& models);
 

@@ -48,6 +48,8 @@ TagFamily::~TagFamily() {
 
 int TagFamily::num_codes() const { return family_ ? static_cast<int>(family_->ncodes) : 0; }
 
+double TagFamily::plate_scale() const { return static_cast<double>(family_->total_width) / family_->width_at_border; }
+
 std::vector<unsigned char> TagFamily::Pattern(int id, int* total_width, int* width_at_border) const {
   image_u8_t* im = apriltag_to_image(family_, id);
   std::vector<unsigned char> cells(static_cast<size_t>(im->width) * im->height);

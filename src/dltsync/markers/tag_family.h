@@ -21,6 +21,9 @@ class TagFamily {
   apriltag_family* get() const { return family_; }
   const std::string& name() const { return name_; }
   int num_codes() const;
+  // The printed tag's size over its black-bordered square's: total_width /
+  // width_at_border (tag36h11: 10 / 8, the white border one cell wide).
+  double plate_scale() const;
   // The tag's pattern, total_width x total_width cells, row-major, 0 black
   // and 255 white (libapriltag's apriltag_to_image); the black-bordered part
   // spans the middle width_at_border cells.
