@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "dltsync/core/check.h"
 #include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/marker_positions.h"
 #include "pipeline/overlay.h"
@@ -47,6 +48,7 @@ class FrameDigitiser {
     }
     f.frame.gray = GrayView{};
     waiting_.push_back(std::move(f));
+    ++pushed_;
     if (charuco_) {
       for (const ArucoPoint& p : charuco_->Detect(frame.gray)) Add(p.name, p.uv_px, 0.0, 0, &waiting_.back());
     } else if (blobs_) {
@@ -81,6 +83,9 @@ class FrameDigitiser {
   void Hand(const std::vector<TrackedFrame>& tracked, std::vector<DigitisedFrame>* ready) {
     if (!tags_) tracked_up_to_ = waiting_.size();
     for (const TrackedFrame& t : tracked) {
+      // The tracker gives the frames back in the order they were taken.
+      DLTSYNC_CHECK(tracked_up_to_ < waiting_.size() &&
+                    t.serial == static_cast<int>(pushed_ - waiting_.size() + tracked_up_to_));
       DigitisedFrame& f = waiting_[tracked_up_to_++];
       for (const TagDetection& d : t.detections)
         Add("tag" + std::to_string(d.id), d.centre_px, d.decision_margin, d.hamming, &f);
@@ -95,6 +100,7 @@ class FrameDigitiser {
   bool keep_images_;
   std::deque<DigitisedFrame> waiting_;
   size_t tracked_up_to_ = 0;  // waiting_[0, tracked_up_to_) have their rows
+  size_t pushed_ = 0;         // frames taken so far
   std::unique_ptr<TagTracker> tags_;
   std::unique_ptr<CharucoDetector> charuco_;
   std::unique_ptr<BlobTracker> blobs_;
