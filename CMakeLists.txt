@@ -15,6 +15,11 @@ option(DLTSYNC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(DLTSYNC_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 warns falsely that "literal" + std::string may overlap in memcpy
+# (-Wrestrict, GCC bug 105329, fixed in 13): off there, on elsewhere.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 if(DLTSYNC_SANITIZE OR DLTSYNC_FUZZ)
   # Any report is an error: UBSan does not carry on past one.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

@@ -206,7 +206,9 @@ void TrackAndCheck(bool with_names) {
     consistent += top_n;
     if (with_names) {
       EXPECT_GE(top, 0) << name;
-      if (top >= 0) EXPECT_EQ(name, LandmarkMarkerName(scene, top));
+      if (top >= 0) {
+        EXPECT_EQ(name, LandmarkMarkerName(scene, top));
+      }
     }
   }
   std::printf("%s: %zu tracks, %d observations, %.4f of them on their track's landmark\n",

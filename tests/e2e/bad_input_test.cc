@@ -354,7 +354,9 @@ TEST_P(BadInputs, ExitStatusAndMessage) {
   if (c.status != 0) {
     for (const char* out : {"out.json", "out.csv", "run"}) EXPECT_FALSE(fs::exists(dir / out)) << out;
   }
-  if (c.before_work) EXPECT_EQ(err.find("digitising"), std::string::npos) << "told only after digitising: " << err;
+  if (c.before_work) {
+    EXPECT_EQ(err.find("digitising"), std::string::npos) << "told only after digitising: " << err;
+  }
   if (const char* table = std::getenv("DLTSYNC_BAD_INPUT_TABLE")) {
     // One Markdown row: what, the command, the exit status, the message
     // (the line that holds what the row expects).

@@ -130,8 +130,9 @@ TEST_F(Cli, CalibrateModelWritesTheDistortionTerms) {
     ASSERT_TRUE(ReadDltCsv(P("dlt.csv"), &dlts, &error)) << error;
     ASSERT_EQ(dlts.size(), 1u);
     EXPECT_EQ(dlts[0].parameter_count(), std::string(model) == "12" ? 12 : 16) << model;
-    if (dlts[0].parameter_count() == 16)
+    if (dlts[0].parameter_count() == 16) {
       EXPECT_LT((dlts[0].Project({1.0, 0.5, 3.3}) - truth.Project({1.0, 0.5, 3.3})).norm(), 1e-4);
+    }
   }
 }
 

@@ -416,8 +416,9 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
   for (size_t i = 0; i < cases.size(); ++i) {
     Case& c = cases[i];
     const fs::path rendered = dir_ / c.scene.stem();
-    if (!fs::exists(rendered))
+    if (!fs::exists(rendered)) {
       ASSERT_EQ(Dltsync("render " + c.scene.string() + " --out " + rendered.string(), dir_ / "render.txt"), 0);
+    }
     const auto truth = Json(rendered / "truth.json");
     const fs::path out = dir_ / ("run" + std::to_string(i));
     ASSERT_EQ(

@@ -235,7 +235,7 @@ std::vector<TrajectorySample> Samples() {
       TrajectorySample s;
       s.time_s = 0.02 * f;
       s.marker = "m" + std::to_string(m);
-      s.point_in_world = {0.1 * f, m, std::sin(0.1 * f)};
+      s.point_in_world = {0.1 * f, static_cast<double>(m), std::sin(0.1 * f)};
       s.rms_distance = m == 1 && f == 7 ? std::nan("") : 0.001 * m;
       s.filled = m == 1 && f == 7;
       s.cameras = 2 + m % 2;

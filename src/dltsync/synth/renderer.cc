@@ -23,8 +23,9 @@ struct Pattern {
 // at one instant.
 struct PlacedPlate {
   const Pattern* pattern = nullptr;
-  Eigen::Vector3d centre, axis_x, axis_y, normal;  // camera frame
-  double sphere_radius = 0.0;                      // m; 0: a plate
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), axis_x = Eigen::Vector3d::Zero(), axis_y = Eigen::Vector3d::Zero(),
+                  normal = Eigen::Vector3d::Zero();  // camera frame
+  double sphere_radius = 0.0;                        // m; 0: a plate
   double depth = 0.0;
   int u0 = 0, u1 = -1, v0 = 0, v1 = -1;  // pixel bounding box
 };
