@@ -72,15 +72,17 @@ void LeaveOutIntermittentPoints(const std::string& camera, std::map<std::string,
   if (intermittent.empty()) return;
   std::string list;
   for (const std::string& i : intermittent) list += (list.empty() ? "" : ", ") + i;
-  const std::string seen =
-      " seen in fewer than half of the " + std::to_string(best) + " frames its best-seen control point is: " + list;
+  const std::string seen = " (frames seen in): each is seen in under half of the " + std::to_string(best) +
+                           " frames of the camera's best-seen point, so it is hidden in most and may be cut where "
+                           "seen";
   if (medians->size() - intermittent.size() < kMinControlPointsKept) {
-    warnings->push_back(camera + ": kept, as too few would remain, the control points" + seen);
+    warnings->push_back(camera + ": kept, as fewer than " + std::to_string(kMinControlPointsKept) +
+                        " would remain, the control points " + list + seen);
     return;
   }
   for (auto it = medians->begin(); it != medians->end();)
     it = 2 * it->second.frames < best ? medians->erase(it) : std::next(it);
-  warnings->push_back(camera + ": left out, as hidden or cut where not seen, the control points" + seen);
+  warnings->push_back(camera + ": left out of the calibration, the control points " + list + seen);
 }
 
 }  // namespace

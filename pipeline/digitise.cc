@@ -40,12 +40,7 @@ class FrameDigitiser {
   // Takes the next frame; appends to *ready the frames now final, in order.
   void Push(const DecodedFrame& frame, std::vector<DigitisedFrame>* ready) {
     DigitisedFrame f{frame, {}, {}};
-    if (keep_images_) {
-      f.image = GrayImage(frame.gray.width, frame.gray.height);
-      for (int r = 0; r < frame.gray.height; ++r)
-        std::copy_n(frame.gray.data + static_cast<long>(r) * frame.gray.stride_bytes, frame.gray.width,
-                    f.image.pixels.begin() + static_cast<long>(r) * frame.gray.width);
-    }
+    if (keep_images_) f.image.Assign(frame.gray);
     f.frame.gray = GrayView{};
     waiting_.push_back(std::move(f));
     ++pushed_;

@@ -8,6 +8,7 @@
 #include "dltsync/core/image.h"
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/markers/tag_family.h"
+#include "drawn_tag.h"
 
 namespace dltsync {
 namespace {
@@ -69,15 +70,8 @@ TEST(PlateOverlap, APlateThatLeavesTheImageIsFlagged) {
 
 constexpr int kCellPx = 5;
 
-// Draws tag id's plate with its top-left corner at (u0, v0), kCellPx a cell,
-// over whatever is there.
 void DrawTag(const TagFamily& family, int id, int u0, int v0, GrayImage* image) {
-  int total = 0, at_border = 0;
-  const std::vector<unsigned char> cells = family.Pattern(id, &total, &at_border);
-  for (int r = 0; r < total * kCellPx; ++r)
-    for (int c = 0; c < total * kCellPx; ++c)
-      image->pixels[static_cast<size_t>(v0 + r) * image->width + u0 + c] =
-          cells[static_cast<size_t>(r / kCellPx) * total + c / kCellPx];
+  testing::DrawTag(family, id, u0, v0, kCellPx, image);
 }
 
 // Tag 3's plate covers tag 2's white border and 2 px of its black one: tag
@@ -114,24 +108,14 @@ TEST(PlateOverlap, TheTrackerLeavesOutATagHalfBehindAnotherPlate) {
   }
 }
 
-// Draws tag id's plate with its top-left corner at (u0, v0), cell_px a cell.
-void DrawTagCells(const TagFamily& family, int id, int u0, int v0, int cell_px, GrayImage* image) {
-  int total = 0, at_border = 0;
-  const std::vector<unsigned char> cells = family.Pattern(id, &total, &at_border);
-  for (int r = 0; r < total * cell_px; ++r)
-    for (int c = 0; c < total * cell_px; ++c)
-      image->pixels[static_cast<size_t>(v0 + r) * image->width + u0 + c] =
-          cells[static_cast<size_t>(r / cell_px) * total + c / cell_px];
-}
-
 // A small plate in front of a large one, its white border over 1 px of the
 // large one's black: the large one's plate, grown from its cut quad, reaches
 // into the small one's black, where the image shows the small one's
 // pattern and not the large one's white border. The small one is kept.
 TEST(PlateOverlap, ThePlateInFrontIsKeptWhereTheImageShowsIt) {
   GrayImage image(400, 240, 128);
-  DrawTagCells(Family(), 2, 100, 100, 6, &image);  // black square [106, 154)
-  DrawTagCells(Family(), 3, 153, 100, 3, &image);  // in front: its white border over column 153
+  testing::DrawTag(Family(), 2, 100, 100, 6, &image);  // black square [106, 154)
+  testing::DrawTag(Family(), 3, 153, 100, 3, &image);  // in front: its white border over column 153
   TagTracker tracker(TagTrackerOptions{});
   tracker.Process(image.view(), 0.0);
   const std::vector<TrackedFrame> frames = tracker.Finish();

@@ -9,20 +9,15 @@
 
 #include "dltsync/core/image.h"
 #include "dltsync/markers/tag_family.h"
+#include "drawn_tag.h"
 
 namespace dltsync {
 namespace {
 
 constexpr int kCellPx = 5;
 
-// Draws tag id with its top-left corner at (u0, v0), kCellPx a cell.
 void DrawTag(const TagFamily& family, int id, int u0, int v0, GrayImage* image) {
-  int total = 0, at_border = 0;
-  const std::vector<unsigned char> cells = family.Pattern(id, &total, &at_border);
-  for (int r = 0; r < total * kCellPx; ++r)
-    for (int c = 0; c < total * kCellPx; ++c)
-      image->pixels[static_cast<size_t>(v0 + r) * image->width + u0 + c] =
-          cells[static_cast<size_t>(r / kCellPx) * total + c / kCellPx];
+  testing::DrawTag(family, id, u0, v0, kCellPx, image);
 }
 
 TEST(TagTracker, FollowsMovingTagsToTheirDrawnCentres) {
@@ -128,8 +123,6 @@ TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {
 // detections on a 25i pair).
 TEST(TagTracker, FieldsKeepTheirSmallTagsWithTheFieldOptions) {
   const TagFamily family("tag36h11");
-  int total = 0, at_border = 0;
-  family.Pattern(0, &total, &at_border);
   constexpr int kCell = 2;  // 20 px tags in the frame, 10 px tall in a field
   int found[2] = {0, 0};
   for (int pass = 0; pass < 2; ++pass) {
@@ -137,14 +130,8 @@ TEST(TagTracker, FieldsKeepTheirSmallTagsWithTheFieldOptions) {
     for (int f = 0; f < 20; ++f) {
       GrayImage frame(640, 360, 128);
       // From the second frame on (the first is searched at full resolution).
-      for (int id = 0; id < 6 && f > 0; ++id) {
-        const std::vector<unsigned char> cells = family.Pattern(id, &total, &at_border);
-        const int u0 = 40 + 95 * id + f, v0 = 100 + 20 * (id % 3);
-        for (int r = 0; r < total * kCell; ++r)
-          for (int c = 0; c < total * kCell; ++c)
-            frame.pixels[static_cast<size_t>(v0 + r) * frame.width + u0 + c] =
-                cells[static_cast<size_t>(r / kCell) * total + c / kCell];
-      }
+      for (int id = 0; id < 6 && f > 0; ++id)
+        testing::DrawTag(family, id, 40 + 95 * id + f, 100 + 20 * (id % 3), kCell, &frame);
       GrayImage field(640, 180);  // the top field: every other row
       for (int r = 0; r < 180; ++r)
         std::copy_n(frame.pixels.begin() + 2 * r * 640, 640, field.pixels.begin() + r * 640);

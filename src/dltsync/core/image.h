@@ -3,6 +3,7 @@
 // owning buffer for the renderer. Row r starts at data + r * stride_bytes.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -25,6 +26,15 @@ struct GrayImage {
   GrayImage() = default;
   GrayImage(int w, int h, std::uint8_t fill = 0) : width(w), height(h), pixels(static_cast<size_t>(w) * h, fill) {}
   GrayView view() const { return {width, height, width, pixels.data()}; }
+  // Becomes a copy of v (its buffer reused when large enough).
+  void Assign(const GrayView& v) {
+    width = v.width;
+    height = v.height;
+    pixels.resize(static_cast<size_t>(v.width) * v.height);
+    for (int r = 0; r < v.height; ++r)
+      std::copy_n(v.data + static_cast<long>(r) * v.stride_bytes, v.width,
+                  pixels.begin() + static_cast<long>(r) * v.width);
+  }
 };
 
 }  // namespace dltsync

@@ -64,7 +64,6 @@ AprilTagDetector::AprilTagDetector(const AprilTagOptions& options) : impl_(std::
 
 AprilTagDetector::~AprilTagDetector() = default;
 bool AprilTagDetector::ok() const { return impl_->td != nullptr; }
-double AprilTagDetector::plate_scale() const { return impl_->family->plate_scale(); }
 
 std::vector<TagDetection> AprilTagDetector::Detect(const GrayView& image) const {
   return DetectInRegion(image, 0, 0, image.width, image.height, impl_->options.quad_decimate);

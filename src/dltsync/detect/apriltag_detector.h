@@ -74,8 +74,7 @@ class AprilTagDetector {
   AprilTagDetector(const AprilTagDetector&) = delete;
   AprilTagDetector& operator=(const AprilTagDetector&) = delete;
 
-  bool ok() const;             // false if the family is unknown
-  double plate_scale() const;  // TagFamily::plate_scale of its family
+  bool ok() const;  // false if the family is unknown
   // Detections in the whole image, or in the region [u0, u0 + w) x [v0, v0 + h)
   // (clamped to the image); coordinates are always full-image.
   std::vector<TagDetection> Detect(const GrayView& image) const;

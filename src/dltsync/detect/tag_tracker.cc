@@ -9,12 +9,6 @@
 
 namespace dltsync {
 
-namespace {
-
-long Area(const TagTracker::Region& r) { return static_cast<long>(r.u1 - r.u0) * (r.v1 - r.v0); }
-
-}  // namespace
-
 TagTrackerOptions ForFields(TagTrackerOptions o) {
   o.detector.quad_decimate = std::max(1.0f, o.detector.quad_decimate / 2);
   o.full_frame_decimate = std::max(1.0f, o.full_frame_decimate / 2);
@@ -112,12 +106,7 @@ std::vector<TrackedFrame> TagTracker::Process(const GrayView& image, double time
   std::vector<TagDetection> found_anew;
   HeldFrame now{frame_, time_s, std::move(spare_), Track(image, time_s, &found_anew)};
   LookBack(std::move(found_anew), time_s);
-  now.image.width = image.width;
-  now.image.height = image.height;
-  now.image.pixels.resize(static_cast<size_t>(image.width) * image.height);
-  for (int r = 0; r < image.height; ++r)
-    std::copy_n(image.data + static_cast<long>(r) * image.stride_bytes, image.width,
-                now.image.pixels.begin() + static_cast<long>(r) * image.width);
+  now.image.Assign(image);
   held_.push_back(std::move(now));
   ++frame_;
   return Release(false);
@@ -226,7 +215,7 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
         const Region& y = regions[b];
         const Region both = {std::min(x.u0, y.u0), std::min(x.v0, y.v0), std::max(x.u1, y.u1), std::max(x.v1, y.v1),
                              std::min(x.decimate, y.decimate)};
-        if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1 && Area(both) <= Area(x) + Area(y)) {
+        if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1 && both.area() <= x.area() + y.area()) {
           regions[a] = both;
           regions.erase(regions.begin() + static_cast<long>(b));
           merged = true;

@@ -113,10 +113,6 @@ class TagTracker {
   std::vector<TrackedFrame> Finish();
 
   int full_frame_passes() const { return full_frame_passes_; }
-  struct Region {
-    int u0, v0, u1, v1;  // inclusive-exclusive pixel box
-    float decimate;
-  };
   int roi_passes() const { return roi_passes_; }
   // Detections left out because their plate was not wholly in view.
   long long overlapping_left_out() const { return overlapping_left_out_; }
@@ -124,6 +120,11 @@ class TagTracker {
   long long found_looking_back() const { return found_looking_back_; }
 
  private:
+  struct Region {
+    int u0, v0, u1, v1;  // inclusive-exclusive pixel box
+    float decimate;
+    long area() const { return static_cast<long>(u1 - u0) * (v1 - v0); }
+  };
   struct TrackState {
     TagDetection last;  // its last detection
     Eigen::Vector2d velocity_px_per_s;
