@@ -10,4 +10,4 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   libgtest-dev libgmock-dev libbenchmark-dev \
   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev libapriltag-dev \
   libopencv-dev libopencv-contrib-dev \
-  ffmpeg chromium
+  ffmpeg chromium snakemake

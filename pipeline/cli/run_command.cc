@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
+#include "dltsync/io/atomic_file.h"
 #include "dltsync/io/points_csv.h"
 #include "pipeline/cli/commands.h"
 #include "pipeline/cli/options.h"
@@ -33,6 +35,28 @@ struct RunArgs {
   std::string markers_path;
   int fill_gaps = 0;
   bool smooth = false;
+  std::string status_path;  // --status-json
+};
+
+// What a run ended with, for --status-json: its exit status, the message it
+// failed with, its warnings, and the calibration's figures (report.json has
+// the sync's). A workflow reads it instead of parsing the terminal output.
+struct RunStatus {
+  int exit_status = kExitOk;
+  std::string message;
+  std::vector<std::string> warnings;
+  const CalibrationResult* calibration = nullptr;  // when run calibrated
+  std::string units;
+
+  int Failed(const std::string& command, const std::string& why, int status) {
+    message = why;
+    exit_status = status;
+    return Fail(command, why, status);
+  }
+  void Warn(const std::vector<std::string>& more) {
+    PrintWarnings(more);
+    warnings.insert(warnings.end(), more.begin(), more.end());
+  }
 };
 
 void AddCommonOptions(CLI::App* app, RunArgs* args) {
@@ -113,16 +137,15 @@ int Prepare(const RunArgs& args, RunOptions* run, RunState* state, std::string* 
   return PrepareRun(*run, state, error) ? kExitOk : kExitFailed;
 }
 
-int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state) {
+int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state, RunStatus* status) {
   std::string error;
   const bool ok = DigitiseCalibrateSynchronise(run, ProgressLine(run.videos.size()), state, &error);
   if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
   for (size_t i = 0; i < state->digitised.size(); ++i)
-    for (const std::string& w : state->digitised[i].warnings)
-      std::cerr << "warning: " << run.videos[i] << ": " << w << "\n";
-  PrintWarnings(RepeatedMarkerWarnings(state->cameras, run.videos));
-  PrintWarnings(state->calibration.warnings);
-  return ok ? kExitOk : Fail(cmd, error, kExitFailed);
+    for (const std::string& w : state->digitised[i].warnings) status->Warn({run.videos[i] + ": " + w});
+  status->Warn(RepeatedMarkerWarnings(state->cameras, run.videos));
+  status->Warn(state->calibration.warnings);
+  return ok ? kExitOk : status->Failed(cmd, error, kExitFailed);
 }
 
 void PrintSummary(const RunState& s) {
@@ -153,37 +176,70 @@ void PrintSummary(const RunState& s) {
               s.sync.global_rms_distance, s.object.units.c_str());
 }
 
-int RunRun(const RunArgs& args) {
+int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
   const std::string cmd = "run";
   std::string error;
   RunOptions run;
-  RunState state;
   RunOutputOptions outputs;
   outputs.dir = args.out_dir;
-  const int status = Prepare(args, &run, &state, &error);
-  if (status != kExitOk) return Fail(cmd, error, status);
+  const int status = Prepare(args, &run, state, &error);
+  if (status != kExitOk) return result->Failed(cmd, error, status);
   if (!CheckOutputDirectory(args.out_dir, args.force, &error) ||
       (!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &outputs.labels, &error)))
-    return Fail(cmd, error, kExitFailed);
-  if (Synchronised(cmd, run, &state) != kExitOk) return kExitFailed;
+    return result->Failed(cmd, error, kExitFailed);
+  result->units = state->object.units;
+  if (Synchronised(cmd, run, state, result) != kExitOk) return kExitFailed;
+  if (!state->calibration.per_camera.empty()) result->calibration = &state->calibration;
   ReconstructOptions reconstruct;
-  reconstruct.reference = state.sync.reference;
+  reconstruct.reference = state->sync.reference;
   reconstruct.fill_gaps = args.fill_gaps;
   reconstruct.smooth = args.smooth;
   reconstruct.window_s = run.sync.sync_span_s;
   reconstruct.splines = run.sync.splines;
-  reconstruct.spline_cache = state.splines.get();
+  reconstruct.spline_cache = state->splines.get();
   ReconstructedPoints points;
-  std::vector<ClockMapping> mappings(state.sync.cameras.begin(), state.sync.cameras.end());
-  if (!Reconstruct(state.cameras, state.dlts, mappings, reconstruct, &points, &error))
-    return Fail(cmd, "reconstruction: " + error, kExitFailed);
+  std::vector<ClockMapping> mappings(state->sync.cameras.begin(), state->sync.cameras.end());
+  if (!Reconstruct(state->cameras, state->dlts, mappings, reconstruct, &points, &error))
+    return result->Failed(cmd, "reconstruction: " + error, kExitFailed);
   outputs.provenance = {g_command_line, run.videos, OptionsUsed(*args.app)};
   outputs.provenance.inputs.push_back(run.object_path);
-  if (!WriteRunOutputs(state, points.points(), outputs, &error)) return Fail(cmd, error, kExitFailed);
-  PrintSummary(state);
-  if (state.sync.offset_moves) PrintWarnings({"a constant offset may not fit: " + state.sync.drift});
+  if (!WriteRunOutputs(*state, points.points(), outputs, &error)) return result->Failed(cmd, error, kExitFailed);
+  PrintSummary(*state);
+  if (state->sync.offset_moves) result->Warn({"a constant offset may not fit: " + state->sync.drift});
   std::printf("%zu 3D points; results in %s\n", points.points().size(), args.out_dir.c_str());
   return kExitOk;
+}
+
+nlohmann::json CalibrationStatusJson(const CalibrationResult& c, const std::string& units) {
+  nlohmann::json cameras = nlohmann::json::array();
+  for (size_t i = 0; i < c.per_camera.size(); ++i)
+    cameras.push_back(
+        {{"parameters", c.dlts[i].parameter_count()}, {"rms_reprojection_px", c.per_camera[i].rms_reprojection_px}});
+  return {{"dlt_error", c.dlt_error.rms_error},
+          {"dlt_error_points", c.dlt_error.points_used},
+          {"units", units},
+          {"cameras", cameras}};
+}
+
+// --status-json FILE, written whole whether the run succeeded or not.
+bool WriteRunStatus(const std::string& path, const RunArgs& args, const RunStatus& s, std::string* error) {
+  nlohmann::json j = {{"command", g_command_line},
+                      {"exit_status", s.exit_status},
+                      {"message", s.message},
+                      {"warnings", s.warnings},
+                      {"out", args.out_dir}};
+  j["calibration"] = s.calibration ? CalibrationStatusJson(*s.calibration, s.units) : nlohmann::json(nullptr);
+  return WriteFileAtomically(path, j.dump(1) + "\n", error);
+}
+
+int RunRun(const RunArgs& args) {
+  RunState state;
+  RunStatus status;
+  status.exit_status = RunRunSteps(args, &state, &status);
+  std::string error;
+  if (!args.status_path.empty() && !WriteRunStatus(args.status_path, args, status, &error))
+    return Fail("run", "--status-json: " + error, kExitFailed);
+  return status.exit_status;
 }
 
 int RunCheckGenlock(const RunArgs& args) {
@@ -193,7 +249,8 @@ int RunCheckGenlock(const RunArgs& args) {
   RunState state;
   const int status = Prepare(args, &run, &state, &error);
   if (status != kExitOk) return Fail(cmd, error, status);
-  if (Synchronised(cmd, run, &state) != kExitOk) return kExitFailed;
+  RunStatus outcome;
+  if (Synchronised(cmd, run, &state, &outcome) != kExitOk) return kExitFailed;
   const GenlockCheck check = CheckGenlock(state.sync);
   const CameraSync& worst = state.sync.cameras[check.worst];
   std::printf("%s: %s offset %+.3f ms, 95%% interval [%+.3f, %+.3f] ms; %s\n", ToString(check.verdict),
@@ -217,6 +274,9 @@ CommandRunner AddRunCommand(CLI::App* app) {
   app->add_flag("--smooth", args->smooth, "smooth the 3D trajectories with GCV quintic splines");
   app->add_option("--markers", args->markers_path,
                   "marker set JSON: labels for the TRC and C3D, {\"tag0\": \"head\", ...}");
+  app->add_option("--status-json", args->status_path,
+                  "also write how the run ended to this file, whether it succeeded or failed: exit status, "
+                  "message, warnings, the calibration's errors (for workflows, pipeline/workflow)");
   return [args] { return RunRun(*args); };
 }
 
