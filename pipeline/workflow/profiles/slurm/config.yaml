@@ -20,6 +20,9 @@ cluster: >-
   --time={resources.runtime}
   --output=logs/slurm/{rule}-{wildcards.trial}-%j.log
 cluster-cancel: scancel
+# A run keeps 1.5-1.7 cores busy (decoding beside digitising): give it 2.
+set-threads:
+  - trial=2
 # Jobs in the queue at once.
 jobs: 100
 # The cluster's shared file system may show a job's outputs late.
