@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <vector>
 
 #include "dltsync/io/atomic_file.h"
@@ -129,6 +130,11 @@ bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const 
   }
   RunReport report;
   if (!BuildRunReport(s, points, options, &report, error)) return false;
+  std::set<std::string> object_points;
+  for (const CalibrationObject::Point& p : s.object.points) object_points.insert(p.name);
+  TrajectoriesWithout moving(points, options.object_points_in_trc ? std::set<std::string>() : object_points);
+  if (!moving.Count(error)) return false;
+  const TrajectorySequence& for_trc = moving.markers().empty() ? points : moving;
   const double rate_hz = 1.0 / s.cameras.Extent(s.sync.reference).frame_period_s;
   const std::string& units = s.object.units;
   const bool ok =
@@ -141,12 +147,12 @@ bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const 
       dir.Write(
           "points3d.trc",
           [&](const TextSink& f, std::string* e) {
-            return WriteTrc(points, rate_hz, units, "points3d.trc", options.labels, f, e);
+            return WriteTrc(for_trc, rate_hz, units, "points3d.trc", options.labels, f, e);
           },
           error) &&
       dir.Write(
           "points3d.c3d",
-          [&](const TextSink& f, std::string* e) { return WriteC3d(points, rate_hz, units, options.labels, f, e); },
+          [&](const TextSink& f, std::string* e) { return WriteC3d(for_trc, rate_hz, units, options.labels, f, e); },
           error) &&
       dir.WriteText("report.html", FormatHtmlReport(report), error);
   if (ok) dir.Keep();

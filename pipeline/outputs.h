@@ -21,6 +21,10 @@ struct RunOutputOptions {
   std::string dir;
   std::map<std::string, std::string> labels;  // marker -> label, for the TRC and C3D
   Provenance provenance;
+  // The TRC and C3D hold the moving markers: the calibration object's points
+  // only with this set (points3d.csv always holds every marker), or when
+  // nothing else was reconstructed.
+  bool object_points_in_trc = false;
 };
 
 bool WriteRunOutputs(const RunState& state, const TrajectorySequence& points, const RunOutputOptions& options,

@@ -30,6 +30,14 @@ bool RunOptions::IsValid(std::string* error) const {
     *error = "--calib-video digitises AprilTags only: with --blobs, calibrate from the trial videos or give --dlt";
     return false;
   }
+  if (object_path.empty() && dlt_path.empty()) {
+    *error = "give --object (the calibration object), or --dlt with the cameras' DLTs";
+    return false;
+  }
+  if (!object_path.empty() && !units.empty()) {
+    *error = "--units is for --dlt without --object: the object file gives the units";
+    return false;
+  }
   if (sync.reference < 0 || sync.reference >= static_cast<int>(n)) {
     *error = "--reference " + std::to_string(sync.reference + 1) + ": there are " + std::to_string(n) + " videos";
     return false;
@@ -42,7 +50,13 @@ const DigitiseOptions& RunOptions::DigitiseOptionsFor(size_t video) const {
 }
 
 bool PrepareRun(const RunOptions& options, RunState* state, std::string* error) {
-  if (!options.IsValid(error) || !ReadObjectJson(options.object_path, &state->object, error)) return false;
+  if (!options.IsValid(error)) return false;
+  if (options.object_path.empty()) {
+    state->object = CalibrationObject();
+    state->object.units = options.units.empty() ? "m" : options.units;
+  } else if (!ReadObjectJson(options.object_path, &state->object, error)) {
+    return false;
+  }
   if (!options.dlt_path.empty() &&
       !LoadDlts(options.dlt_path, options.videos.size(), options.dltdv_heights, &state->given_dlts, error))
     return false;

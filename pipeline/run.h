@@ -20,7 +20,8 @@ namespace dltsync {
 
 struct RunOptions {
   std::vector<std::string> videos;  // one per camera, in order (at least 2)
-  std::string object_path;          // calibration object JSON
+  std::string object_path;          // calibration object JSON; may be empty with dlt_path
+  std::string units;                // without an object: the DLTs' units ("" for m)
   // Calibration: a DLT file (its heights when in DLTdv's convention), or
   // one video of the object per camera, or else the trial videos
   // themselves (calibration.first_frame..last_frame).

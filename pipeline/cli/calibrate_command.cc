@@ -79,7 +79,7 @@ int RunCalibrate(const CalibrateArgs& args) {
 
 CommandRunner AddCalibrateCommand(CLI::App* app) {
   auto args = std::make_shared<CalibrateArgs>();
-  app->add_option("--object", args->object_path, "calibration object JSON (interface.md)")->required();
+  app->add_option("--object", args->object_path, "calibration object JSON (docs/formats.md)")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order")->required();
   app->add_option("--out", args->out_path, "DLT CSV to write (11, 12 or 16 lines by --model, one column per --uv)")
       ->required();

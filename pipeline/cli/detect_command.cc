@@ -125,7 +125,7 @@ CommandRunner AddDetectCommand(CLI::App* app) {
                   "the blobs' first-frame positions: {\"markers\": [{\"name\": \"l_wrist\", "
                   "\"uv\": [u, v]}, ...]}; blobs it does not name are not followed");
   app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->default_val(40);
   return [args] { return RunDetect(*args); };
 }

@@ -75,15 +75,11 @@ CommandRunner AddImportCommand(CLI::App* app) {
   args->xypts = app->add_subcommand("xypts", "a DLTdv/Argus xypts CSV: one cam<N>_uv.csv per camera");
   args->xypts->add_option("file", args->input, "the xypts CSV")->required();
   args->xypts->add_option("--height", args->heights, "image height(s), px, for DLTdv's bottom-left origin")->required();
-  args->xypts->add_option("--fps", args->fps, "frame rate: frame k is at k / fps")
-      ->required()
-      ->check(CLI::PositiveNumber);
+  args->xypts->add_option("--fps", args->fps, "frame rate: frame k is at k / fps")->required()->check(kPositive);
   args->xypts->add_option("--out-dir", args->out_dir, "directory for cam<N>_uv.csv")->required();
   args->openpose = app->add_subcommand("openpose", "a folder of OpenPose/Pose2Sim *_keypoints.json: one UV CSV");
   args->openpose->add_option("dir", args->input, "the folder of one camera's keypoint files")->required();
-  args->openpose->add_option("--fps", args->fps, "frame rate: frame k is at k / fps")
-      ->required()
-      ->check(CLI::PositiveNumber);
+  args->openpose->add_option("--fps", args->fps, "frame rate: frame k is at k / fps")->required()->check(kPositive);
   args->openpose->add_option("--out", args->out_path, "UV CSV to write")->required();
   args->openpose->add_option("--min-confidence", args->min_confidence, "leave out keypoints below this")
       ->default_val(0.3);

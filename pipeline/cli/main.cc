@@ -29,21 +29,41 @@ int main(int argc, char** argv) {
   CLI::App app{"dltsync: synchronise cameras to a fraction of a frame by the DLT reconstruction residual"};
   app.set_version_flag("--version", std::string(DLTSYNC_VERSION));
   app.require_subcommand(1);
+  app.footer(
+      "Files and conventions: docs/formats.md. Exit status: 0 success; 1 the input or the work failed (one line on "
+      "stderr says why; nothing is left half-written); 2 bad usage; 3 check-genlock: not genlocked, or cannot tell.");
   std::vector<std::pair<CLI::App*, dltsync::CommandRunner>> commands;
-  const auto add = [&](const char* name, const char* help, dltsync::CommandRunner (*adder)(CLI::App*)) {
+  const auto add = [&](const char* name, const char* help, const char* example,
+                       dltsync::CommandRunner (*adder)(CLI::App*)) {
     CLI::App* sub = app.add_subcommand(name, help);
+    sub->footer(std::string("Example:\n  ") + example + "\nFiles: docs/formats.md. Exit status: dltsync --help.");
     commands.emplace_back(sub, adder(sub));
   };
-  add("detect", "find and track AprilTags in a video or photo, with true frame times", dltsync::AddDetectCommand);
+  add("detect", "find and track AprilTags in a video or photo, with true frame times",
+      "dltsync detect cam1.mp4 --out cam1_uv.csv --overlay cam1_tags.mp4", dltsync::AddDetectCommand);
   add("calibrate", "DLT coefficients per camera from a calibration object and digitised points",
+      "dltsync calibrate --object calibration/gym_frame_24.json --uv cam1_uv.csv --uv cam2_uv.csv --frames 0:49 "
+      "--out dlt.csv",
       dltsync::AddCalibrateCommand);
-  add("sync", "time offsets between cameras from digitised markers and their DLTs", dltsync::AddSyncCommand);
-  add("reconstruct", "3D trajectories from digitised markers, DLTs and a sync report", dltsync::AddReconstructCommand);
-  add("run", "decode, digitise, calibrate, synchronise and reconstruct, in one go", dltsync::AddRunCommand);
-  add("check-genlock", "are these cameras genlocked? exit 0 yes, 3 no or cannot tell", dltsync::AddCheckGenlockCommand);
-  add("tags", "printable AprilTag sheets at true size (SVG)", dltsync::AddTagsCommand);
-  add("import", "digitised data from DLTdv/Argus (xypts) or OpenPose (keypoint JSON)", dltsync::AddImportCommand);
-  add("render", "synthetic videos of a scene with known offsets, and their ground truth", dltsync::AddRenderCommand);
+  add("sync", "time offsets between cameras from digitised markers and their DLTs",
+      "dltsync sync --dlt dlt.csv --uv cam1_uv.csv --uv cam2_uv.csv --out report.json", dltsync::AddSyncCommand);
+  add("reconstruct", "3D trajectories from digitised markers, DLTs and a sync report",
+      "dltsync reconstruct --dlt dlt.csv --uv cam1_uv.csv --uv cam2_uv.csv --report report.json --out points3d.trc",
+      dltsync::AddReconstructCommand);
+  add("run", "decode, digitise, calibrate, synchronise and reconstruct, in one go",
+      "dltsync run cam1.mp4 cam2.mp4 --object calibration/gym_frame_24.json --calib-frames 0:49 --out trial1\n"
+      "Writes into --out: cam<N>_uv.csv, dlt.csv, report.json, points3d.csv, points3d.trc, points3d.c3d, "
+      "report.html",
+      dltsync::AddRunCommand);
+  add("check-genlock", "are these cameras genlocked? exit 0 yes, 3 no or cannot tell",
+      "dltsync check-genlock cam1.mp4 cam2.mp4 --object calibration/gym_frame_24.json",
+      dltsync::AddCheckGenlockCommand);
+  add("tags", "printable AprilTag sheets at true size (PDF or SVG)",
+      "dltsync tags --ids 100:114 --size-mm 60 --out body_tags.pdf", dltsync::AddTagsCommand);
+  add("import", "digitised data from DLTdv/Argus (xypts) or OpenPose (keypoint JSON)",
+      "dltsync import openpose pose/cam1_json --fps 60 --out cam1_uv.csv", dltsync::AddImportCommand);
+  add("render", "synthetic videos of a scene with known offsets, and their ground truth",
+      "dltsync render sample_videos/giant_circles.json --out rendered/giant_circles", dltsync::AddRenderCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

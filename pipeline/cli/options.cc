@@ -1,5 +1,6 @@
 #include "pipeline/cli/options.h"
 
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -31,6 +32,56 @@ int Fail(const std::string& command, const std::string& message, int status) {
   return status;
 }
 
+namespace {
+CLI::Validator NumberCheck(const char* name, bool (*ok)(double), const char* expected) {
+  return CLI::Validator(
+      [ok, expected](std::string& text) {
+        double value = 0.0;
+        std::size_t used = 0;
+        try {
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != text.size() || !std::isfinite(value)) return "expected a number, found '" + text + "'";
+        return ok(value) ? std::string() : std::string(expected) + ", found " + text;
+      },
+      name);
+}
+}  // namespace
+
+const CLI::Validator kPositive = NumberCheck(
+    "POSITIVE", [](double x) { return x > 0.0; }, "must be above 0");
+const CLI::Validator kNonNegative = NumberCheck(
+    "NONNEGATIVE", [](double x) { return x >= 0.0; }, "must be 0 or more");
+
+std::string CameraSummaryLine(const CameraSync& c, const std::string& periods, bool free_rate,
+                              bool interval_includes_calibration, const std::string& units) {
+  char buf[256];
+  if (!c.note.empty()) {
+    std::string line = c.name + ": offset undetermined: " + c.note;
+    if (c.candidates.size() > 1) {
+      line += "; candidates, best first:";
+      for (size_t k = 0; k < c.candidates.size(); ++k) {
+        std::snprintf(buf, sizeof buf, "%s %+.3f ms (R %.4g%s%s)", k ? "," : "", c.candidates[k].offset_s * 1e3,
+                      c.candidates[k].global_rms_distance, units.empty() ? "" : " ", units.c_str());
+        line += buf;
+      }
+    }
+    return line;
+  }
+  std::snprintf(buf, sizeof buf, "%s: offset %+.3f ms = %+.4f %s, 95%% interval [%+.3f, %+.3f] ms%s", c.name.c_str(),
+                c.offset_s * 1e3, c.offset_s / c.frame_period_s, periods.c_str(), c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
+                interval_includes_calibration ? " (calibration included)" : "");
+  std::string line = buf;
+  if (free_rate) {
+    std::snprintf(buf, sizeof buf, "; rate %.7f (%+.1f ppm; no interval computed for it)", c.rate,
+                  (c.rate - 1.0) * 1e6);
+    line += buf;
+  }
+  return line;
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
 }
@@ -39,22 +90,20 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
   app->add_option(
          "--max-offset", o->max_offset_s,
          "bound on |offset| of every camera, s (default: all offsets with half of the shorter recording overlapping)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option_function<std::string>(
          "--rate", [o](const std::string& word) { o->free_rate = word == "free"; },
          "fixed: clocks run at the same rate; free: estimate each camera's rate")
       ->check(CLI::IsMember({"fixed", "free"}))
       ->default_str("fixed");
-  app->add_option("--tolerance", o->tolerance_s, "genlock tolerance, s")
-      ->check(CLI::NonNegativeNumber)
-      ->default_val(0.0005);
+  app->add_option("--tolerance", o->tolerance_s, "genlock tolerance, s")->check(kNonNegative)->default_val(0.0005);
   app->add_option_function<int>(
          "--reference", [o](int n) { o->reference = n - 1; }, "reference camera, 1-based")
       ->default_str("1");
   app->add_option("--sync-span", o->sync_span_s,
                   "s of the reference recording the sync looks at: a longer one in 6 windows spread over it, so "
                   "that memory does not grow with the recording")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->default_val(60);
   app->add_option_function<std::string>(
          "--refine-calibration", [o](const std::string& word) { o->refine_calibration = word == "on"; },
@@ -65,7 +114,7 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
       ->default_str("off");
   app->add_option("--survey-sigma", o->survey_sigma,
                   "the control points' survey uncertainty, object units (weights them in the refinement)")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->default_val(0.0005);
 }
 
@@ -95,7 +144,7 @@ void AddDigitiseOptions(CLI::App* app, DigitiseOptions* o) {
   AddTagCentresOption(app, &o->tags.detector.refine_by_coverage);
   AddFieldsOption(app, &o->video.fields);
   app->add_option("--fps", o->video.fps_override, "ignore the timestamps: time = frame / FPS (for broken containers)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option_function<float>(
          "--quad-decimate",
          [o](float d) {
@@ -158,7 +207,7 @@ CLI::Option* AddFrameRangeOption(CLI::App* app, const std::string& name, const s
             int a, b;
             return ParseFrameRange(text, &a, &b) ? std::string() : "expected A:B with 0 <= A <= B";
           },
-          "A:B")
+          "")
       ->type_name("A:B");
 }
 

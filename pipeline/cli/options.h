@@ -26,6 +26,19 @@ constexpr int kExitNotGenlocked = 3;
 // Prints "dltsync <command>: <message>" on stderr and returns status.
 int Fail(const std::string& command, const std::string& message, int status);
 // Prints each warning as "warning: <w>" on stderr.
+// One camera's answer, as run and sync print it: its offset in ms and in
+// its own periods (`periods`: "frames", or "fields" where the video was split
+// into fields), the 95% interval, the rate where it was estimated. An
+// offset that is not determined leads with that, its note, and its
+// candidates side by side (R in `units`), none shown as the answer.
+std::string CameraSummaryLine(const CameraSync& camera, const std::string& periods, bool free_rate,
+                              bool interval_includes_calibration, const std::string& units);
+
+// Number checks whose messages read well ("must be above 0, found -1"),
+// where CLI11's own print the largest double as the range's end.
+extern const CLI::Validator kPositive;
+extern const CLI::Validator kNonNegative;
+
 void PrintWarnings(const std::vector<std::string>& warnings);
 
 // --max-offset, --rate, --tolerance, --reference (1-based on the command

@@ -78,7 +78,8 @@ CommandRunner AddReconstructCommand(CLI::App* app) {
   app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order")
       ->required()
-      ->expected(2, 1 << 20);
+      ->type_name("UV.csv")
+      ->expected(2, CLI::detail::expected_max_vector_size);
   app->add_option("--report", args->report_path, "sync report JSON (from dltsync sync)")->required();
   app->add_option("--out", args->out_path, "points3d .csv, .trc or .c3d to write")->required();
   app->add_option("--units", args->units, "object units, written into the TRC and C3D")->default_val("m");

@@ -49,7 +49,7 @@ CommandRunner AddRenderCommand(CLI::App* app) {
   app->add_option("scene", args->scene_path, "scene JSON (sample_videos/README.md)")->required();
   app->add_option("--out", args->out_dir, "directory for cam<N>.mp4|.mkv, object.json, truth.json")->required();
   app->add_option("--frames", args->max_frames, "render at most this many frames per camera (0: the whole duration)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   app->add_flag("--force", args->force, "replace a rendering already in --out");
   return [args] { return RunRender(*args); };
 }

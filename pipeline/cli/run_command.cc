@@ -33,6 +33,7 @@ struct RunArgs {
   std::string out_dir;
   bool force = false;
   std::string markers_path;
+  bool object_points_in_trc = false;
   int fill_gaps = 0;
   bool smooth = false;
   std::string status_path;  // --status-json
@@ -63,9 +64,13 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
   RunOptions& run = args->run;
   app->add_option("videos", run.videos, "the videos, one per camera, in order (at least 2)")
       ->required()
-      ->expected(2, 1 << 20);
-  app->add_option("--object", run.object_path, "calibration object JSON (interface.md)")->required();
+      ->type_name("VIDEO")
+      ->expected(2, CLI::detail::expected_max_vector_size);
+  app->add_option("--object", run.object_path,
+                  "calibration object JSON (docs/formats.md); optional with --dlt, where it only names the object's "
+                  "points and their units");
   app->add_option("--dlt", run.dlt_path, "use these DLTs instead of calibrating from the videos");
+  app->add_option("--units", run.units, "with --dlt and no --object: the DLTs' object units (default m)");
   app->add_option("--calib-video", run.calib_videos,
                   "calibrate from these videos of the object, one per camera, in order");
   AddFrameRangeOption(app, "--calib-frames",
@@ -83,7 +88,7 @@ void AddCommonOptions(CLI::App* app, RunArgs* args) {
                   "first-frame positions of one video's blobs, {\"markers\": [{\"name\": \"l_wrist\", "
                   "\"uv\": [u, v]}, ...]}; one per video, in order (the object's points among them, unless --dlt)");
   app->add_option("--blob-min-contrast", args->blob_min_contrast, "grey levels a blob stands from its local background")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->default_val(40);
 }
 
@@ -148,13 +153,14 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state,
   return ok ? kExitOk : status->Failed(cmd, error, kExitFailed);
 }
 
-void PrintSummary(const RunState& s) {
-  for (const CameraSync& c : s.sync.cameras) {
+void PrintSummary(const RunOptions& run, const RunState& s) {
+  for (size_t i = 0; i < s.sync.cameras.size(); ++i) {
+    const CameraSync& c = s.sync.cameras[i];
     if (c.is_reference) continue;
-    std::printf("%s: offset %+.3f ms = %+.4f frames, 95%% interval [%+.3f, %+.3f] ms%s%s\n", c.name.c_str(),
-                c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
-                s.sync.interval_includes_calibration ? " (calibration included)" : "",
-                c.note.empty() ? "" : (" (" + c.note + ")").c_str());
+    const bool fields = i < s.digitised.size() && s.digitised[i].fields;
+    std::printf("%s\n", CameraSummaryLine(c, fields ? "fields" : "frames", run.sync.free_rate,
+                                          s.sync.interval_includes_calibration, s.object.units)
+                            .c_str());
   }
   std::printf("genlock: %s: %s\n", ToString(s.sync.genlock), s.sync.reason.c_str());
   if (!s.calibration.per_camera.empty()) {
@@ -182,6 +188,7 @@ int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
   RunOptions run;
   RunOutputOptions outputs;
   outputs.dir = args.out_dir;
+  outputs.object_points_in_trc = args.object_points_in_trc;
   const int status = Prepare(args, &run, state, &error);
   if (status != kExitOk) return result->Failed(cmd, error, status);
   if (!CheckOutputDirectory(args.out_dir, args.force, &error) ||
@@ -202,9 +209,13 @@ int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
   if (!Reconstruct(state->cameras, state->dlts, mappings, reconstruct, &points, &error))
     return result->Failed(cmd, "reconstruction: " + error, kExitFailed);
   outputs.provenance = {g_command_line, run.videos, OptionsUsed(*args.app)};
-  outputs.provenance.inputs.push_back(run.object_path);
+  if (!run.object_path.empty()) outputs.provenance.inputs.push_back(run.object_path);
   if (!WriteRunOutputs(*state, points.points(), outputs, &error)) return result->Failed(cmd, error, kExitFailed);
-  PrintSummary(*state);
+  PrintSummary(run, *state);
+  if (!state->sync.determined)
+    result->Warn(
+        {"the 3D points are reconstructed at the best candidate offset, which the motion does not pin "
+         "down: they may be wrong"});
   if (state->sync.offset_moves) result->Warn({"a constant offset may not fit: " + state->sync.drift});
   std::printf("%zu 3D points; results in %s\n", points.points().size(), args.out_dir.c_str());
   return kExitOk;
@@ -270,10 +281,13 @@ CommandRunner AddRunCommand(CLI::App* app) {
   app->add_flag("--force", args->force, "replace a run already in --out");
   app->add_option("--fill-gaps", args->fill_gaps,
                   "fill 3D gaps of up to N reference frames with the splines (marked filled)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   app->add_flag("--smooth", args->smooth, "smooth the 3D trajectories with GCV quintic splines");
   app->add_option("--markers", args->markers_path,
                   "marker set JSON: labels for the TRC and C3D, {\"tag0\": \"head\", ...}");
+  app->add_flag("--trc-object-points", args->object_points_in_trc,
+                "also write the calibration object's points into points3d.trc and .c3d (points3d.csv holds them "
+                "always)");
   app->add_option("--status-json", args->status_path,
                   "also write how the run ended to this file, whether it succeeded or failed: exit status, "
                   "message, warnings, the calibration's errors (for workflows, pipeline/workflow)");

@@ -28,16 +28,17 @@ struct SyncArgs {
   std::string dlt_out_path;
 };
 
-void PrintSummary(const SyncResult& r) {
+// The CSVs do not say whether their rows are frames or fields: the offset is
+// given in the camera's own steps between rows' times.
+void PrintSummary(const SyncResult& r, bool free_rate) {
   for (const CameraSync& c : r.cameras) {
     if (c.is_reference) {
       std::printf("%s: reference\n", c.name.c_str());
       continue;
     }
-    std::printf("%s: offset %+.3f ms (%+.4f frames), 95%% interval [%+.3f, %+.3f] ms, rate %.7f, sigma %.4g, k %.4g\n",
-                c.name.c_str(), c.offset_s * 1e3, c.offset_s / c.frame_period_s, c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
-                c.rate, c.sigma, c.k);
-    if (!c.note.empty()) std::printf("  note: %s\n", c.note.c_str());
+    std::printf("%s", CameraSummaryLine(c, "frame steps", free_rate, r.interval_includes_calibration, "").c_str());
+    if (c.note.empty()) std::printf("; sigma %.4g, k %.4g", c.sigma, c.k);
+    std::printf("\n");
   }
   std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
               r.frames_used);
@@ -88,7 +89,7 @@ int RunSync(const SyncArgs& args) {
   if (!WriteFileAtomically(args.out_path, FormatReportJson(result, provenance), &error) ||
       (!args.dlt_out_path.empty() && !WriteFileAtomically(args.dlt_out_path, FormatDltCsv(used), &error)))
     return Fail(cmd, error, kExitFailed);
-  PrintSummary(result);
+  PrintSummary(result, args.sync.free_rate);
   if (result.offset_moves) PrintWarnings({"a constant offset may not fit: " + result.drift});
   return kExitOk;
 }
@@ -101,7 +102,8 @@ CommandRunner AddSyncCommand(CLI::App* app) {
   app->add_option("--dlt", args->dlt_path, "DLT CSV, one column per camera")->required();
   app->add_option("--uv", args->uv_paths, "digitised CSV of one camera; repeat per camera, in order (at least 2)")
       ->required()
-      ->expected(2, 1 << 20);
+      ->type_name("UV.csv")
+      ->expected(2, CLI::detail::expected_max_vector_size);
   app->add_option("--out", args->out_path, "sync report JSON to write")->required();
   AddSyncOptions(app, &args->sync);
   app->add_option("--bootstrap", args->sync.bootstrap_replicates, "bootstrap replicates for the 95% interval")

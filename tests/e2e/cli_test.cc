@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -133,6 +134,44 @@ TEST_F(Cli, CalibrateModelWritesTheDistortionTerms) {
     if (dlts[0].parameter_count() == 16) {
       EXPECT_LT((dlts[0].Project({1.0, 0.5, 3.3}) - truth.Project({1.0, 0.5, 3.3})).norm(), 1e-4);
     }
+  }
+}
+
+// An exactly periodic movement (a circle every 1.6 s): sync's summary leads
+// with "undetermined" and the candidates side by side, none printed as the
+// answer with an interval.
+TEST_F(Cli, AnUndeterminedOffsetIsPrintedAsItsCandidates) {
+  const auto dlts = testing::GymCameras(2);
+  std::vector<std::string> uv;
+  for (int c = 0; c < 2; ++c) {
+    const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, true); };
+    const CameraData cam = testing::SampleCamera(
+        "cam", dlts[c], motion, {.duration_s = 6, .offset_s = c ? 0.0137 : 0.0, .noise_px = 0.2, .seed = 7u + c});
+    std::vector<DigitisedRow> rows;
+    for (const Track& t : cam.tracks)
+      for (const TrackSample& s : t.samples) rows.push_back({s.frame, s.time_s, t.marker, s.u_px, s.v_px});
+    uv.push_back(P("cam" + std::to_string(c + 1) + "_uv.csv"));
+    std::ofstream(uv.back()) << FormatUvCsv(rows);
+  }
+  {
+    std::ofstream dlt(P("dlt.csv"));
+    for (int k = 0; k < 11; ++k) dlt << std::setprecision(17) << dlts[0].L[k] << "," << dlts[1].L[k] << "\n";
+  }
+  const CommandRun s =
+      Dltsync("sync --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1] + " --out " + P("r.json"), dir_);
+  ASSERT_EQ(s.status, 0) << s.err;
+  std::ifstream in(P("r.json"));
+  const auto report = nlohmann::json::parse(in);
+  ASSERT_FALSE(report["determined"].get<bool>()) << s.out;
+  const std::string line =
+      s.out.substr(s.out.find("cam2:"), s.out.find('\n', s.out.find("cam2:")) - s.out.find("cam2:"));
+  EXPECT_EQ(line.rfind("cam2: offset undetermined: ", 0), 0u) << line;
+  EXPECT_NE(line.find("candidates, best first:"), std::string::npos) << line;
+  EXPECT_EQ(line.find("95% interval"), std::string::npos) << line;
+  for (const auto& c : report["candidates"]) {
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%+.3f ms", c["offset_s"].get<double>() * 1e3);
+    EXPECT_NE(line.find(ms), std::string::npos) << ms << " in " << line;
   }
 }
 

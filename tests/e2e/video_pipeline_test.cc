@@ -78,6 +78,20 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   EXPECT_GT(report["cameras"][1]["calibration_sigma_s"].get<double>(), 0.0);
   EXPECT_FALSE(report["calibration_refinement"]["tried"].get<bool>());
   EXPECT_EQ(report["genlock"], "not-genlocked");
+  // The TRC holds the moving markers; the CSV every marker, the object's too.
+  std::ifstream trc_in(out / "points3d.trc");
+  std::string trc_line;
+  for (int k = 0; k < 4; ++k) std::getline(trc_in, trc_line);  // the fourth line: the labels
+  const std::string csv = ReadText(out / "points3d.csv");
+  int object_points_in_csv = 0;
+  const auto object = Json(kSamples / "giant_circles" / "object.json");
+  for (const auto& point : object["points"]) {
+    const std::string name = point["name"].get<std::string>();
+    EXPECT_EQ(("\t" + trc_line + "\t").find("\t" + name + "\t"), std::string::npos) << name;
+    object_points_in_csv += csv.find("," + name + ",") != std::string::npos;
+  }
+  EXPECT_GT(object_points_in_csv, 15);
+  EXPECT_NE(trc_line.find("\ttag101\t"), std::string::npos) << trc_line;
   // Landmarks against the truth at the reference frames: millimetres.
   int n = 0;
   const double rms = LandmarkRms(truth, out / "points3d.csv", &n);
@@ -591,13 +605,9 @@ TEST_F(VideoPipeline, RunWithBlobMarkersFindsTheOffset) {
     for (int k = 0; k < 11; ++k)
       dlt << std::setprecision(17) << truth["cameras"][0]["L"][k].get<double>() << ","
           << truth["cameras"][1]["L"][k].get<double>() << "\n";
-    nlohmann::json object = {{"units", "m"}, {"points", nlohmann::json::array()}};
-    for (int i = 0; i < 6; ++i)
-      object["points"].push_back({{"name", "p" + std::to_string(i)}, {"xyz", {i, i % 2, i % 3}}});
-    std::ofstream(dir_ / "object.json") << object.dump();
   }
-  const std::string common =
-      "run" + videos + " --object " + (dir_ / "object.json").string() + " --dlt " + (dir_ / "dlt.csv").string();
+  // Given DLTs, no calibration object is needed.
+  const std::string common = "run" + videos + " --dlt " + (dir_ / "dlt.csv").string();
   const fs::path out = dir_ / "run";
   ASSERT_EQ(Dltsync(common + " --blobs bright" + names_args + " --out " + out.string(), dir_ / "run.txt"), 0);
   const auto report = Json(out / "report.json");
@@ -716,6 +726,44 @@ TEST_F(VideoPipeline, TagSheetsDecodeToTheirIds) {
   ss << in.rdbuf();
   for (int id = 100; id <= 105; ++id)
     EXPECT_NE(ss.str().find(",tag" + std::to_string(id) + ","), std::string::npos) << id;
+}
+
+// The PDF sheet, rasterised by poppler (pdftoppm) at 150 dpi and read back by
+// libapriltag: the ids it was made for, on A4, at true size (the centres of
+// neighbouring tags a plate and a gap apart: 50 mm x 10/8 + 8 mm = 70.5 mm).
+TEST_F(VideoPipeline, PdfTagSheetsDecodeToTheirIdsAtTrueSize) {
+  const fs::path sheet = dir_ / "sheet.pdf";
+  ASSERT_EQ(Dltsync("tags --ids 100:105 --size-mm 50 --out " + sheet.string(), dir_ / "tags.txt"), 0);
+  ASSERT_TRUE(fs::exists("/usr/bin/pdftoppm")) << "install poppler-utils (scripts/install-deps.sh)";
+  const std::string info = "pdfinfo " + sheet.string() + " > " + (dir_ / "info.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(info.c_str()), 0);
+  EXPECT_NE(ReadText(dir_ / "info.txt").find("595.276 x 841.89 pts (A4)"), std::string::npos)
+      << ReadText(dir_ / "info.txt");
+  const std::string raster =
+      "pdftoppm -r 150 -gray -png -singlefile " + sheet.string() + " " + (dir_ / "sheet").string();
+  ASSERT_EQ(std::system(raster.c_str()), 0);
+  ASSERT_EQ(
+      Dltsync("detect " + (dir_ / "sheet.png").string() + " --out " + (dir_ / "uv.csv").string(), dir_ / "detect.txt"),
+      0);
+  std::map<int, std::array<double, 2>> centre_px;
+  std::ifstream in(dir_ / "uv.csv");
+  std::string line;
+  std::getline(in, line);  // header: frame,time_s,marker,u,v,...
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    std::string frame, time, marker, u, v;
+    std::getline(fields, frame, ',');
+    std::getline(fields, time, ',');
+    std::getline(fields, marker, ',');
+    std::getline(fields, u, ',');
+    std::getline(fields, v, ',');
+    centre_px[std::stoi(marker.substr(3))] = {std::stod(u), std::stod(v)};
+  }
+  for (int id = 100; id <= 105; ++id) EXPECT_TRUE(centre_px.count(id)) << id;
+  ASSERT_TRUE(centre_px.count(100) && centre_px.count(101));
+  const double pitch_mm = (centre_px[101][0] - centre_px[100][0]) * 25.4 / 150;
+  EXPECT_NEAR(pitch_mm, 70.5, 0.2);
+  EXPECT_NEAR(centre_px[101][1], centre_px[100][1], 0.5);
 }
 
 }  // namespace

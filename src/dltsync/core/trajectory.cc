@@ -21,6 +21,27 @@ bool TrajectoriesInMemory::ForEach(const std::function<bool(const TrajectorySamp
   return true;
 }
 
+bool TrajectoriesWithout::Count(std::string* error) {
+  for (const std::string& m : all_.markers())
+    if (!left_out_.count(m)) markers_.push_back(m);
+  frames_ = size_ = 0;
+  any_filled_ = false;
+  double last_time_s = 0.0;
+  return ForEach(
+      [&](const TrajectorySample& s) {
+        frames_ += size_ == 0 || s.time_s != last_time_s;
+        last_time_s = s.time_s;
+        ++size_;
+        any_filled_ |= s.filled;
+        return true;
+      },
+      error);
+}
+
+bool TrajectoriesWithout::ForEach(const std::function<bool(const TrajectorySample&)>& visit, std::string* error) const {
+  return all_.ForEach([&](const TrajectorySample& s) { return left_out_.count(s.marker) || visit(s); }, error);
+}
+
 bool ForEachFrame(const TrajectorySequence& samples, const FrameVisitor& visit, std::string* error) {
   const std::vector<std::string>& markers = samples.markers();
   std::vector<TrajectorySample> frame;  // the current time's samples

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,28 @@ class TrajectorySequence {
   // visit(sample) for each sample in order; false as soon as visit returns
   // false or the samples cannot be read (*error set by whichever failed).
   virtual bool ForEach(const std::function<bool(const TrajectorySample&)>& visit, std::string* error) const = 0;
+};
+
+// Another sequence's samples (it must outlive this) but those of the markers
+// left out (run's TRC and C3D without the calibration object's points).
+// Counting reads the sequence once: call Count before anything else.
+class TrajectoriesWithout final : public TrajectorySequence {
+ public:
+  TrajectoriesWithout(const TrajectorySequence& all, std::set<std::string> left_out)
+      : all_(all), left_out_(std::move(left_out)) {}
+  bool Count(std::string* error);
+  const std::vector<std::string>& markers() const override { return markers_; }
+  size_t frames() const override { return frames_; }
+  size_t size() const override { return size_; }
+  bool any_filled() const override { return any_filled_; }
+  bool ForEach(const std::function<bool(const TrajectorySample&)>& visit, std::string* error) const override;
+
+ private:
+  const TrajectorySequence& all_;
+  std::set<std::string> left_out_;
+  std::vector<std::string> markers_;
+  size_t frames_ = 0, size_ = 0;
+  bool any_filled_ = false;
 };
 
 // Samples in memory (which must outlive it), in time order (InTimeOrder).

@@ -13,7 +13,7 @@ bool ReadObjectJson(const std::string& path, CalibrationObject* object, std::str
   nlohmann::json j;
   if (!ReadJsonFile(path, &j, error)) return false;
   if (!j.is_object() || !j.contains("points") || !j["points"].is_array()) {
-    *error = path + ": expected an object with a \"points\" array (interface.md)";
+    *error = path + ": expected an object with a \"points\" array (docs/formats.md)";
     return false;
   }
   if (j.contains("name") && j["name"].is_string()) object->name = j["name"];

@@ -16,8 +16,8 @@ bool ReadUvHeader(const std::string& path, const UvCsvOptions& options, const Te
   const auto& header = header_row.fields;
   const std::vector<std::string> expected = {"frame", "time_s", "marker", "u", "v"};
   if (header.size() < expected.size() || !std::equal(expected.begin(), expected.end(), header.begin())) {
-    *error =
-        path + ":" + std::to_string(header_row.line) + ": the header must begin frame,time_s,marker,u,v (interface.md)";
+    *error = path + ":" + std::to_string(header_row.line) +
+             ": the header must begin frame,time_s,marker,u,v (docs/formats.md)";
     return false;
   }
   const auto column = [&](const std::string& name) {
