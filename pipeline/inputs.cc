@@ -3,10 +3,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
+#include "dltsync/dlt/from_opencv_camera.h"
+#include "dltsync/io/camera_toml.h"
 #include "dltsync/io/dlt_csv.h"
 #include "dltsync/io/interop.h"
 #include "dltsync/video/video_reader.h"
@@ -32,11 +35,38 @@ std::vector<std::string> RepeatedMarkerWarnings(const DigitisedSpool& spool, con
   return warnings;
 }
 
+namespace {
+bool DltsFromCameraToml(const std::string& path, std::vector<Dlt>* dlts, std::vector<std::string>* warnings,
+                        std::string* error) {
+  std::vector<OpenCvCamera> cameras;
+  if (!ReadCameraToml(path, &cameras, error)) return false;
+  dlts->clear();
+  char buf[256];
+  for (const OpenCvCamera& camera : cameras) {
+    DistortionFitReport fit;
+    dlts->push_back(DltFromOpenCvCamera(camera, &fit));
+    if (fit.samples > 0 && fit.rms_px > kDistortionFitWarnPx) {
+      std::snprintf(buf, sizeof buf,
+                    "%s, camera %s: the 16-parameter DLT follows its OpenCV distortion to %.2f px RMS (%.2f px at "
+                    "most) over the image; observations lose that much",
+                    path.c_str(), camera.name.c_str(), fit.rms_px, fit.max_px);
+      warnings->push_back(buf);
+    }
+  }
+  return true;
+}
+}  // namespace
+
 bool LoadDlts(const std::string& path, size_t expected_cameras, const std::vector<double>& dltdv_heights,
-              std::vector<Dlt>* dlts, std::string* error) {
-  if (!ReadDltCsv(path, dlts, error)) return false;
+              std::vector<Dlt>* dlts, std::vector<std::string>* warnings, std::string* error) {
+  const bool toml = std::filesystem::path(path).extension() == ".toml";
+  if (toml && !dltdv_heights.empty()) {
+    *error = path + ": --dltdv is for DLT CSVs in DLTdv's convention, not for camera models";
+    return false;
+  }
+  if (toml ? !DltsFromCameraToml(path, dlts, warnings, error) : !ReadDltCsv(path, dlts, error)) return false;
   if (dlts->size() != expected_cameras) {
-    *error = path + ": holds " + std::to_string(dlts->size()) + " camera columns but " +
+    *error = path + ": holds " + std::to_string(dlts->size()) + (toml ? " cameras" : " camera columns") + " but " +
              std::to_string(expected_cameras) + " cameras were given";
     return false;
   }

@@ -22,11 +22,17 @@ bool SpoolDigitisedCsvs(const std::vector<std::string>& uv_paths, const UvCsvOpt
 // (left out of that frame, interface.md); `what` names the camera's source.
 std::vector<std::string> RepeatedMarkerWarnings(const DigitisedSpool& spool, const std::vector<std::string>& what);
 
-// dltdv_heights: empty for a file in dltsync's pixel convention; else the
-// file is in DLTdv's (--dltdv) and these are the image heights, px (one for
-// every camera, or one each).
+// A DLT CSV (io/dlt_csv.h), or a TOML file of OpenCV camera models
+// (Pose2Sim's Calib.toml, caliscope's camera_array.toml: io/camera_toml.h)
+// turned into DLTs (dlt/from_opencv_camera.h), one camera for each of
+// expected_cameras, in order. dltdv_heights: empty for a file in dltsync's
+// pixel convention; else the CSV is in DLTdv's (--dltdv) and these are the
+// image heights, px (one for every camera, or one each). A camera whose
+// distortion the DLT's terms follow less closely than kDistortionFitWarnPx
+// RMS over the image gets a warning saying by how much.
+constexpr double kDistortionFitWarnPx = 0.1;
 bool LoadDlts(const std::string& path, size_t expected_cameras, const std::vector<double>& dltdv_heights,
-              std::vector<Dlt>* dlts, std::string* error);
+              std::vector<Dlt>* dlts, std::vector<std::string>* warnings, std::string* error);
 
 // Each media file opens and has a video stream (VideoReader::Open): a
 // missing or unreadable video is reported before any frame is decoded.

@@ -57,8 +57,8 @@ bool PrepareRun(const RunOptions& options, RunState* state, std::string* error) 
   } else if (!ReadObjectJson(options.object_path, &state->object, error)) {
     return false;
   }
-  if (!options.dlt_path.empty() &&
-      !LoadDlts(options.dlt_path, options.videos.size(), options.dltdv_heights, &state->given_dlts, error))
+  if (!options.dlt_path.empty() && !LoadDlts(options.dlt_path, options.videos.size(), options.dltdv_heights,
+                                             &state->given_dlts, &state->calibration.warnings, error))
     return false;
   return ProbeMedia(options.videos, error) && ProbeMedia(options.calib_videos, error);
 }

@@ -4,8 +4,10 @@
 #   2. the same tests built with clang under AddressSanitizer and
 #      UndefinedBehaviorSanitizer (build-sanitize/, scripts/build-sanitized.sh),
 #      all but the rendered-scene runs (vault, tumble, rings, mixed rates,
-#      the distorting lens): they take minutes each under the sanitizers and
-#      exercise the same code as the sample-video tests that do run there;
+#      the distorting lens) and the session workflow (six minutes there:
+#      Snakemake around renders and runs): they take minutes each under the
+#      sanitizers and exercise the same code as the sample-video tests that
+#      do run there (run --status-json among them);
 #   3. every fuzz target replayed over its corpus (fuzz/corpus), in that build.
 # DLTSYNC_TESTS=release runs the first only (a quick check while working).
 set -euo pipefail
@@ -15,5 +17,6 @@ ctest --test-dir build --output-on-failure -j"$(nproc)"
 if [ "${DLTSYNC_TESTS:-all}" = release ]; then exit 0; fi
 scripts/build-sanitized.sh
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens'
+  LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp" \
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow'
 scripts/fuzz.sh replay

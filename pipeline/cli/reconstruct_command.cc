@@ -53,7 +53,7 @@ int RunReconstruct(const ReconstructArgs& args) {
   DigitisedSpool cameras;
   std::vector<std::string> warnings;
   if ((!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &labels, &error)) ||
-      !LoadDlts(args.dlt_path, args.uv_paths.size(), args.dltdv_heights, &dlts, &error) ||
+      !LoadDlts(args.dlt_path, args.uv_paths.size(), args.dltdv_heights, &dlts, &warnings, &error) ||
       !ReadReportMappings(args.report_path, &mappings, &options.reference, &error))
     return Fail(cmd, error, kExitFailed);
   if (mappings.size() != args.uv_paths.size())

@@ -75,7 +75,7 @@ int RunSync(const SyncArgs& args) {
   DigitisedSpool cameras;
   std::vector<std::string> warnings;
   if (!SpoolDigitisedCsvs(args.uv_paths, uv, &cameras, &warnings, &error) ||
-      !LoadDlts(args.dlt_path, args.uv_paths.size(), args.dltdv_heights, &dlts, &error))
+      !LoadDlts(args.dlt_path, args.uv_paths.size(), args.dltdv_heights, &dlts, &warnings, &error))
     return Fail(cmd, error, kExitFailed);
   PrintWarnings(warnings);
   std::vector<std::vector<ControlPointObservation>> control;

@@ -137,6 +137,50 @@ TEST_F(Cli, CalibrateModelWritesTheDistortionTerms) {
   }
 }
 
+// A run that fails still says how it ended in --status-json, and leaves
+// its --out behind no more than before.
+TEST_F(Cli, AFailedRunWritesItsStatus) {
+  const CommandRun r = Dltsync("run " + P("missing1.mp4") + " " + P("missing2.mp4") + " --dlt " + P("none.csv") +
+                                   " --out " + P("out") + " --status-json " + P("status.json"),
+                               dir_);
+  EXPECT_EQ(r.status, 1);
+  std::ifstream in(P("status.json"));
+  ASSERT_TRUE(in.good()) << r.err;
+  const auto status = nlohmann::json::parse(in);
+  EXPECT_EQ(status["exit_status"], 1);
+  EXPECT_NE(status["message"].get<std::string>().find("none.csv"), std::string::npos) << status.dump();
+  EXPECT_NE(r.err.find(status["message"].get<std::string>()), std::string::npos) << r.err;
+  EXPECT_TRUE(status["calibration"].is_null());
+  EXPECT_FALSE(fs::exists(P("out")));
+}
+
+// Pose2Sim's Calib.toml wherever a DLT is read: sync on the balancing
+// trial's keypoints gives the offset the shipped 11-coefficient DLTs give
+// (its distortion is slight), and a camera count that does not match is
+// named.
+TEST_F(Cli, Pose2SimCalibTomlIsReadAsTheDlts) {
+  const std::string trial = std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/pose2sim/S00_BalancingTrial/";
+  const std::string uv = " --uv " + trial + "cam1_uv.csv --uv " + trial + "cam2_uv.csv --uv " + trial +
+                         "cam3_uv.csv --uv " + trial + "cam4_uv.csv";
+  const CommandRun from_csv = Dltsync("sync --dlt " + trial + "dlt.csv" + uv + " --out " + P("csv.json"), dir_);
+  ASSERT_EQ(from_csv.status, 0) << from_csv.err;
+  const CommandRun from_toml = Dltsync("sync --dlt " + trial + "Calib.toml" + uv + " --out " + P("toml.json"), dir_);
+  ASSERT_EQ(from_toml.status, 0) << from_toml.err;
+  std::ifstream a(P("csv.json")), b(P("toml.json"));
+  const auto csv = nlohmann::json::parse(a), toml = nlohmann::json::parse(b);
+  for (size_t c = 1; c < 4; ++c) {
+    const double from_dlt = csv["cameras"][c]["offset_s"].get<double>();
+    EXPECT_NEAR(toml["cameras"][c]["offset_s"].get<double>(), from_dlt, 0.5e-3) << c;
+    std::printf("cam%zu: %+.3f ms from dlt.csv, %+.3f ms from Calib.toml\n", c + 1, from_dlt * 1e3,
+                toml["cameras"][c]["offset_s"].get<double>() * 1e3);
+  }
+  const CommandRun two = Dltsync("sync --dlt " + trial + "Calib.toml --uv " + trial + "cam1_uv.csv --uv " + trial +
+                                     "cam2_uv.csv --out " + P("two.json"),
+                                 dir_);
+  EXPECT_EQ(two.status, 1);
+  EXPECT_NE(two.err.find("Calib.toml: holds 4 cameras but 2 cameras were given"), std::string::npos) << two.err;
+}
+
 // An exactly periodic movement (a circle every 1.6 s): sync's summary leads
 // with "undetermined" and the candidates side by side, none printed as the
 // answer with an interval.

@@ -62,7 +62,18 @@ class VideoPipeline : public ::testing::Test {
 
 TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   const fs::path out = dir_ / "run";
-  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "log.txt"), 0);
+  ASSERT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string() + " --status-json " +
+                        (dir_ / "status.json").string(),
+                    dir_ / "log.txt"),
+            0);
+  // How it ended, for workflows: the calibration's figures report.json lacks.
+  const auto status = Json(dir_ / "status.json");
+  EXPECT_EQ(status["exit_status"], 0);
+  EXPECT_EQ(status["message"], "");
+  EXPECT_EQ(status["calibration"]["cameras"].size(), 2u);
+  EXPECT_GT(status["calibration"]["dlt_error"].get<double>(), 0.0);
+  EXPECT_LT(status["calibration"]["dlt_error"].get<double>(), 0.005);  // m; 0.8 mm measured
+  EXPECT_EQ(status["calibration"]["units"], "m");
   for (const char* f : {"cam1_uv.csv", "cam2_uv.csv", "dlt.csv", "report.json", "points3d.csv", "points3d.trc",
                         "points3d.c3d", "report.html"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

@@ -408,7 +408,8 @@ TEST(Inputs, TheOutputDirectoryIsCheckedBeforeTheWork) {
   // A DLT file with the wrong number of lines, and a missing video.
   std::ofstream(dir / "dlt.csv") << "1\n2\n3\n4\n5\n6\n7\n8\n9\n10\n";
   std::vector<Dlt> dlts;
-  EXPECT_FALSE(LoadDlts((dir / "dlt.csv").string(), 2, {}, &dlts, &error));
+  std::vector<std::string> warnings;
+  EXPECT_FALSE(LoadDlts((dir / "dlt.csv").string(), 2, {}, &dlts, &warnings, &error));
   EXPECT_FALSE(ProbeMedia({(dir / "missing.mp4").string()}, &error));
   EXPECT_NE(error.find("missing.mp4"), std::string::npos) << error;
   fs::remove_all(dir);
