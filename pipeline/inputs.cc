@@ -47,8 +47,9 @@ bool DltsFromCameraToml(const std::string& path, std::vector<Dlt>* dlts, std::ve
     dlts->push_back(DltFromOpenCvCamera(camera, &fit));
     if (fit.samples > 0 && fit.rms_px > kDistortionFitWarnPx) {
       std::snprintf(buf, sizeof buf,
-                    "%s, camera %s: the 16-parameter DLT follows its OpenCV distortion to %.2f px RMS (%.2f px at "
-                    "most) over the image; observations lose that much",
+                    "%s, camera %s: the DLT's distortion terms match this camera's OpenCV lens model to within "
+                    "%.2f px RMS (%.2f px at worst) over the image, so its observations carry that much more error; "
+                    "for a lens this strong, undistort its points with its own model first",
                     path.c_str(), camera.name.c_str(), fit.rms_px, fit.max_px);
       warnings->push_back(buf);
     }

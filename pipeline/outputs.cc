@@ -130,10 +130,13 @@ bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const 
   }
   RunReport report;
   if (!BuildRunReport(s, points, options, &report, error)) return false;
+  // The TRC and C3D without the object's points: one more pass to count
+  // what is left, only when there is something to leave out.
   std::set<std::string> object_points;
-  for (const CalibrationObject::Point& p : s.object.points) object_points.insert(p.name);
-  TrajectoriesWithout moving(points, options.object_points_in_trc ? std::set<std::string>() : object_points);
-  if (!moving.Count(error)) return false;
+  if (!options.object_points_in_trc)
+    for (const CalibrationObject::Point& p : s.object.points) object_points.insert(p.name);
+  TrajectoriesWithout moving(points, object_points);
+  if (!object_points.empty() && !moving.Count(error)) return false;
   const TrajectorySequence& for_trc = moving.markers().empty() ? points : moving;
   const double rate_hz = 1.0 / s.cameras.Extent(s.sync.reference).frame_period_s;
   const std::string& units = s.object.units;

@@ -26,6 +26,8 @@ constexpr int kExitNotGenlocked = 3;
 // Prints "dltsync <command>: <message>" on stderr and returns status.
 int Fail(const std::string& command, const std::string& message, int status);
 // Prints each warning as "warning: <w>" on stderr.
+void PrintWarnings(const std::vector<std::string>& warnings);
+
 // One camera's answer, as run and sync print it: its offset in ms and in
 // its own periods (`periods`: "frames", or "fields" where the video was split
 // into fields), the 95% interval, the rate where it was estimated. An
@@ -38,8 +40,6 @@ std::string CameraSummaryLine(const CameraSync& camera, const std::string& perio
 // where CLI11's own print the largest double as the range's end.
 extern const CLI::Validator kPositive;
 extern const CLI::Validator kNonNegative;
-
-void PrintWarnings(const std::vector<std::string>& warnings);
 
 // --max-offset, --rate, --tolerance, --reference (1-based on the command
 // line), --sync-span: the options sync, run and check-genlock share

@@ -40,14 +40,12 @@ struct RunArgs {
 };
 
 // What a run ended with, for --status-json: its exit status, the message it
-// failed with, its warnings, and the calibration's figures (report.json has
-// the sync's). A workflow reads it instead of parsing the terminal output.
+// failed with and its warnings (the calibration's figures come from the
+// run's state). A workflow reads it instead of parsing the terminal output.
 struct RunStatus {
   int exit_status = kExitOk;
   std::string message;
   std::vector<std::string> warnings;
-  const CalibrationResult* calibration = nullptr;  // when run calibrated
-  std::string units;
 
   int Failed(const std::string& command, const std::string& why, int status) {
     message = why;
@@ -194,9 +192,7 @@ int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
   if (!CheckOutputDirectory(args.out_dir, args.force, &error) ||
       (!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &outputs.labels, &error)))
     return result->Failed(cmd, error, kExitFailed);
-  result->units = state->object.units;
   if (Synchronised(cmd, run, state, result) != kExitOk) return kExitFailed;
-  if (!state->calibration.per_camera.empty()) result->calibration = &state->calibration;
   ReconstructOptions reconstruct;
   reconstruct.reference = state->sync.reference;
   reconstruct.fill_gaps = args.fill_gaps;
@@ -232,14 +228,18 @@ nlohmann::json CalibrationStatusJson(const CalibrationResult& c, const std::stri
           {"cameras", cameras}};
 }
 
-// --status-json FILE, written whole whether the run succeeded or not.
-bool WriteRunStatus(const std::string& path, const RunArgs& args, const RunStatus& s, std::string* error) {
+// --status-json FILE, written whole whether the run succeeded or not; the
+// calibration's figures once every camera was calibrated (null with --dlt).
+bool WriteRunStatus(const std::string& path, const RunArgs& args, const RunState& state, const RunStatus& s,
+                    std::string* error) {
   nlohmann::json j = {{"command", g_command_line},
                       {"exit_status", s.exit_status},
                       {"message", s.message},
                       {"warnings", s.warnings},
                       {"out", args.out_dir}};
-  j["calibration"] = s.calibration ? CalibrationStatusJson(*s.calibration, s.units) : nlohmann::json(nullptr);
+  const CalibrationResult& c = state.calibration;
+  const bool calibrated = !c.per_camera.empty() && c.per_camera.size() == c.dlts.size();
+  j["calibration"] = calibrated ? CalibrationStatusJson(c, state.object.units) : nlohmann::json(nullptr);
   return WriteFileAtomically(path, j.dump(1) + "\n", error);
 }
 
@@ -248,7 +248,7 @@ int RunRun(const RunArgs& args) {
   RunStatus status;
   status.exit_status = RunRunSteps(args, &state, &status);
   std::string error;
-  if (!args.status_path.empty() && !WriteRunStatus(args.status_path, args, status, &error))
+  if (!args.status_path.empty() && !WriteRunStatus(args.status_path, args, state, status, &error))
     return Fail("run", "--status-json: " + error, kExitFailed);
   return status.exit_status;
 }

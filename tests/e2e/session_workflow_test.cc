@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "e2e/shell.h"
+
 namespace dltsync {
 namespace {
 
@@ -23,19 +25,8 @@ namespace fs = std::filesystem;
 const fs::path kSource = fs::path(DLTSYNC_TEST_DATA_DIR) / ".." / "..";
 const fs::path kWorkflow = kSource / "pipeline" / "workflow";
 
-// The command's exit status; its stdout to out, its stderr to err (or out).
-int Shell(const std::string& cmd, const fs::path& out, const fs::path& err = {}) {
-  const std::string errors = err.empty() ? " 2>&1" : " 2> " + err.string();
-  const int raw = std::system((cmd + " > " + out.string() + errors).c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::ReadText;
+using testing::Shell;
 
 // RFC 4180 rows (quoted fields may hold commas, quotes and newlines), the
 // header's names as keys.
@@ -111,8 +102,7 @@ class SessionWorkflow : public ::testing::Test {
     EXPECT_EQ(Shell(std::string(DLTSYNC_BINARY) + " render " + scene.string() + " --out " + out.string(),
                     dir_ / (name + "_render.txt")),
               0);
-    std::ifstream in(out / "truth.json");
-    return nlohmann::json::parse(in)["cameras"][1]["offset_s"].get<double>();
+    return testing::ReadJson(out / "truth.json")["cameras"][1]["offset_s"].get<double>();
   }
 
   int Snakemake(const std::string& extra, const fs::path& log, const std::string& env = "") {

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "e2e/shell.h"
 #include "rendered_truth.h"
 
 namespace dltsync {
@@ -23,23 +24,13 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kSamples = fs::path(DLTSYNC_TEST_DATA_DIR) / ".." / ".." / "sample_videos";
 
+using testing::ReadText;
+
 int Dltsync(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(DLTSYNC_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return testing::Shell(std::string(DLTSYNC_BINARY) + " " + args, log);
 }
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-nlohmann::json Json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json Json(const fs::path& p) { return testing::ReadJson(p); }
 
 std::string Videos(const std::string& name) {
   const fs::path d = kSamples / name;

@@ -31,15 +31,16 @@ class CameraPattern(unittest.TestCase):
     def test_a_genlocked_camera_that_slips_in_one_trial_is_flagged_there(self):
         trials = [trial(f"t{i}", 0.00002 * (-1) ** i) for i in range(6)]
         trials.insert(3, trial("slipped", 0.0012))
-        kind, line, flags = summarise.camera_pattern(trials, "cam2")
+        kind, line, flags, points = summarise.camera_pattern(trials, "cam2")
         self.assertEqual(kind, summarise.KIND_GENLOCKED)
         self.assertEqual(list(flags), ["slipped"])
         self.assertIsNone(line)
+        self.assertEqual(len(points), 7)
 
     def test_a_trial_a_frame_off_the_sessions_drift_is_flagged(self):
         trials = [trial(f"t{i}", 0.010 + 0.0003 * i + 0.00001 * (-1) ** i) for i in range(8)]
         trials[5] = trial("t5", 0.010 + 0.0003 * 5 + 0.020)  # a dropped frame at 50 fps
-        kind, line, flags = summarise.camera_pattern(trials, "cam2")
+        kind, line, flags, _ = summarise.camera_pattern(trials, "cam2")
         self.assertEqual(kind, summarise.KIND_FREE)
         self.assertEqual(list(flags), ["t5"])
         self.assertAlmostEqual(line[0], 0.0003, delta=0.00003)
@@ -47,16 +48,16 @@ class CameraPattern(unittest.TestCase):
     def test_cameras_started_by_hand_have_no_pattern_to_break(self):
         rng = random.Random(7)
         trials = [trial(f"t{i}", rng.uniform(-0.02, 0.02)) for i in range(12)]
-        _, _, flags = summarise.camera_pattern(trials, "cam2")
-        self.assertEqual(flags, {})
+        self.assertEqual(summarise.camera_pattern(trials, "cam2").flags, {})
 
     def test_failed_and_undetermined_trials_take_no_part(self):
         trials = [trial(f"t{i}", 0.0) for i in range(3)]
         trials += [trial("failed", failed=True), trial("periodic", 1.5, determined=False)]
-        kind, _, flags = summarise.camera_pattern(trials, "cam2")
-        self.assertEqual(kind, summarise.KIND_GENLOCKED)
-        self.assertEqual(flags, {})
-        patterns = {"cam2": (kind, None, flags)}
+        pattern = summarise.camera_pattern(trials, "cam2")
+        self.assertEqual(pattern.kind, summarise.KIND_GENLOCKED)
+        self.assertEqual(pattern.flags, {})
+        self.assertEqual(sorted(pattern.points), ["t0", "t1", "t2"])
+        patterns = {"cam2": pattern}
         rows = {t["trial"]: summarise.trial_row(t, ["cam2"], patterns) for t in trials}
         self.assertEqual(rows["periodic"]["cam2_offset_ms"], "")
         self.assertEqual(rows["periodic"]["verdict"], "undetermined")
@@ -66,7 +67,8 @@ class CameraPattern(unittest.TestCase):
 
     def test_too_few_free_running_trials_are_not_judged(self):
         trials = [trial("a", 0.010), trial("b", 0.011), trial("c", 0.050)]
-        self.assertEqual(summarise.camera_pattern(trials, "cam2"), (summarise.KIND_FREE, None, {}))
+        pattern = summarise.camera_pattern(trials, "cam2")
+        self.assertEqual((pattern.kind, pattern.line, pattern.flags), (summarise.KIND_FREE, None, {}))
 
 
 if __name__ == "__main__":

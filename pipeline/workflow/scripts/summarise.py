@@ -30,10 +30,19 @@ import json
 import math
 import statistics
 from pathlib import Path
+from typing import NamedTuple
 
 from summary_html import summary_page  # beside this file
 
 KIND_GENLOCKED, KIND_FREE = "genlocked", "free-running"
+
+
+class CameraPattern(NamedTuple):
+    """One camera across the session."""
+    kind: str    # KIND_GENLOCKED or KIND_FREE
+    line: tuple  # (slope s a trial, intercept s) of the drift, or None
+    flags: dict  # trial -> why it breaks the pattern
+    points: dict  # trial -> (its report.json camera entry, tolerance_s), where determined
 
 
 def load_trial(trials_dir, name):
@@ -69,19 +78,20 @@ def theil_sen(xs, ys):
 
 
 def camera_pattern(trials, camera_name):
-    """(kind, line or None, {trial: flag text}) for one camera across the session."""
+    """The CameraPattern of one camera across the session."""
     points = []  # (index, trial name, camera entry, tolerance_s)
     for index, trial in enumerate(trials):
         entry = camera_offsets(trial).get(camera_name)
         if entry is not None:
             points.append((index, trial["trial"], entry, trial["report"]["tolerance_s"]))
+    by_trial = {name: (e, tol) for _, name, e, tol in points}
     states = [genlock_state(e, tol) for _, _, e, tol in points]
     if points and states.count("genlocked") * 2 > len(points):
         flags = {name: f"breaks genlock: {e['offset_s'] * 1e3:+.3f} ms, outside +/-{tol * 1e3:.3f} ms"
                  for (_, name, e, tol), s in zip(points, states) if s == "not-genlocked"}
-        return KIND_GENLOCKED, None, flags
+        return CameraPattern(KIND_GENLOCKED, None, flags, by_trial)
     if len(points) < 4:
-        return KIND_FREE, None, {}
+        return CameraPattern(KIND_FREE, None, {}, by_trial)
     xs = [p[0] for p in points]
     ys = [p[2]["offset_s"] for p in points]
     slope, intercept = theil_sen(xs, ys)
@@ -92,7 +102,7 @@ def camera_pattern(trials, camera_name):
         half_width = (e["ci95_s"][1] - e["ci95_s"][0]) / 2
         if abs(d) > 5 * scale and abs(d) > 2 * half_width:
             flags[name] = f"off the session's drift by {d * 1e3:+.3f} ms"
-    return KIND_FREE, (slope, intercept), flags
+    return CameraPattern(KIND_FREE, (slope, intercept), flags, by_trial)
 
 
 def session_cameras(trials):
@@ -108,7 +118,7 @@ def number(value, scale=1.0, digits=4):
     return "" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value * scale:.{digits}f}"
 
 
-def trial_row(trial, cameras, flags):
+def trial_row(trial, cameras, patterns):
     s, r = trial["status"], trial["report"]
     cal = s.get("calibration") or {}
     refinement = (r or {}).get("calibration_refinement", {})
@@ -132,15 +142,15 @@ def trial_row(trial, cameras, flags):
         "report": f"trials/{trial['trial']}/run/report.html" if r else "",
     }
     entries = {c["name"]: c for c in (r or {}).get("cameras", [])}
+    determined = camera_offsets(trial)
     for name in cameras:
-        c = entries.get(name)
-        determined = c is not None and r.get("determined", False) and not c.get("note")
-        row[f"{name}_offset_ms"] = number(c["offset_s"], 1e3) if determined else ""
-        row[f"{name}_ci95_low_ms"] = number(c["ci95_s"][0], 1e3) if determined else ""
-        row[f"{name}_ci95_high_ms"] = number(c["ci95_s"][1], 1e3) if determined else ""
-        row[f"{name}_rate"] = number(c["rate"], digits=8) if determined else ""
-        row[f"{name}_note"] = c.get("note", "") if c else ""
-        row[f"{name}_flag"] = flags[name][2].get(trial["trial"], "")
+        c = determined.get(name)
+        row[f"{name}_offset_ms"] = number(c["offset_s"], 1e3) if c else ""
+        row[f"{name}_ci95_low_ms"] = number(c["ci95_s"][0], 1e3) if c else ""
+        row[f"{name}_ci95_high_ms"] = number(c["ci95_s"][1], 1e3) if c else ""
+        row[f"{name}_rate"] = number(c["rate"], digits=8) if c else ""
+        row[f"{name}_note"] = entries.get(name, {}).get("note", "")
+        row[f"{name}_flag"] = patterns[name].flags.get(trial["trial"], "")
     return row
 
 
@@ -154,10 +164,10 @@ def write_csv(path, rows):
 def main(trials_dir, csv_path, html_path, names):
     trials = [load_trial(trials_dir, n) for n in names]
     cameras = session_cameras(trials)
-    flags = {c: camera_pattern(trials, c) for c in cameras}
-    rows = [trial_row(t, cameras, flags) for t in trials]
+    patterns = {c: camera_pattern(trials, c) for c in cameras}
+    rows = [trial_row(t, cameras, patterns) for t in trials]
     write_csv(csv_path, rows)
-    Path(html_path).write_text(summary_page(trials, rows, cameras, flags))
+    Path(html_path).write_text(summary_page(trials, rows, cameras, patterns))
 
 
 if __name__ == "__main__":

@@ -37,15 +37,8 @@ def y_range(values):
 
 
 def camera_plot(trials, camera, pattern):
-    kind, line, flags = pattern
+    kind, line, flags, entries = pattern
     names = [t["trial"] for t in trials]
-    entries = {}
-    for t in trials:
-        r = t["report"]
-        if r and r.get("determined", False):
-            for c in r["cameras"]:
-                if c["name"] == camera and not c.get("note"):
-                    entries[t["trial"]] = (c, r["tolerance_s"])
     values = [v for c, _ in entries.values() for v in (c["ci95_s"][0] * 1e3, c["ci95_s"][1] * 1e3)]
     if kind == "genlocked":
         values += [tol * 1e3 * s for _, tol in entries.values() for s in (-1, 1)]

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <toml.hpp>
 
@@ -93,7 +94,9 @@ bool ReadCameraToml(const std::string& path, std::vector<OpenCvCamera>* cameras,
   try {
     data = toml::parse(path);
   } catch (const std::exception& e) {
-    *error = path + ": not a TOML file that can be read (" + std::string(e.what()).substr(0, 300) + ")";
+    // toml11's messages run over several lines with an excerpt: keep the first.
+    const std::string what = e.what();
+    *error = path + ": not a TOML file that can be read (" + what.substr(0, what.find('\n')) + ")";
     return false;
   }
   if (!data.is_table()) {

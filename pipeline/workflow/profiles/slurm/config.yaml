@@ -1,6 +1,6 @@
 # Snakemake 7 profile for a Slurm cluster: each trial is one sbatch job with
 # the rule's threads, memory and run time (pipeline/workflow/Snakefile, and
-# README.md beside it for the measured figures); the summary runs where
+# README.md beside this file for the measured figures); the summary runs where
 # snakemake runs (it is a local rule). Use it from the session's folder on a
 # login node:
 #
