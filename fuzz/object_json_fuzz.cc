@@ -12,8 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   dltsync::CalibrationObject object;
   std::string error;
   dltsync::ReadObjectJson(path, &object, &error);
-  std::map<std::string, std::string> labels;
-  dltsync::ReadMarkerSet(path, &labels, &error);
+  dltsync::MarkerSet markers;
+  dltsync::ReadMarkerSet(path, &markers, &error);
   std::vector<dltsync::MarkerPosition> positions;
   dltsync::ReadMarkerPositions(path, &positions, &error);
   return 0;

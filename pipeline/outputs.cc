@@ -1,11 +1,13 @@
 #include "pipeline/outputs.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <set>
 #include <vector>
 
+#include "dltsync/dlt/camera_geometry.h"
 #include "dltsync/io/atomic_file.h"
 #include "dltsync/io/c3d.h"
 #include "dltsync/io/dlt_csv.h"
@@ -80,6 +82,55 @@ std::vector<CameraCalibrationReport> CalibrationReports(const RunState& s) {
   return reports;
 }
 
+// Where each DLT puts its camera, for the report's 3D view.
+std::vector<CameraPlacement> Placements(const RunState& s) {
+  std::vector<CameraPlacement> placements;
+  for (size_t c = 0; c < s.dlts.size(); ++c) {
+    const std::optional<Eigen::Vector3d> centre = CameraCentre(s.dlts[c]);
+    if (!centre) continue;
+    const Eigen::Vector3d axis = PrincipalAxis(s.dlts[c]);
+    placements.push_back(
+        {s.cameras.Extent(c).name, {centre->x(), centre->y(), centre->z()}, {axis.x(), axis.y(), axis.z()}});
+  }
+  return placements;
+}
+
+// Each marker's RMS plane distance over its samples, and the samples the
+// report draws: every k-th, at most kMaxPlotted a marker, since a plot
+// cannot show more and a long recording would otherwise make the report
+// (and run's memory) grow. Two passes over the points, which may be spooled.
+bool MarkersAndTrajectories(const TrajectorySequence& points, const MarkerSet& markers, RunReport* report,
+                            std::string* error) {
+  std::map<std::string, std::pair<double, int>> per_marker;
+  if (!points.ForEach(
+          [&](const TrajectorySample& p) {
+            auto& [sum_sq, n] = per_marker[p.marker];
+            if (!p.filled) sum_sq += p.rms_distance * p.rms_distance;
+            n += !p.filled;
+            return true;
+          },
+          error))
+    return false;
+  constexpr int kMaxPlotted = 2000;
+  std::map<std::string, int> seen;
+  if (!points.ForEach(
+          [&](const TrajectorySample& p) {
+            const int stride = (per_marker[p.marker].second + kMaxPlotted - 1) / kMaxPlotted;
+            if (seen[p.marker]++ % std::max(1, stride) == 0)
+              report->trajectories[p.marker].push_back(
+                  {p.time_s, p.point_in_world.x(), p.point_in_world.y(), p.point_in_world.z(), p.rms_distance});
+            return true;
+          },
+          error))
+    return false;
+  for (const auto& [m, acc] : per_marker) {
+    const auto label = markers.labels.find(m);
+    report->markers.push_back({m, label == markers.labels.end() ? "" : label->second, acc.second,
+                               acc.second ? std::sqrt(acc.first / acc.second) : 0.0});
+  }
+  return true;
+}
+
 }  // namespace
 
 bool BuildRunReport(const RunState& s, const TrajectorySequence& points, const RunOutputOptions& options,
@@ -88,36 +139,11 @@ bool BuildRunReport(const RunState& s, const TrajectorySequence& points, const R
   report->provenance = options.provenance;
   report->units = s.object.units;
   report->calibration = CalibrationReports(s);
-  std::map<std::string, std::pair<double, int>> per_marker;
-  if (!points.ForEach(
-          [&](const TrajectorySample& p) {
-            auto& [sum_sq, n] = per_marker[p.marker];
-            sum_sq += p.rms_distance * p.rms_distance;
-            ++n;
-            return true;
-          },
-          error))
-    return false;
-  // A plot cannot show more than kMaxPlotted points a marker, and a long
-  // recording would otherwise make the report (and run's memory) grow.
-  constexpr int kMaxPlotted = 2000;
-  std::map<std::string, int> seen;
-  if (!points.ForEach(
-          [&](const TrajectorySample& p) {
-            const int stride = (per_marker[p.marker].second + kMaxPlotted - 1) / kMaxPlotted;
-            if (seen[p.marker]++ % stride == 0)
-              report->trajectories[p.marker].push_back(
-                  {p.time_s, p.point_in_world.x(), p.point_in_world.y(), p.point_in_world.z()});
-            return true;
-          },
-          error))
-    return false;
-  for (const auto& [m, acc] : per_marker) {
-    const auto label = options.labels.find(m);
-    report->markers.push_back(
-        {m, label == options.labels.end() ? "" : label->second, acc.second, std::sqrt(acc.first / acc.second)});
-  }
-  return true;
+  report->placements = Placements(s);
+  for (const CalibrationObject::Point& p : s.object.points)
+    report->object_points.push_back({p.name, {p.xyz.x(), p.xyz.y(), p.xyz.z()}});
+  report->segments = options.markers.segments;
+  return MarkersAndTrajectories(points, options.markers, report, error);
 }
 
 bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const RunOutputOptions& options,
@@ -150,12 +176,14 @@ bool WriteRunOutputs(const RunState& s, const TrajectorySequence& points, const 
       dir.Write(
           "points3d.trc",
           [&](const TextSink& f, std::string* e) {
-            return WriteTrc(for_trc, rate_hz, units, "points3d.trc", options.labels, f, e);
+            return WriteTrc(for_trc, rate_hz, units, "points3d.trc", options.markers.labels, f, e);
           },
           error) &&
       dir.Write(
           "points3d.c3d",
-          [&](const TextSink& f, std::string* e) { return WriteC3d(for_trc, rate_hz, units, options.labels, f, e); },
+          [&](const TextSink& f, std::string* e) {
+            return WriteC3d(for_trc, rate_hz, units, options.markers.labels, f, e);
+          },
           error) &&
       dir.WriteText("report.html", FormatHtmlReport(report), error);
   if (ok) dir.Keep();

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "dltsync/core/trajectory.h"
+#include "dltsync/io/points_csv.h"
 #include "dltsync/io/report_json.h"
 #include "dltsync/io/run_report.h"
 #include "pipeline/run.h"
@@ -19,7 +20,7 @@ namespace dltsync {
 
 struct RunOutputOptions {
   std::string dir;
-  std::map<std::string, std::string> labels;  // marker -> label, for the TRC and C3D
+  MarkerSet markers;  // labels for the TRC and C3D; labels and segments for the report
   Provenance provenance;
   // The TRC and C3D hold the moving markers: the calibration object's points
   // only with this set (points3d.csv always holds every marker), or when

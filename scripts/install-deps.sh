@@ -9,5 +9,5 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
   libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libavformat-dev libavcodec-dev libswscale-dev libavutil-dev libapriltag-dev \
-  libopencv-dev libopencv-contrib-dev libcairo2-dev libtoml11-dev \
+  libopencv-dev libopencv-contrib-dev libcairo2-dev libtoml11-dev libjs-three libjs-chart.js \
   ffmpeg chromium snakemake poppler-utils

@@ -7,5 +7,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh dltsync  # the binary only: the test command builds the rest
 s=sample_videos/giant_circles
-build/pipeline/dltsync run "$s/cam1.mp4" "$s/cam2.mp4" --object "$s/object.json" --out out/giant_circles --force
+build/pipeline/dltsync run "$s/cam1.mp4" "$s/cam2.mp4" --object "$s/object.json" \
+  --markers calibration/markers_15_landmarks.json --out out/giant_circles --force
 echo "true offset of cam2: +13.700 ms (sample_videos/README.md)"

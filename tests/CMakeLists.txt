@@ -30,6 +30,7 @@ dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/charuco_t
 dltsync_test(synth_test SOURCES synth/render_test.cc LIBS dltsync_synth dltsync_video dltsync_detect)
 dltsync_test(video_pipeline_test SOURCES e2e/video_pipeline_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(video_pipeline_test dltsync)
+dltsync_test(report_page_test SOURCES e2e/report_page_test.cc LIBS dltsync_io)
 dltsync_test(session_workflow_test SOURCES e2e/session_workflow_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(session_workflow_test dltsync)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

@@ -46,13 +46,13 @@ int RunReconstruct(const ReconstructArgs& args) {
   const std::string ext = std::filesystem::path(args.out_path).extension().string();
   if (ext != ".csv" && ext != ".trc" && ext != ".c3d")
     return Fail(cmd, "--out " + args.out_path + ": give a .csv, .trc or .c3d file", kExitUsage);
-  std::map<std::string, std::string> labels;
+  MarkerSet markers;
   std::vector<Dlt> dlts;
   std::vector<ClockMapping> mappings;
   ReconstructOptions options;
   DigitisedSpool cameras;
   std::vector<std::string> warnings;
-  if ((!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &labels, &error)) ||
+  if ((!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &markers, &error)) ||
       !LoadDlts(args.dlt_path, args.uv_paths.size(), args.dltdv_heights, &dlts, &warnings, &error) ||
       !ReadReportMappings(args.report_path, &mappings, &options.reference, &error))
     return Fail(cmd, error, kExitFailed);
@@ -66,7 +66,7 @@ int RunReconstruct(const ReconstructArgs& args) {
   ReconstructedPoints points;
   if (!Reconstruct(cameras, dlts, mappings, options, &points, &error)) return Fail(cmd, error, kExitFailed);
   const double rate_hz = 1.0 / cameras.Extent(options.reference).frame_period_s;
-  if (!WritePoints(args, points.points(), rate_hz, labels, &error)) return Fail(cmd, error, kExitFailed);
+  if (!WritePoints(args, points.points(), rate_hz, markers.labels, &error)) return Fail(cmd, error, kExitFailed);
   std::cout << points.points().size() << " 3D points written to " << args.out_path << "\n";
   return kExitOk;
 }

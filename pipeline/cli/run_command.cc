@@ -190,7 +190,7 @@ int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
   const int status = Prepare(args, &run, state, &error);
   if (status != kExitOk) return result->Failed(cmd, error, status);
   if (!CheckOutputDirectory(args.out_dir, args.force, &error) ||
-      (!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &outputs.labels, &error)))
+      (!args.markers_path.empty() && !ReadMarkerSet(args.markers_path, &outputs.markers, &error)))
     return result->Failed(cmd, error, kExitFailed);
   if (Synchronised(cmd, run, state, result) != kExitOk) return kExitFailed;
   ReconstructOptions reconstruct;
@@ -283,8 +283,9 @@ CommandRunner AddRunCommand(CLI::App* app) {
                   "fill 3D gaps of up to N reference frames with the splines (marked filled)")
       ->check(kNonNegative);
   app->add_flag("--smooth", args->smooth, "smooth the 3D trajectories with GCV quintic splines");
-  app->add_option("--markers", args->markers_path,
-                  "marker set JSON: labels for the TRC and C3D, {\"tag0\": \"head\", ...}");
+  app->add_option(
+      "--markers", args->markers_path,
+      "marker set JSON: labels for the TRC and C3D and the report's stick figure, {\"tag0\": \"head\", ...}");
   app->add_flag("--trc-object-points", args->object_points_in_trc,
                 "also write the calibration object's points into points3d.trc and .c3d (points3d.csv holds them "
                 "always)");

@@ -279,6 +279,18 @@ const std::vector<BadInput> kBadInputs = {
      "--report {D}/r.json --out {D}/out.txt",
      2,
      "out.txt"},
+    {"marker set with a segment naming no marker or label",
+     {{"markers.json", R"({"tag100": "l_wrist", "tag101": "l_elbow", "segments": [["l_wrist", "l_knee"]]})"}},
+     "reconstruct --dlt {C}dlt.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv "
+     "--report {D}/r.json --out {D}/out.trc --markers {D}/markers.json",
+     1,
+     "segment end \"l_knee\" is neither a marker nor a label"},
+    {"marker set whose segments are not pairs",
+     {{"markers.json", R"({"tag100": "l_wrist", "segments": ["l_wrist"]})"}},
+     "reconstruct --dlt {C}dlt.csv --uv {C}cam1_uv.csv --uv {C}cam2_uv.csv "
+     "--report {D}/r.json --out {D}/out.trc --markers {D}/markers.json",
+     1,
+     "list of pairs of labels"},
     {"detect --quad-decimate below 1",
      {},
      "detect {S}genlocked/cam1.mp4 --out {D}/out.csv --quad-decimate 0.5",

@@ -164,10 +164,7 @@ TEST_F(SessionWorkflow, RunsEachTrialSummarisesAndRerunsOnlyWhatChanged) {
 
   // summary.html in a real headless browser (Debian's chromium).
   const fs::path html = dir_ / "session" / "summary.html", dom = dir_ / "dom.html";
-  const std::string chromium =
-      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-      "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
-      (dir_ / "chromium-profile").string();
+  const std::string chromium = testing::HeadlessChromium(dir_ / "chromium-profile");
   ASSERT_EQ(Shell(chromium + " --dump-dom file://" + html.string(), dom, dir_ / "chromium.txt"), 0);
   const std::string page = ReadText(dom);
   for (const char* trial : {"a", "b", "broken"})

@@ -24,7 +24,11 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kSamples = fs::path(DLTSYNC_TEST_DATA_DIR) / ".." / ".." / "sample_videos";
 
+using testing::ConsoleMessages;
+using testing::HeadlessChromium;
 using testing::ReadText;
+using testing::Shell;
+using testing::ViewPixels;
 
 int Dltsync(const std::string& args, const fs::path& log) {
   return testing::Shell(std::string(DLTSYNC_BINARY) + " " + args, log);
@@ -100,23 +104,31 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   ASSERT_GT(n, 500);
   EXPECT_LT(rms, 0.004);  // measured 1.1 mm
   // report.html in a real headless browser (Debian's chromium): its script
-  // ran to the end and shows report.json's numbers.
+  // ran to the end without a console message, drew the 3D view, and shows
+  // report.json's numbers; a screenshot at a laptop's width and a phone's.
   ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "install chromium (scripts/install-deps.sh)";
-  const fs::path dom = dir_ / "dom.html";
-  const std::string chromium =
-      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-      "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
-      (dir_ / "chromium-profile").string() + " --dump-dom file://" + (out / "report.html").string() + " > " +
-      dom.string() + " 2> " + (dir_ / "chromium.log").string();
-  ASSERT_EQ(std::system(chromium.c_str()), 0);
-  std::ifstream dom_in(dom);
-  std::stringstream page;
-  page << dom_in.rdbuf();
-  EXPECT_NE(page.str().find("data-status=\"ok\""), std::string::npos) << page.str().substr(0, 2000);
+  const std::string chromium = HeadlessChromium(dir_ / "chromium-profile");
+  const fs::path report_html = out / "report.html";
+  ASSERT_EQ(Shell(chromium + " --dump-dom file://" + report_html.string(), dir_ / "dom.html", dir_ / "chromium.log"),
+            0);
+  const std::string page = ReadText(dir_ / "dom.html");
+  EXPECT_NE(page.find("data-status=\"ok\""), std::string::npos) << page.substr(0, 2000);
+  EXPECT_TRUE(ConsoleMessages(ReadText(dir_ / "chromium.log")).empty())
+      << ::testing::PrintToString(ConsoleMessages(ReadText(dir_ / "chromium.log")));
+  EXPECT_GT(ViewPixels(page), 500) << "the 3D view drew (nearly) nothing";
   char offset_ms[32];
   std::snprintf(offset_ms, sizeof offset_ms, "id=\"offset-ms\">%.3f<", report["offset_s"].get<double>() * 1e3);
-  EXPECT_NE(page.str().find(offset_ms), std::string::npos) << offset_ms;
-  EXPECT_NE(page.str().find(report["genlock"].get<std::string>() + ": "), std::string::npos);
+  EXPECT_NE(page.find(offset_ms), std::string::npos) << offset_ms;
+  EXPECT_NE(page.find(report["genlock"].get<std::string>() + ": "), std::string::npos);
+  for (const char* size : {"1280,2900", "390,5200"}) {
+    const fs::path png = dir_ / ("report-" + std::string(size).substr(0, std::string(size).find(',')) + ".png");
+    EXPECT_EQ(Shell(chromium + " --hide-scrollbars --window-size=" + size + " --screenshot=" + png.string() +
+                        " file://" + report_html.string(),
+                    dir_ / "screenshot.log"),
+              0);
+    EXPECT_GT(fs::file_size(png), 50000u);
+    std::printf("report.html screenshot: %s\n", png.string().c_str());
+  }
   // A second run into the same directory needs --force.
   EXPECT_EQ(Dltsync("run " + Videos("giant_circles") + " --out " + out.string(), dir_ / "log2.txt"), 1);
 }
@@ -716,12 +728,10 @@ TEST_F(VideoPipeline, TagSheetsDecodeToTheirIds) {
   ASSERT_EQ(Dltsync("tags --ids 100:105 --size-mm 50 --out " + sheet.string(), dir_ / "tags.txt"), 0);
   ASSERT_TRUE(fs::exists(sheet));
   const fs::path png = dir_ / "sheet.png";
-  const std::string chromium =
-      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-      "--disable-background-networking --disable-component-update --disable-sync --user-data-dir=" +
-      (dir_ / "profile").string() + " --window-size=800,1130 --screenshot=" + png.string() + " file://" +
-      sheet.string() + " > /dev/null 2>&1";
-  ASSERT_EQ(std::system(chromium.c_str()), 0);
+  ASSERT_EQ(Shell(HeadlessChromium(dir_ / "profile") + " --window-size=800,1130 --screenshot=" + png.string() +
+                      " file://" + sheet.string(),
+                  dir_ / "chromium.log"),
+            0);
   ASSERT_EQ(Dltsync("detect " + png.string() + " --out " + (dir_ / "uv.csv").string(), dir_ / "detect.txt"), 0);
   std::ifstream in(dir_ / "uv.csv");
   std::stringstream ss;

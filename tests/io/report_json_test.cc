@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "dltsync/io/html_report.h"
+#include "dltsync/io/points_csv.h"
 
 namespace dltsync {
 namespace {
@@ -87,7 +88,7 @@ TEST(HtmlReport, EmbedsTheModelSafely) {
   report.sync = ThreeCameras();
   report.units = "m";
   report.markers.push_back({"tag3</script>", "head", 120, 0.0021});
-  report.trajectories["tag3</script>"] = {{0.0, 1.0, 2.0, 3.0}};
+  report.trajectories["tag3</script>"] = {{0.0, 1.0, 2.0, 3.0, 0.001}};
   report.calibration.push_back({"cam1", 11, 12, {{11, 0.2, 0.3}}, {{"tag0", 0.15}}});
   const std::string page = FormatHtmlReport(report);
   EXPECT_EQ(page.find("tag3</script>"), std::string::npos);
@@ -102,6 +103,21 @@ TEST(HtmlReport, EmbedsTheModelSafely) {
   EXPECT_EQ(data["markers"][0]["label"], "head");
   EXPECT_EQ(data["calibration"][0]["recommended"], 12);
   EXPECT_EQ(data["trajectories"]["tag3</script>"][0][3], 3.0);
+}
+
+// The marker set's segments name labels or markers; either way they are
+// kept as marker pairs, for the report's stick figure.
+TEST(MarkerSet, SegmentsNameLabelsOrMarkers) {
+  const std::string path = ::testing::TempDir() + "/markers_segments.json";
+  std::ofstream(path) << R"({"tag100": "l_wrist", "tag102": "l_elbow", "tag104": "l_shoulder",
+                             "segments": [["l_wrist", "l_elbow"], ["tag102", "l_shoulder"]]})";
+  MarkerSet set;
+  std::string error;
+  ASSERT_TRUE(ReadMarkerSet(path, &set, &error)) << error;
+  EXPECT_EQ(set.labels.size(), 3u);
+  EXPECT_EQ(set.labels.count("segments"), 0u);
+  const std::vector<std::pair<std::string, std::string>> expected = {{"tag100", "tag102"}, {"tag102", "tag104"}};
+  EXPECT_EQ(set.segments, expected);
 }
 
 // A 9-minute scan over every allowed offset (one point a frame, 54,000) is

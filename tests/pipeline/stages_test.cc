@@ -7,10 +7,12 @@
 #include <fstream>
 #include <random>
 
+#include "dltsync/io/html_report.h"
 #include "dltsync/io/uv_csv.h"
 #include "pipeline/calibrate.h"
 #include "pipeline/digitise.h"
 #include "pipeline/inputs.h"
+#include "pipeline/outputs.h"
 #include "pipeline/reconstruct.h"
 #include "pipeline/synchronise.h"
 #include "synthetic_motion.h"
@@ -413,6 +415,36 @@ TEST(Inputs, TheOutputDirectoryIsCheckedBeforeTheWork) {
   EXPECT_FALSE(ProbeMedia({(dir / "missing.mp4").string()}, &error));
   EXPECT_NE(error.find("missing.mp4"), std::string::npos) << error;
   fs::remove_all(dir);
+}
+
+// A 10-minute recording of 15 markers at 100 Hz (60,000 samples a marker)
+// and a scan of R over +/-5 minutes, one point a frame: report.html draws
+// at most 2,000 samples a marker and a few thousand of the scan, so the page
+// stays light; every sample still counts in each marker's RMS.
+TEST(RunReport, ATenMinuteRecordingMakesALightPage) {
+  std::vector<TrajectorySample> samples;
+  for (int k = 0; k < 60000; ++k)
+    for (int m = 0; m < 15; ++m)
+      samples.push_back({k * 0.01, "tag" + std::to_string(100 + m),
+                         Eigen::Vector3d(std::cos(k * 0.004 + m), 0.1 * m, 2.0 + std::sin(k * 0.004 + m)), 0.0003, 2});
+  const TrajectoriesInMemory points(samples);
+  RunState state;
+  state.sync.ok = state.sync.determined = true;
+  state.sync.cameras.resize(2);
+  state.sync.cameras[0].is_reference = true;
+  state.sync.cameras[1].frame_period_s = 0.01;
+  for (int i = -30000; i <= 30000; ++i)
+    state.sync.cameras[1].curve.emplace_back(i * 0.01, 0.1 + 0.01 * std::abs(i * 0.01));
+  state.sync.cameras[1].candidates = {{0.0, 0.1}};
+  RunReport report;
+  std::string error;
+  ASSERT_TRUE(BuildRunReport(state, points, {}, &report, &error)) << error;
+  ASSERT_EQ(report.markers.size(), 15u);
+  EXPECT_EQ(report.markers[0].points, 60000);
+  for (const auto& [marker, drawn] : report.trajectories) EXPECT_LE(drawn.size(), 2000u) << marker;
+  const size_t bytes = FormatHtmlReport(report).size();
+  EXPECT_LT(bytes, 3'500'000u);
+  std::printf("report.html for 10 minutes of 15 markers: %.2f MB\n", bytes / 1e6);
 }
 
 }  // namespace

@@ -86,8 +86,48 @@ bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std
 
 namespace dltsync {
 
-bool ReadMarkerSet(const std::string& path, std::map<std::string, std::string>* labels, std::string* error) {
-  labels->clear();
+namespace {
+
+// A segment's end: a marker's name, or its label.
+bool MarkerOf(const MarkerSet& set, const std::string& end, std::string* marker) {
+  if (set.labels.count(end)) {
+    *marker = end;
+    return true;
+  }
+  for (const auto& [m, label] : set.labels)
+    if (label == end) {
+      *marker = m;
+      return true;
+    }
+  return false;
+}
+
+bool ReadSegments(const std::string& path, const nlohmann::json& segments, MarkerSet* set, std::string* error) {
+  const std::string form = path + ": \"segments\" must be a list of pairs of labels, [[\"l_knee\", \"l_ankle\"], ...]";
+  if (!segments.is_array()) {
+    *error = form;
+    return false;
+  }
+  for (const auto& pair : segments) {
+    if (!pair.is_array() || pair.size() != 2 || !pair[0].is_string() || !pair[1].is_string()) {
+      *error = form;
+      return false;
+    }
+    std::string a, b;
+    for (const auto& [end, marker] : {std::pair{pair[0].get<std::string>(), &a}, {pair[1].get<std::string>(), &b}})
+      if (!MarkerOf(*set, end, marker)) {
+        *error = path + ": segment end \"" + end + "\" is neither a marker nor a label of this set";
+        return false;
+      }
+    set->segments.emplace_back(a, b);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ReadMarkerSet(const std::string& path, MarkerSet* set, std::string* error) {
+  *set = MarkerSet{};
   nlohmann::json j;
   if (!ReadJsonFile(path, &j, error)) return false;
   if (!j.is_object()) {
@@ -95,13 +135,14 @@ bool ReadMarkerSet(const std::string& path, std::map<std::string, std::string>* 
     return false;
   }
   for (const auto& [marker, label] : j.items()) {
+    if (marker == "segments") continue;
     if (!label.is_string() || label.get<std::string>().empty()) {
       *error = path + ": the label of " + marker + " must be a non-empty string";
       return false;
     }
-    (*labels)[marker] = label.get<std::string>();
+    set->labels[marker] = label.get<std::string>();
   }
-  return true;
+  return !j.contains("segments") || ReadSegments(path, j["segments"], set, error);
 }
 
 }  // namespace dltsync

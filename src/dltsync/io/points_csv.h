@@ -25,7 +25,13 @@ bool WriteTrc(const TrajectorySequence& samples, double frame_rate_hz, const std
               const std::string& file_name, const std::map<std::string, std::string>& labels, const TextSink& sink,
               std::string* error);
 
-// The marker set file (interface.md): {"tag0": "head", ...}.
-bool ReadMarkerSet(const std::string& path, std::map<std::string, std::string>* labels, std::string* error);
+// The marker set file (docs/formats.md): {"tag0": "head", ...}, with an
+// optional "segments": [["head", "neck"], ...] of label (or marker) pairs,
+// the stick figure report.html draws.
+struct MarkerSet {
+  std::map<std::string, std::string> labels;                  // marker -> label
+  std::vector<std::pair<std::string, std::string>> segments;  // marker names
+};
+bool ReadMarkerSet(const std::string& path, MarkerSet* set, std::string* error);
 
 }  // namespace dltsync

@@ -33,14 +33,30 @@ struct MarkerReport {
   double rms_distance = 0.0;  // RMS of r over them, object units
 };
 
+// Where a camera's DLT puts it (dlt/camera_geometry.h), object units.
+struct CameraPlacement {
+  std::string camera;
+  std::array<double, 3> centre{};
+  std::array<double, 3> axis{};  // unit principal axis, the way it looks
+};
+
+struct ObjectPointReport {
+  std::string name;
+  std::array<double, 3> xyz{};
+};
+
 struct RunReport {
   SyncResult sync;
   Provenance provenance;
   std::string units = "m";
   std::vector<CameraCalibrationReport> calibration;  // empty when the DLTs were given
   std::vector<MarkerReport> markers;
-  // marker -> [t_s, x, y, z] samples, at most a few thousand a marker
-  std::map<std::string, std::vector<std::array<double, 4>>> trajectories;
+  std::vector<CameraPlacement> placements;                    // cameras whose DLT is a camera
+  std::vector<ObjectPointReport> object_points;               // the calibration object's
+  std::vector<std::pair<std::string, std::string>> segments;  // marker pairs of the stick figure
+  // marker -> [t_s, x, y, z, r] samples, r the RMS plane distance (NaN where
+  // filled across a gap); at most a few thousand a marker
+  std::map<std::string, std::vector<std::array<double, 5>>> trajectories;
 };
 
 }  // namespace dltsync
