@@ -18,3 +18,8 @@ add_dependencies(accuracy_eval dltsync)
 add_executable(decode_only decode_only.cc)
 target_link_libraries(decode_only PRIVATE PkgConfig::BENCH_LIBAV)
 target_include_directories(accuracy_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_executable(pose2sim_eval pose2sim_eval.cc)
+target_link_libraries(pose2sim_eval PRIVATE dltsync_sync dltsync_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(pose2sim_eval PRIVATE DLTSYNC_BINARY="$<TARGET_FILE:dltsync>"
+                           DLTSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(pose2sim_eval dltsync)

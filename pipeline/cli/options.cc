@@ -197,6 +197,15 @@ void AddDltdvOption(CLI::App* app, const std::string& help, std::vector<double>*
       ->type_name("H[,H...]");
 }
 
+void AddWeightColumnOption(CLI::App* app, UvCsvOptions* options) {
+  app->add_option_function<std::string>(
+         "--weight-column", [options](const std::string& name) { options->weight_column = name == "none" ? "" : name; },
+         "the CSVs' column of row weights in (0, 1] (a keypoint's likelihood): they weight each observation in the "
+         "offset search, its interval and the 3D; none: every row weighs 1")
+      ->default_str("weight")
+      ->type_name("NAME");
+}
+
 CLI::Option* AddFrameRangeOption(CLI::App* app, const std::string& name, const std::string& help, int* first,
                                  int* last) {
   return app

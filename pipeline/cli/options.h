@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dltsync/io/uv_csv.h"
 #include "dltsync/sync/offset_search.h"
 #include "dltsync/video/video_reader.h"
 #include "pipeline/digitise.h"
@@ -68,6 +69,10 @@ void AddFieldsOption(CLI::App* app, VideoReaderOptions::Fields* fields);
 // --dltdv HEIGHT or H1,H2,...: image heights, px, of a DLT file in
 // DLTdv/Argus's convention (CLI11 checks the form).
 void AddDltdvOption(CLI::App* app, const std::string& help, std::vector<double>* heights);
+
+// --weight-column NAME into options->weight_column: the digitised CSVs'
+// column of row weights (docs/formats.md), "none" for every row at 1.
+void AddWeightColumnOption(CLI::App* app, UvCsvOptions* options);
 
 // "1080" or "1080,720" -> heights; false on anything else.
 bool ParseHeights(const std::string& text, std::vector<double>* heights);

@@ -23,6 +23,7 @@ struct ReconstructArgs {
   std::string units = "m";
   std::string markers_path;
   std::vector<double> dltdv_heights;
+  UvCsvOptions uv;
 };
 
 // The points to out_path, in the format its extension names; written piece
@@ -61,7 +62,7 @@ int RunReconstruct(const ReconstructArgs& args) {
                 args.report_path + ": describes " + std::to_string(mappings.size()) + " cameras but " +
                     std::to_string(args.uv_paths.size()) + " --uv files were given",
                 kExitFailed);
-  if (!SpoolDigitisedCsvs(args.uv_paths, {}, &cameras, &warnings, &error)) return Fail(cmd, error, kExitFailed);
+  if (!SpoolDigitisedCsvs(args.uv_paths, args.uv, &cameras, &warnings, &error)) return Fail(cmd, error, kExitFailed);
   PrintWarnings(warnings);
   ReconstructedPoints points;
   if (!Reconstruct(cameras, dlts, mappings, options, &points, &error)) return Fail(cmd, error, kExitFailed);
@@ -85,6 +86,7 @@ CommandRunner AddReconstructCommand(CLI::App* app) {
   app->add_option("--units", args->units, "object units, written into the TRC and C3D")->default_val("m");
   app->add_option("--markers", args->markers_path, "marker set JSON: labels for the TRC and C3D");
   AddDltdvOption(app, "the DLT file is in DLTdv/Argus's convention; the images' heights, px", &args->dltdv_heights);
+  AddWeightColumnOption(app, &args->uv);
   return [args] { return RunReconstruct(*args); };
 }
 

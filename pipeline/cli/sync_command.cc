@@ -22,6 +22,7 @@ struct SyncArgs {
   std::string out_path;
   SyncOptions sync;
   std::string uv_columns = "u,v";
+  UvCsvOptions uv;  // the weight column; u and v from uv_columns
   std::vector<double> dltdv_heights;
   std::string object_path;  // control points for the refinement, from the uv files
   CameraCalibrationOptions calibration;
@@ -64,7 +65,9 @@ int RunSync(const SyncArgs& args) {
   const size_t comma = args.uv_columns.find(',');
   if (comma == std::string::npos)
     return Fail(cmd, "--uv-columns '" + args.uv_columns + "': expected two names, U,V", kExitUsage);
-  const UvCsvOptions uv{args.uv_columns.substr(0, comma), args.uv_columns.substr(comma + 1)};
+  UvCsvOptions uv = args.uv;
+  uv.u_column = args.uv_columns.substr(0, comma);
+  uv.v_column = args.uv_columns.substr(comma + 1);
   if (args.sync.reference < 0 || args.sync.reference >= static_cast<int>(args.uv_paths.size()))
     return Fail(cmd,
                 "--reference " + std::to_string(args.sync.reference + 1) + ": there are " +
@@ -111,6 +114,7 @@ CommandRunner AddSyncCommand(CLI::App* app) {
       ->default_val(400);
   app->add_option("--seed", args->sync.seed, "seed of the bootstrap")->default_val(1);
   app->add_option("--uv-columns", args->uv_columns, "the CSV columns to read u and v from")->default_val("u,v");
+  AddWeightColumnOption(app, &args->uv);
   AddDltdvOption(app, "the DLT file is in DLTdv/Argus's convention; the images' heights, px (H or H1,H2,...)",
                  &args->dltdv_heights);
   app->add_option("--object", args->object_path,

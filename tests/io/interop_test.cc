@@ -62,22 +62,35 @@ TEST(ReadXyptsCsv, TracksAndCamerasFromTheHeaderNaNsLeftOut) {
 }
 
 // Pose2Sim's own OpenPose files give exactly the interface CSV that the
-// workplace's converter made from them (BODY_25B names, confidence >= 0.3).
+// workplace's converter made from them (BODY_25B names, confidence >= 0.3),
+// each keypoint's confidence as its weight (the converter's likelihood
+// column); and the CSV written from them reads back with its weights.
 TEST(ReadOpenPoseDirectory, Pose2SimKeypointsMatchTheConvertedCsv) {
   const std::string base = std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/pose2sim/S00_BalancingTrial/";
   std::vector<DigitisedRow> imported, converted;
   std::string error;
   ASSERT_TRUE(ReadOpenPoseDirectory(base + "pose-associated/cam01_json", 60.0, 0.3, Body25bNames(), &imported, &error))
       << error;
-  ASSERT_TRUE(ReadUvCsv(base + "cam1_uv.csv", {}, &converted, &error)) << error;
-  std::map<std::pair<int, std::string>, Eigen::Vector2d> expected;
-  for (const auto& r : converted) expected[{r.frame, r.marker}] = {r.u_px, r.v_px};
+  UvCsvOptions likelihood;
+  likelihood.weight_column = "likelihood";
+  ASSERT_TRUE(ReadUvCsv(base + "cam1_uv.csv", likelihood, &converted, &error)) << error;
+  std::map<std::pair<int, std::string>, DigitisedRow> expected;
+  for (const auto& r : converted) expected[{r.frame, r.marker}] = r;
   EXPECT_EQ(imported.size(), converted.size());
   for (const auto& r : imported) {
     const auto it = expected.find({r.frame, r.marker});
     ASSERT_NE(it, expected.end()) << r.frame << " " << r.marker;
-    EXPECT_LT((it->second - Eigen::Vector2d(r.u_px, r.v_px)).norm(), 1e-3);  // the CSV keeps 4 decimals
+    const DigitisedRow& c = it->second;
+    EXPECT_LT((Eigen::Vector2d(c.u_px, c.v_px) - Eigen::Vector2d(r.u_px, r.v_px)).norm(), 1e-3);  // 4 decimals
+    EXPECT_NEAR(r.weight, c.weight, 1e-4);
+    EXPECT_GE(r.weight, 0.3);
   }
+  const std::string path = ::testing::TempDir() + "/weighted_uv.csv";
+  std::ofstream(path) << FormatUvCsv(imported);
+  std::vector<DigitisedRow> back;
+  ASSERT_TRUE(ReadUvCsv(path, {}, &back, &error)) << error;
+  ASSERT_EQ(back.size(), imported.size());
+  for (size_t i = 0; i < back.size(); ++i) EXPECT_NEAR(back[i].weight, imported[i].weight, 1e-4);
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ TEST(TrackSpline, FitsEachRunAndNeverBridgesGaps) {
     if (f >= 15 && f < 20) continue;  // a gap of 5 frames
     if (f == 30) continue;            // and one of 1 frame
     const double t = f * 0.02;
-    track.samples.push_back({f, t, 100 + 50 * t, 200 - 30 * t * t});
+    track.samples.push_back({.frame = f, .time_s = t, .u_px = 100 + 50 * t, .v_px = 200 - 30 * t * t});
   }
   const TrackSpline s = TrackSpline::Fit(track, {});
   ASSERT_EQ(s.runs().size(), 3u);
@@ -31,7 +31,8 @@ TEST(TrackSpline, FitsEachRunAndNeverBridgesGaps) {
 
 TEST(TrackSpline, DropsRunsShorterThanTheMinimum) {
   Track track;
-  for (int f : {0, 1, 2, 10, 11, 12, 13, 14, 15, 16}) track.samples.push_back({f, f / 50.0, 1.0 * f, 2.0 * f});
+  for (int f : {0, 1, 2, 10, 11, 12, 13, 14, 15, 16})
+    track.samples.push_back({.frame = f, .time_s = f / 50.0, .u_px = 1.0 * f, .v_px = 2.0 * f});
   const TrackSpline s = TrackSpline::Fit(track, {});
   ASSERT_EQ(s.runs().size(), 1u);
   double u, v;

@@ -56,6 +56,45 @@ TEST(FindOffsets, NoiselessDataGiveTheOffsetToMicroseconds) {
   EXPECT_LT(r.cameras[1].sigma, 1e-4);
 }
 
+// Weighted rows (a keypoint's likelihood): in cam2, five markers are seen
+// where they were 3 frames later for 20 frames of every 50 (a detector that
+// lags), and those rows have weight 0.02. Unweighted, the lag pulls the
+// offset by 0.57 ms (measured); weighted, by 0.03 ms, the clean data's 0.005
+// ms give or take the noise.
+TEST(FindOffsets, WeightsDiscountTheRowsTheyFlag) {
+  const auto dlts = GymCameras(2);
+  const double truth_s = 0.0137, lag_s = 3.0 / 50;
+  std::vector<CameraData> cams = {
+      SampleCamera("cam1", dlts[0], Circles(), {.noise_px = 0.3, .seed = 11}),
+      SampleCamera("cam2", dlts[1], Circles(), {.offset_s = truth_s, .noise_px = 0.3, .seed = 12})};
+  const SyncResult clean = FindOffsets(CamerasInMemory(cams), dlts, {});
+  const auto lagging = [](const TrackSample& s, int m) { return m < 5 && s.frame % 50 < 20; };
+  for (Track& t : cams[1].tracks) {
+    const int m = std::stoi(t.marker.substr(3));
+    for (TrackSample& s : t.samples)
+      if (lagging(s, m)) {
+        const Eigen::Vector2d uv = dlts[1].Project(GiantCircleLandmark(m, s.time_s + truth_s + lag_s, false));
+        s.u_px = uv.x(), s.v_px = uv.y();
+      }
+  }
+  const SyncResult unweighted = FindOffsets(CamerasInMemory(cams), dlts, {});
+  for (Track& t : cams[1].tracks)
+    for (TrackSample& s : t.samples)
+      if (lagging(s, std::stoi(t.marker.substr(3)))) s.weight = 0.02f;
+  const SyncResult weighted = FindOffsets(CamerasInMemory(cams), dlts, {});
+  ASSERT_TRUE(clean.ok && unweighted.ok && weighted.ok);
+  const double clean_error = clean.cameras[1].offset_s - truth_s;
+  const double unweighted_error = unweighted.cameras[1].offset_s - truth_s;
+  const double weighted_error = weighted.cameras[1].offset_s - truth_s;
+  std::printf("offset error: %+.3f ms clean, %+.3f ms with the lag unweighted, %+.3f ms weighted\n", clean_error * 1e3,
+              unweighted_error * 1e3, weighted_error * 1e3);
+  EXPECT_GT(std::abs(unweighted_error), 0.0003) << "the lag must bias the unweighted offset for this to test anything";
+  EXPECT_LT(std::abs(weighted_error), 0.0001);
+  EXPECT_LT(std::abs(weighted_error), std::abs(unweighted_error) / 4);
+  EXPECT_LE(weighted.cameras[1].ci95_s[0], truth_s);
+  EXPECT_GE(weighted.cameras[1].ci95_s[1], truth_s);
+}
+
 // R as a function: its value at the offset found is the R that FindOffsets
 // reports, and it rises away from it (the hyperbola's k: one frame off
 // moves each point by about a frame of motion).

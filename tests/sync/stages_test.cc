@@ -163,7 +163,9 @@ TEST(RefineJointly, ThreeCamerasFromHalfAFrameOff) {
   EXPECT_NEAR(maps[2].offset_s, -0.0071, 0.0002);
   EXPECT_EQ(maps[1].rate, 1.0) << "the rate stays fixed unless asked";
   int count = 0;
-  EXPECT_LT(std::sqrt(GlobalR2Sum(t->scene, maps, &count) / count), 0.005);
+  double weight_sum = 0.0;
+  EXPECT_LT(std::sqrt(GlobalR2Sum(t->scene, maps, &count, &weight_sum) / weight_sum), 0.005);
+  EXPECT_DOUBLE_EQ(weight_sum, count) << "unweighted rows weigh 1";
   EXPECT_GT(count, 1000);
 }
 

@@ -59,10 +59,12 @@ bool FrameExtent(const std::string& name, std::vector<std::pair<int, double>> fr
   return true;
 }
 
-void CameraDataBuilder::Add(int frame, double time_s, const std::string& marker, double u_px, double v_px) {
+void CameraDataBuilder::Add(int frame, double time_s, const std::string& marker, double u_px, double v_px,
+                            double weight) {
   if (frame_times_.empty() || frame_times_.back().first != frame || frame_times_.back().second != time_s)
     frame_times_.emplace_back(frame, time_s);
-  tracks_[marker].push_back({frame, time_s, u_px, v_px});
+  tracks_[marker].push_back(
+      {.frame = frame, .weight = static_cast<float>(weight), .time_s = time_s, .u_px = u_px, .v_px = v_px});
 }
 
 bool CameraDataBuilder::Finish(const std::string& name, CameraData* camera, DigitisedIssues* issues,

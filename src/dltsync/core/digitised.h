@@ -18,6 +18,10 @@ struct DigitisedRow {
   std::string marker;
   double u_px = 0.0;
   double v_px = 0.0;
+  // How much the observation counts, in (0, 1]: the CSV's weight column (a
+  // keypoint's likelihood), 1 where there is none. An observation of weight
+  // w counts as one whose pixel noise has variance sigma^2 / w.
+  double weight = 1.0;
 };
 
 // One detection as digitising finds it: its row and how sure the detector
@@ -30,6 +34,7 @@ struct DetectedRow {
 
 struct TrackSample {
   int frame = 0;
+  float weight = 1.0f;  // DigitisedRow::weight (in the padding after frame)
   double time_s = 0.0;
   double u_px = 0.0;
   double v_px = 0.0;
@@ -89,8 +94,8 @@ class RepeatedMarkers {
 // size) and no index over them.
 class CameraDataBuilder {
  public:
-  void Add(int frame, double time_s, const std::string& marker, double u_px, double v_px);
-  void Add(const DigitisedRow& row) { Add(row.frame, row.time_s, row.marker, row.u_px, row.v_px); }
+  void Add(int frame, double time_s, const std::string& marker, double u_px, double v_px, double weight = 1.0);
+  void Add(const DigitisedRow& row) { Add(row.frame, row.time_s, row.marker, row.u_px, row.v_px, row.weight); }
   // As BuildCameraData below; the builder is left empty.
   bool Finish(const std::string& name, CameraData* camera, DigitisedIssues* issues, std::string* error);
 

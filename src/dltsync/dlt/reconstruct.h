@@ -9,6 +9,10 @@
 // distance from the plane in object units. The point solves the planes by
 // least squares; r_i are its plane distances and r = sqrt(mean r_i^2) its RMS
 // distance (eq. 4). Over many points, R = sqrt(mean r^2) (eq. 5).
+// Weighted observations (a keypoint's likelihood, DigitisedRow::weight): a
+// camera's two planes count w_i times, in the solve and in the mean,
+//   minimise sum_i w_i |r_i|^2,   r^2 = sum_i w_i |r_i|^2 / (2 sum_i w_i),
+// which is the unweighted method when every w_i is 1.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,20 +27,21 @@ struct CameraObservation {
   const Dlt* dlt = nullptr;
   double u_px = 0.0;
   double v_px = 0.0;
+  double weight = 1.0;
 };
 
 struct PointReconstruction {
   bool ok = false;  // false: < 2 cameras or parallel planes
   Eigen::Vector3d point_in_world = Eigen::Vector3d::Zero();
   std::vector<double> plane_distances;  // r_i, 2 per camera (u then v), object units
-  double rms_distance = 0.0;            // r, eq. 4
+  double rms_distance = 0.0;            // r, eq. 4 (weighted)
 };
 
 PointReconstruction ReconstructPoint(std::span<const CameraObservation> observations);
 
-// The same solve without allocation: the point and the sum of squared plane
-// distances (the number of planes is 2 * observations.size()). Returns false
-// for < 2 cameras, more than 64, or a singular system.
+// The same solve without allocation: the point and the weighted sum of
+// squared plane distances, sum_i w_i |r_i|^2. Returns false for < 2
+// cameras, more than 64, or a singular system.
 bool ReconstructPointFast(std::span<const CameraObservation> observations, Eigen::Vector3d* point_in_world,
                           double* sum_sq_distance);
 
@@ -46,12 +51,14 @@ bool ReconstructPointFast(std::span<const CameraObservation> observations, Eigen
 struct PlanePair {
   Eigen::Matrix<double, 2, 3> normals;
   Eigen::Vector2d offsets;
+  double weight = 1.0;  // the observation's
 };
 PlanePair ObservationPlanes(const CameraObservation& observation);
-PlanePair ObservationPlanes(const Dlt& dlt, double u_px, double v_px);
+PlanePair ObservationPlanes(const Dlt& dlt, double u_px, double v_px, double weight = 1.0);
 
-// The least-squares point of a set of plane pairs and its sum of squared
-// plane distances. Returns false for < 2 pairs or planes meeting in a line.
+// The weighted least-squares point of a set of plane pairs and its sum of
+// squared plane distances, each pair's times its weight. Returns false for
+// < 2 pairs or planes meeting in a line.
 bool SolvePlanes(std::span<const PlanePair> planes, Eigen::Vector3d* point_in_world, double* sum_sq_distance);
 
 }  // namespace dltsync

@@ -12,7 +12,7 @@ struct DigitisedSpool::Record {
   std::int32_t frame = 0;
   std::int32_t marker = 0;
   std::int32_t hamming = 0;
-  std::int32_t unused = 0;
+  float weight = 1.0f;
   double time_s = 0.0;
   double u_px = 0.0;
   double v_px = 0.0;
@@ -61,6 +61,7 @@ bool DigitisedSpool::Append(size_t camera, const std::vector<DetectedRow>& rows,
     r.time_s = row.time_s;
     r.u_px = row.u_px;
     r.v_px = row.v_px;
+    r.weight = static_cast<float>(row.weight);
     r.decision_margin = rows[k].decision_margin;
   }
   // Markers with several rows in a frame, for the user's warning.
@@ -169,7 +170,7 @@ bool DigitisedSpool::Load(size_t camera, const std::vector<TimeInterval>& interv
             camera, cam.first[first], end,
             [&](const Record& r) {
               if (!wanted[r.marker]) return true;
-              builder.Add(r.frame, r.time_s, cam.marker_names[r.marker], r.u_px, r.v_px);
+              builder.Add(r.frame, r.time_s, cam.marker_names[r.marker], r.u_px, r.v_px, r.weight);
               any = true;
               return true;
             },

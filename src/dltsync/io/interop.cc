@@ -180,10 +180,13 @@ bool ReadOpenPoseDirectory(const std::string& dir, double fps, double min_confid
       const auto& x = (*best)[i];
       const auto& y = (*best)[i + 1];
       const auto& c = (*best)[i + 2];
-      if (!x.is_number() || !y.is_number() || !c.is_number() || c.get<double>() < min_confidence) continue;
+      if (!x.is_number() || !y.is_number() || !c.is_number() || c.get<double>() < min_confidence ||
+          !(c.get<double>() > 0.0))
+        continue;
       const size_t index = i / 3;
+      // The confidence is the row's weight (RTMPose's may exceed 1: kept at 1).
       rows->push_back({frame, frame / fps, index < names.size() ? names[index] : "kp" + std::to_string(index),
-                       x.get<double>(), y.get<double>()});
+                       x.get<double>(), y.get<double>(), std::min(1.0, c.get<double>())});
     }
   }
   if (rows->empty()) {

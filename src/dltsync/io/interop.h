@@ -15,7 +15,8 @@
 // "<name>_<frame>_keypoints.json" with people[i].pose_keypoints_2d = [x, y,
 // confidence, ...]; (x, y) are pixel coordinates with (0,0) at the top-left
 // pixel's centre, as ours. The most confident person of each frame is kept;
-// keypoints with confidence below min_confidence are left out.
+// keypoints with confidence below min_confidence (or 0) are left out, and
+// each one's confidence (at most 1) is its row's weight.
 #pragma once
 
 #include <string>

@@ -10,9 +10,15 @@ namespace dltsync {
 
 namespace {
 
-// The header's columns: where u and v are, and how many fields a row has.
-bool ReadUvHeader(const std::string& path, const UvCsvOptions& options, const TextRow& header_row, size_t* fields,
-                  int* u_col, int* v_col, std::string* error) {
+// Where a row's fields are: u, v and the weight (-1: none).
+struct UvColumns {
+  size_t fields = 0;
+  int u = -1, v = -1, weight = -1;
+};
+
+// The header's columns.
+bool ReadUvHeader(const std::string& path, const UvCsvOptions& options, const TextRow& header_row, UvColumns* columns,
+                  std::string* error) {
   const auto& header = header_row.fields;
   const std::vector<std::string> expected = {"frame", "time_s", "marker", "u", "v"};
   if (header.size() < expected.size() || !std::equal(expected.begin(), expected.end(), header.begin())) {
@@ -24,23 +30,35 @@ bool ReadUvHeader(const std::string& path, const UvCsvOptions& options, const Te
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
   };
-  *fields = header.size();
-  *u_col = column(options.u_column);
-  *v_col = column(options.v_column);
-  if (*u_col < 0 || *v_col < 0) {
-    *error = path + ": no column named " + (*u_col < 0 ? options.u_column : options.v_column);
+  columns->fields = header.size();
+  columns->u = column(options.u_column);
+  columns->v = column(options.v_column);
+  columns->weight = options.weight_column.empty() ? -1 : column(options.weight_column);
+  if (columns->u < 0 || columns->v < 0) {
+    *error = path + ": no column named " + (columns->u < 0 ? options.u_column : options.v_column);
     return false;
   }
   return true;
 }
 
-bool ParseUvRow(const std::string& path, const UvCsvOptions& options, const TextRow& r, size_t fields, int u_col,
-                int v_col, DigitisedRow* row, std::string* error) {
-  const auto where = path + ":" + std::to_string(r.line) + ": ";
-  if (r.fields.size() != fields) {
-    *error = where + "expected " + std::to_string(fields) + " fields, found " + std::to_string(r.fields.size());
+bool ParseWeight(const std::string& where, const UvCsvOptions& options, const std::string& field, double* weight,
+                 std::string* error) {
+  if (!ParseFiniteDouble(field, weight) || !(*weight > 0.0 && *weight <= 1.0)) {
+    *error = where + options.weight_column + " must be a number in (0, 1], found '" + field +
+             "' (a keypoint the detector did not find has no row)";
     return false;
   }
+  return true;
+}
+
+bool ParseUvRow(const std::string& path, const UvCsvOptions& options, const TextRow& r, const UvColumns& columns,
+                DigitisedRow* row, std::string* error) {
+  const auto where = path + ":" + std::to_string(r.line) + ": ";
+  if (r.fields.size() != columns.fields) {
+    *error = where + "expected " + std::to_string(columns.fields) + " fields, found " + std::to_string(r.fields.size());
+    return false;
+  }
+  const int u_col = columns.u, v_col = columns.v;
   if (!ParseInt(r.fields[0], &row->frame) || row->frame < 0) {
     *error = where + "frame must be an integer >= 0, found '" + r.fields[0] + "'";
     return false;
@@ -59,24 +77,24 @@ bool ParseUvRow(const std::string& path, const UvCsvOptions& options, const Text
              r.fields[u_col] + "', '" + r.fields[v_col] + "'";
     return false;
   }
-  return true;
+  row->weight = 1.0;
+  return columns.weight < 0 || ParseWeight(where, options, r.fields[columns.weight], &row->weight, error);
 }
 
 }  // namespace
 
 bool ReadUvCsv(const std::string& path, const UvCsvOptions& options, const DigitisedRowSink& sink, std::string* error) {
   bool header_read = false;
-  size_t fields = 0;
-  int u_col = -1, v_col = -1;
+  UvColumns columns;
   DigitisedRow row;
   const bool ok = ForEachTextRow(
       path,
       [&](const TextRow& r, std::string* e) {
         if (!header_read) {
           header_read = true;
-          return ReadUvHeader(path, options, r, &fields, &u_col, &v_col, e);
+          return ReadUvHeader(path, options, r, &columns, e);
         }
-        return ParseUvRow(path, options, r, fields, u_col, v_col, &row, e) && sink(row, e);
+        return ParseUvRow(path, options, r, columns, &row, e) && sink(row, e);
       },
       error);
   if (ok && !header_read) {
@@ -99,14 +117,17 @@ bool ReadUvCsv(const std::string& path, const UvCsvOptions& options, std::vector
 }
 
 std::string FormatUvCsv(const std::vector<DigitisedRow>& rows) {
-  std::string out = "frame,time_s,marker,u,v\n";
+  const bool weighted = std::any_of(rows.begin(), rows.end(), [](const DigitisedRow& r) { return r.weight != 1.0; });
+  std::string out = weighted ? "frame,time_s,marker,u,v,weight\n" : "frame,time_s,marker,u,v\n";
   char buffer[128];
   for (const DigitisedRow& r : rows) {
     std::snprintf(buffer, sizeof buffer, "%d,%.9f,", r.frame, r.time_s);
     out += buffer;
     out += r.marker;
-    std::snprintf(buffer, sizeof buffer, ",%.4f,%.4f\n", r.u_px, r.v_px);
+    std::snprintf(buffer, sizeof buffer, ",%.4f,%.4f", r.u_px, r.v_px);
     out += buffer;
+    if (weighted) std::snprintf(buffer, sizeof buffer, ",%.4f\n", r.weight);
+    out += weighted ? buffer : "\n";
   }
   return out;
 }

@@ -17,6 +17,9 @@ struct UvCsvOptions {
   // may be named (for instance u_raw, v_raw for distorted detections).
   std::string u_column = "u";
   std::string v_column = "v";
+  // The column of each row's weight (DigitisedRow::weight), in (0, 1];
+  // rows weigh 1 where the file has no such column, or with this empty.
+  std::string weight_column = "weight";
 };
 
 // Reads the file a row at a time, in file order, handing each to sink (so a
@@ -29,7 +32,8 @@ bool ReadUvCsv(const std::string& path, const UvCsvOptions& options, std::vector
                std::string* error);
 
 // The file's text, times to the microsecond and beyond (9 decimals), pixel
-// coordinates to 1e-4 px.
+// coordinates to 1e-4 px; a weight column (4 decimals) when some row's
+// weight is not 1.
 std::string FormatUvCsv(const std::vector<DigitisedRow>& rows);
 
 // detect's CSV: the five columns, then decision_margin (2 decimals) and

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 #include <unsupported/Eigen/Splines>
 
@@ -88,15 +89,17 @@ struct Problem {
   std::vector<std::array<double, kOrder>> b;  // per sample: the nonzero basis values
   BandMatrix gram{0};                         // B'B
   BandMatrix penalty{0};                      // Omega, integral of B_i''' B_j'''
-  std::vector<double> bty;                    // B'y
+  std::vector<double> bty;                    // B'Wy
   std::vector<double> y;
+  std::vector<double> w;  // per sample, mean 1
 };
 
-Problem Setup(const std::vector<double>& s, const std::vector<double>& y) {
+Problem Setup(const std::vector<double>& s, const std::vector<double>& y, const std::vector<double>& w) {
   Problem p;
   p.n = static_cast<int>(s.size());
   p.m = p.n + 4;
   p.y = y;
+  p.w = w;
   p.knots.resize(p.m + kOrder);
   for (int i = 0; i < kOrder; ++i) {
     p.knots(i) = s.front();
@@ -115,8 +118,8 @@ Problem Setup(const std::vector<double>& s, const std::vector<double>& y) {
     p.first_basis[i] = span - kBand;
     for (int a = 0; a < kOrder; ++a) p.b[i][a] = basis(a);
     for (int a = 0; a < kOrder; ++a) {
-      p.bty[span - kBand + a] += basis(a) * y[i];
-      for (int c = 0; c <= a; ++c) p.gram.sym(span - kBand + a, span - kBand + c) += basis(a) * basis(c);
+      p.bty[span - kBand + a] += w[i] * basis(a) * y[i];
+      for (int c = 0; c <= a; ++c) p.gram.sym(span - kBand + a, span - kBand + c) += w[i] * basis(a) * basis(c);
     }
   }
   // Third derivatives of quintic B-splines are quadratic on each interval, so
@@ -150,7 +153,7 @@ double Rss(const Problem& p, const std::vector<double>& c) {
   for (int i = 0; i < p.n; ++i) {
     double f = 0.0;
     for (int a = 0; a < kOrder; ++a) f += p.b[i][a] * c[p.first_basis[i] + a];
-    rss += (p.y[i] - f) * (p.y[i] - f);
+    rss += p.w[i] * (p.y[i] - f) * (p.y[i] - f);
   }
   return rss;
 }
@@ -180,7 +183,7 @@ Solution SolveSmoothing(const Problem& p, double lambda, bool want_trace, bool r
     for (int i = 0; i < p.n; ++i)
       for (int a = 0; a < kOrder; ++a)
         for (int c = 0; c < kOrder; ++c)
-          sol.trace += p.b[i][a] * p.b[i][c] * inv.sym(p.first_basis[i] + a, p.first_basis[i] + c);
+          sol.trace += p.w[i] * p.b[i][a] * p.b[i][c] * inv.sym(p.first_basis[i] + a, p.first_basis[i] + c);
   }
   sol.ok = true;
   return sol;
@@ -236,12 +239,19 @@ bool SplineOptions::IsValid(std::string* error) const {
 }
 
 std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, const std::vector<double>& y,
-                                                const SplineOptions& options) {
+                                                const SplineOptions& options, const std::vector<double>& weights) {
   const int n = static_cast<int>(t.size());
-  if (n < kMinSamples || y.size() != t.size()) return std::nullopt;
+  if (n < kMinSamples || y.size() != t.size() || (!weights.empty() && weights.size() != t.size())) return std::nullopt;
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(t[i]) || !std::isfinite(y[i])) return std::nullopt;
     if (i > 0 && !(t[i] > t[i - 1])) return std::nullopt;
+    if (!weights.empty() && !(weights[i] > 0.0 && std::isfinite(weights[i]))) return std::nullopt;
+  }
+  // Weights scaled to mean 1, so that lambda means what it means unweighted.
+  std::vector<double> w(n, 1.0);
+  if (!weights.empty()) {
+    const double mean = std::accumulate(weights.begin(), weights.end(), 0.0) / n;
+    for (int i = 0; i < n; ++i) w[i] = weights[i] / mean;
   }
   std::string error;
   if (!options.IsValid(&error)) return std::nullopt;
@@ -251,7 +261,7 @@ std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, co
   std::vector<double> s(n);
   for (int i = 0; i < n; ++i) s[i] = (t[i] - t.front()) / h;
   s.back() = n - 1.0;
-  const Problem p = Setup(s, y);
+  const Problem p = Setup(s, y, w);
 
   Solution best;
   double lambda = options.lambda;

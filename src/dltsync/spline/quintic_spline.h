@@ -1,9 +1,11 @@
 // Quintic smoothing spline of one coordinate sampled at increasing times.
 //
-// Minimises  sum_i (y_i - f(t_i))^2 + lambda * h^5 * integral (f'''(t))^2 dt
+// Minimises  sum_i w_i (y_i - f(t_i))^2 + lambda * h^5 * integral (f'''(t))^2 dt
 // over all f with a square-integrable third derivative; the minimiser is the
 // natural quintic spline with knots at the t_i (Wood & Jennings 1979; the
-// same estimator as Woltring's GCVSPL with m = 3, unit weights). h is the mean
+// same estimator as Woltring's GCVSPL with m = 3). The weights w_i (1 unless
+// given; a sample of weight w has noise variance sigma^2 / w) are scaled to
+// mean 1; RSS and the trace below are the weighted ones. h is the mean
 // sample spacing, which makes lambda dimensionless (it is the lambda of the
 // problem with time measured in samples).
 //   lambda > 0: smoothing;  lambda = 0: exact interpolation;
@@ -46,9 +48,10 @@ class QuinticSpline {
   static constexpr int kDegree = 5;
   static constexpr int kMinSamples = 3;
 
-  // Fits the spline. Returns false if the samples break the preconditions.
+  // Fits the spline; weights empty (all 1) or one > 0 per sample. Returns
+  // nullopt if the samples break the preconditions.
   static std::optional<QuinticSpline> Fit(const std::vector<double>& t, const std::vector<double>& y,
-                                          const SplineOptions& options);
+                                          const SplineOptions& options, const std::vector<double>& weights = {});
 
   double t_begin() const { return breaks_.front(); }
   double t_end() const { return breaks_.back(); }
@@ -63,7 +66,7 @@ class QuinticSpline {
   double lambda() const { return lambda_; }
   // Effective degrees of freedom, trace of the hat matrix (n when interpolating).
   double degrees_of_freedom() const { return degrees_of_freedom_; }
-  // Root-mean-square residual of the fit at the samples, in y units.
+  // Root-mean-square residual of the fit at the samples (weighted), in y units.
   double rms_residual() const { return rms_residual_; }
 
  private:

@@ -13,15 +13,21 @@ TrackSpline TrackSpline::Fit(const Track& track, const TrackSplineOptions& optio
     size_t end = begin + 1;
     while (end < s.size() && s[end].frame == s[end - 1].frame + 1) ++end;
     if (static_cast<int>(end - begin) >= min_samples) {
-      std::vector<double> t, u, v;
+      std::vector<double> t, u, v, w;
+      bool weighted = false;
       for (size_t i = begin; i < end; ++i) {
         t.push_back(s[i].time_s);
         u.push_back(s[i].u_px);
         v.push_back(s[i].v_px);
+        w.push_back(s[i].weight);
+        weighted |= s[i].weight != 1.0f;
       }
-      auto fu = QuinticSpline::Fit(t, u, options.spline);
-      auto fv = QuinticSpline::Fit(t, v, options.spline);
-      if (fu && fv) result.runs_.push_back({std::move(*fu), std::move(*fv)});
+      if (!weighted) w.clear();
+      auto fu = QuinticSpline::Fit(t, u, options.spline, w);
+      auto fv = QuinticSpline::Fit(t, v, options.spline, w);
+      if (fu && fv)
+        result.runs_.push_back({std::move(*fu), std::move(*fv), weighted ? t : std::vector<double>{},
+                                std::vector<float>(w.begin(), w.end())});
     }
     begin = end;
   }
@@ -35,7 +41,16 @@ const TrackSpline::Run* TrackSpline::RunAt(double t) const {
   return (it != runs_.end() && it->u.t_begin() <= t) ? &*it : nullptr;
 }
 
-bool TrackSpline::Evaluate(double t, double* u_px, double* v_px, double* du_px_per_s, double* dv_px_per_s) const {
+double TrackSpline::Run::WeightAt(double t) const {
+  if (weights.empty()) return 1.0;
+  const size_t hi =
+      std::clamp<size_t>(std::upper_bound(times_s.begin(), times_s.end(), t) - times_s.begin(), 1, times_s.size() - 1);
+  const double a = (t - times_s[hi - 1]) / (times_s[hi] - times_s[hi - 1]);
+  return (1.0 - a) * weights[hi - 1] + a * weights[hi];
+}
+
+bool TrackSpline::Evaluate(double t, double* u_px, double* v_px, double* du_px_per_s, double* dv_px_per_s,
+                           double* weight) const {
   const Run* run = RunAt(t);
   if (run == nullptr) return false;
   double du, dv;
@@ -43,6 +58,7 @@ bool TrackSpline::Evaluate(double t, double* u_px, double* v_px, double* du_px_p
   run->v.EvaluateWithSlope(t, v_px, &dv);
   if (du_px_per_s) *du_px_per_s = du;
   if (dv_px_per_s) *dv_px_per_s = dv;
+  if (weight) *weight = run->WeightAt(t);
   return true;
 }
 

@@ -4,6 +4,8 @@
 // least min_run_samples samples gets its own pair of QuinticSplines (one for
 // u, one for v, each with its own smoothing). Between runs and outside them
 // there is no value: a gap is never bridged and nothing is extrapolated.
+// Samples are weighted in the fit by their weights (TrackSample::weight), and
+// the weight at t is that of the samples either side, interpolated linearly.
 #pragma once
 
 #include <optional>
@@ -29,14 +31,18 @@ class TrackSpline {
   struct Run {
     QuinticSpline u;
     QuinticSpline v;
+    // The samples' times and weights; empty when every weight is 1.
+    std::vector<double> times_s;
+    std::vector<float> weights;
+    double WeightAt(double t) const;
   };
 
   static TrackSpline Fit(const Track& track, const TrackSplineOptions& options);
 
-  // u, v (px) and their rates (px/s) at t (s, the camera's clock). Returns
-  // false when t is in no run.
-  bool Evaluate(double t, double* u_px, double* v_px, double* du_px_per_s = nullptr,
-                double* dv_px_per_s = nullptr) const;
+  // u, v (px), their rates (px/s) and the weight at t (s, the camera's
+  // clock). Returns false when t is in no run.
+  bool Evaluate(double t, double* u_px, double* v_px, double* du_px_per_s = nullptr, double* dv_px_per_s = nullptr,
+                double* weight = nullptr) const;
   // The run containing t, or nullptr.
   const Run* RunAt(double t) const;
 

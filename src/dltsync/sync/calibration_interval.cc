@@ -23,9 +23,9 @@ SyncScene WithDlts(const SyncScene& scene, const std::vector<Dlt>& dlts) {
   SyncScene out = scene;
   out.dlts = &dlts;
   for (RefPoint& p : out.points) {
-    double u, v;
-    if (scene.splines[scene.ref][p.marker]->Evaluate(p.t_ref, &u, &v))
-      p.ref_planes = ObservationPlanes(dlts[scene.ref], u, v);
+    double u, v, weight;
+    if (scene.splines[scene.ref][p.marker]->Evaluate(p.t_ref, &u, &v, nullptr, nullptr, &weight))
+      p.ref_planes = ObservationPlanes(dlts[scene.ref], u, v, weight);
   }
   return out;
 }

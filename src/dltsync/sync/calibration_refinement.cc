@@ -52,14 +52,16 @@ void IdealImageResidual(const T* L, const T* D, int terms, const T& u_obs, const
 }
 
 // An image position that does not move with the timing: a control point's
-// median, or the reference camera's spline at its own frame time.
+// median, or the reference camera's spline at its own frame time (times
+// sqrt of its weight, as every moving marker's residual: objective.h).
 struct FixedObservationCost {
   double u, v;
   int terms;
   const double* inv_sigma;
+  double scale = 1.0;
   template <typename T>
   bool operator()(const T* L, const T* D, const T* x, T* residual) const {
-    IdealImageResidual(L, D, terms, T(u), T(v), x, *inv_sigma, residual);
+    IdealImageResidual(L, D, terms, T(u), T(v), x, *inv_sigma * scale, residual);
     return true;
   }
 };
@@ -79,7 +81,8 @@ struct TimedObservationCost {
     double u0, du, v0, dv;
     run->u.EvaluateWithSlope(t0, &u0, &du);
     run->v.EvaluateWithSlope(t0, &v0, &dv);
-    IdealImageResidual(L, D, terms, T(u0) + du * (t - t0), T(v0) + dv * (t - t0), x, *inv_sigma, residual);
+    IdealImageResidual(L, D, terms, T(u0) + du * (t - t0), T(v0) + dv * (t - t0), x,
+                       *inv_sigma * std::sqrt(run->WeightAt(t0)), residual);
     return true;
   }
 };
@@ -194,14 +197,14 @@ class Adjustment {
     CoveringRuns others;
     for (size_t id = 0; id < scene_.points.size(); ++id) {
       const RefPoint& p = scene_.points[id];
-      double u_ref, v_ref;
-      if (!scene_.splines[ref][p.marker]->Evaluate(p.t_ref, &u_ref, &v_ref) ||
+      double u_ref, v_ref, weight;
+      if (!scene_.splines[ref][p.marker]->Evaluate(p.t_ref, &u_ref, &v_ref, nullptr, nullptr, &weight) ||
           !CoverPoint(scene_, p, maps, &others, &moving_x_[id]))
         continue;
       double* x = moving_x_[id].data();
       ++moving_points_;
-      AddImageResidual(new ceres::AutoDiffCostFunction<FixedObservationCost, 2, 11, 5, 3>(
-                           new FixedObservationCost{u_ref, v_ref, dlts_[ref].distortion_terms, &inv_sigma_moving_}),
+      AddImageResidual(new ceres::AutoDiffCostFunction<FixedObservationCost, 2, 11, 5, 3>(new FixedObservationCost{
+                           u_ref, v_ref, dlts_[ref].distortion_terms, &inv_sigma_moving_, std::sqrt(weight)}),
                        {L_[ref].data(), D_[ref].data(), x}, &moving_blocks_);
       for (const auto& [c, run] : others)
         AddImageResidual(new ceres::AutoDiffCostFunction<TimedObservationCost, 2, 11, 5, 1, 1, 3>(

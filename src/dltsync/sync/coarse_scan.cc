@@ -37,7 +37,7 @@ CoarseScan::CoarseScan(double lo_s, double hi_s, double step_s)
       steps_(std::max(1, static_cast<int>(std::ceil((hi_s - lo_s) / step_s)))) {
   DLTSYNC_CHECK(step_s > 0.0 && lo_s <= hi_s) << "[" << lo_s << ", " << hi_s << "] by " << step_s;
   r2_sum_.assign(steps_ + 1, 0.0);
-  r2_count_.assign(steps_ + 1, 0);
+  r2_weight_.assign(steps_ + 1, 0.0);
 }
 
 double CoarseScan::Offset(int k) const { return std::min(hi_s_, lo_s_ + k * step_s_); }
@@ -58,10 +58,11 @@ void CoarseScan::Add(const SyncScene& scene, const std::vector<int>& ids, int ca
       const double t = p.t_ref - Offset(k);
       if (t < core_begin_s || t >= core_end_s) continue;
       if (!scene.Planes(cam, p.marker, t, &planes[1])) continue;
-      const double r2 = PointR2(planes);
+      double weight;
+      const double r2 = PointR2(planes, &weight);
       if (std::isnan(r2)) continue;
-      r2_sum_[k] += r2;
-      ++r2_count_[k];
+      r2_sum_[k] += weight * r2;
+      r2_weight_[k] += weight;
     }
   }
 }
@@ -69,7 +70,7 @@ void CoarseScan::Add(const SyncScene& scene, const std::vector<int>& ids, int ca
 std::vector<std::pair<double, double>> CoarseScan::Curve() const {
   std::vector<std::pair<double, double>> curve;
   for (int k = 0; k <= steps_; ++k)
-    if (r2_count_[k] > 0) curve.emplace_back(Offset(k), std::sqrt(r2_sum_[k] / r2_count_[k]));
+    if (r2_weight_[k] > 0) curve.emplace_back(Offset(k), std::sqrt(r2_sum_[k] / r2_weight_[k]));
   return curve;
 }
 

@@ -43,7 +43,7 @@ class CoarseScan {
   double lo_s_, hi_s_, step_s_;
   int steps_;
   std::vector<double> r2_sum_;
-  std::vector<int> r2_count_;
+  std::vector<double> r2_weight_;  // sum of the points' weights W (objective.h)
 };
 
 // Indices of the curve's local minima, lowest R first, at most max_minima.

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "dltsync/core/check.h"
 
@@ -29,14 +30,16 @@ void PlaneResiduals(const Dlt& dlt, const T& observed_u, const T& observed_v, co
   }
 }
 
-// The reference camera's two planes at a point: they do not move.
+// The reference camera's two planes at a point: they do not move. Each
+// residual is times sqrt(weight), as every cost here (objective.h).
 struct FixedPlanesCost {
   PlanePair planes;
   template <typename T>
   bool operator()(const T* x, T* residual) const {
+    const double scale = std::sqrt(planes.weight);
     for (int r = 0; r < 2; ++r)
-      residual[r] =
-          planes.normals(r, 0) * x[0] + planes.normals(r, 1) * x[1] + planes.normals(r, 2) * x[2] - planes.offsets(r);
+      residual[r] = scale * (planes.normals(r, 0) * x[0] + planes.normals(r, 1) * x[1] + planes.normals(r, 2) * x[2] -
+                             planes.offsets(r));
     return true;
   }
 };
@@ -60,6 +63,9 @@ struct SplinePlanesCost {
     run->v.EvaluateWithSlope(t0, &v0, &dv);
     const T u = T(u0) + du * (t - t0), v = T(v0) + dv * (t - t0);
     PlaneResiduals(*dlt, u, v, x, residual);
+    const double scale = std::sqrt(run->WeightAt(t0));
+    residual[0] *= scale;
+    residual[1] *= scale;
     return true;
   }
 };

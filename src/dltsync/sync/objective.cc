@@ -5,37 +5,43 @@
 
 namespace dltsync {
 
-double PointR2(std::span<const PlanePair> planes) {
+double PointR2(std::span<const PlanePair> planes, double* weight) {
   Eigen::Vector3d x;
   double sum_sq;
   if (!SolvePlanes(planes, &x, &sum_sq)) return kNaN;
-  return sum_sq / (2.0 * planes.size());
+  double total = 0.0;
+  for (const PlanePair& p : planes) total += p.weight;
+  if (weight) *weight = total / planes.size();
+  return sum_sq / (2.0 * total);
 }
 
 // R^2 of the reference paired with camera `cam` alone at offset o (rate 1),
 // over the points where camera `cam` has data. *count: points used.
 double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, double offset_s, int* count) {
-  double sum = 0.0;
+  double sum = 0.0, weight_sum = 0.0;
   int n = 0;
   PlanePair planes[2];
   for (int id : point_ids) {
     const RefPoint& p = scene.points[id];
     planes[0] = p.ref_planes;
     if (!scene.Planes(cam, p.marker, p.t_ref - offset_s, &planes[1])) continue;
-    const double r2 = PointR2(planes);
+    double weight;
+    const double r2 = PointR2(planes, &weight);
     if (std::isnan(r2)) continue;
-    sum += r2;
+    sum += weight * r2;
+    weight_sum += weight;
     ++n;
   }
   *count = n;
-  return n > 0 ? sum / n : kNaN;
+  return n > 0 ? sum / weight_sum : kNaN;
 }
 
 // R^2 summed over the reference points with every camera at its mapping
 // (points that no other camera covers are skipped); *count: points used.
-double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps, int* count) {
+double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps, int* count, double* weight_sum) {
   double sum = 0.0;
   *count = 0;
+  *weight_sum = 0.0;
   std::vector<PlanePair> planes;
   for (const RefPoint& p : scene.points) {
     planes.assign(1, p.ref_planes);
@@ -44,8 +50,9 @@ double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps
       if (c != scene.ref && scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
     }
     if (planes.size() < 2) continue;
-    const double r2 = PointR2(planes);
-    if (!std::isnan(r2)) sum += r2, ++*count;
+    double weight;
+    const double r2 = PointR2(planes, &weight);
+    if (!std::isnan(r2)) sum += weight * r2, *weight_sum += weight, ++*count;
   }
   return sum;
 }
@@ -112,9 +119,9 @@ int BuildScene(const CameraSource& source, const CameraData& ref_data,
     for (int c = 0; c < nc; ++c) shared |= (c != ref && scene->splines[c][m] != nullptr);
     if (!shared || scene->splines[ref][m] == nullptr) continue;
     for (const TrackSample& s : t.samples) {
-      double u, v;
-      if (!scene->splines[ref][m]->Evaluate(s.time_s, &u, &v)) continue;
-      scene->points.push_back({m, s.time_s, ObservationPlanes(dlts[ref], u, v)});
+      double u, v, weight;
+      if (!scene->splines[ref][m]->Evaluate(s.time_s, &u, &v, nullptr, nullptr, &weight)) continue;
+      scene->points.push_back({m, s.time_s, ObservationPlanes(dlts[ref], u, v, weight)});
     }
   }
   std::sort(scene->points.begin(), scene->points.end(),

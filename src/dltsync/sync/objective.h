@@ -5,6 +5,12 @@
 // cameras, and of all cameras at given clock mappings.
 //   r^2 (one point)  = (sum of squared plane distances) / (2 * cameras)
 //   R^2 (all points) = mean of r^2 over the points that another camera covers
+// With weighted observations (DigitisedRow::weight w_i, a keypoint's
+// likelihood; dlt/reconstruct.h), each point's planes are weighted and the
+// point counts by W = mean of its w_i:
+//   r^2 = sum_i w_i |d_i|^2 / (2 sum_i w_i),   R^2 = sum_p W_p r_p^2 / sum_p W_p,
+// so that R^2 is proportional to sum_p sum_i w_i |d_i|^2 / n_p, the weighted
+// least-squares objective; with every w_i = 1 it is the method's R^2.
 // Units: seconds, pixels, object units.
 #pragma once
 
@@ -55,9 +61,9 @@ struct SyncScene {
 
   bool Planes(int cam, int marker, double t_cam, PlanePair* out) const {
     const TrackSpline* s = splines[cam][marker];
-    double u, v;
-    if (s == nullptr || !s->Evaluate(t_cam, &u, &v)) return false;
-    *out = ObservationPlanes((*dlts)[cam], u, v);
+    double u, v, weight;
+    if (s == nullptr || !s->Evaluate(t_cam, &u, &v, nullptr, nullptr, &weight)) return false;
+    *out = ObservationPlanes((*dlts)[cam], u, v, weight);
     return true;
   }
   // The run of camera cam's spline covering the whole interval, or nullptr.
@@ -79,16 +85,17 @@ bool CoverPoint(const SyncScene& scene, const RefPoint& p, const std::vector<Clo
                 Eigen::Vector3d* start);
 
 // r^2 of one point from its planes (2 per camera); NaN when they do not
-// determine a point.
-double PointR2(std::span<const PlanePair> planes);
+// determine a point. *weight (if given): the point's weight W in R^2.
+double PointR2(std::span<const PlanePair> planes, double* weight = nullptr);
 
 // R^2 of the reference paired with camera `cam` alone at offset o (rate 1),
 // over the points where camera `cam` has data. *count: points used.
 double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, double offset_s, int* count);
 
-// R^2 summed over the reference points with every camera at its mapping
-// (points that no other camera covers are skipped); *count: points used.
-double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps, int* count);
+// sum_p W_p r_p^2 over the reference points with every camera at its mapping
+// (points that no other camera covers are skipped); *count: points used,
+// *weight_sum: their sum_p W_p (R^2 is the ratio).
+double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps, int* count, double* weight_sum);
 
 // Camera cam's splines in the objective are those of `fit` from now on.
 void Attach(SyncScene* scene, int cam, std::shared_ptr<const FittedCamera> fit);

@@ -104,8 +104,9 @@ double RmsDistanceFunction::operator()(const std::vector<double>& offsets_s) con
   std::vector<ClockMapping> maps(scene.num_cameras);
   for (int c = 0; c < scene.num_cameras; ++c) maps[c].offset_s = offsets_s[c];
   int count = 0;
-  const double sum = GlobalR2Sum(scene, maps, &count);
-  return count > 0 ? std::sqrt(sum / count) : kNaN;
+  double weight_sum = 0.0;
+  const double sum = GlobalR2Sum(scene, maps, &count, &weight_sum);
+  return count > 0 ? std::sqrt(sum / weight_sum) : kNaN;
 }
 
 namespace {
@@ -325,8 +326,9 @@ SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts,
   result.markers_used = static_cast<int>(markers_used.size());
   // R at the final mappings over every point any camera pairs with the reference.
   int count = 0;
-  const double sum = GlobalR2Sum(scene, maps, &count);
-  result.global_rms_distance = count > 0 ? std::sqrt(sum / count) : kNaN;
+  double weight_sum = 0.0;
+  const double sum = GlobalR2Sum(scene, maps, &count, &weight_sum);
+  result.global_rms_distance = count > 0 ? std::sqrt(sum / weight_sum) : kNaN;
   DecideGenlock(options.tolerance_s, &result);
   return result;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 #include "dltsync/core/check.h"
@@ -31,22 +32,29 @@ Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& map
     }
     planes.emplace_back();
     std::array<double, kSliceGridPoints> row;
+    double weights[kSliceGridPoints];
     bool ok = true;
     for (int g = 0; g < kSliceGridPoints && ok; ++g) {
       scene.Planes(var, p.marker, (p.t_ref - slice.grid_s[g]) / m.rate, &planes.back());
-      row[g] = PointR2(planes);
+      row[g] = PointR2(planes, &weights[g]);
       ok = !std::isnan(row[g]);
     }
     if (!ok) continue;
+    // One weight for the point across the window, so that R^2's curve is
+    // the points' r^2 alone (the weight varies little over a few frames).
+    const double weight = weights[kSliceGridPoints / 2];
+    for (double& r2 : row) r2 *= weight;
     slice.point_ids.push_back(id);
     slice.r2.push_back(row);
+    slice.weights.push_back(weight);
   }
   slice.mean_r2.assign(kSliceGridPoints, kNaN);
   if (slice.point_ids.empty()) return slice;
+  const double weight_sum = std::accumulate(slice.weights.begin(), slice.weights.end(), 0.0);
   for (int g = 0; g < kSliceGridPoints; ++g) {
     double s = 0.0;
     for (const auto& row : slice.r2) s += row[g];
-    slice.mean_r2[g] = s / slice.r2.size();
+    slice.mean_r2[g] = s / weight_sum;
   }
   const double centre = slice.mean_r2[kSliceGridPoints / 2];
   const double edges = 0.5 * (slice.mean_r2.front() + slice.mean_r2.back());

@@ -47,8 +47,8 @@ std::vector<TrajectorySample> Reconstruct(const std::vector<const CameraData*>& 
       for (size_t i = 0; i < tracks.size(); ++i) {
         const int c = tracks[i].first;
         const double t = (s.time_s - mappings[c].offset_s) / mappings[c].rate;
-        double u, v;
-        if (splines[i].Evaluate(t, &u, &v)) obs.push_back({&dlts[c], u, v});
+        double u, v, weight;
+        if (splines[i].Evaluate(t, &u, &v, nullptr, nullptr, &weight)) obs.push_back({&dlts[c], u, v, weight});
       }
       if (obs.size() < 2) continue;
       const PointReconstruction r = ReconstructPoint(obs);
