@@ -6,6 +6,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = dltsync::fuzz::WriteInput(data, size, ".csv");
   std::vector<std::vector<dltsync::DigitisedRow>> rows;
   std::string error;
-  dltsync::ReadXyptsCsv(path, {720.0}, 50.0, &rows, &error);
+  dltsync::ReadXyptsCsv(path, dltsync::XyptsConvention::kDltdv7, {720.0}, 50.0, &rows, &error);
   return 0;
 }

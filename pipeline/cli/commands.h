@@ -20,6 +20,7 @@ CommandRunner AddRunCommand(CLI::App* app);
 CommandRunner AddCheckGenlockCommand(CLI::App* app);
 CommandRunner AddTagsCommand(CLI::App* app);
 CommandRunner AddImportCommand(CLI::App* app);
+CommandRunner AddExportCommand(CLI::App* app);
 
 // The command line as typed, for provenance.
 extern std::string g_command_line;

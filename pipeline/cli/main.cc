@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
       "dltsync tags --ids 100:114 --size-mm 60 --out body_tags.pdf", dltsync::AddTagsCommand);
   add("import", "digitised data from DLTdv/Argus (xypts) or OpenPose (keypoint JSON)",
       "dltsync import openpose pose/cam1_json --fps 60 --out cam1_uv.csv", dltsync::AddImportCommand);
+  add("export", "our digitised data in DLTdv's or Argus's xypts layout, to inspect in their tools",
+      "dltsync export xypts --uv out/cam1_uv.csv --uv out/cam2_uv.csv --convention dltdv8 --out trial1xypts.csv",
+      dltsync::AddExportCommand);
   add("render", "synthetic videos of a scene with known offsets, and their ground truth",
       "dltsync render sample_videos/giant_circles.json --out rendered/giant_circles", dltsync::AddRenderCommand);
   try {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -179,6 +180,43 @@ TEST_F(Cli, Pose2SimCalibTomlIsReadAsTheDlts) {
                                  dir_);
   EXPECT_EQ(two.status, 1);
   EXPECT_NE(two.err.find("Calib.toml: holds 4 cameras but 2 cameras were given"), std::string::npos) << two.err;
+}
+
+// Our digitised CSVs out to DLTdv8's xypts layout and back: the same rows,
+// to the 4 decimals both files keep; Argus's needs the images' height.
+TEST_F(Cli, ExportedXyptsImportBack) {
+  std::vector<DigitisedRow> rows[2];
+  for (int c = 0; c < 2; ++c) {
+    for (int f = 0; f < 5; ++f)
+      for (const char* m : {"tag100", "l_wrist"})
+        if ((f + c) % 4 != 1) rows[c].push_back({f, f / 50.0, m, 100.5 + 10 * f + c, 300.25 - 7 * f, 1.0});
+    std::ofstream(P("cam" + std::to_string(c + 1) + ".csv")) << FormatUvCsv(rows[c]);
+  }
+  const CommandRun out = Dltsync("export xypts --uv " + P("cam1.csv") + " --uv " + P("cam2.csv") +
+                                     " --convention dltdv8 --out " + P("trialxypts.csv"),
+                                 dir_);
+  ASSERT_EQ(out.status, 0) << out.err;
+  const CommandRun in =
+      Dltsync("import xypts " + P("trialxypts.csv") + " --convention dltdv8 --fps 50 --out-dir " + P("back"), dir_);
+  ASSERT_EQ(in.status, 0) << in.err;
+  for (int c = 0; c < 2; ++c) {
+    std::vector<DigitisedRow> back;
+    std::string error;
+    ASSERT_TRUE(ReadUvCsv(P("back/cam" + std::to_string(c + 1) + "_uv.csv"), {}, &back, &error)) << error;
+    ASSERT_EQ(back.size(), rows[c].size());
+    std::map<std::pair<int, std::string>, const DigitisedRow*> by_key;
+    for (const DigitisedRow& r : back) by_key[{r.frame, r.marker}] = &r;
+    for (const DigitisedRow& r : rows[c]) {
+      const DigitisedRow* b = by_key[{r.frame, r.marker}];
+      ASSERT_NE(b, nullptr) << r.frame << " " << r.marker;
+      EXPECT_NEAR(b->u_px, r.u_px, 1e-4);
+      EXPECT_NEAR(b->v_px, r.v_px, 1e-4);
+    }
+  }
+  const CommandRun argus =
+      Dltsync("export xypts --uv " + P("cam1.csv") + " --convention argus --out " + P("a.csv"), dir_);
+  EXPECT_EQ(argus.status, 2);
+  EXPECT_NE(argus.err.find("give --height"), std::string::npos) << argus.err;
 }
 
 // An exactly periodic movement (a circle every 1.6 s): sync's summary leads

@@ -1,8 +1,10 @@
 #include "dltsync/io/interop.h"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <regex>
@@ -12,29 +14,58 @@
 
 namespace dltsync {
 
-// x' = u + 1 and y' = H - v, written into the DLT's numerators. The
-// distortion centre follows from L1..L11, and xi' = xi, eta' = -eta, so of
-// the distortion terms only L16 (Brown's second decentering term) changes sign.
-Dlt DltToDltdv(const Dlt& d, double h) {
+PixelConvention ConventionOf(XyptsConvention tool, double height_px) {
+  switch (tool) {
+    case XyptsConvention::kDltdv7:
+      return {1.0, -1.0, height_px};
+    case XyptsConvention::kDltdv8:
+      return {1.0, 1.0, 1.0};
+    case XyptsConvention::kArgus:
+      return {0.0, -1.0, height_px};
+  }
+  return {};
+}
+
+bool NeedsHeight(XyptsConvention tool) { return tool != XyptsConvention::kDltdv8; }
+
+bool ParseXyptsConvention(const std::string& name, XyptsConvention* tool) {
+  static const std::map<std::string, XyptsConvention> kNames = {
+      {"dltdv7", XyptsConvention::kDltdv7}, {"dltdv8", XyptsConvention::kDltdv8}, {"argus", XyptsConvention::kArgus}};
+  const auto it = kNames.find(name);
+  if (it == kNames.end()) return false;
+  *tool = it->second;
+  return true;
+}
+
+// x = u + a and y = s v + b, written into the DLT's numerators: with N_u,
+// N_v our numerators and W the common denominator, x W = N_u + a W and
+// y W = s N_v + b W. The distortion centre follows from L1..L11, and a flip
+// (s = -1) turns eta into -eta, so of the distortion terms only L16 (Brown's
+// second decentering term) changes sign.
+Dlt DltToPixelConvention(const Dlt& d, const PixelConvention& c) {
   Dlt o = d;
-  o.D[4] = -d.D[4];
+  if (c.y_sign < 0) o.D[4] = -d.D[4];
   const auto& L = d.L;
-  o.L[0] = L[0] + L[8], o.L[1] = L[1] + L[9], o.L[2] = L[2] + L[10], o.L[3] = L[3] + 1.0;
-  o.L[4] = h * L[8] - L[4], o.L[5] = h * L[9] - L[5], o.L[6] = h * L[10] - L[6], o.L[7] = h - L[7];
+  for (int k = 0; k < 3; ++k) {
+    o.L[k] = L[k] + c.x_shift * L[8 + k];
+    o.L[4 + k] = c.y_sign * L[4 + k] + c.y_origin * L[8 + k];
+  }
+  o.L[3] = L[3] + c.x_shift;
+  o.L[7] = c.y_sign * L[7] + c.y_origin;
   return o;
 }
 
+// The inverse map u = x - a, v = s (y - b) (s = +-1 is its own inverse).
+Dlt DltFromPixelConvention(const Dlt& d, const PixelConvention& c) {
+  return DltToPixelConvention(d, {-c.x_shift, c.y_sign, -c.y_sign * c.y_origin});
+}
+
+Dlt DltToDltdv(const Dlt& d, double h) { return DltToPixelConvention(d, ConventionOf(XyptsConvention::kDltdv7, h)); }
 Dlt DltFromDltdv(const Dlt& d, double h) {
-  Dlt o = d;
-  o.D[4] = -d.D[4];
-  const auto& L = d.L;
-  o.L[0] = L[0] - L[8], o.L[1] = L[1] - L[9], o.L[2] = L[2] - L[10], o.L[3] = L[3] - 1.0;
-  // v = H - y' has the same form as y' = H - v.
-  o.L[4] = h * L[8] - L[4], o.L[5] = h * L[9] - L[5], o.L[6] = h * L[10] - L[6], o.L[7] = h - L[7];
-  return o;
+  return DltFromPixelConvention(d, ConventionOf(XyptsConvention::kDltdv7, h));
 }
 
-bool ReadXyptsCsv(const std::string& path, const std::vector<double>& heights, double fps,
+bool ReadXyptsCsv(const std::string& path, XyptsConvention tool, const std::vector<double>& heights, double fps,
                   std::vector<std::vector<DigitisedRow>>* rows, std::string* error) {
   rows->clear();
   std::vector<TextRow> table;
@@ -47,7 +78,8 @@ bool ReadXyptsCsv(const std::string& path, const std::vector<double>& heights, d
     *error = path + ": xypts files carry no times: give the frame rate";
     return false;
   }
-  const std::regex column(R"((.+)_cam([0-9]+)_([XY]))");
+  // DLTdv's pt1_cam1_X, Argus's pt1_cam_1_x.
+  const std::regex column(R"((.+)_cam_?([0-9]+)_([XYxy]))");
   struct Column {
     std::string track;
     int camera;
@@ -60,7 +92,7 @@ bool ReadXyptsCsv(const std::string& path, const std::vector<double>& heights, d
     std::string name = h;
     name.erase(std::remove(name.begin(), name.end(), '"'), name.end());
     if (!std::regex_match(name, m, column)) {
-      *error = path + ":1: column '" + h + "' is not <track>_cam<N>_X or _Y";
+      *error = path + ":1: column '" + h + "' is not <track>_cam<N>_X or _Y (DLTdv), <track>_cam_<N>_x or _y (Argus)";
       return false;
     }
     // Cameras are numbered from 1 (DLTdv/Argus), and there are not thousands.
@@ -72,12 +104,12 @@ bool ReadXyptsCsv(const std::string& path, const std::vector<double>& heights, d
       *error = path + ":1: column '" + h + "': cameras are numbered 1 to " + std::to_string(kMaxCameras);
       return false;
     }
-    columns.push_back({m[1], camera, m[3] == "X"});
+    columns.push_back({m[1], camera, m[3] == "X" || m[3] == "x"});
     cameras = std::max(cameras, columns.back().camera);
   }
-  if (heights.empty() || (heights.size() != 1 && static_cast<int>(heights.size()) != cameras)) {
-    *error =
-        path + ": give one image height for every camera, or one for all (" + std::to_string(cameras) + " cameras)";
+  if (NeedsHeight(tool) && (heights.empty() || (heights.size() != 1 && static_cast<int>(heights.size()) != cameras))) {
+    *error = path + ": y is measured up from the bottom in this convention: give one image height for every camera, " +
+             "or one for all (" + std::to_string(cameras) + " cameras)";
     return false;
   }
   rows->assign(cameras, {});
@@ -101,8 +133,10 @@ bool ReadXyptsCsv(const std::string& path, const std::vector<double>& heights, d
     }
     for (const auto& [key, p] : xy) {
       if (std::isnan(p.first) || std::isnan(p.second)) continue;
-      const double h = heights.size() == 1 ? heights[0] : heights[key.first - 1];
-      (*rows)[key.first - 1].push_back({frame, frame / fps, key.second, p.first - 1.0, h - p.second});
+      const double h = heights.empty() ? 0.0 : heights.size() == 1 ? heights[0] : heights[key.first - 1];
+      const PixelConvention c = ConventionOf(tool, h);
+      (*rows)[key.first - 1].push_back(
+          {frame, frame / fps, key.second, p.first - c.x_shift, c.y_sign * (p.second - c.y_origin)});
     }
   }
   return true;
@@ -194,6 +228,55 @@ bool ReadOpenPoseDirectory(const std::string& dir, double fps, double min_confid
     return false;
   }
   return true;
+}
+
+}  // namespace dltsync
+
+namespace dltsync {
+
+std::string FormatXyptsCsv(const std::vector<std::vector<DigitisedRow>>& cameras, XyptsConvention tool,
+                           const std::vector<double>& heights) {
+  std::map<std::string, int> point_of;  // marker -> column block, by name
+  int frames = 0;
+  for (const auto& rows : cameras)
+    for (const DigitisedRow& r : rows) {
+      point_of.emplace(r.marker, 0);
+      frames = std::max(frames, r.frame + 1);
+    }
+  int next = 0;
+  for (auto& [marker, index] : point_of) index = next++;
+  const size_t nc = cameras.size();
+  std::vector<double> table(static_cast<size_t>(frames) * point_of.size() * nc * 2, NAN);
+  for (size_t c = 0; c < nc; ++c) {
+    const double h = heights.empty() ? 0.0 : heights.size() == 1 ? heights[0] : heights[c];
+    const PixelConvention pc = ConventionOf(tool, h);
+    for (const DigitisedRow& r : cameras[c]) {
+      const size_t at = (static_cast<size_t>(r.frame) * point_of.size() + point_of[r.marker]) * nc * 2 + c * 2;
+      table[at] = r.u_px + pc.x_shift;
+      table[at + 1] = pc.y_sign * r.v_px + pc.y_origin;
+    }
+  }
+  std::string out;
+  const bool argus = tool == XyptsConvention::kArgus;
+  for (const auto& [marker, index] : point_of)
+    for (size_t c = 0; c < nc; ++c)
+      for (const char* axis : argus ? std::array{"x", "y"} : std::array{"X", "Y"})
+        out += (out.empty() ? "" : ",") + marker + (argus ? "_cam_" : "_cam") + std::to_string(c + 1) + "_" + axis;
+  out += "\n";
+  char value[32];
+  const size_t per_row = point_of.size() * nc * 2;
+  for (int f = 0; f < frames; ++f) {
+    for (size_t k = 0; k < per_row; ++k) {
+      const double v = table[f * per_row + k];
+      if (std::isnan(v))
+        std::snprintf(value, sizeof value, "%sNaN", k ? "," : "");
+      else
+        std::snprintf(value, sizeof value, "%s%.4f", k ? "," : "", v);
+      out += value;
+    }
+    out += "\n";
+  }
+  return out;
 }
 
 }  // namespace dltsync
