@@ -74,8 +74,12 @@ std::string CameraSummaryLine(const CameraSync& c, const std::string& periods, b
                 c.offset_s * 1e3, c.offset_s / c.frame_period_s, periods.c_str(), c.ci95_s[0] * 1e3, c.ci95_s[1] * 1e3,
                 interval_includes_calibration ? " (calibration included)" : "");
   std::string line = buf;
-  if (free_rate) {
-    std::snprintf(buf, sizeof buf, "; rate %.7f (%+.1f ppm; no interval computed for it)", c.rate,
+  if (free_rate && std::isfinite(c.rate_ci95[0])) {
+    std::snprintf(buf, sizeof buf, "; rate %.7f (%+.1f ppm, 95%% interval [%+.1f, %+.1f] ppm)", c.rate,
+                  (c.rate - 1.0) * 1e6, (c.rate_ci95[0] - 1.0) * 1e6, (c.rate_ci95[1] - 1.0) * 1e6);
+    line += buf;
+  } else if (free_rate) {
+    std::snprintf(buf, sizeof buf, "; rate %.7f (%+.1f ppm; its interval could not be measured)", c.rate,
                   (c.rate - 1.0) * 1e6);
     line += buf;
   }

@@ -147,6 +147,13 @@ TEST(FindOffsets, FreeRateRecoversAClockThatRunsFast) {
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_NEAR(r.cameras[1].offset_s, 0.2345, 0.001);
   EXPECT_NEAR(r.cameras[1].rate, rate, 60e-6);
+  // The rate's interval, by the bootstrap of the joint refinement.
+  EXPECT_LE(r.cameras[1].rate_ci95[0], rate);
+  EXPECT_GE(r.cameras[1].rate_ci95[1], rate);
+  EXPECT_LT(r.cameras[1].rate_ci95[1] - r.cameras[1].rate_ci95[0], 100e-6);
+  EXPECT_EQ(r.cameras[0].rate_ci95[0], 1.0);
+  std::printf("rate %+.1f ppm, 95%% interval [%+.1f, %+.1f] ppm (truth +300)\n", (r.cameras[1].rate - 1) * 1e6,
+              (r.cameras[1].rate_ci95[0] - 1) * 1e6, (r.cameras[1].rate_ci95[1] - 1) * 1e6);
 }
 
 TEST(FindOffsets, StaticSceneIsUndetermined) {

@@ -149,6 +149,9 @@ def trial_row(trial, cameras, patterns):
         row[f"{name}_ci95_low_ms"] = number(c["ci95_s"][0], 1e3) if c else ""
         row[f"{name}_ci95_high_ms"] = number(c["ci95_s"][1], 1e3) if c else ""
         row[f"{name}_rate"] = number(c["rate"], digits=8) if c else ""
+        rate_ci = (c or {}).get("rate_ci95") or [None, None]
+        row[f"{name}_rate_ci95_low"] = number(rate_ci[0], digits=8)
+        row[f"{name}_rate_ci95_high"] = number(rate_ci[1], digits=8)
         row[f"{name}_note"] = entries.get(name, {}).get("note", "")
         row[f"{name}_flag"] = patterns[name].flags.get(trial["trial"], "")
     return row

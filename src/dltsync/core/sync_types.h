@@ -5,6 +5,7 @@
 // reference clock. The reference has rate 1, offset 0.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -32,7 +33,10 @@ struct CameraSync : ClockMapping {
   std::string name;
   bool is_reference = false;
   double ci95_s[2] = {0.0, 0.0};  // 95% interval for offset_s
-  double frame_period_s = 0.0;    // median step between this camera's frames
+  // 95% interval for rate, when it was estimated (free rate) and the
+  // bootstrap could measure it; NaN otherwise. [1, 1] for the reference.
+  double rate_ci95[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  double frame_period_s = 0.0;  // median step between this camera's frames
   // The hyperbola R^2 = sigma^2 + k^2 (t - offset_s)^2 fitted to R against
   // this camera's offset (others at their best): sigma in object units, k in
   // object units per second.

@@ -106,6 +106,7 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
                          {"offset_s", Number(c.offset_s)},
                          {"rate", Number(c.rate)},
                          {"ci95_s", {Number(c.ci95_s[0]), Number(c.ci95_s[1])}},
+                         {"rate_ci95", {Number(c.rate_ci95[0]), Number(c.rate_ci95[1])}},
                          {"offset_frames", Number(c.offset_s / c.frame_period_s)},
                          {"frame_period_s", Number(c.frame_period_s)},
                          {"sigma", Number(c.sigma)},

@@ -2,68 +2,81 @@
 
 #include <algorithm>
 #include <map>
-#include <random>
 #include <set>
+#include <string>
+
+#include "dltsync/sync/joint_refinement.h"
 
 namespace dltsync {
 namespace {
 constexpr int kMaxBootstrapBlocks = 40;
 constexpr int kMinBlockFrames = 5;
+
+// The [2.5%, 97.5%] quantiles of samples (sorted here).
+std::array<double, 2> Quantiles95(std::vector<double> samples) {
+  std::sort(samples.begin(), samples.end());
+  const auto quantile = [&](double q) {
+    return samples[std::min<size_t>(samples.size() - 1, static_cast<size_t>(q * samples.size()))];
+  };
+  return {quantile(0.025), quantile(0.975)};
+}
 }  // namespace
+
+TwoWayResampler::TwoWayResampler(const SyncScene& scene, const std::vector<int>& point_ids, std::uint32_t seed)
+    : rng_(seed) {
+  double t_first = scene.points[point_ids.front()].t_ref, t_last = t_first;
+  std::set<double> frames;
+  std::map<int, int> marker_slot;
+  for (int id : point_ids) {
+    const double t = scene.points[id].t_ref;
+    t_first = std::min(t_first, t), t_last = std::max(t_last, t);
+    frames.insert(t);
+    marker_slot.emplace(scene.points[id].marker, 0);
+  }
+  int slot = 0;
+  for (auto& [marker, index] : marker_slot) index = slot++;
+  num_markers_ = slot;
+  num_blocks_ = std::clamp<int>(static_cast<int>(frames.size()) / kMinBlockFrames, 1, kMaxBootstrapBlocks);
+  const double block_s = (t_last - t_first) / num_blocks_;
+  for (int id : point_ids) {
+    const double t = scene.points[id].t_ref;
+    block_of_.push_back(block_s > 0.0 ? std::min(num_blocks_ - 1, static_cast<int>((t - t_first) / block_s)) : 0);
+    marker_of_.push_back(marker_slot[scene.points[id].marker]);
+  }
+  block_weight_.resize(num_blocks_);
+  marker_weight_.resize(num_markers_);
+  multiplicity_.resize(point_ids.size());
+}
+
+const std::vector<int>& TwoWayResampler::Draw() {
+  std::uniform_int_distribution<int> pick_block(0, num_blocks_ - 1), pick_marker(0, num_markers_ - 1);
+  std::fill(block_weight_.begin(), block_weight_.end(), 0);
+  std::fill(marker_weight_.begin(), marker_weight_.end(), 0);
+  for (int k = 0; k < num_blocks_; ++k) ++block_weight_[pick_block(rng_)];
+  for (int k = 0; k < num_markers_; ++k) ++marker_weight_[pick_marker(rng_)];
+  for (size_t i = 0; i < multiplicity_.size(); ++i)
+    multiplicity_[i] = block_weight_[block_of_[i]] * marker_weight_[marker_of_[i]];
+  return multiplicity_;
+}
 
 bool BootstrapInterval(const SyncScene& scene, const Slice& slice, const SyncOptions& options, double ci[2]) {
   if (options.bootstrap_replicates == 0) {
     ci[0] = ci[1] = slice.fit.t0_s;
     return true;
   }
-  const int n = static_cast<int>(slice.point_ids.size());
-  const double t_first = scene.points[slice.point_ids.front()].t_ref;
-  const double t_last = scene.points[slice.point_ids.back()].t_ref;
-  std::set<double> frames;
-  std::map<int, int> marker_slot;
-  for (int id : slice.point_ids) {
-    frames.insert(scene.points[id].t_ref);
-    marker_slot.emplace(scene.points[id].marker, 0);
-  }
-  int slot = 0;
-  for (auto& [marker, index] : marker_slot) index = slot++;
-  const int num_markers = slot;
-  const int num_blocks = std::clamp<int>(static_cast<int>(frames.size()) / kMinBlockFrames, 1, kMaxBootstrapBlocks);
-  const double block_s = (t_last - t_first) / num_blocks;
-  using Row = std::array<double, kSliceGridPoints>;
-  std::vector<Row> cell_sum(static_cast<size_t>(num_blocks) * num_markers);
-  std::vector<int> cell_count(cell_sum.size(), 0);
-  for (auto& row : cell_sum) row.fill(0.0);
-  for (int i = 0; i < n; ++i) {
-    const RefPoint& p = scene.points[slice.point_ids[i]];
-    const int b = block_s > 0.0 ? std::min(num_blocks - 1, static_cast<int>((p.t_ref - t_first) / block_s)) : 0;
-    const size_t cell = static_cast<size_t>(b) * num_markers + marker_slot[p.marker];
-    for (int g = 0; g < kSliceGridPoints; ++g) cell_sum[cell][g] += slice.r2[i][g];
-    ++cell_count[cell];
-  }
-  std::mt19937 rng(options.seed + 7919u * static_cast<unsigned>(slice.cam));
-  std::uniform_int_distribution<int> pick_block(0, num_blocks - 1), pick_marker(0, num_markers - 1);
+  TwoWayResampler resampler(scene, slice.point_ids, options.seed + 7919u * static_cast<unsigned>(slice.cam));
   std::vector<double> t0;
   int failures = 0;
   std::vector<double> r2(kSliceGridPoints);
-  std::vector<int> block_weight(num_blocks), marker_weight(num_markers);
   const double lo = slice.grid_s.front(), hi = slice.grid_s.back();
   for (int rep = 0; rep < options.bootstrap_replicates; ++rep) {
-    std::fill(block_weight.begin(), block_weight.end(), 0);
-    std::fill(marker_weight.begin(), marker_weight.end(), 0);
-    for (int k = 0; k < num_blocks; ++k) ++block_weight[pick_block(rng)];
-    for (int k = 0; k < num_markers; ++k) ++marker_weight[pick_marker(rng)];
+    const std::vector<int>& multiplicity = resampler.Draw();
     std::fill(r2.begin(), r2.end(), 0.0);
     long count = 0;
-    for (int b = 0; b < num_blocks; ++b) {
-      if (block_weight[b] == 0) continue;
-      for (int m = 0; m < num_markers; ++m) {
-        const int w = block_weight[b] * marker_weight[m];
-        const size_t cell = static_cast<size_t>(b) * num_markers + m;
-        if (w == 0 || cell_count[cell] == 0) continue;
-        for (int g = 0; g < kSliceGridPoints; ++g) r2[g] += w * cell_sum[cell][g];
-        count += static_cast<long>(w) * cell_count[cell];
-      }
+    for (size_t i = 0; i < multiplicity.size(); ++i) {
+      if (multiplicity[i] == 0) continue;
+      for (int g = 0; g < kSliceGridPoints; ++g) r2[g] += multiplicity[i] * slice.r2[i][g];
+      count += multiplicity[i];
     }
     const HyperbolaFit fit = count > 0 ? FitHyperbola(slice.grid_s, r2) : HyperbolaFit{};
     if (!fit.ok || fit.t0_s < lo || fit.t0_s > hi) {
@@ -75,13 +88,34 @@ bool BootstrapInterval(const SyncScene& scene, const Slice& slice, const SyncOpt
   // Failed replicates have their vertex outside the window (or none): count
   // them at the window's edges, which widens the interval honestly.
   for (int f = 0; f < failures; ++f) t0.push_back(f % 2 ? lo : hi);
-  std::sort(t0.begin(), t0.end());
-  const auto quantile = [&](double q) {
-    return t0[std::min<size_t>(t0.size() - 1, static_cast<size_t>(q * t0.size()))];
-  };
-  ci[0] = quantile(0.025);
-  ci[1] = quantile(0.975);
+  const std::array<double, 2> q = Quantiles95(t0);
+  ci[0] = q[0];
+  ci[1] = q[1];
   return failures <= 0.025 * options.bootstrap_replicates;
+}
+
+bool BootstrapRates(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
+                    std::vector<std::array<double, 2>>* ci) {
+  const int nc = scene.num_cameras, replicates = options.rate_bootstrap_replicates;
+  if (replicates <= 0 || scene.points.empty()) return false;
+  std::vector<int> ids(scene.points.size());
+  for (size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<int>(i);
+  TwoWayResampler resampler(scene, ids, options.seed + 104729u);
+  std::vector<std::vector<double>> rates(nc);
+  int failures = 0;
+  for (int rep = 0; rep < replicates; ++rep) {
+    std::vector<ClockMapping> replicate = maps;
+    std::string message;
+    if (!RefineJointly(scene, options, &replicate, &message, &resampler.Draw())) {
+      ++failures;
+      continue;
+    }
+    for (int c = 0; c < nc; ++c) rates[c].push_back(replicate[c].rate);
+  }
+  if (failures > 0.025 * replicates) return false;
+  ci->assign(nc, {1.0, 1.0});
+  for (int c = 0; c < nc; ++c) (*ci)[c] = c == scene.ref ? std::array<double, 2>{1.0, 1.0} : Quantiles95(rates[c]);
+  return true;
 }
 
 }  // namespace dltsync

@@ -75,9 +75,10 @@ struct SplinePlanesCost {
 // All offsets (and rates) at once, with the 3D points as nuisance parameters
 // that the Schur complement eliminates.
 bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vector<ClockMapping>* maps,
-                   std::string* message) {
+                   std::string* message, const std::vector<int>* multiplicity) {
   const int nc = scene.num_cameras;
   DLTSYNC_CHECK(static_cast<int>(maps->size()) == nc) << maps->size() << " mappings for " << nc << " cameras";
+  DLTSYNC_CHECK(!multiplicity || multiplicity->size() == scene.points.size()) << "one multiplicity per point";
   std::vector<double> offset(nc), ppm(nc);
   for (int c = 0; c < nc; ++c) {
     offset[c] = (*maps)[c].offset_s;
@@ -89,13 +90,18 @@ bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vect
   int used = 0;
   for (size_t id = 0; id < scene.points.size(); ++id) {
     const RefPoint& p = scene.points[id];
-    if (!CoverPoint(scene, p, *maps, &others, &points[id])) continue;
+    const int times = multiplicity ? (*multiplicity)[id] : 1;
+    if (times == 0 || !CoverPoint(scene, p, *maps, &others, &points[id])) continue;
+    // Counted `times` times: the cost scaled (Ceres owns each loss).
+    const auto counted = [times]() -> ceres::LossFunction* {
+      return times == 1 ? nullptr : new ceres::ScaledLoss(nullptr, times, ceres::TAKE_OWNERSHIP);
+    };
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedPlanesCost, 2, 3>(new FixedPlanesCost{p.ref_planes}),
-                             nullptr, points[id].data());
+                             counted(), points[id].data());
     for (const auto& [c, run] : others)
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SplinePlanesCost, 2, 1, 1, 3>(
                                    new SplinePlanesCost{run, &(*scene.dlts)[c], p.t_ref}),
-                               nullptr, &offset[c], &ppm[c], points[id].data());
+                               counted(), &offset[c], &ppm[c], points[id].data());
     ++used;
   }
   if (used == 0) {

@@ -17,8 +17,10 @@
 namespace dltsync {
 
 // From *maps (the pairwise estimates, one per camera: DLTSYNC_CHECK) to the joint optimum; false with
-// *message when no point is shared or the solver fails.
+// *message when no point is shared or the solver fails. multiplicity (one
+// per scene point, or null for all 1): how many times each point's residuals
+// count, 0 leaving it out (a bootstrap replicate: bootstrap.h).
 bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vector<ClockMapping>* maps,
-                   std::string* message);
+                   std::string* message, const std::vector<int>* multiplicity = nullptr);
 
 }  // namespace dltsync

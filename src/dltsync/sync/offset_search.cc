@@ -1,6 +1,7 @@
 #include "dltsync/sync/offset_search.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <sstream>
@@ -309,6 +310,9 @@ SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts,
   std::set<double> frames_used;
   for (int c = 0; c < nc; ++c)
     if (c != ref) FinalSlice(scene, c, range[c], options, &maps, &result.cameras[c], &markers_used, &frames_used);
+  std::vector<std::array<double, 2>> rate_ci;
+  if (options.free_rate && BootstrapRates(scene, maps, options, &rate_ci))
+    for (int c = 0; c < nc; ++c) std::copy(rate_ci[c].begin(), rate_ci[c].end(), result.cameras[c].rate_ci95);
   if (control != nullptr && control->size() == dlts.size()) {
     const std::vector<double> share = CalibrationOffsetSigma(scene, *control, maps, options);
     for (int c = 0; c < nc; ++c) result.cameras[c].calibration_sigma_s = share[c];

@@ -59,6 +59,9 @@ struct SyncOptions {
   // skips it (the interval is then [offset, offset]: never use for verdicts).
   int bootstrap_replicates = 400;
   std::uint32_t seed = 1;
+  // With free_rate, the rates' interval: this many joint refinements of
+  // resampled points (bootstrap.h), each a full solve.
+  int rate_bootstrap_replicates = 100;
   // Reference frames used in the coarse scan (evenly spread); the refinement
   // uses all of them.
   int coarse_max_frames = 100;

@@ -82,9 +82,13 @@ function cameraCard(c, rep, units, parent) {
   node("div", "sub", "= " + fmt(c.offset_frames, 4) + " of its frame periods (" + ms(c.frame_period_s) + " ms)", card);
   node("div", "sub", "95% interval [" + ms(c.ci95_s[0]) + ", " + ms(c.ci95_s[1]) + "] ms" +
        (c.calibration_sigma_s > 0 ? ", the calibration's share included" : ""), card);
-  if (rep.provenance && rep.provenance.options && rep.provenance.options["--rate"] === "free")
-    node("div", "sub", "rate " + c.rate.toFixed(7) + " (" + fmt((c.rate - 1) * 1e6, 1) +
-         " ppm; no interval computed for it)", card);
+  if (rep.provenance && rep.provenance.options && rep.provenance.options["--rate"] === "free") {
+    const ppm = r => fmt((r - 1) * 1e6, 1);
+    const ci = c.rate_ci95 && c.rate_ci95[0] !== null
+                   ? ", 95% interval [" + ppm(c.rate_ci95[0]) + ", " + ppm(c.rate_ci95[1]) + "] ppm"
+                   : "; its interval could not be measured";
+    node("div", "sub", "rate " + c.rate.toFixed(7) + " (" + ppm(c.rate) + " ppm" + ci + ")", card);
+  }
 }
 function drawAnswer(data) {
   const rep = data.report, units = data.units || "m";
