@@ -3,13 +3,14 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-// Compiled in by report_page/embed.cmake: the page, its style and script
-// (report_page/), and Debian's three.js and Chart.js.
-extern const char* const dltsync_report_page_html;
-extern const char* const dltsync_report_page_css;
-extern const char* const dltsync_report_page_js;
-extern const char* const dltsync_report_page_three;
-extern const char* const dltsync_report_page_chart;
+// Compiled in by report_page/embed.cmake, each as null-terminated pieces:
+// the page, its style and script (report_page/), Debian's three.js and
+// Chart.js.
+extern const char* const dltsync_report_page_html[];
+extern const char* const dltsync_report_page_css[];
+extern const char* const dltsync_report_page_js[];
+extern const char* const dltsync_report_page_three[];
+extern const char* const dltsync_report_page_chart[];
 
 namespace dltsync {
 namespace {
@@ -83,19 +84,25 @@ std::string Inlined(std::string text, const std::string& closing, const std::str
   return text;
 }
 
+std::string Joined(const char* const* pieces) {
+  std::string text;
+  for (; *pieces != nullptr; ++pieces) text += *pieces;
+  return text;
+}
+
 }  // namespace
 
 std::string FormatHtmlReport(const RunReport& report) {
   const std::pair<const char*, std::string> parts[] = {
-      {"@STYLE@", dltsync_report_page_css},
-      {"@THREE@", Inlined(dltsync_report_page_three, "</script", "<\\/script")},
-      {"@CHART@", Inlined(dltsync_report_page_chart, "</script", "<\\/script")},
+      {"@STYLE@", Joined(dltsync_report_page_css)},
+      {"@THREE@", Inlined(Joined(dltsync_report_page_three), "</script", "<\\/script")},
+      {"@CHART@", Inlined(Joined(dltsync_report_page_chart), "</script", "<\\/script")},
       {"@DATA@", Inlined(PageData(report).dump(), "</", "<\\/")},
-      {"@SCRIPT@", dltsync_report_page_js},
+      {"@SCRIPT@", Joined(dltsync_report_page_js)},
   };
   // Each placeholder replaced once, in the page's order, so that no part's
   // text is searched for the next placeholder.
-  const std::string page = dltsync_report_page_html;
+  const std::string page = Joined(dltsync_report_page_html);
   std::string out;
   size_t from = 0;
   for (const auto& [placeholder, text] : parts) {
