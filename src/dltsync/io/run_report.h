@@ -29,7 +29,7 @@ struct CameraCalibrationReport {
 struct MarkerReport {
   std::string marker;
   std::string label;          // from --markers, or empty
-  int points = 0;             // 3D samples
+  int points = 0;             // 3D samples reconstructed (not those filled across gaps)
   double rms_distance = 0.0;  // RMS of r over them, object units
 };
 
