@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 
 #include "dltsync/core/image.h"
 #include "dltsync/markers/tag_family.h"
@@ -116,6 +117,32 @@ TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {
   const std::vector<TagDetection> found = AprilTagDetector(options).Detect(image.view());
   ASSERT_EQ(found.size(), 1u);
   EXPECT_LT((found[0].centre_px - Eigen::Vector2d(300 + 25 - 0.5, 100 + 25 - 0.5)).norm(), 0.25);
+}
+
+// Detectors of one family share its decoding table (apriltag_detector.cc):
+// the one made first may go first, the others still decode, a tag with two
+// bits flipped too, and one made afterwards uses the same table.
+TEST(AprilTagDetector, DetectorsShareTheFamilysTableWhateverOrderTheyGo) {
+  const TagFamily family("tag36h11");
+  GrayImage image(640, 360, 128);
+  DrawTag(family, 4, 300, 100, &image);
+  // Two of the tag's data cells inverted (the cell at row 2, columns 3 and 5).
+  for (int cell : {3, 5})
+    for (int y = 0; y < kCellPx; ++y)
+      for (int x = 0; x < kCellPx; ++x) {
+        std::uint8_t& p = image.pixels[(100 + 3 * kCellPx + y) * image.width + 300 + (cell + 1) * kCellPx + x];
+        p = 255 - p;
+      }
+  AprilTagOptions options;
+  auto first = std::make_unique<AprilTagDetector>(options);
+  const AprilTagDetector second(options);
+  first.reset();
+  const std::vector<TagDetection> found = second.Detect(image.view());
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].id, 4);
+  EXPECT_EQ(found[0].hamming, 2);
+  const AprilTagDetector third(options);
+  ASSERT_EQ(third.Detect(image.view()).size(), 1u);
 }
 
 // Fields of interlaced video are half as tall: the frames' decimation of 2

@@ -8,6 +8,9 @@ extern "C" {
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <utility>
 
 #include "dltsync/detect/edge_refine.h"
 #include "dltsync/markers/tag_family.h"
@@ -36,28 +39,71 @@ float SupportedDecimation(float d) {
   return std::floor(d);
 }
 
+namespace {
+
+// A family with its decoding table (libapriltag's quick-decode hash of every
+// code within max_bits_corrected bits: 73 MB of heap for tag36h11 at 2 bits,
+// and about half of a one-photo detect's run time to build), built once and
+// shared by every detector of the process that uses the family at that
+// correction: the table is read only while decoding, so detectors on other
+// threads may share it. libapriltag frees a family's table when a detector
+// it was added to is destroyed; so the table belongs to a keeper detector of
+// its own, destroyed with the last user, and each user's detector forgets
+// the family before it is destroyed.
+class SharedFamily {
+ public:
+  SharedFamily(const std::string& name, int bits) : family_(name) {
+    if (!family_.ok()) return;
+    keeper_ = apriltag_detector_create();
+    apriltag_detector_add_family_bits(keeper_, family_.get(), bits);  // builds the table
+  }
+  ~SharedFamily() {
+    if (keeper_) apriltag_detector_destroy(keeper_);  // frees the table, before the family goes
+  }
+  const TagFamily& family() const { return family_; }
+
+ private:
+  TagFamily family_;
+  apriltag_detector_t* keeper_ = nullptr;
+};
+
+std::shared_ptr<const SharedFamily> FamilyTable(const std::string& name, int bits) {
+  static std::mutex mutex;
+  static std::map<std::pair<std::string, int>, std::weak_ptr<const SharedFamily>> tables;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::weak_ptr<const SharedFamily>& entry = tables[{name, bits}];
+  std::shared_ptr<const SharedFamily> table = entry.lock();
+  if (!table) entry = table = std::make_shared<const SharedFamily>(name, bits);
+  return table;
+}
+
+}  // namespace
+
 struct AprilTagDetector::Impl {
   AprilTagOptions options;
-  std::unique_ptr<TagFamily> family;
+  std::shared_ptr<const SharedFamily> table;
   apriltag_detector_t* td = nullptr;
   int border_cells = 0;  // cells across the black border when it is outermost and refined; else 0
   ~Impl() {
-    if (td) apriltag_detector_destroy(td);
+    if (!td) return;
+    zarray_clear(td->tag_families);  // so that destroying td leaves the shared table alone
+    apriltag_detector_destroy(td);
   }
 };
 
 AprilTagDetector::AprilTagDetector(const AprilTagOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
-  impl_->family = std::make_unique<TagFamily>(options.family);
-  if (!impl_->family->ok()) return;
+  impl_->table = FamilyTable(options.family, options.max_bits_corrected);
+  if (!impl_->table->family().ok()) return;
   impl_->td = apriltag_detector_create();
-  apriltag_detector_add_family_bits(impl_->td, impl_->family->get(), options.max_bits_corrected);
+  // The table is built: adding the family only registers it.
+  apriltag_detector_add_family_bits(impl_->td, impl_->table->family().get(), options.max_bits_corrected);
   impl_->td->quad_decimate = options.quad_decimate;
   impl_->td->quad_sigma = options.quad_sigma;
   impl_->td->refine_edges = options.refine_edges;
   impl_->td->decode_sharpening = options.decode_sharpening;
   impl_->td->nthreads = options.threads;
-  const apriltag_family_t* f = impl_->family->get();
+  const apriltag_family_t* f = impl_->table->family().get();
   if (options.refine_by_coverage && !f->reversed_border && f->total_width == f->width_at_border + 2)
     impl_->border_cells = f->width_at_border;
 }

@@ -17,9 +17,8 @@ TagTrackerOptions ForFields(TagTrackerOptions o) {
 }
 
 TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options), family_(options.detector.family) {
-  // Each detector holds its own copy of its family's decoding tables (about
-  // 73 MB of heap for tag36h11 by heaptrack; detect's peak RSS fell 47 MB
-  // when the unused whole-frame one went): only those used are built.
+  // Only the detectors used are made (each has libapriltag's state; the
+  // family's 73 MB decoding table is one for the process: apriltag_detector.cc).
   if (!options.tracking) {
     whole_frame_detector_ = std::make_unique<AprilTagDetector>(options.detector);
     return;
