@@ -656,10 +656,13 @@ TEST_F(VideoPipeline, InterruptedOrFailedWritesLeaveNothing) {
   // Interrupted once it has said it is at work (its first line on stderr:
   // its handler is installed by then), not after a fixed time, which a busy
   // machine makes too short (the signal comes before the handler, and is
-  // lost: sh starts background jobs with SIGINT ignored) or too long.
+  // lost: sh starts background jobs with SIGINT ignored) or too long. The
+  // log of the call before is removed first: else the loop could see it
+  // before the new job's redirection empties it, and signal too early (seen
+  // once under the test command's load: the run then finished with 0).
   const auto interrupted = [&](const std::string& args) {
     const std::string log = (dir_ / "i.txt").string();
-    const std::string cmd = "sh -c '" + std::string(DLTSYNC_BINARY) + " " + args + " > " + log +
+    const std::string cmd = "sh -c 'rm -f " + log + "; " + std::string(DLTSYNC_BINARY) + " " + args + " > " + log +
                             " 2>&1 & p=$!; n=0; while [ ! -s " + log +
                             " ] && [ $n -lt 1200 ]; do sleep 0.05; n=$((n+1)); done; kill -INT $p; wait $p'";
     const int raw = std::system(cmd.c_str());
