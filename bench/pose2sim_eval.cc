@@ -122,10 +122,11 @@ Truth EstimateTruth(const std::vector<Rows>& cams, const std::vector<dltsync::Dl
         for (int d = 0; d < 3; ++d) {
           std::vector<double> y;
           for (const auto& [f, x] : run) y.push_back(x(d));
-          fits.push_back(*dltsync::QuinticSpline::Fit(t, y, {}));
+          if (auto fit = dltsync::QuinticSpline::Fit(t, y, {})) fits.push_back(std::move(*fit));
         }
-        for (const auto& [f, x] : run)
-          smooth[marker][f] = {fits[0].Evaluate(f / kFps), fits[1].Evaluate(f / kFps), fits[2].Evaluate(f / kFps)};
+        if (fits.size() == 3)
+          for (const auto& [f, x] : run)
+            smooth[marker][f] = {fits[0].Evaluate(f / kFps), fits[1].Evaluate(f / kFps), fits[2].Evaluate(f / kFps)};
       }
       run.clear();
     };

@@ -28,6 +28,13 @@ PixelConvention ConventionOf(XyptsConvention tool, double height_px) {
 
 bool NeedsHeight(XyptsConvention tool) { return tool != XyptsConvention::kDltdv8; }
 
+namespace {
+// Camera c's image height (0-based c): one for all, one per camera, or none.
+double HeightOf(const std::vector<double>& heights, size_t c) {
+  return heights.empty() ? 0.0 : heights.size() == 1 ? heights[0] : heights[c];
+}
+}  // namespace
+
 bool ParseXyptsConvention(const std::string& name, XyptsConvention* tool) {
   static const std::map<std::string, XyptsConvention> kNames = {
       {"dltdv7", XyptsConvention::kDltdv7}, {"dltdv8", XyptsConvention::kDltdv8}, {"argus", XyptsConvention::kArgus}};
@@ -133,8 +140,7 @@ bool ReadXyptsCsv(const std::string& path, XyptsConvention tool, const std::vect
     }
     for (const auto& [key, p] : xy) {
       if (std::isnan(p.first) || std::isnan(p.second)) continue;
-      const double h = heights.empty() ? 0.0 : heights.size() == 1 ? heights[0] : heights[key.first - 1];
-      const PixelConvention c = ConventionOf(tool, h);
+      const PixelConvention c = ConventionOf(tool, HeightOf(heights, key.first - 1));
       (*rows)[key.first - 1].push_back(
           {frame, frame / fps, key.second, p.first - c.x_shift, c.y_sign * (p.second - c.y_origin)});
     }
@@ -248,8 +254,7 @@ std::string FormatXyptsCsv(const std::vector<std::vector<DigitisedRow>>& cameras
   const size_t nc = cameras.size();
   std::vector<double> table(static_cast<size_t>(frames) * point_of.size() * nc * 2, NAN);
   for (size_t c = 0; c < nc; ++c) {
-    const double h = heights.empty() ? 0.0 : heights.size() == 1 ? heights[0] : heights[c];
-    const PixelConvention pc = ConventionOf(tool, h);
+    const PixelConvention pc = ConventionOf(tool, HeightOf(heights, c));
     for (const DigitisedRow& r : cameras[c]) {
       const size_t at = (static_cast<size_t>(r.frame) * point_of.size() + point_of[r.marker]) * nc * 2 + c * 2;
       table[at] = r.u_px + pc.x_shift;

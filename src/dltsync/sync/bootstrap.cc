@@ -113,8 +113,9 @@ bool BootstrapRates(const SyncScene& scene, const std::vector<ClockMapping>& map
     for (int c = 0; c < nc; ++c) rates[c].push_back(replicate[c].rate);
   }
   if (failures > 0.025 * replicates) return false;
-  ci->assign(nc, {1.0, 1.0});
-  for (int c = 0; c < nc; ++c) (*ci)[c] = c == scene.ref ? std::array<double, 2>{1.0, 1.0} : Quantiles95(rates[c]);
+  ci->assign(nc, {1.0, 1.0});  // the reference's
+  for (int c = 0; c < nc; ++c)
+    if (c != scene.ref) (*ci)[c] = Quantiles95(rates[c]);
   return true;
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <sstream>
 
 #include "dltsync/core/check.h"
@@ -19,6 +18,7 @@ Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& map
     slice.grid_s.push_back(centre_s + half_width_s * (2.0 * g / (kSliceGridPoints - 1) - 1.0));
   const ClockMapping& m = maps[var];
   std::vector<PlanePair> planes;
+  double weight_sum = 0.0;  // of the points used: R^2 = sum W r^2 / sum W
   for (int id : point_ids) {
     const RefPoint& p = scene.points[id];
     const double t_lo = (p.t_ref - slice.grid_s.back()) / m.rate, t_hi = (p.t_ref - slice.grid_s.front()) / m.rate;
@@ -46,11 +46,10 @@ Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& map
     for (double& r2 : row) r2 *= weight;
     slice.point_ids.push_back(id);
     slice.r2.push_back(row);
-    slice.weights.push_back(weight);
+    weight_sum += weight;
   }
   slice.mean_r2.assign(kSliceGridPoints, kNaN);
   if (slice.point_ids.empty()) return slice;
-  const double weight_sum = std::accumulate(slice.weights.begin(), slice.weights.end(), 0.0);
   for (int g = 0; g < kSliceGridPoints; ++g) {
     double s = 0.0;
     for (const auto& row : slice.r2) s += row[g];

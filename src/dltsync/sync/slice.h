@@ -31,7 +31,6 @@ struct Slice {
   std::vector<double> grid_s;                            // offsets of the varying camera
   std::vector<int> point_ids;                            // points used
   std::vector<std::array<double, kSliceGridPoints>> r2;  // per point, per grid offset: W r^2 (objective.h)
-  std::vector<double> weights;                           // per point: W at the window's centre
   std::vector<double> mean_r2;                           // per grid offset: R^2
   HyperbolaFit fit;
   double relative_rise = 0.0;  // (R^2 at the edges - R^2 at the centre) / centre
