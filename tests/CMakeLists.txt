@@ -16,7 +16,7 @@ function(dltsync_test name)
 endfunction()
 
 dltsync_test(spline_test SOURCES spline/quintic_spline_test.cc spline/track_spline_test.cc LIBS dltsync_spline)
-dltsync_test(sync_test SOURCES sync/stages_test.cc sync/offset_search_test.cc sync/drift_test.cc sync/distortion_sync_test.cc sync/offset_bound_test.cc sync/trajectories_test.cc sync/calibration_test.cc LIBS dltsync_sync dltsync_synth)
+dltsync_test(sync_test SOURCES sync/stages_test.cc sync/offset_search_test.cc sync/drift_test.cc sync/distortion_sync_test.cc sync/offset_bound_test.cc sync/trajectories_test.cc sync/calibration_test.cc sync/rolling_shutter_test.cc LIBS dltsync_sync dltsync_synth)
 dltsync_test(dlt_test SOURCES dlt/calibrate_test.cc dlt/distortion_test.cc dlt/camera_geometry_test.cc
              dlt/from_opencv_camera_test.cc LIBS dltsync_dlt dltsync_io dltsync_synth opencv_core opencv_calib3d)
 dltsync_test(realdata_test SOURCES e2e/realdata_test.cc e2e/caliscope_distortion_test.cc

@@ -73,7 +73,22 @@ struct Sampling {
   double rate = 1.0;
   double noise_px = 0.0;  // Gaussian, per coordinate
   std::uint32_t seed = 1;
+  // Rolling shutter (core/rolling_shutter.h): row v of frame t is seen at
+  // camera time t + line_time_s * v.
+  double line_time_s = 0.0;
 };
+
+// Where a rolling-shutter camera sees marker m of frame t (camera time):
+// the row sets the instant, found by iterating from the frame's instant.
+template <typename Project>
+Eigen::Vector2d SeenAtItsRow(const Project& project, const Motion& motion, int m, double t, const Sampling& s,
+                             double* instant_s = nullptr) {
+  Eigen::Vector2d uv = project(motion(m, s.rate * t + s.offset_s));
+  for (int it = 0; it < 6 && s.line_time_s != 0.0; ++it)
+    uv = project(motion(m, s.rate * (t + s.line_time_s * uv.y()) + s.offset_s));
+  if (instant_s) *instant_s = s.rate * (t + s.line_time_s * uv.y()) + s.offset_s;
+  return uv;
+}
 
 // Where a camera sees a world point, px.
 using Projection = std::function<Eigen::Vector2d(const Eigen::Vector3d&)>;
@@ -86,9 +101,8 @@ inline CameraData SampleCamera(const std::string& name, const Projection& projec
   const int frames = static_cast<int>(std::round(s.duration_s * s.fps));
   for (int f = 0; f < frames; ++f) {
     const double t = f / s.fps;
-    const double t_true = s.rate * t + s.offset_s;
     for (int m = 0; m < kNumLandmarks; ++m) {
-      const Eigen::Vector2d uv = project(motion(m, t_true));
+      const Eigen::Vector2d uv = SeenAtItsRow(project, motion, m, t, s);
       rows.push_back({f, t, "tag" + std::to_string(m), uv.x() + (s.noise_px > 0 ? noise(rng) : 0.0),
                       uv.y() + (s.noise_px > 0 ? noise(rng) : 0.0)});
     }

@@ -8,16 +8,32 @@
 
 namespace dltsync {
 
-bool ParseHeights(const std::string& text, std::vector<double>* heights) {
-  heights->clear();
+namespace {
+
+// "X" or "X1,X2,..." of finite numbers that `accept` takes.
+template <typename Accept>
+bool ParseNumbers(const std::string& text, Accept accept, std::vector<double>* numbers) {
+  numbers->clear();
   std::stringstream ss(text);
   std::string field;
   while (std::getline(ss, field, ',')) {
-    double h;
-    if (!ParseFiniteDouble(field, &h) || h <= 0) return false;
-    heights->push_back(h);
+    double x;
+    if (!ParseFiniteDouble(field, &x) || !accept(x)) return false;
+    numbers->push_back(x);
   }
-  return !heights->empty();
+  return !numbers->empty();
+}
+
+}  // namespace
+
+bool ParseHeights(const std::string& text, std::vector<double>* heights) {
+  return ParseNumbers(
+      text, [](double h) { return h > 0; }, heights);
+}
+
+bool ParseLineTimes(const std::string& text, std::vector<double>* line_times_s) {
+  return ParseNumbers(
+      text, [](double l) { return std::abs(l) < 1e-3; }, line_times_s);
 }
 
 bool ParseFrameRange(const std::string& text, int* first, int* last) {
@@ -104,6 +120,20 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
   app->add_option_function<int>(
          "--reference", [o](int n) { o->reference = n - 1; }, "reference camera, 1-based")
       ->default_str("1");
+  app->add_option_function<std::string>(
+         "--line-time", [o](const std::string& text) { ParseLineTimes(text, &o->line_time_s); },
+         "rolling shutter: each camera's line time, s a row (its readout time over its rows; 0 for a global shutter), "
+         "one for every camera or one each: an observation at row v is then taken line time * v after its frame's "
+         "stamp (see the README)")
+      ->check(
+          [](const std::string& text) {
+            std::vector<double> l;
+            return ParseLineTimes(text, &l) ? std::string()
+                                            : "expected seconds a row, L or L1,L2,..., each under 0.001 in size";
+          },
+          "LINE_TIMES")
+      ->type_name("L[,L...]")
+      ->default_str("0");
   app->add_option("--sync-span", o->sync_span_s,
                   "s of the reference recording the sync looks at: a longer one in 6 windows spread over it, so "
                   "that memory does not grow with the recording")

@@ -43,7 +43,7 @@ extern const CLI::Validator kPositive;
 extern const CLI::Validator kNonNegative;
 
 // --max-offset, --rate, --tolerance, --reference (1-based on the command
-// line), --sync-span: the options sync, run and check-genlock share
+// line), --line-time, --sync-span: the options sync, run and check-genlock share
 // (interface.md), straight into *options.
 void AddSyncOptions(CLI::App* app, SyncOptions* options);
 
@@ -76,6 +76,8 @@ void AddWeightColumnOption(CLI::App* app, UvCsvOptions* options);
 
 // "1080" or "1080,720" -> heights; false on anything else.
 bool ParseHeights(const std::string& text, std::vector<double>* heights);
+// "1.6e-5" or "0,1.6e-5" -> line times, s a row, each |l| < 1e-3.
+bool ParseLineTimes(const std::string& text, std::vector<double>* line_times_s);
 // "A:B" -> [A, B], both included, A <= B, both >= 0.
 bool ParseFrameRange(const std::string& text, int* first, int* last);
 

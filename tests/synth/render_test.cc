@@ -297,7 +297,7 @@ TEST(Render, PlatesThatFaceAwayAreLost) {
 }
 
 // Rolling shutter: each row is exposed at its own instant (line_time_s per
-// row, from the frame's middle row), so a fast plate is drawn where it was
+// row, from the frame's first row), so a fast plate is drawn where it was
 // when its rows were read. The detected centres follow the rolling-shutter
 // truth, and stand pixels away from where a global shutter would put them.
 TEST(Render, RollingShutterRowsAreSeenAtTheirOwnInstants) {

@@ -21,9 +21,13 @@ struct OffsetCandidate {
 
 // How a camera's clock maps onto the reference clock: the one type for it,
 // used by the sync, the reconstruction, the report and the drift windows.
+// line_time_s: the camera's rolling shutter, s a row (core/rolling_shutter.h):
+// an observation at row v of a frame stamped t was taken at t + line_time_s
+// * v on the camera's clock, and that instant is what the mapping maps.
 struct ClockMapping {
   double offset_s = 0.0;  // t_ref = rate * t_cam + offset_s
   double rate = 1.0;
+  double line_time_s = 0.0;
   double ToReference(double t_cam_s) const { return rate * t_cam_s + offset_s; }
   double ToCamera(double t_ref_s) const { return (t_ref_s - offset_s) / rate; }
 };

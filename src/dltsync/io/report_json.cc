@@ -105,6 +105,7 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
     nlohmann::json cj = {{"name", c.name},
                          {"offset_s", Number(c.offset_s)},
                          {"rate", Number(c.rate)},
+                         {"line_time_s", Number(c.line_time_s)},
                          {"ci95_s", {Number(c.ci95_s[0]), Number(c.ci95_s[1])}},
                          {"rate_ci95", {Number(c.rate_ci95[0]), Number(c.rate_ci95[1])}},
                          {"offset_frames", Number(c.offset_s / c.frame_period_s)},
@@ -159,14 +160,16 @@ bool ReadReportMappingsUnchecked(const std::string& path, std::vector<ClockMappi
   for (size_t i = 0; i < j["cameras"].size(); ++i) {
     const auto& c = j["cameras"][i];
     if (!c.is_object() || !c.contains("offset_s") || !c["offset_s"].is_number() ||
-        (c.contains("rate") && !c["rate"].is_number())) {
-      *error = path + ": cameras[" + std::to_string(i) + "]: expected numeric offset_s and rate";
+        (c.contains("rate") && !c["rate"].is_number()) ||
+        (c.contains("line_time_s") && !c["line_time_s"].is_number())) {
+      *error = path + ": cameras[" + std::to_string(i) + "]: expected numeric offset_s, rate and line_time_s";
       return false;
     }
     ClockMapping m;
     names.push_back(c.value("name", "cam" + std::to_string(i + 1)));
     m.offset_s = c["offset_s"].get<double>();
     m.rate = c.value("rate", 1.0);
+    m.line_time_s = c.value("line_time_s", 0.0);
     mappings->push_back(m);
   }
   const std::string reference_name = j.value("reference", std::string("cam1"));

@@ -3,9 +3,11 @@
 namespace dltsync {
 
 TrackSplineCache::Key TrackSplineCache::KeyOf(int camera, const Track& track) {
-  if (track.samples.empty()) return {camera, track.marker, 0, 0, 0, 0.0, 0.0};
+  if (track.samples.empty()) return {camera, track.marker, 0, 0, 0, 0.0, 0.0, 0.0};
   const TrackSample &a = track.samples.front(), &b = track.samples.back();
-  return {camera, track.marker, track.samples.size(), a.frame, b.frame, a.time_s, b.time_s};
+  double time_sum = 0.0;  // the same track at other instants (another line time) is another track
+  for (const TrackSample& s : track.samples) time_sum += s.time_s;
+  return {camera, track.marker, track.samples.size(), a.frame, b.frame, a.time_s, b.time_s, time_sum};
 }
 
 TrackSpline TrackSplineCache::FitOrFind(int camera, const Track& track, bool keep) {

@@ -2,7 +2,7 @@
 // track again: in `run`, the splines the sync fitted to each moving marker
 // feed the reconstruction. A spline is found only for exactly the track it
 // was fitted to (same camera, marker, sample count, first and last frame and
-// time) with the cache's options, so what a stage gets from the cache is
+// time, sum of times) with the cache's options, so what a stage gets from the cache is
 // what it would have fitted itself. Thread-safe. Memory: one TrackSpline per
 // track inserted (a few kB each); stages insert only whole recordings'
 // tracks, never the parts of a long one.
@@ -29,7 +29,7 @@ class TrackSplineCache {
   size_t size() const;
 
  private:
-  using Key = std::tuple<int, std::string, size_t, int, int, double, double>;
+  using Key = std::tuple<int, std::string, size_t, int, int, double, double, double>;
   static Key KeyOf(int camera, const Track& track);
   TrackSplineOptions options_;
   mutable std::mutex mutex_;

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "dltsync/core/check.h"
+#include "dltsync/core/rolling_shutter.h"
 #include "dltsync/sync/calibration_interval.h"
 #include "dltsync/sync/camera_loader.h"
 
@@ -324,9 +325,10 @@ CalibrationRefinement RefineCalibration(const CameraSource& source, const std::v
   report.survey_sigma = options.survey_sigma;
   report.dlt_error_before = report.dlt_error_after = ComputeDltError(dlts, control).rms_error;
   std::vector<ClockMapping> maps(found.cameras.begin(), found.cameras.end());
-  SyncLoader loader(source, options);
+  const RollingShutterCameras instants(source, maps);
+  SyncLoader loader(instants, options);
   SyncScene scene;
-  if (!SceneAt(source, dlts, maps, options, &loader, &scene, &report.reason)) return out;
+  if (!SceneAt(instants, dlts, maps, options, &loader, &scene, &report.reason)) return out;
   PixelNoise noise;
   // The control points' noise of the given calibration, over every camera.
   double sum_sq = 0.0;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "dltsync/core/rolling_shutter.h"
 #include "dltsync/sync/bootstrap.h"
 #include "dltsync/sync/calibration_interval.h"
 #include "dltsync/sync/camera_loader.h"
@@ -38,6 +39,8 @@ bool SyncOptions::IsValid(std::string* error) const {
     os << "coarse_max_frames must be >= 3";
   else if (max_window_frames < 1)
     os << "max_window_frames must be >= 1";
+  else if (std::any_of(line_time_s.begin(), line_time_s.end(), [](double l) { return !(std::abs(l) < 1e-3); }))
+    os << "line_time_s must be seconds a row, |l| < 0.001 (a readout of the rows, not of the frame)";
   else if (!splines.spline.IsValid(error))
     return false;
   if (os.str().empty()) return true;
@@ -131,12 +134,18 @@ bool StartResult(const CameraSource& source, const std::vector<Dlt>& dlts, const
     result->message = "the reference camera index is out of range";
     return false;
   }
+  if (options.line_time_s.size() > 1 && static_cast<int>(options.line_time_s.size()) != nc) {
+    result->message = std::to_string(options.line_time_s.size()) + " line times for " + std::to_string(nc) +
+                      " cameras: give one for every camera, or one each";
+    return false;
+  }
   result->reference = options.reference;
   for (int c = 0; c < nc; ++c) {
     CameraSync cs;
     cs.name = source.Extent(c).name;
     cs.is_reference = c == options.reference;
     cs.frame_period_s = source.Extent(c).frame_period_s;
+    cs.line_time_s = options.LineTime(c);
     result->cameras.push_back(cs);
     if (!(cs.frame_period_s > 0.0)) {
       result->message = cs.name + " has fewer than 2 consecutive frames: cannot tell its frame period";
@@ -274,11 +283,14 @@ void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& 
 
 }  // namespace
 
-SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options,
+SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts, const SyncOptions& options,
                        const std::vector<std::vector<ControlPointObservation>>* control) {
   SyncResult result;
-  if (!StartResult(source, dlts, options, &result)) return result;
-  const int nc = static_cast<int>(source.size()), ref = options.reference;
+  if (!StartResult(stamped, dlts, options, &result)) return result;
+  const int nc = static_cast<int>(stamped.size()), ref = options.reference;
+  std::vector<double> line_times(nc);
+  for (int c = 0; c < nc; ++c) line_times[c] = options.LineTime(c);
+  const RollingShutterCameras source(stamped, line_times);
   SyncLoader loader(source, options);
   const std::vector<TimeInterval> windows = SyncWindows(source.Extent(ref), options);
   SyncScene scene;

@@ -50,6 +50,12 @@ struct SyncOptions {
   double min_overlap_fraction = 0.5;
   // Estimate each camera's clock rate too (a clock off by some ppm).
   bool free_rate = false;
+  // Rolling shutters, s a row (core/rolling_shutter.h): empty for global
+  // shutters, one value for every camera, or one per camera. The search
+  // works on the observations' instants; the result's mappings carry them.
+  std::vector<double> line_time_s;
+  // Camera c's line time, from line_time_s.
+  double LineTime(int c) const { return line_time_s.empty() ? 0.0 : line_time_s[line_time_s.size() == 1 ? 0 : c]; }
   // Genlock tolerance, s.
   double tolerance_s = 0.0005;
   // A second minimum whose sigma is below ambiguity_ratio times the best

@@ -7,6 +7,7 @@
 #include <optional>
 #include <thread>
 
+#include "dltsync/core/rolling_shutter.h"
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/spline/quintic_spline.h"
 
@@ -14,18 +15,21 @@ namespace dltsync {
 
 namespace {
 
-// ReconstructTrajectories at the reference samples with time in [from_s, to_s).
-std::vector<TrajectorySample> Reconstruct(const std::vector<const CameraData*>& cameras,
+// ReconstructTrajectories at the reference samples with stamp in [from_s,
+// to_s): `stamped_reference` gives the stamps, `cameras` (at their
+// observations' instants) the splines.
+std::vector<TrajectorySample> Reconstruct(const CameraData& stamped_reference,
+                                          const std::vector<const CameraData*>& cameras,
                                           const TrackSplineOptions& spline_options, const std::vector<Dlt>& dlts,
-                                          const std::vector<ClockMapping>& mappings, int reference, double from_s,
-                                          double to_s, TrackSplineCache* cache) {
+                                          const std::vector<ClockMapping>& mappings, double from_s, double to_s,
+                                          TrackSplineCache* cache) {
   std::vector<TrajectorySample> out;
   // marker -> (camera, its track)
   std::map<std::string, std::vector<std::pair<int, const Track*>>> by_marker;
   for (size_t c = 0; c < cameras.size(); ++c)
     for (const Track& t : cameras[c]->tracks) by_marker[t.marker].emplace_back(static_cast<int>(c), &t);
   std::vector<CameraObservation> obs;
-  for (const Track& track : cameras[reference]->tracks) {
+  for (const Track& track : stamped_reference.tracks) {
     const auto& tracks = by_marker[track.marker];
     if (tracks.size() < 2) continue;
     // This marker's splines only, one thread per camera, let go before the
@@ -79,6 +83,7 @@ bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptio
     const double from = windows == 1 ? -kInf : ref.first_time_s + w * window_s;
     const double to = w + 1 == windows ? kInf : ref.first_time_s + (w + 1) * window_s;
     std::vector<std::shared_ptr<const CameraData>> loaded(cameras.size());
+    std::vector<CameraData> instants(cameras.size());  // of rolling-shutter cameras
     std::vector<const CameraData*> pointers;
     for (size_t c = 0; c < cameras.size(); ++c) {
       const ClockMapping& m = mappings[c];
@@ -88,9 +93,11 @@ bool ReconstructTrajectories(const CameraSource& cameras, const TrackSplineOptio
       if (!(whole ? cameras.LoadWhole(c, &loaded[c], error)
                   : cameras.Load(c, {{begin, end}}, nullptr, &loaded[c], error)))
         return false;
-      pointers.push_back(loaded[c].get());
+      if (m.line_time_s != 0.0 && !ToInstants(*loaded[c], m.line_time_s, nullptr, &instants[c], error)) return false;
+      pointers.push_back(m.line_time_s != 0.0 ? &instants[c] : loaded[c].get());
     }
-    if (!sink(Reconstruct(pointers, spline_options, dlts, mappings, reference, from, to, cache), error)) return false;
+    if (!sink(Reconstruct(*loaded[reference], pointers, spline_options, dlts, mappings, from, to, cache), error))
+      return false;
   }
   return true;
 }

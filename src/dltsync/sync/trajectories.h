@@ -19,8 +19,9 @@
 namespace dltsync {
 
 // Each track is interpolated by its TrackSpline (fitted with
-// spline_options, as FindOffsets fits them), one marker at a time. The
-// reference camera's frame times are its tracks' sample times. The cameras
+// spline_options, as FindOffsets fits them) over its observations' instants
+// (core/rolling_shutter.h, mappings[c].line_time_s), one marker at a time.
+// The reference camera's frame times are its tracks' sample stamps. The cameras
 // are read from a source (core/camera_source.h), in windows of window_s of the reference's recording (each camera read
 // over the window's times on its own clock, and a second beyond), so that a long recording is never whole in memory:
 // each window's samples go to sink, in (time, marker) order, windows in time order. A reference recording up to

@@ -50,11 +50,9 @@ struct Renderer::Impl {
   std::map<int, Pattern> patterns;
   std::vector<Eigen::Vector2f> undistort;  // (width + 2) x (height + 2) grid from (-1, -1), if distorted
   std::vector<float> background, background_with_object;
-  double half_row = 0.0;
 
   Impl(const SynthScene& s, int c) : scene(s), cam(s.cameras[c]), camera_index(c) {
     r_cam = cam.CamFromWorldRotation();
-    half_row = (cam.height - 1) / 2.0;
     TagFamily family(s.family);
     const auto add_pattern = [&](int id, double size_m) {
       if (patterns.count(id) || !family.ok() || id < 0 || id >= family.num_codes()) return;
@@ -281,9 +279,9 @@ struct Renderer::Impl {
       Paint(&plates, out, [](int) {});
       return;
     }
-    // Rolling shutter: each row at its own instant.
+    // Rolling shutter: each row at its own instant (core/rolling_shutter.h).
     for (int v = 0; v < cam.height; ++v) {
-      auto plates = BodyPlates(true_time + cam.line_time_s * cam.rate() * (v - half_row));
+      auto plates = BodyPlates(true_time + cam.line_time_s * cam.rate() * v);
       std::sort(plates.begin(), plates.end(),
                 [](const PlacedPlate& a, const PlacedPlate& b) { return a.depth > b.depth; });
       for (const PlacedPlate& p : plates) PaintRows(p, v, v, out);
@@ -350,7 +348,7 @@ Renderer::LandmarkTruth Renderer::Truth(const RenderSample& s) const {
     bool ok = c.Project(body[i].position, &uv);
     // Rolling shutter: the row that sees the landmark sets its instant.
     for (int it = 0; ok && c.line_time_s > 0.0 && it < 4; ++it) {
-      const double t = s.true_time_s + c.line_time_s * c.rate() * (uv.y() - m.half_row);
+      const double t = s.true_time_s + c.line_time_s * c.rate() * uv.y();
       const auto moved = BodyAt(m.scene.movement, t, m.scene.duration_s);
       truth.point_in_world[i] = moved[i].position;
       ok = c.Project(moved[i].position, &uv);

@@ -8,7 +8,8 @@
 // OpenCV's k1, k2). Clocks: frame k is stamped t = k / fps and its exposure
 // is centred on the true instant (1 + rate_ppm 1e-6) t + offset_s; fields of
 // interlaced video are stamped half a frame apart; with a rolling shutter,
-// row r is exposed line_time_s * (r - (height - 1) / 2) after that instant.
+// row r is exposed line_time_s * r (camera clock) after that instant, the
+// time model of core/rolling_shutter.h.
 #pragma once
 
 #include <Eigen/Core>

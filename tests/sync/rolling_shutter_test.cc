@@ -1,0 +1,233 @@
+// Rolling shutters (core/rolling_shutter.h) against analytic truth: giant
+// circles seen by gym cameras whose rows are read out over 15 ms (50
+// frames/s) or 30 ms (30 frames/s), each observation at its own row's
+// instant. Ignoring the line time biases the offset by many times the
+// noise bound; giving it brings the error back to the bound; a genlocked
+// pair of rolling-shutter cameras comes out genlocked.
+#include "dltsync/core/rolling_shutter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "dltsync/core/camera_source.h"
+#include "dltsync/sync/offset_bound.h"
+#include "dltsync/sync/offset_search.h"
+#include "dltsync/sync/trajectories.h"
+#include "synthetic_motion.h"
+
+namespace dltsync {
+namespace {
+
+using testing::GiantCircleLandmark;
+using testing::kNumLandmarks;
+using testing::Sampling;
+
+constexpr double kDuration = 4.0;
+constexpr double kNoisePx = 0.3;
+constexpr double kRows = 720.0;
+
+Eigen::Vector3d Circling(int m, double t) { return GiantCircleLandmark(m, t, false); }
+
+TEST(RollingShutterCameras, MovesEachSampleToItsRowsInstant) {
+  std::vector<DigitisedRow> rows;
+  for (int f = 0; f < 10; ++f) rows.push_back({f, f * 0.02, "a", 100.0, 100.0 + 20.0 * f});
+  CameraData camera;
+  DigitisedIssues issues;
+  std::string error;
+  ASSERT_TRUE(BuildCameraData("cam1", rows, &camera, &issues, &error)) << error;
+  const std::vector<CameraData> cameras = {camera};
+  const CamerasInMemory stamped(cameras);
+  const double line_time = 1e-5;
+  const RollingShutterCameras instants(stamped, std::vector<double>{line_time});
+  std::shared_ptr<const CameraData> part;
+  // Frame 5 is stamped 0.1 s and seen at row 200: at 0.102 s.
+  ASSERT_TRUE(instants.Load(0, {{0.1015, 0.125}}, nullptr, &part, &error)) << error;
+  ASSERT_EQ(part->tracks.size(), 1u);
+  const std::vector<TrackSample>& s = part->tracks[0].samples;
+  ASSERT_EQ(s.size(), 2u);  // frames 5 (0.102 s) and 6 (0.1222 s); frame 4 at 0.0818 s is out
+  EXPECT_EQ(s[0].frame, 5);
+  EXPECT_DOUBLE_EQ(s[0].time_s, 0.1 + line_time * 200.0);
+  EXPECT_DOUBLE_EQ(s[1].time_s, 0.12 + line_time * 220.0);
+  double first = 0, last = 0;
+  ASSERT_TRUE(instants.SampleTimesIn(0, 0.0, 1.0, &first, &last));
+  EXPECT_DOUBLE_EQ(first, 0.0 + line_time * 100.0);
+  EXPECT_DOUBLE_EQ(last, 0.18 + line_time * 280.0);
+}
+
+TEST(RollingShutterCameras, RefusesAReadoutLongerThanAFrame) {
+  std::vector<DigitisedRow> rows;
+  for (int f = 0; f < 10; ++f) rows.push_back({f, f * 0.02, "a", 100.0, 600.0});
+  CameraData camera;
+  DigitisedIssues issues;
+  std::string error;
+  ASSERT_TRUE(BuildCameraData("cam2", rows, &camera, &issues, &error)) << error;
+  const std::vector<CameraData> cameras = {camera};
+  const CamerasInMemory stamped(cameras);
+  // 0.05 ms a row (a readout in ms given as s would be far worse): row 600 is
+  // 30 ms after its stamp, more than the 20 ms frame.
+  const RollingShutterCameras instants(stamped, std::vector<double>{5e-5});
+  std::shared_ptr<const CameraData> part;
+  EXPECT_FALSE(instants.LoadWhole(0, &part, &error));
+  EXPECT_NE(error.find("cam2"), std::string::npos) << error;
+  EXPECT_NE(error.find("seconds per row"), std::string::npos) << error;
+}
+
+// Two gym cameras at `fps` with readouts readout_s[c] over the 720 rows;
+// cam2's offset `offset_s`. The offset found with the line times given (or
+// ignored), its error, and the Cramer-Rao bound of the same problem.
+struct Trial {
+  double error_s = 0.0;
+  double bound_s = 0.0;
+  SyncResult result;
+  std::vector<CameraData> cameras;
+};
+
+Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset_s, std::uint32_t seed,
+               bool give_line_times) {
+  const std::vector<Dlt> dlts = testing::GymCameras(2);
+  std::vector<CameraData> cameras;
+  std::vector<Sampling> sampling(2);
+  for (int c = 0; c < 2; ++c) {
+    sampling[c].fps = fps;
+    sampling[c].duration_s = kDuration;
+    sampling[c].offset_s = c == 0 ? 0.0 : offset_s;
+    sampling[c].noise_px = kNoisePx;
+    sampling[c].seed = seed * 10 + c;
+    sampling[c].line_time_s = readout_s[c] / kRows;
+    cameras.push_back(testing::SampleCamera("cam" + std::to_string(c + 1), dlts[c], Circling, sampling[c]));
+  }
+  SyncOptions options;
+  options.bootstrap_replicates = 100;
+  if (give_line_times) options.line_time_s = {sampling[0].line_time_s, sampling[1].line_time_s};
+  Trial trial;
+  trial.result = FindOffsets(CamerasInMemory(cameras), dlts, options);
+  trial.cameras = cameras;
+  trial.error_s = trial.result.cameras[1].offset_s - offset_s;
+  // The bound at the true instants: every observation at its row's.
+  std::vector<BoundTrack> tracks(kNumLandmarks);
+  const int frames = static_cast<int>(std::round(kDuration * fps));
+  for (int m = 0; m < kNumLandmarks; ++m) {
+    tracks[m].seen_at_s.resize(2);
+    for (int f = 0; f < frames; ++f) {
+      const double t = f / fps;
+      double instant[2];
+      for (int c = 0; c < 2; ++c)
+        testing::SeenAtItsRow([&](const Eigen::Vector3d& x) { return dlts[c].Project(x); }, Circling, m, t, sampling[c],
+                              &instant[c]);
+      tracks[m].ref_times_s.push_back(instant[0]);
+      tracks[m].positions.push_back(Circling(m, instant[0]));
+      if (instant[1] > 0.05 && instant[1] < kDuration - 0.1) tracks[m].seen_at_s[1].push_back(instant[1]);
+    }
+  }
+  trial.bound_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks).offset_sd_s[1];
+  return trial;
+}
+
+struct Summary {
+  double mean_error_s = 0.0;  // signed: a bias keeps its sign
+  double rms_error_s = 0.0;
+  double bound_s = 0.0;
+};
+
+Summary Summarise(double fps, const std::array<double, 2>& readout_s, bool give_line_times) {
+  const double offsets[] = {0.0123, -0.0371, 0.0057};
+  Summary s;
+  for (int i = 0; i < 3; ++i) {
+    const Trial t = RunTrial(fps, readout_s, offsets[i], 7 + i, give_line_times);
+    EXPECT_TRUE(t.result.ok && t.result.determined) << t.result.message << t.result.cameras[1].note;
+    s.mean_error_s += t.error_s / 3;
+    s.rms_error_s += t.error_s * t.error_s / 3;
+    s.bound_s += t.bound_s / 3;
+  }
+  s.rms_error_s = std::sqrt(s.rms_error_s);
+  return s;
+}
+
+// min_bias: the bias ignoring the line times must reach, in bounds.
+void ExpectBiasedWhenIgnoredAndAtTheBoundWhenKnown(double fps, const std::array<double, 2>& readout_s,
+                                                   double min_bias) {
+  const Summary ignored = Summarise(fps, readout_s, false);
+  const Summary known = Summarise(fps, readout_s, true);
+  std::printf(
+      "%.0f frames/s, readouts %.0f and %.0f ms: line times ignored, mean error %+.4f ms; given, RMS error "
+      "%.4f ms; bound %.4f ms\n",
+      fps, readout_s[0] * 1e3, readout_s[1] * 1e3, ignored.mean_error_s * 1e3, known.rms_error_s * 1e3,
+      known.bound_s * 1e3);
+  EXPECT_GT(std::abs(ignored.mean_error_s), min_bias * known.bound_s);
+  EXPECT_LT(known.rms_error_s, 2.0 * known.bound_s);
+}
+
+// Both cameras see the body at about the same rows, so ignoring the line
+// times mostly cancels: the bias left is the line time times the rows'
+// difference between the views (about 6 bounds here).
+TEST(RollingShutterSync, BothCamerasRolling15MsAt50Fps) {
+  ExpectBiasedWhenIgnoredAndAtTheBoundWhenKnown(50, {0.015, 0.015}, 4.0);
+}
+
+// One camera rolling: ignoring it puts the offset at about the line time
+// times the body's mean row (hundreds of bounds).
+TEST(RollingShutterSync, OneCameraRolling30MsAt30FpsTheOtherGlobal) {
+  ExpectBiasedWhenIgnoredAndAtTheBoundWhenKnown(30, {0.030, 0.0}, 100.0);
+}
+
+// Genlocked rolling-shutter cameras start every frame together: with their
+// line times known they come out genlocked.
+TEST(RollingShutterSync, AGenlockedRollingPairIsGenlocked) {
+  const Trial known = RunTrial(50, {0.015, 0.015}, 0.0, 3, true);
+  ASSERT_TRUE(known.result.ok) << known.result.message;
+  EXPECT_EQ(known.result.genlock, GenlockVerdict::kGenlocked) << known.result.reason;
+  EXPECT_DOUBLE_EQ(known.result.cameras[1].line_time_s, 0.015 / kRows);
+  const Trial mixed = RunTrial(50, {0.015, 0.0}, 0.0, 4, true);
+  ASSERT_TRUE(mixed.result.ok) << mixed.result.message;
+  EXPECT_EQ(mixed.result.genlock, GenlockVerdict::kGenlocked) << mixed.result.reason;
+  const Trial ignored = RunTrial(50, {0.015, 0.0}, 0.0, 4, false);
+  std::printf("genlocked, one camera rolling over 15 ms: offset %+.4f ms given the line time, %+.4f ms ignoring it\n",
+              mixed.error_s * 1e3, ignored.error_s * 1e3);
+  EXPECT_EQ(ignored.result.genlock, GenlockVerdict::kNotGenlocked) << ignored.result.reason;
+}
+
+// 3D error at the stamps: RMS distance of the points reconstructed at the
+// reference's frame stamps from where the body was then.
+double TrajectoryRmsFromTruth(const std::vector<CameraData>& cameras, const std::vector<ClockMapping>& mappings) {
+  double sum_sq = 0.0;
+  int n = 0;
+  std::string error;
+  const bool ok = ReconstructTrajectories(
+      CamerasInMemory(cameras), SyncOptions().splines, testing::GymCameras(2), mappings, 0, 60.0,
+      [&](std::vector<TrajectorySample>&& samples, std::string*) {
+        for (const TrajectorySample& s : samples) {
+          sum_sq += (s.point_in_world - Circling(std::stoi(s.marker.substr(3)), s.time_s)).squaredNorm();
+          ++n;
+        }
+        return true;
+      },
+      &error);
+  EXPECT_TRUE(ok) << error;
+  return n > 0 ? std::sqrt(sum_sq / n) : INFINITY;
+}
+
+// With the line times in the mappings every camera's spline is of its
+// observations' instants, and the points stand where the body was at the
+// stamps: as close as a global-shutter pair's with the same noise.
+TEST(RollingShutterSync, TrajectoriesAreAtTheFrameStamps) {
+  const Trial rolling = RunTrial(30, {0.030, 0.0}, 0.0123, 5, true);
+  const Trial global = RunTrial(30, {0.0, 0.0}, 0.0123, 5, true);
+  ASSERT_TRUE(rolling.result.ok && global.result.ok) << rolling.result.message << global.result.message;
+  std::vector<ClockMapping> mappings(rolling.result.cameras.begin(), rolling.result.cameras.end());
+  const double given = TrajectoryRmsFromTruth(rolling.cameras, mappings);
+  for (ClockMapping& m : mappings) m.line_time_s = 0.0;
+  const double ignored = TrajectoryRmsFromTruth(rolling.cameras, mappings);
+  const double global_shutter = TrajectoryRmsFromTruth(
+      global.cameras, std::vector<ClockMapping>(global.result.cameras.begin(), global.result.cameras.end()));
+  std::printf(
+      "3D at the stamps, mm RMS from the truth: %.2f with the line times, %.2f without, %.2f for a global "
+      "shutter pair\n",
+      given * 1e3, ignored * 1e3, global_shutter * 1e3);
+  EXPECT_LT(given, 1.2 * global_shutter);
+  EXPECT_GT(ignored, 10.0 * given);
+}
+
+}  // namespace
+}  // namespace dltsync
