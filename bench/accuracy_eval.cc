@@ -268,6 +268,23 @@ std::vector<Trial> Trials(bool smoke) {
   cell(
       "free rate (cam2's clock 200 ppm fast, --rate free)", "giant_circles",
       [](json* s) { (*s)["cameras"][1]["rate_ppm"] = 200; }, "--rate free");
+  // Rolling shutters (core/rolling_shutter.h): line times of a 15 ms readout
+  // at 50 frames/s and a 30 ms one at 30 frames/s over the 720 rows.
+  const auto rolling = [](double readout_cam1_s, double readout_cam2_s, int fps) {
+    return [=](json* s) {
+      (*s)["cameras"][0]["line_time_s"] = readout_cam1_s / 720;
+      (*s)["cameras"][1]["line_time_s"] = readout_cam2_s / 720;
+      for (auto& c : (*s)["cameras"]) c["fps"] = fps;
+    };
+  };
+  const std::string one_15 = "rolling shutter: cam1 read out over 15 ms, cam2 global; ";
+  cell(one_15 + "line time ignored", "giant_circles", rolling(0.015, 0.0, 50));
+  cell(one_15 + "given (--line-time)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time 2.0833333333e-05,0");
+  cell(one_15 + "estimated (--line-time free,0)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time free,0");
+  const std::string both_30 = "rolling shutter: both read out over 30 ms, 30 frames/s; ";
+  cell(both_30 + "line times ignored", "giant_circles", rolling(0.030, 0.030, 30));
+  cell(both_30 + "given (--line-time)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time 4.1666666667e-05");
+  cell(both_30 + "estimated (--line-time free)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time free");
   return trials;
 }
 

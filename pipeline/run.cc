@@ -42,6 +42,11 @@ bool RunOptions::IsValid(std::string* error) const {
     *error = "--reference " + std::to_string(sync.reference + 1) + ": there are " + std::to_string(n) + " videos";
     return false;
   }
+  if (sync.line_time_s.size() > 1 && sync.line_time_s.size() != n) {
+    *error = "--line-time: " + std::to_string(sync.line_time_s.size()) + " line times for " + std::to_string(n) +
+             " videos; give one for every video, or one each";
+    return false;
+  }
   return calibration.IsValid(error) && sync.IsValid(error);
 }
 

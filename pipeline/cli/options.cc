@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "dltsync/io/text_table.h"
@@ -32,8 +33,20 @@ bool ParseHeights(const std::string& text, std::vector<double>* heights) {
 }
 
 bool ParseLineTimes(const std::string& text, std::vector<double>* line_times_s) {
-  return ParseNumbers(
-      text, [](double l) { return std::abs(l) < 1e-3; }, line_times_s);
+  line_times_s->clear();
+  std::stringstream ss(text);
+  std::string field;
+  while (std::getline(ss, field, ',')) {
+    std::vector<double> one;
+    if (field == "free")
+      line_times_s->push_back(std::numeric_limits<double>::quiet_NaN());
+    else if (ParseNumbers(
+                 field, [](double l) { return std::abs(l) < 1e-3; }, &one))
+      line_times_s->push_back(one[0]);
+    else
+      return false;
+  }
+  return !line_times_s->empty();
 }
 
 bool ParseFrameRange(const std::string& text, int* first, int* last) {
@@ -102,6 +115,24 @@ std::string CameraSummaryLine(const CameraSync& c, const std::string& periods, b
   return line;
 }
 
+std::string LineTimeSummaryLine(const CameraSync& c) {
+  if (!c.line_time_estimated) return "";
+  char buf[256];
+  if (!c.line_time_note.empty()) {
+    std::snprintf(buf, sizeof buf, "%s: line time undetermined (best fit %.3f us a row): ", c.name.c_str(),
+                  c.line_time_s * 1e6);
+    return buf + c.line_time_note;
+  }
+  if (!std::isfinite(c.line_time_ci95[0])) {
+    std::snprintf(buf, sizeof buf, "%s: line time %.3f us a row (its interval could not be measured)", c.name.c_str(),
+                  c.line_time_s * 1e6);
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%s: line time %.3f us a row, 95%% interval [%.3f, %.3f] us", c.name.c_str(),
+                c.line_time_s * 1e6, c.line_time_ci95[0] * 1e6, c.line_time_ci95[1] * 1e6);
+  return buf;
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
 }
@@ -122,17 +153,18 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
       ->default_str("1");
   app->add_option_function<std::string>(
          "--line-time", [o](const std::string& text) { ParseLineTimes(text, &o->line_time_s); },
-         "rolling shutter: each camera's line time, s a row (its readout time over its rows; 0 for a global shutter), "
-         "one for every camera or one each: an observation at row v is then taken line time * v after its frame's "
-         "stamp (see the README)")
+         "rolling shutter: each camera's line time, s a row (its readout time over its rows; 0 for a global shutter; "
+         "free to estimate it), one for every camera or one each: an observation at row v is then taken line time * v "
+         "after its frame's stamp (see the README)")
       ->check(
           [](const std::string& text) {
             std::vector<double> l;
-            return ParseLineTimes(text, &l) ? std::string()
-                                            : "expected seconds a row, L or L1,L2,..., each under 0.001 in size";
+            return ParseLineTimes(text, &l)
+                       ? std::string()
+                       : "expected seconds a row or free, L or L1,L2,..., each under 0.001 in size";
           },
           "LINE_TIMES")
-      ->type_name("L[,L...]")
+      ->type_name("L|free[,...]")
       ->default_str("0");
   app->add_option("--sync-span", o->sync_span_s,
                   "s of the reference recording the sync looks at: a longer one in 6 windows spread over it, so "

@@ -37,6 +37,11 @@ void PrintWarnings(const std::vector<std::string>& warnings);
 std::string CameraSummaryLine(const CameraSync& camera, const std::string& periods, bool free_rate,
                               bool interval_includes_calibration, const std::string& units);
 
+// An estimated line time (--line-time free) as run and sync print it: in us
+// a row with its 95% interval, or "undetermined" and why; "" for a line
+// time that was given.
+std::string LineTimeSummaryLine(const CameraSync& camera);
+
 // Number checks whose messages read well ("must be above 0, found -1"),
 // where CLI11's own print the largest double as the range's end.
 extern const CLI::Validator kPositive;
@@ -76,7 +81,8 @@ void AddWeightColumnOption(CLI::App* app, UvCsvOptions* options);
 
 // "1080" or "1080,720" -> heights; false on anything else.
 bool ParseHeights(const std::string& text, std::vector<double>* heights);
-// "1.6e-5" or "0,1.6e-5" -> line times, s a row, each |l| < 1e-3.
+// "1.6e-5", "0,1.6e-5" or "free,0" -> line times, s a row, each |l| < 1e-3
+// (NaN for free: SyncOptions::line_time_s).
 bool ParseLineTimes(const std::string& text, std::vector<double>* line_times_s);
 // "A:B" -> [A, B], both included, A <= B, both >= 0.
 bool ParseFrameRange(const std::string& text, int* first, int* last);

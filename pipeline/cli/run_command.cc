@@ -160,6 +160,8 @@ void PrintSummary(const RunOptions& run, const RunState& s) {
                                           s.sync.interval_includes_calibration, s.object.units)
                             .c_str());
   }
+  for (const CameraSync& c : s.sync.cameras)
+    if (c.line_time_estimated) std::printf("%s\n", LineTimeSummaryLine(c).c_str());
   std::printf("genlock: %s: %s\n", ToString(s.sync.genlock), s.sync.reason.c_str());
   if (!s.calibration.per_camera.empty()) {
     std::printf("DLT parameters");

@@ -41,6 +41,8 @@ void PrintSummary(const SyncResult& r, bool free_rate) {
     if (c.note.empty()) std::printf("; sigma %.4g, k %.4g", c.sigma, c.k);
     std::printf("\n");
   }
+  for (const CameraSync& c : r.cameras)
+    if (c.line_time_estimated) std::printf("%s\n", LineTimeSummaryLine(c).c_str());
   std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
               r.frames_used);
   std::printf("genlock: %s (%s)\n", ToString(r.genlock), r.reason.c_str());
@@ -72,6 +74,11 @@ int RunSync(const SyncArgs& args) {
     return Fail(cmd,
                 "--reference " + std::to_string(args.sync.reference + 1) + ": there are " +
                     std::to_string(args.uv_paths.size()) + " cameras",
+                kExitUsage);
+  if (args.sync.line_time_s.size() > 1 && args.sync.line_time_s.size() != args.uv_paths.size())
+    return Fail(cmd,
+                "--line-time: " + std::to_string(args.sync.line_time_s.size()) + " line times for " +
+                    std::to_string(args.uv_paths.size()) + " cameras; give one for every camera, or one each",
                 kExitUsage);
   if (!args.sync.IsValid(&error)) return Fail(cmd, error, kExitUsage);
   std::vector<Dlt> dlts;

@@ -257,6 +257,63 @@ TEST_F(Cli, AnUndeterminedOffsetIsPrintedAsItsCandidates) {
   }
 }
 
+// A phone's rolling shutter beside a global-shutter camera, through sync and
+// reconstruct: --line-time free,0 estimates cam1's line time (30 ms over 720
+// rows at 30 frames/s) with its interval, prints it, records it in the
+// report, and reconstruct takes it from there (the 3D at the stamps).
+TEST_F(Cli, ALineTimeEstimatedBySyncIsUsedByReconstruct) {
+  const auto dlts = testing::GymCameras(2);
+  const double line_time = 0.030 / 720, offset = 0.0123;
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  std::vector<std::string> uv;
+  for (int c = 0; c < 2; ++c) {
+    const CameraData cam = testing::SampleCamera("cam", dlts[c], motion,
+                                                 {.fps = 30,
+                                                  .duration_s = 4,
+                                                  .offset_s = c ? offset : 0.0,
+                                                  .noise_px = 0.3,
+                                                  .seed = 17u + c,
+                                                  .line_time_s = c ? 0.0 : line_time});
+    std::vector<DigitisedRow> rows;
+    for (const Track& t : cam.tracks)
+      for (const TrackSample& s : t.samples) rows.push_back({s.frame, s.time_s, t.marker, s.u_px, s.v_px});
+    uv.push_back(P("cam" + std::to_string(c + 1) + "_uv.csv"));
+    std::ofstream(uv.back()) << std::setprecision(10) << FormatUvCsv(rows);
+  }
+  std::ofstream(P("dlt.csv")) << FormatDltCsv(dlts);
+  const std::string inputs = " --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1];
+  const CommandRun s = Dltsync("sync" + inputs + " --line-time free,0 --out " + P("r.json"), dir_);
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_NE(s.out.find("cam1: line time "), std::string::npos) << s.out;
+  std::ifstream in(P("r.json"));
+  const auto report = nlohmann::json::parse(in);
+  const auto& cam1 = report["cameras"][0];
+  ASSERT_TRUE(cam1["line_time_estimated"].get<bool>()) << cam1.dump();
+  EXPECT_FALSE(report["cameras"][1]["line_time_estimated"].get<bool>());
+  EXPECT_EQ(report["cameras"][1]["line_time_s"].get<double>(), 0.0);
+  EXPECT_NEAR(cam1["line_time_s"].get<double>(), line_time, 0.05 * line_time);
+  EXPECT_LE(cam1["line_time_ci95"][0].get<double>(), line_time);
+  EXPECT_GE(cam1["line_time_ci95"][1].get<double>(), line_time);
+  EXPECT_NEAR(report["offset_s"].get<double>(), offset, 1e-4);
+  const CommandRun r = Dltsync("reconstruct" + inputs + " --report " + P("r.json") + " --out " + P("p.csv"), dir_);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream points(P("p.csv"));
+  std::string line;
+  std::getline(points, line);
+  double sum_sq = 0.0;
+  int n = 0;
+  while (std::getline(points, line)) {
+    std::stringstream ss(line);
+    std::string field[6];
+    for (auto& f : field) std::getline(ss, f, ',');
+    const Eigen::Vector3d x(std::stod(field[2]), std::stod(field[3]), std::stod(field[4]));
+    sum_sq += (x - motion(std::stoi(field[1].substr(3)), std::stod(field[0]))).squaredNorm();
+    ++n;
+  }
+  ASSERT_GT(n, 1000);
+  EXPECT_LT(std::sqrt(sum_sq / n), 0.004) << "the 3D is not at the stamps";
+}
+
 // Analytic truth through every command: calibrate from a pole frame seen by
 // two cameras, sync a giant circle, reconstruct it.
 TEST_F(Cli, CalibrateSyncReconstructRecoverTheTruth) {

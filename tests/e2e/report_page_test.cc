@@ -1,8 +1,9 @@
 // report.html in headless Chromium for an answer the run cannot give: an
 // exactly periodic movement (a circle every 1.5 s) whose R has three equal
 // minima. The page must show the candidates side by side, each with its R,
-// and no offset as the answer; its script must run to the end without a
-// console message, draw the 3D view, and hold at a phone's width.
+// and no offset as the answer (and the reference's rolling shutter as
+// given); its script must run to the end without a console message, draw
+// the 3D view, and hold at a phone's width.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,6 +27,7 @@ RunReport PeriodicRun() {
   s.cameras.resize(2);
   s.cameras[0].name = "cam1";
   s.cameras[0].is_reference = true;
+  s.cameras[0].line_time_s = 2.1e-5;  // a phone's rolling shutter, given
   CameraSync& cam2 = s.cameras[1];
   cam2.name = "cam2";
   cam2.frame_period_s = 0.02;
@@ -71,6 +73,7 @@ TEST(ReportPage, AnUndeterminedAnswerShowsItsCandidatesAndNoOffset) {
   EXPECT_TRUE(testing::ConsoleMessages(testing::ReadText(dir / "chromium.log")).empty());
   EXPECT_GT(testing::ViewPixels(page), 500);
   EXPECT_NE(shown.find("undetermined: cam2: 3 offsets fit nearly as well"), std::string::npos);
+  EXPECT_NE(shown.find("rolling shutter: line time 21.000 µs a row (given)"), std::string::npos);
   EXPECT_EQ(shown.find("id=\"offset-ms\""), std::string::npos) << "an undetermined offset shown as the answer";
   EXPECT_EQ(shown.find("95% interval"), std::string::npos);
   for (const char* candidate :

@@ -84,8 +84,11 @@ struct Trial {
   std::vector<CameraData> cameras;
 };
 
+// How the search is told of the line times.
+enum class LineTimes { kIgnored, kGiven, kFree };
+
 Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset_s, std::uint32_t seed,
-               bool give_line_times) {
+               LineTimes line_times) {
   const std::vector<Dlt> dlts = testing::GymCameras(2);
   std::vector<CameraData> cameras;
   std::vector<Sampling> sampling(2);
@@ -100,7 +103,8 @@ Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset
   }
   SyncOptions options;
   options.bootstrap_replicates = 100;
-  if (give_line_times) options.line_time_s = {sampling[0].line_time_s, sampling[1].line_time_s};
+  if (line_times == LineTimes::kGiven) options.line_time_s = {sampling[0].line_time_s, sampling[1].line_time_s};
+  if (line_times == LineTimes::kFree) options.line_time_s = {NAN};  // both free
   Trial trial;
   trial.result = FindOffsets(CamerasInMemory(cameras), dlts, options);
   trial.cameras = cameras;
@@ -131,11 +135,11 @@ struct Summary {
   double bound_s = 0.0;
 };
 
-Summary Summarise(double fps, const std::array<double, 2>& readout_s, bool give_line_times) {
+Summary Summarise(double fps, const std::array<double, 2>& readout_s, LineTimes line_times) {
   const double offsets[] = {0.0123, -0.0371, 0.0057};
   Summary s;
   for (int i = 0; i < 3; ++i) {
-    const Trial t = RunTrial(fps, readout_s, offsets[i], 7 + i, give_line_times);
+    const Trial t = RunTrial(fps, readout_s, offsets[i], 7 + i, line_times);
     EXPECT_TRUE(t.result.ok && t.result.determined) << t.result.message << t.result.cameras[1].note;
     s.mean_error_s += t.error_s / 3;
     s.rms_error_s += t.error_s * t.error_s / 3;
@@ -148,8 +152,8 @@ Summary Summarise(double fps, const std::array<double, 2>& readout_s, bool give_
 // min_bias: the bias ignoring the line times must reach, in bounds.
 void ExpectBiasedWhenIgnoredAndAtTheBoundWhenKnown(double fps, const std::array<double, 2>& readout_s,
                                                    double min_bias) {
-  const Summary ignored = Summarise(fps, readout_s, false);
-  const Summary known = Summarise(fps, readout_s, true);
+  const Summary ignored = Summarise(fps, readout_s, LineTimes::kIgnored);
+  const Summary known = Summarise(fps, readout_s, LineTimes::kGiven);
   std::printf(
       "%.0f frames/s, readouts %.0f and %.0f ms: line times ignored, mean error %+.4f ms; given, RMS error "
       "%.4f ms; bound %.4f ms\n",
@@ -175,17 +179,91 @@ TEST(RollingShutterSync, OneCameraRolling30MsAt30FpsTheOtherGlobal) {
 // Genlocked rolling-shutter cameras start every frame together: with their
 // line times known they come out genlocked.
 TEST(RollingShutterSync, AGenlockedRollingPairIsGenlocked) {
-  const Trial known = RunTrial(50, {0.015, 0.015}, 0.0, 3, true);
+  const Trial known = RunTrial(50, {0.015, 0.015}, 0.0, 3, LineTimes::kGiven);
   ASSERT_TRUE(known.result.ok) << known.result.message;
   EXPECT_EQ(known.result.genlock, GenlockVerdict::kGenlocked) << known.result.reason;
   EXPECT_DOUBLE_EQ(known.result.cameras[1].line_time_s, 0.015 / kRows);
-  const Trial mixed = RunTrial(50, {0.015, 0.0}, 0.0, 4, true);
+  const Trial mixed = RunTrial(50, {0.015, 0.0}, 0.0, 4, LineTimes::kGiven);
   ASSERT_TRUE(mixed.result.ok) << mixed.result.message;
   EXPECT_EQ(mixed.result.genlock, GenlockVerdict::kGenlocked) << mixed.result.reason;
-  const Trial ignored = RunTrial(50, {0.015, 0.0}, 0.0, 4, false);
+  const Trial ignored = RunTrial(50, {0.015, 0.0}, 0.0, 4, LineTimes::kIgnored);
   std::printf("genlocked, one camera rolling over 15 ms: offset %+.4f ms given the line time, %+.4f ms ignoring it\n",
               mixed.error_s * 1e3, ignored.error_s * 1e3);
   EXPECT_EQ(ignored.result.genlock, GenlockVerdict::kNotGenlocked) << ignored.result.reason;
+}
+
+// Line times estimated with the offsets (--line-time free, both cameras):
+// the offsets within 3 times the bound (of the problem with the line times
+// known), each line time within 10% of the rig's longest, its interval
+// holding the truth. On these 4 s the line times' errors reach 6% of the
+// readout (their intervals are about +/-7%): a longer recording narrows them.
+void ExpectLineTimesEstimated(double fps, const std::array<double, 2>& readout_s) {
+  const double offsets[] = {0.0123, -0.0371, 0.0057};
+  double sum_sq = 0.0, bound = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const Trial t = RunTrial(fps, readout_s, offsets[i], 7 + i, LineTimes::kFree);
+    ASSERT_TRUE(t.result.ok && t.result.determined) << t.result.message << t.result.cameras[1].note;
+    sum_sq += t.error_s * t.error_s / 3;
+    bound += t.bound_s / 3;
+    for (int c = 0; c < 2; ++c) {
+      const CameraSync& cs = t.result.cameras[c];
+      const double truth = readout_s[c] / kRows;
+      std::printf(
+          "  %s: line time %.4e s (truth %.4e), 95%% interval [%.4e, %.4e]; offset error %+.4f ms, "
+          "interval [%+.4f, %+.4f] ms %s\n",
+          cs.name.c_str(), cs.line_time_s, truth, cs.line_time_ci95[0], cs.line_time_ci95[1], t.error_s * 1e3,
+          (t.result.cameras[1].ci95_s[0] - offsets[i]) * 1e3, (t.result.cameras[1].ci95_s[1] - offsets[i]) * 1e3,
+          cs.line_time_note.c_str());
+      EXPECT_TRUE(cs.line_time_estimated);
+      EXPECT_TRUE(cs.line_time_note.empty()) << cs.line_time_note;
+      EXPECT_NEAR(cs.line_time_s, truth, 0.1 * std::max(readout_s[0], readout_s[1]) / kRows);
+      EXPECT_LE(cs.line_time_ci95[0], truth);
+      EXPECT_GE(cs.line_time_ci95[1], truth);
+    }
+  }
+  const double rms = std::sqrt(sum_sq);
+  std::printf("%.0f frames/s, readouts %.0f and %.0f ms, line times free: offset RMS error %.4f ms, bound %.4f ms\n",
+              fps, readout_s[0] * 1e3, readout_s[1] * 1e3, rms * 1e3, bound * 1e3);
+  EXPECT_LT(rms, 3.0 * bound);
+}
+
+TEST(RollingShutterSync, LineTimesEstimatedBothRolling15MsAt50Fps) { ExpectLineTimesEstimated(50, {0.015, 0.015}); }
+
+TEST(RollingShutterSync, LineTimesEstimatedOneRolling30MsAt30Fps) { ExpectLineTimesEstimated(30, {0.030, 0.0}); }
+
+// Markers that keep to a few rows: a line time then only shifts every
+// observation alike, as the offset does, and cannot be told from it.
+TEST(RollingShutterSync, ALineTimeIsUndeterminedWhenTheMarkersSpanFewRows) {
+  const std::vector<Dlt> dlts = testing::GymCameras(2);
+  const testing::Motion sliding = [](int m, double t) {
+    const double x = 1.2 * std::sin(1.3 * t) + 0.4 * std::sin(3.1 * t + 0.5);
+    return Eigen::Vector3d(x + 0.1 * (m % 5), 0.1 * (m / 5) - 0.1, 2.0 + 0.001 * m);
+  };
+  std::vector<CameraData> cameras;
+  for (int c = 0; c < 2; ++c) {
+    Sampling s;
+    s.duration_s = kDuration;
+    s.offset_s = c == 0 ? 0.0 : 0.0123;
+    s.noise_px = kNoisePx;
+    s.seed = 40 + c;
+    s.line_time_s = 0.015 / kRows;
+    cameras.push_back(testing::SampleCamera("cam" + std::to_string(c + 1), dlts[c], sliding, s));
+  }
+  SyncOptions options;
+  options.line_time_s = {NAN};
+  options.rate_bootstrap_replicates = 20;  // each solve runs to the bound: enough to show it
+  const SyncResult r = FindOffsets(CamerasInMemory(cameras), dlts, options);
+  ASSERT_TRUE(r.ok) << r.message;
+  for (const CameraSync& cs : r.cameras) {
+    std::printf("%s: line time %.3e s, interval [%.3e, %.3e]: %s\n", cs.name.c_str(), cs.line_time_s,
+                cs.line_time_ci95[0], cs.line_time_ci95[1], cs.line_time_note.c_str());
+  }
+  // Some line time is undetermined, for too few rows; so is the offset.
+  const std::string why = r.cameras[0].line_time_note + r.cameras[1].line_time_note;
+  EXPECT_NE(why.find("rows, too few to tell it from the offset"), std::string::npos) << why;
+  EXPECT_FALSE(r.determined);
+  EXPECT_NE(r.cameras[1].note.find("line time"), std::string::npos) << r.cameras[1].note;
+  EXPECT_NE(r.genlock, GenlockVerdict::kGenlocked);
 }
 
 // 3D error at the stamps: RMS distance of the points reconstructed at the
@@ -212,8 +290,8 @@ double TrajectoryRmsFromTruth(const std::vector<CameraData>& cameras, const std:
 // observations' instants, and the points stand where the body was at the
 // stamps: as close as a global-shutter pair's with the same noise.
 TEST(RollingShutterSync, TrajectoriesAreAtTheFrameStamps) {
-  const Trial rolling = RunTrial(30, {0.030, 0.0}, 0.0123, 5, true);
-  const Trial global = RunTrial(30, {0.0, 0.0}, 0.0123, 5, true);
+  const Trial rolling = RunTrial(30, {0.030, 0.0}, 0.0123, 5, LineTimes::kGiven);
+  const Trial global = RunTrial(30, {0.0, 0.0}, 0.0123, 5, LineTimes::kGiven);
   ASSERT_TRUE(rolling.result.ok && global.result.ok) << rolling.result.message << global.result.message;
   std::vector<ClockMapping> mappings(rolling.result.cameras.begin(), rolling.result.cameras.end());
   const double given = TrajectoryRmsFromTruth(rolling.cameras, mappings);

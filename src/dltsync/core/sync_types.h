@@ -40,6 +40,12 @@ struct CameraSync : ClockMapping {
   // 95% interval for rate, when it was estimated (free rate) and the
   // bootstrap could measure it; NaN otherwise. [1, 1] for the reference.
   double rate_ci95[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  // With the line time estimated (--line-time free): whether it was, its 95%
+  // interval (NaN where the bootstrap could not measure it), and why it is
+  // not trusted where it is not (line_time_note empty otherwise).
+  bool line_time_estimated = false;
+  double line_time_ci95[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  std::string line_time_note;
   double frame_period_s = 0.0;  // median step between this camera's frames
   // The hyperbola R^2 = sigma^2 + k^2 (t - offset_s)^2 fitted to R against
   // this camera's offset (others at their best): sigma in object units, k in

@@ -25,12 +25,12 @@ std::array<double, 2> Quantiles95(std::vector<double> samples) {
 TwoWayResampler::TwoWayResampler(const SyncScene& scene, const std::vector<int>& point_ids, std::uint32_t seed)
     : rng_(seed) {
   double t_first = scene.points[point_ids.front()].t_ref, t_last = t_first;
-  std::set<double> frames;
+  std::set<int> frames;
   std::map<int, int> marker_slot;
   for (int id : point_ids) {
     const double t = scene.points[id].t_ref;
     t_first = std::min(t_first, t), t_last = std::max(t_last, t);
-    frames.insert(t);
+    frames.insert(scene.points[id].frame);
     marker_slot.emplace(scene.points[id].marker, 0);
   }
   int slot = 0;
@@ -94,14 +94,14 @@ bool BootstrapInterval(const SyncScene& scene, const Slice& slice, const SyncOpt
   return failures <= 0.025 * options.bootstrap_replicates;
 }
 
-bool BootstrapRates(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
-                    std::vector<std::array<double, 2>>* ci) {
+bool BootstrapJoint(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
+                    std::vector<JointInterval>* ci) {
   const int nc = scene.num_cameras, replicates = options.rate_bootstrap_replicates;
   if (replicates <= 0 || scene.points.empty()) return false;
   std::vector<int> ids(scene.points.size());
   for (size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<int>(i);
   TwoWayResampler resampler(scene, ids, options.seed + 104729u);
-  std::vector<std::vector<double>> rates(nc);
+  std::vector<std::vector<ClockMapping>> drawn(nc);
   int failures = 0;
   for (int rep = 0; rep < replicates; ++rep) {
     std::vector<ClockMapping> replicate = maps;
@@ -110,12 +110,19 @@ bool BootstrapRates(const SyncScene& scene, const std::vector<ClockMapping>& map
       ++failures;
       continue;
     }
-    for (int c = 0; c < nc; ++c) rates[c].push_back(replicate[c].rate);
+    for (int c = 0; c < nc; ++c) drawn[c].push_back(replicate[c]);
   }
   if (failures > 0.025 * replicates) return false;
-  ci->assign(nc, {1.0, 1.0});  // the reference's
-  for (int c = 0; c < nc; ++c)
-    if (c != scene.ref) (*ci)[c] = Quantiles95(rates[c]);
+  ci->assign(nc, {});
+  for (int c = 0; c < nc; ++c) {
+    const auto quantiles = [&](double ClockMapping::*field) {
+      std::vector<double> x;
+      for (const ClockMapping& m : drawn[c]) x.push_back(m.*field);
+      return Quantiles95(x);
+    };
+    (*ci)[c] = {quantiles(&ClockMapping::offset_s), quantiles(&ClockMapping::rate),
+                quantiles(&ClockMapping::line_time_s)};
+  }
   return true;
 }
 

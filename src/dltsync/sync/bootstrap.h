@@ -5,8 +5,9 @@
 // things in different views), both drawn with replacement. A replicate
 // gives each reference point the multiplicity (times its block was drawn) x
 // (times its marker was drawn). The offset's replicate is the vertex of its
-// hyperbola fit (slice.h); the rates' is the joint refinement's optimum
-// (joint_refinement.h) with each point's residuals counted that many times.
+// hyperbola fit (slice.h); the rates' and line times' is the joint
+// refinement's optimum (joint_refinement.h) with each point's residuals
+// counted that many times.
 // They measure the digitising noise, not the calibration's error.
 #pragma once
 
@@ -37,11 +38,15 @@ class TwoWayResampler {
 // 2.5% of them had none. options.bootstrap_replicates == 0: [t0, t0].
 bool BootstrapInterval(const SyncScene& scene, const Slice& slice, const SyncOptions& options, double ci[2]);
 
-// With options.free_rate: each camera's rate interval [2.5%, 97.5%] from
-// options.rate_bootstrap_replicates refinements started at maps (the
-// optimum); [rate, rate] for the reference. False (ci unset) when fewer than
-// 97.5% of the refinements succeeded.
-bool BootstrapRates(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
-                    std::vector<std::array<double, 2>>* ci);
+// The joint refinement's unknowns, each camera's [2.5%, 97.5%] quantiles
+// over options.rate_bootstrap_replicates refinements started at maps (the
+// optimum): its offset, rate and line time (the reference's fixed ones at
+// their values). What is not free stays at its value. False (ci unset)
+// when fewer than 97.5% of the refinements succeeded.
+struct JointInterval {
+  std::array<double, 2> offset_s, rate, line_time_s;
+};
+bool BootstrapJoint(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
+                    std::vector<JointInterval>* ci);
 
 }  // namespace dltsync

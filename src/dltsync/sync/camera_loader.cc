@@ -40,6 +40,10 @@ bool BuildSearchScene(const CameraSource& source, const std::vector<Dlt>& dlts, 
   std::vector<std::shared_ptr<const FittedCamera>> fitted;
   for (int c = 0; c < nc; ++c) fitted.push_back(loader->Fit(c, *probes[c]));
   *static_markers = BuildScene(source, *probes[options.reference], fitted, dlts, options.reference, moving, scene);
+  scene->lowest_row_px.assign(nc, 0.0);
+  for (int c = 0; c < nc; ++c)
+    for (const Track& t : probes[c]->tracks)
+      for (const TrackSample& s : t.samples) scene->lowest_row_px[c] = std::max(scene->lowest_row_px[c], s.v_px);
   return true;
 }
 

@@ -8,15 +8,15 @@
 namespace dltsync {
 
 std::vector<int> CoarsePointIds(const SyncScene& scene, int max_frames) {
-  std::vector<double> frame_times;
+  std::vector<int> frames;  // in time order: a rolling shutter's instants stay inside their frames
   for (const RefPoint& p : scene.points)
-    if (frame_times.empty() || p.t_ref != frame_times.back()) frame_times.push_back(p.t_ref);
-  const size_t stride = (frame_times.size() + max_frames - 1) / max_frames;
-  std::set<double> coarse_frames;
-  for (size_t i = 0; i < frame_times.size(); i += stride) coarse_frames.insert(frame_times[i]);
+    if (frames.empty() || p.frame != frames.back()) frames.push_back(p.frame);
+  const size_t stride = (frames.size() + max_frames - 1) / max_frames;
+  std::set<int> coarse_frames;
+  for (size_t i = 0; i < frames.size(); i += stride) coarse_frames.insert(frames[i]);
   std::vector<int> ids;
   for (int id = 0; id < static_cast<int>(scene.points.size()); ++id)
-    if (coarse_frames.count(scene.points[id].t_ref)) ids.push_back(id);
+    if (coarse_frames.count(scene.points[id].frame)) ids.push_back(id);
   return ids;
 }
 

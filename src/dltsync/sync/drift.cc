@@ -14,6 +14,9 @@ DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>
   SyncOptions window_options = options;
   window_options.max_offset_s = std::numeric_limits<double>::infinity();
   window_options.spline_cache = nullptr;  // a window's tracks are its own: nothing to share
+  // The line times are the camera's, not the window's: the whole answer's.
+  window_options.line_time_s.clear();
+  for (const CameraSync& cs : whole.cameras) window_options.line_time_s.push_back(cs.line_time_s);
   for (int w = 0; w < num_windows; ++w) {
     WindowOffsets win;
     win.begin_s = a + w * span;

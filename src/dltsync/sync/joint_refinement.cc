@@ -44,9 +44,13 @@ struct FixedPlanesCost {
   }
 };
 
-// Another camera's planes at a point, through its spline at
-// t_cam = (t_ref - offset) / (1 + ppm 1e-6). The spline is linearised at the
-// current t_cam, which gives Ceres the exact value and first derivative.
+// A camera's planes at a point, through its spline at the instant
+// t = (t_ref - offset) / (1 + ppm 1e-6). The spline's samples sit at the
+// instants of the scene's line time l; at l + delta the observation seen at t
+// is the spline's at s = t - delta v(s), taken to first order as
+// s = t - delta v(t) (the refinement is repeated from splines at the new
+// line time until delta is negligible). The spline is linearised at the
+// current s, which gives Ceres the exact value and first derivative.
 // Points are chosen with a frame of margin inside their runs; a trial step
 // that still leaves a run is evaluated on the run's end tangent (a local
 // model for the solver only: the final offsets are re-checked by the slices).
@@ -55,8 +59,10 @@ struct SplinePlanesCost {
   const Dlt* dlt;
   double t_ref;
   template <typename T>
-  bool operator()(const T* offset, const T* ppm, const T* x, T* residual) const {
-    const T t = (T(t_ref) - offset[0]) / (T(1.0) + ppm[0] * 1e-6);
+  bool operator()(const T* offset, const T* ppm, const T* delta, const T* x, T* residual) const {
+    const T instant = (T(t_ref) - offset[0]) / (T(1.0) + ppm[0] * 1e-6);
+    const double v_at_instant = run->v.Evaluate(std::clamp(ScalarPart(instant), run->u.t_begin(), run->u.t_end()));
+    const T t = instant - delta[0] * v_at_instant;
     const double t0 = std::clamp(ScalarPart(t), run->u.t_begin(), run->u.t_end());
     double u0, du, v0, dv;
     run->u.EvaluateWithSlope(t0, &u0, &du);
@@ -79,11 +85,14 @@ bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vect
   const int nc = scene.num_cameras;
   DLTSYNC_CHECK(static_cast<int>(maps->size()) == nc) << maps->size() << " mappings for " << nc << " cameras";
   DLTSYNC_CHECK(!multiplicity || multiplicity->size() == scene.points.size()) << "one multiplicity per point";
-  std::vector<double> offset(nc), ppm(nc);
+  std::vector<double> offset(nc), ppm(nc), delta(nc);
   for (int c = 0; c < nc; ++c) {
     offset[c] = (*maps)[c].offset_s;
     ppm[c] = ((*maps)[c].rate - 1.0) * 1e6;
+    delta[c] = (*maps)[c].line_time_s - scene.LineTime(c);
   }
+  const int ref = scene.ref;
+  const bool ref_line_time_free = options.LineTimeFree(ref);
   ceres::Problem problem;
   std::vector<Eigen::Vector3d> points(scene.points.size());
   CoveringRuns others;
@@ -96,12 +105,20 @@ bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vect
     const auto counted = [times]() -> ceres::LossFunction* {
       return times == 1 ? nullptr : new ceres::ScaledLoss(nullptr, times, ceres::TAKE_OWNERSHIP);
     };
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedPlanesCost, 2, 3>(new FixedPlanesCost{p.ref_planes}),
-                             counted(), points[id].data());
-    for (const auto& [c, run] : others)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SplinePlanesCost, 2, 1, 1, 3>(
+    const auto add_spline_cost = [&](int c, const TrackSpline::Run* run) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SplinePlanesCost, 2, 1, 1, 1, 3>(
                                    new SplinePlanesCost{run, &(*scene.dlts)[c], p.t_ref}),
-                               counted(), &offset[c], &ppm[c], points[id].data());
+                               counted(), &offset[c], &ppm[c], &delta[c], points[id].data());
+    };
+    // The reference's planes move only with its line time.
+    const TrackSpline::Run* ref_run = ref_line_time_free ? scene.RunCovering(ref, p.marker, p.t_ref, p.t_ref) : nullptr;
+    if (ref_run != nullptr)
+      add_spline_cost(ref, ref_run);
+    else
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<FixedPlanesCost, 2, 3>(new FixedPlanesCost{p.ref_planes}), counted(),
+          points[id].data());
+    for (const auto& [c, run] : others) add_spline_cost(c, run);
     ++used;
   }
   if (used == 0) {
@@ -110,7 +127,17 @@ bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vect
   }
   for (int c = 0; c < nc; ++c) {
     if (!problem.HasParameterBlock(&offset[c])) continue;
-    if (!options.free_rate) problem.SetParameterBlockConstant(&ppm[c]);
+    if (!options.free_rate || c == ref) problem.SetParameterBlockConstant(&ppm[c]);
+    if (c == ref) problem.SetParameterBlockConstant(&offset[c]);
+    if (!options.LineTimeFree(c)) {
+      problem.SetParameterBlockConstant(&delta[c]);
+      continue;
+    }
+    // Within the readouts a frame allows, whatever the motion can tell.
+    const double longest = kLineTimeLimitFraction * LongestLineTime(scene, c);
+    delta[c] = std::clamp(delta[c], -longest - scene.LineTime(c), longest - scene.LineTime(c));
+    problem.SetParameterLowerBound(&delta[c], 0, -longest - scene.LineTime(c));
+    problem.SetParameterUpperBound(&delta[c], 0, longest - scene.LineTime(c));
   }
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_SCHUR;
@@ -127,7 +154,8 @@ bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vect
     return false;
   }
   for (int c = 0; c < nc; ++c) {
-    if (c == scene.ref) continue;
+    if (problem.HasParameterBlock(&delta[c])) (*maps)[c].line_time_s = scene.LineTime(c) + delta[c];
+    if (c == ref) continue;
     (*maps)[c].offset_s = offset[c];
     (*maps)[c].rate = 1.0 + ppm[c] * 1e-6;
   }

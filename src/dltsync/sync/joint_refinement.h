@@ -6,6 +6,12 @@
 // normalised DLT planes (fixed) and from every other camera's, whose image
 // position is its spline at t_cam = (t_ref - offset) / rate. The reference's
 // mapping is held at (0, 1): that fixes the time origin and scale (gauge).
+// A camera whose line time is free (SyncOptions::LineTimeFree) has it as one
+// more unknown: its splines are of the instants at scene.line_time_s, and
+// a change delta of the line time moves the spline time at which an
+// instant t is seen to t - delta v(t) (v: the marker's row there), for the
+// reference too (whose planes are then no longer fixed). maps[c].line_time_s
+// comes in as the start and goes out as the optimum.
 #pragma once
 
 #include <string>

@@ -106,7 +106,7 @@ int BuildScene(const CameraSource& source, const CameraData& ref_data,
   // no splines).
   int static_markers = 0;
   // Reference points: every sample of a moving reference marker that some
-  // other camera also tracks, at the reference's own frame time.
+  // other camera also tracks, at the reference's own observation instant.
   for (const Track& t : ref_data.tracks) {
     const int m = scene->marker_index[t.marker];
     if (!moving.count(t.marker)) {
@@ -121,7 +121,7 @@ int BuildScene(const CameraSource& source, const CameraData& ref_data,
     for (const TrackSample& s : t.samples) {
       double u, v, weight;
       if (!scene->splines[ref][m]->Evaluate(s.time_s, &u, &v, nullptr, nullptr, &weight)) continue;
-      scene->points.push_back({m, s.time_s, ObservationPlanes(dlts[ref], u, v, weight)});
+      scene->points.push_back({m, s.time_s, ObservationPlanes(dlts[ref], u, v, weight), s.frame});
     }
   }
   std::sort(scene->points.begin(), scene->points.end(),
@@ -147,6 +147,23 @@ std::set<std::string> MovingMarkersOf(const std::vector<const CameraData*>& came
     for (const Track& t : cam->tracks)
       if (ImageMotionPx(t) >= min_motion_px) moving.insert(t.marker);
   return moving;
+}
+
+RowsSeen RowsSeenBy(const SyncScene& scene, int cam) {
+  std::vector<double> rows;
+  for (const TrackSpline* s : scene.splines[cam])
+    if (s != nullptr)
+      for (const TrackSpline::Run& run : s->runs())
+        for (int i = 0; i <= 8; ++i)
+          rows.push_back(run.v.Evaluate(run.v.t_begin() + i * (run.v.t_end() - run.v.t_begin()) / 8));
+  const double lowest_any = scene.lowest_row_px.empty() ? 0.0 : scene.lowest_row_px[cam];
+  if (rows.size() < 2) return {0.0, lowest_any};
+  std::sort(rows.begin(), rows.end());
+  return {rows[rows.size() * 95 / 100] - rows[rows.size() * 5 / 100], std::max(rows.back(), lowest_any)};
+}
+
+double LongestLineTime(const SyncScene& scene, int cam) {
+  return scene.frame_period_s[cam] / std::max(RowsSeenBy(scene, cam).lowest_px + 1.0, 1.0);
 }
 
 }  // namespace dltsync

@@ -35,8 +35,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // One marker at one reference frame: the unit of the objective.
 struct RefPoint {
   int marker = 0;
-  double t_ref = 0.0;
+  double t_ref = 0.0;    // the reference's observation instant (its sample's)
   PlanePair ref_planes;  // from the reference camera's spline at t_ref
+  int frame = 0;         // the reference frame it was seen in
 };
 
 // One camera's moving-marker splines, as fitted from the part of its
@@ -52,6 +53,13 @@ struct SyncScene {
   const std::vector<Dlt>* dlts = nullptr;
   int ref = 0;
   int num_cameras = 0;
+  // The line times at whose instants the splines were fitted, per camera
+  // (core/rolling_shutter.h); empty for none.
+  std::vector<double> line_time_s;
+  double LineTime(int c) const { return line_time_s.empty() ? 0.0 : line_time_s[c]; }
+  // The lowest row (largest v) of any marker, moving or not, in the parts
+  // read to build the scene, per camera, px; empty when not known.
+  std::vector<double> lowest_row_px;
   std::vector<std::string> markers;
   std::map<std::string, int> marker_index;
   std::vector<std::vector<const TrackSpline*>> splines;       // [camera][marker], may be null
@@ -96,6 +104,21 @@ double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam
 // (points that no other camera covers are skipped); *count: points used,
 // *weight_sum: their sum_p W_p (R^2 is the ratio).
 double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps, int* count, double* weight_sum);
+
+// The rows camera cam's markers are seen at in the scene: the 5-95% span of
+// the moving ones (their splines, sampled) and the lowest of any (largest
+// v, lowest_row_px included), px.
+struct RowsSeen {
+  double span_px = 0.0;
+  double lowest_px = 0.0;
+};
+RowsSeen RowsSeenBy(const SyncScene& scene, int cam);
+// The longest line time camera cam can have, s a row: a readout of one
+// frame period down to the lowest row any of its markers is seen at.
+double LongestLineTime(const SyncScene& scene, int cam);
+// The joint refinement keeps a free line time within this part of the
+// longest (an instant must stay inside its frame whatever the motion tells).
+constexpr double kLineTimeLimitFraction = 0.95;
 
 // Camera cam's splines in the objective are those of `fit` from now on.
 void Attach(SyncScene* scene, int cam, std::shared_ptr<const FittedCamera> fit);

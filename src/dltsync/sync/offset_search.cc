@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -39,13 +40,18 @@ bool SyncOptions::IsValid(std::string* error) const {
     os << "coarse_max_frames must be >= 3";
   else if (max_window_frames < 1)
     os << "max_window_frames must be >= 1";
-  else if (std::any_of(line_time_s.begin(), line_time_s.end(), [](double l) { return !(std::abs(l) < 1e-3); }))
-    os << "line_time_s must be seconds a row, |l| < 0.001 (a readout of the rows, not of the frame)";
+  else if (std::any_of(line_time_s.begin(), line_time_s.end(),
+                       [](double l) { return !std::isnan(l) && !(std::abs(l) < 1e-3); }))
+    os << "line_time_s must be seconds a row, |l| < 0.001 (a readout of the rows, not of the frame), or NaN (free)";
   else if (!splines.spline.IsValid(error))
     return false;
   if (os.str().empty()) return true;
   *error = os.str();
   return false;
+}
+
+bool SyncOptions::AnyLineTimeFree() const {
+  return std::any_of(line_time_s.begin(), line_time_s.end(), [](double l) { return std::isnan(l); });
 }
 
 std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSplineOptions& options,
@@ -248,7 +254,7 @@ bool PairwiseOffset(const CameraSource& source, int c, const std::vector<int>& c
 // there) and its bootstrap interval; the points it used go to the sets.
 void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& range, const SyncOptions& options,
                 std::vector<ClockMapping>* maps, CameraSync* cs, std::set<int>* markers_used,
-                std::set<double>* frames_used) {
+                std::set<int>* frames_used) {
   std::vector<int> all_ids(scene.points.size());
   for (size_t i = 0; i < all_ids.size(); ++i) all_ids[i] = static_cast<int>(i);
   std::vector<int> all_cams(scene.num_cameras);
@@ -277,7 +283,126 @@ void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& 
   (*maps)[c].offset_s = cs->offset_s;
   for (int id : slice.point_ids) {
     markers_used->insert(scene.points[id].marker);
-    frames_used->insert(scene.points[id].t_ref);
+    frames_used->insert(scene.points[id].frame);
+  }
+}
+
+// The cameras at their observations' instants for some line times, and
+// the loader that reads and fits them; both made again when the line times
+// change.
+class CamerasAtInstants {
+ public:
+  CamerasAtInstants(const CameraSource& stamped, const SyncOptions& options, const std::vector<double>& line_times)
+      : stamped_(stamped), options_(options) {
+    Reset(line_times);
+  }
+  void Reset(const std::vector<double>& line_times) {
+    loader_.reset();
+    source_ = std::make_unique<RollingShutterCameras>(stamped_, line_times);
+    loader_ = std::make_unique<SyncLoader>(*source_, options_);
+  }
+  const CameraSource& source() const { return *source_; }
+  SyncLoader* loader() { return loader_.get(); }
+
+ private:
+  const CameraSource& stamped_;
+  const SyncOptions& options_;
+  std::unique_ptr<RollingShutterCameras> source_;
+  std::unique_ptr<SyncLoader> loader_;
+};
+
+// A line time has settled when changing it by what the last refinement did
+// moves an observation at row kSettleRows by less than kSettledS.
+constexpr double kSettleRows = 1000.0;
+constexpr double kSettledS = 1e-7;
+constexpr int kMaxLineTimeRounds = 4;
+
+// Free line times: the joint refinement estimated them to first order from
+// splines at the scene's line times; the scene is made again from splines
+// at the estimates and refined again until they settle. On return the
+// mappings carry the line times the scene's splines are at.
+bool SettleLineTimes(const std::vector<Dlt>& dlts, const SyncOptions& options, const std::vector<TimeInterval>& windows,
+                     CamerasAtInstants* at, SyncScene* scene, std::vector<ClockMapping>* maps, SyncResult* result) {
+  const int nc = scene->num_cameras;
+  for (int round = 0; round < kMaxLineTimeRounds; ++round) {
+    double moved_s = 0.0;
+    std::vector<double> line_times(nc);
+    for (int c = 0; c < nc; ++c) {
+      line_times[c] = (*maps)[c].line_time_s;
+      moved_s = std::max(moved_s, std::abs(line_times[c] - scene->LineTime(c)) * kSettleRows);
+    }
+    if (moved_s < kSettledS) break;
+    at->Reset(line_times);
+    *scene = SyncScene();
+    int static_markers = 0;
+    if (!BuildSearchScene(at->source(), dlts, options, windows, at->loader(), scene, &static_markers,
+                          &result->message) ||
+        !AttachAtMappings(at->source(), *maps, windows, options, at->loader(), scene, &result->message))
+      return false;
+    scene->line_time_s = line_times;
+    if (!RefineJointly(*scene, options, maps, &result->message)) return false;
+  }
+  for (int c = 0; c < nc; ++c) {
+    (*maps)[c].line_time_s = scene->LineTime(c);
+    result->cameras[c].line_time_s = scene->LineTime(c);
+    result->cameras[c].line_time_estimated = options.LineTimeFree(c);
+  }
+  return true;
+}
+
+// A line time is determined when its 95% interval is narrower than this
+// part of the longest it could be: a readout of one frame period over the
+// rows down to the lowest marker seen.
+constexpr double kLineTimeWidthFraction = 0.2;
+
+// With free rates or line times: their 95% intervals from the joint
+// bootstrap, and each offset's interval widened to hold the joint
+// replicates' (which include the line times' error). A line time whose
+// interval is too wide for the rows its markers span is undetermined.
+void JointIntervals(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
+                    SyncResult* result) {
+  std::vector<JointInterval> ci;
+  const bool measured = BootstrapJoint(scene, maps, options, &ci);
+  for (int c = 0; c < scene.num_cameras; ++c) {
+    CameraSync& cs = result->cameras[c];
+    if (measured && options.free_rate) std::copy(ci[c].rate.begin(), ci[c].rate.end(), cs.rate_ci95);
+    if (!options.LineTimeFree(c)) continue;
+    const RowsSeen rows = RowsSeenBy(scene, c);
+    const double longest = LongestLineTime(scene, c);
+    std::ostringstream why;
+    if (!measured) {
+      why << "the refinements of resampled points did not converge";
+    } else {
+      std::copy(ci[c].line_time_s.begin(), ci[c].line_time_s.end(), cs.line_time_ci95);
+      const double width = ci[c].line_time_s[1] - ci[c].line_time_s[0];
+      if (std::abs(cs.line_time_s) >= 0.99 * kLineTimeLimitFraction * longest)
+        why << "it reaches the longest a frame allows (a readout of one frame down to row "
+            << std::lround(rows.lowest_px) << ")";
+      else if (!(width < kLineTimeWidthFraction * longest))
+        why << "its 95% interval is " << std::lround(100 * width / longest)
+            << "% of the longest a frame allows (a readout of one frame down to row " << std::lround(rows.lowest_px)
+            << ")";
+      if (!why.str().empty())
+        why << ": "
+            << (rows.span_px < 100 ? "the markers span only " + std::to_string(std::lround(rows.span_px)) +
+                                         " rows, too few to tell it from the offset"
+                                   : std::string("the motion does not tell it from the offset"));
+    }
+    cs.line_time_note = why.str();
+  }
+  if (!options.AnyLineTimeFree()) return;
+  // The offsets share the line times' error, and cannot be told without them.
+  std::string undetermined;
+  for (const CameraSync& cs : result->cameras)
+    if (undetermined.empty() && !cs.line_time_note.empty())
+      undetermined = "it cannot be told apart from " + cs.name + "'s line time: " + cs.line_time_note;
+  for (int c = 0; c < scene.num_cameras; ++c) {
+    CameraSync& cs = result->cameras[c];
+    if (cs.is_reference) continue;
+    if (cs.note.empty()) cs.note = undetermined;
+    if (!measured) continue;
+    cs.ci95_s[0] = std::min(cs.ci95_s[0], ci[c].offset_s[0]);
+    cs.ci95_s[1] = std::max(cs.ci95_s[1], ci[c].offset_s[1]);
   }
 }
 
@@ -290,13 +415,13 @@ SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts
   const int nc = static_cast<int>(stamped.size()), ref = options.reference;
   std::vector<double> line_times(nc);
   for (int c = 0; c < nc; ++c) line_times[c] = options.LineTime(c);
-  const RollingShutterCameras source(stamped, line_times);
-  SyncLoader loader(source, options);
-  const std::vector<TimeInterval> windows = SyncWindows(source.Extent(ref), options);
+  CamerasAtInstants at(stamped, options, line_times);
+  const std::vector<TimeInterval> windows = SyncWindows(stamped.Extent(ref), options);
   SyncScene scene;
   int static_markers = 0;
-  if (!BuildSearchScene(source, dlts, options, windows, &loader, &scene, &static_markers, &result.message))
+  if (!BuildSearchScene(at.source(), dlts, options, windows, at.loader(), &scene, &static_markers, &result.message))
     return result;
+  scene.line_time_s = line_times;
   if (scene.points.empty() && static_markers > 0) {
     StaticScene(static_markers, options, &result);
     return result;
@@ -309,22 +434,24 @@ SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts
   // Steps 1 and 2: every camera paired with the reference.
   const std::vector<int> coarse_ids = CoarsePointIds(scene, options.coarse_max_frames);
   std::vector<ClockMapping> maps(nc);
+  for (int c = 0; c < nc; ++c) maps[c].line_time_s = line_times[c];
   std::vector<std::pair<double, double>> range(nc);
   for (int c = 0; c < nc; ++c)
-    if (c != ref && !PairwiseOffset(source, c, coarse_ids, windows, options, &loader, &scene, &range[c],
+    if (c != ref && !PairwiseOffset(at.source(), c, coarse_ids, windows, options, at.loader(), &scene, &range[c],
                                     &maps[c].offset_s, &result))
       return result;
-  if (!AttachAtMappings(source, maps, windows, options, &loader, &scene, &result.message)) return result;
-  // Step 3: three or more cameras, or free rates, jointly.
-  if ((nc > 2 || options.free_rate) && !RefineJointly(scene, options, &maps, &result.message)) return result;
+  if (!AttachAtMappings(at.source(), maps, windows, options, at.loader(), &scene, &result.message)) return result;
+  // Step 3: three or more cameras, free rates or free line times, jointly.
+  const bool free_line_times = options.AnyLineTimeFree();
+  if ((nc > 2 || options.free_rate || free_line_times) && !RefineJointly(scene, options, &maps, &result.message))
+    return result;
+  if (free_line_times && !SettleLineTimes(dlts, options, windows, &at, &scene, &maps, &result)) return result;
   // Step 4: per camera, the hyperbola at the optimum and its interval.
   std::set<int> markers_used;
-  std::set<double> frames_used;
+  std::set<int> frames_used;
   for (int c = 0; c < nc; ++c)
     if (c != ref) FinalSlice(scene, c, range[c], options, &maps, &result.cameras[c], &markers_used, &frames_used);
-  std::vector<std::array<double, 2>> rate_ci;
-  if (options.free_rate && BootstrapRates(scene, maps, options, &rate_ci))
-    for (int c = 0; c < nc; ++c) std::copy(rate_ci[c].begin(), rate_ci[c].end(), result.cameras[c].rate_ci95);
+  if (options.free_rate || free_line_times) JointIntervals(scene, maps, options, &result);
   if (control != nullptr && control->size() == dlts.size()) {
     const std::vector<double> share = CalibrationOffsetSigma(scene, *control, maps, options);
     for (int c = 0; c < nc; ++c) result.cameras[c].calibration_sigma_s = share[c];

@@ -25,6 +25,7 @@
 // Units: seconds, pixels, object units. Preconditions: one Dlt per camera.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -51,11 +52,15 @@ struct SyncOptions {
   // Estimate each camera's clock rate too (a clock off by some ppm).
   bool free_rate = false;
   // Rolling shutters, s a row (core/rolling_shutter.h): empty for global
-  // shutters, one value for every camera, or one per camera. The search
-  // works on the observations' instants; the result's mappings carry them.
+  // shutters, one value for every camera, or one per camera; NaN for a line
+  // time to estimate (from 0) jointly with the offsets. The search works on
+  // the observations' instants; the result's mappings carry the line times.
   std::vector<double> line_time_s;
-  // Camera c's line time, from line_time_s.
-  double LineTime(int c) const { return line_time_s.empty() ? 0.0 : line_time_s[line_time_s.size() == 1 ? 0 : c]; }
+  // Camera c's line time as given (0 where it is to be estimated), and
+  // whether it is to be estimated.
+  double LineTime(int c) const { return LineTimeFree(c) ? 0.0 : GivenLineTime(c); }
+  bool LineTimeFree(int c) const { return std::isnan(GivenLineTime(c)); }
+  bool AnyLineTimeFree() const;
   // Genlock tolerance, s.
   double tolerance_s = 0.0005;
   // A second minimum whose sigma is below ambiguity_ratio times the best
@@ -65,7 +70,8 @@ struct SyncOptions {
   // skips it (the interval is then [offset, offset]: never use for verdicts).
   int bootstrap_replicates = 400;
   std::uint32_t seed = 1;
-  // With free_rate, the rates' interval: this many joint refinements of
+  // With free_rate or a free line time, their intervals (and the offsets'
+  // share of the line times' error): this many joint refinements of
   // resampled points (bootstrap.h), each a full solve.
   int rate_bootstrap_replicates = 100;
   // Reference frames used in the coarse scan (evenly spread); the refinement
@@ -103,6 +109,8 @@ struct SyncOptions {
   TrackSplineCache* spline_cache = nullptr;
 
   bool IsValid(std::string* error) const;
+  // line_time_s's entry for camera c (0 when empty).
+  double GivenLineTime(int c) const { return line_time_s.empty() ? 0.0 : line_time_s[line_time_s.size() == 1 ? 0 : c]; }
 };
 
 // Camera i of source and dlts[i] belong together; names come from the

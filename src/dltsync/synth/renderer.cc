@@ -350,7 +350,6 @@ Renderer::LandmarkTruth Renderer::Truth(const RenderSample& s) const {
     for (int it = 0; ok && c.line_time_s > 0.0 && it < 4; ++it) {
       const double t = s.true_time_s + c.line_time_s * c.rate() * uv.y();
       const auto moved = BodyAt(m.scene.movement, t, m.scene.duration_s);
-      truth.point_in_world[i] = moved[i].position;
       ok = c.Project(moved[i].position, &uv);
     }
     const Eigen::Vector3d centre = m.r_cam * (truth.point_in_world[i] - c.position);

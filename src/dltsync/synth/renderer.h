@@ -39,8 +39,10 @@ class Renderer {
   std::vector<RenderSample> Samples(int k) const;
   void RenderFrame(int k, GrayImage* image) const;
 
-  // Truth at a sample: the landmark positions at its instant, and their image
-  // positions (distortion included; rolling-shutter row instant solved for).
+  // Truth at a sample: the landmark positions at its instant (the first
+  // row's, with a rolling shutter), and their image positions (distortion
+  // included; with a rolling shutter, where the row that sees a landmark saw
+  // it, at that row's instant).
   // visible[i] is false when behind the camera, outside the image, or the
   // plate faces away.
   struct LandmarkTruth {

@@ -62,10 +62,28 @@ function series(label, points, colour, opts) {
 }
 
 // ---- The answer: the verdict, then each camera's offset or candidates.
+// A rolling shutter's line time, given or estimated (with its interval, or
+// why it is undetermined); nothing for a global shutter.
+function lineTime(c, card) {
+  if (!c.line_time_estimated && !c.line_time_s) return;
+  const us = x => fmt(x * 1e6, 3);
+  let text = "rolling shutter: line time " + us(c.line_time_s) + " µs a row";
+  if (!c.line_time_estimated) text += " (given)";
+  else if (c.line_time_note) text = "rolling shutter: line time undetermined (best fit " + us(c.line_time_s) +
+                                    " µs a row): " + c.line_time_note;
+  else if (c.line_time_ci95 && c.line_time_ci95[0] !== null)
+    text += ", estimated, 95% interval [" + us(c.line_time_ci95[0]) + ", " + us(c.line_time_ci95[1]) + "] µs";
+  else text += ", estimated; its interval could not be measured";
+  node("div", "sub", text, card);
+}
 function cameraCard(c, rep, units, parent) {
   const card = node("div", "card", undefined, parent);
   node("div", "name", c.name, card);
-  if (c.name === rep.reference) { node("div", "sub", "the reference clock", card); return; }
+  if (c.name === rep.reference) {
+    node("div", "sub", "the reference clock", card);
+    lineTime(c, card);
+    return;
+  }
   if (c.note) {
     node("div", "big", "undetermined", card);
     node("div", "note", c.note, card);
@@ -75,6 +93,7 @@ function cameraCard(c, rep, units, parent) {
       for (const k of c.candidates)
         node("span", "candidate", signedMs(k.offset_s) + " · R " + k.R.toPrecision(4) + " " + units, row);
     }
+    lineTime(c, card);
     return;
   }
   const big = node("div", "big", "", card);
@@ -89,6 +108,7 @@ function cameraCard(c, rep, units, parent) {
                    : "; its interval could not be measured";
     node("div", "sub", "rate " + c.rate.toFixed(7) + " (" + ppm(c.rate) + " ppm" + ci + ")", card);
   }
+  lineTime(c, card);
 }
 function drawAnswer(data) {
   const rep = data.report, units = data.units || "m";
