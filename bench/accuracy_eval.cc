@@ -285,6 +285,14 @@ std::vector<Trial> Trials(bool smoke) {
   cell(both_30 + "line times ignored", "giant_circles", rolling(0.030, 0.030, 30));
   cell(both_30 + "given (--line-time)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time 4.1666666667e-05");
   cell(both_30 + "estimated (--line-time free)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time free");
+  // Fields keep their stamps; the rows of each are read out over 15 ms.
+  const auto rolling_fields = [rolling](json* s) {
+    rolling(0.015, 0.0, 25)(s);
+    for (auto& c : (*s)["cameras"]) c["scan"] = "tff";
+  };
+  const std::string fields_15 = "rolling shutter: interlaced 25i, cam1 read out over 15 ms a field, cam2 global; ";
+  cell(fields_15 + "given (--line-time)", "giant_circles", rolling_fields, "--line-time 2.0833333333e-05,0");
+  cell(fields_15 + "estimated (--line-time free,0)", "giant_circles", rolling_fields, "--line-time free,0");
   return trials;
 }
 
