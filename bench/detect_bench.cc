@@ -1,4 +1,4 @@
-// Detection speed on a rendered 1080p sequence, as ratios measured in one run
+// Detection speed on a rendered sequence, as ratios measured in one run
 // (each time the best of 3):
 //   end to end: decoding and tracking (what `dltsync detect` does) / decoding
 //   alone, the same file;
@@ -6,8 +6,14 @@
 //   detection every frame (libapriltag at decimation 2, its default, and at
 //   full resolution) / the region-of-interest tracker, with their recalls
 //   (detections / the full-frame pass's).
-// Renders the sequence once (50 fps, H.264) into a temporary file.
+// Renders the sequence once (50 fps, H.264) into a temporary file: the
+// project's benchmark scene (a textured background, 0.2 m body tags, sensor
+// noise 1.5, CRF 20, 2 ms exposure), or with --scene cluttered one that looks
+// like a gym (sample_videos/cluttered_circles.json: a cluttered background,
+// 0.14 m body tags, noise 2.0, CRF 23, 4 ms exposure); 1080p, or 720p with
+// --height 720.
 // Run: build/bench/detect_bench [frames, default 250] [--full-frame-decimate D]
+//        [--scene textured|cluttered] [--height 1080|720]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -66,27 +72,40 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
 }  // namespace
 
 int main(int argc, char** argv) {
-  int frames = 250;
+  int frames = 250, height = 1080;
   float full_frame_decimate = 2.0f;
+  std::string background = "textured";
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--full-frame-decimate" && i + 1 < argc)
+    const std::string arg = argv[i];
+    if (arg == "--full-frame-decimate" && i + 1 < argc)
       full_frame_decimate = static_cast<float>(std::atof(argv[++i]));
+    else if (arg == "--scene" && i + 1 < argc)
+      background = argv[++i];
+    else if (arg == "--height" && i + 1 < argc)
+      height = std::atoi(argv[++i]);
     else
       frames = std::atoi(argv[i]);
   }
+  if ((background != "textured" && background != "cluttered") || (height != 1080 && height != 720)) {
+    std::fprintf(stderr, "--scene textured|cluttered, --height 1080|720\n");
+    return 2;
+  }
+  const bool gym = background == "cluttered";
+  const int width = height * 16 / 9;
   nlohmann::json j = {{"seed", 7},
                       {"duration_s", frames / 50.0},
                       {"movement", "giant_circle"},
-                      {"body_tag_size_m", 0.2},
+                      {"background", background},
+                      {"body_tag_size_m", gym ? 0.14 : 0.2},
                       {"object", {{"kind", "frame"}, {"tag_size_m", 0.22}}},
                       {"cameras",
-                       {{{"size", {1920, 1080}},
-                         {"focal_px", 1425},
+                       {{{"size", {width, height}},
+                         {"focal_px", 1425.0 * height / 1080},
                          {"position", {-2.0, -7.0, 2.0}},
                          {"look_at", {0.3, 0, 2.7}},
-                         {"exposure_s", 0.002},
-                         {"noise_sigma", 1.5},
-                         {"crf", 20}}}}};
+                         {"exposure_s", gym ? 0.004 : 0.002},
+                         {"noise_sigma", gym ? 2.0 : 1.5},
+                         {"crf", gym ? 23 : 20}}}}};
   SynthScene scene;
   std::string error;
   if (!SceneFromJson(j, &scene, &error)) return 1;
@@ -94,8 +113,8 @@ int main(int argc, char** argv) {
   {
     Renderer renderer(scene, 0);
     VideoWriterOptions o;
-    o.width = 1920;
-    o.height = 1080;
+    o.width = width;
+    o.height = height;
     VideoWriter writer;
     if (!writer.Open(path, o, &error)) return 1;
     GrayImage image;
@@ -106,8 +125,8 @@ int main(int argc, char** argv) {
       }
     });
     writer.Close(&error);
-    std::printf("rendered %d frames at 1080p in %.1f s (%.1f frames/s, one thread, encoding included)\n", frames, t,
-                frames / t);
+    std::printf("rendered %d frames of the %s scene at %dp in %.1f s (%.1f frames/s, one thread, encoding included)\n",
+                frames, background.c_str(), height, t, frames / t);
   }
   double decode_s = 1e30, detect_s = 1e30;
   long detect_n = 0;

@@ -7,9 +7,11 @@
 #      the distorting lens) and the session workflow (six minutes there:
 #      Snakemake around renders and runs): they take minutes each under the
 #      sanitizers and exercise the same code as the sample-video tests that
-#      do run there (run --status-json among them); and the estimated line
-#      times' accuracy (600 joint refinements: their code runs there in
-#      ALineTimeIsUndeterminedWhenTheMarkersSpanFewRows);
+#      do run there (run --status-json among them); and the rolling-shutter
+#      accuracy cases (RollingShutterSync: about 800 joint refinements; the
+#      same code runs there in RollingShutterCameras.* and in
+#      Cli.ALineTimeEstimatedBySyncIsUsedByReconstruct, sync --line-time
+#      free,0 and reconstruct end to end);
 #   3. every fuzz target replayed over its corpus (fuzz/corpus), in that build.
 # DLTSYNC_TESTS=release runs the first only (a quick check while working).
 set -euo pipefail
@@ -20,5 +22,5 @@ if [ "${DLTSYNC_TESTS:-all}" = release ]; then exit 0; fi
 scripts/build-sanitized.sh
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp" \
-  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|LineTimesEstimated'
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|RollingShutterSync'
 scripts/fuzz.sh replay

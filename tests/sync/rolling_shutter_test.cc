@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "dltsync/core/camera_source.h"
 #include "dltsync/sync/offset_bound.h"
@@ -30,18 +31,25 @@ constexpr double kRows = 720.0;
 
 Eigen::Vector3d Circling(int m, double t) { return GiantCircleLandmark(m, t, false); }
 
-TEST(RollingShutterCameras, MovesEachSampleToItsRowsInstant) {
+// One camera named `name` whose marker "a" is seen at row v(f) of frame f,
+// stamped f * 20 ms.
+std::vector<CameraData> OneMarker(const std::string& name, const std::function<double(int)>& row_of_frame) {
   std::vector<DigitisedRow> rows;
-  for (int f = 0; f < 10; ++f) rows.push_back({f, f * 0.02, "a", 100.0, 100.0 + 20.0 * f});
+  for (int f = 0; f < 10; ++f) rows.push_back({f, f * 0.02, "a", 100.0, row_of_frame(f)});
   CameraData camera;
   DigitisedIssues issues;
   std::string error;
-  ASSERT_TRUE(BuildCameraData("cam1", rows, &camera, &issues, &error)) << error;
-  const std::vector<CameraData> cameras = {camera};
+  EXPECT_TRUE(BuildCameraData(name, rows, &camera, &issues, &error)) << error;
+  return {camera};
+}
+
+TEST(RollingShutterCameras, MovesEachSampleToItsRowsInstant) {
+  const std::vector<CameraData> cameras = OneMarker("cam1", [](int f) { return 100.0 + 20.0 * f; });
   const CamerasInMemory stamped(cameras);
   const double line_time = 1e-5;
   const RollingShutterCameras instants(stamped, std::vector<double>{line_time});
   std::shared_ptr<const CameraData> part;
+  std::string error;
   // Frame 5 is stamped 0.1 s and seen at row 200: at 0.102 s.
   ASSERT_TRUE(instants.Load(0, {{0.1015, 0.125}}, nullptr, &part, &error)) << error;
   ASSERT_EQ(part->tracks.size(), 1u);
@@ -57,18 +65,13 @@ TEST(RollingShutterCameras, MovesEachSampleToItsRowsInstant) {
 }
 
 TEST(RollingShutterCameras, RefusesAReadoutLongerThanAFrame) {
-  std::vector<DigitisedRow> rows;
-  for (int f = 0; f < 10; ++f) rows.push_back({f, f * 0.02, "a", 100.0, 600.0});
-  CameraData camera;
-  DigitisedIssues issues;
-  std::string error;
-  ASSERT_TRUE(BuildCameraData("cam2", rows, &camera, &issues, &error)) << error;
-  const std::vector<CameraData> cameras = {camera};
+  const std::vector<CameraData> cameras = OneMarker("cam2", [](int) { return 600.0; });
   const CamerasInMemory stamped(cameras);
   // 0.05 ms a row (a readout in ms given as s would be far worse): row 600 is
   // 30 ms after its stamp, more than the 20 ms frame.
   const RollingShutterCameras instants(stamped, std::vector<double>{5e-5});
   std::shared_ptr<const CameraData> part;
+  std::string error;
   EXPECT_FALSE(instants.LoadWhole(0, &part, &error));
   EXPECT_NE(error.find("cam2"), std::string::npos) << error;
   EXPECT_NE(error.find("seconds per row"), std::string::npos) << error;
