@@ -82,13 +82,15 @@ TEST(RollingShutterCameras, RefusesAReadoutLongerThanAFrame) {
 // ignored), its error, and the Cramer-Rao bound of the same problem.
 struct Trial {
   double error_s = 0.0;
-  double bound_s = 0.0;
+  double bound_s = 0.0;              // the line times known
+  double bound_second_free_s = 0.0;  // cam2's line time an unknown too
   SyncResult result;
   std::vector<CameraData> cameras;
 };
 
-// How the search is told of the line times.
-enum class LineTimes { kIgnored, kGiven, kFree };
+// How the search is told of the line times (kSecondFree: cam1's given,
+// cam2's estimated).
+enum class LineTimes { kIgnored, kGiven, kFree, kSecondFree };
 
 Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset_s, std::uint32_t seed,
                LineTimes line_times) {
@@ -108,6 +110,7 @@ Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset
   options.bootstrap_replicates = 100;
   if (line_times == LineTimes::kGiven) options.line_time_s = {sampling[0].line_time_s, sampling[1].line_time_s};
   if (line_times == LineTimes::kFree) options.line_time_s = {NAN};  // both free
+  if (line_times == LineTimes::kSecondFree) options.line_time_s = {sampling[0].line_time_s, NAN};
   Trial trial;
   trial.result = FindOffsets(CamerasInMemory(cameras), dlts, options);
   trial.cameras = cameras;
@@ -129,6 +132,7 @@ Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset
     }
   }
   trial.bound_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks).offset_sd_s[1];
+  trial.bound_second_free_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks, {false, true}).offset_sd_s[1];
   return trial;
 }
 
@@ -233,6 +237,29 @@ void ExpectLineTimesEstimated(double fps, const std::array<double, 2>& readout_s
 TEST(RollingShutterSync, LineTimesEstimatedBothRolling15MsAt50Fps) { ExpectLineTimesEstimated(50, {0.015, 0.015}); }
 
 TEST(RollingShutterSync, LineTimesEstimatedOneRolling30MsAt30Fps) { ExpectLineTimesEstimated(30, {0.030, 0.0}); }
+
+// cam2's line time estimated (cam1 a global shutter): the offset against
+// the bound of that same problem (offset_bound.h with cam2's line time
+// free), which is wider than the bound with it known.
+TEST(RollingShutterSync, ALineTimeEstimatedReachesTheBoundOfItsOwnProblem) {
+  const double offsets[] = {0.0123, -0.0371, 0.0057};
+  double sum_sq = 0.0, known = 0.0, free = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const Trial t = RunTrial(30, {0.0, 0.030}, offsets[i], 7 + i, LineTimes::kSecondFree);
+    ASSERT_TRUE(t.result.ok && t.result.determined) << t.result.message << t.result.cameras[1].note;
+    EXPECT_NEAR(t.result.cameras[1].line_time_s, 0.030 / kRows, 0.05 * 0.030 / kRows);
+    sum_sq += t.error_s * t.error_s / 3;
+    known += t.bound_s / 3;
+    free += t.bound_second_free_s / 3;
+  }
+  const double rms = std::sqrt(sum_sq);
+  std::printf(
+      "cam2 read out over 30 ms at 30 frames/s, its line time estimated: offset RMS error %.4f ms; bound "
+      "%.4f ms with the line time free, %.4f ms with it known\n",
+      rms * 1e3, free * 1e3, known * 1e3);
+  EXPECT_GT(free, known);
+  EXPECT_LT(rms, 3.0 * free);
+}
 
 // Markers that keep to a few rows: a line time then only shifts every
 // observation alike, as the offset does, and cannot be told from it.

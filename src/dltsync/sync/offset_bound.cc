@@ -40,14 +40,15 @@ void LagrangeWeights(const double* t, double x, double w[4], double dw[4]) {
   }
 }
 
-// The offsets' block of one marker's Fisher information with its positions
-// eliminated (Schur complement), cameras x cameras; adds to *offset_only the
-// same block before elimination (the scale for telling a singular one).
+// The timing block of one marker's Fisher information with its positions
+// eliminated (Schur complement): 2 * cameras square, camera c's offset at c
+// and its line time at cameras + c; adds to *offset_only the same block
+// before elimination (the scale for telling a singular one).
 Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vector<double>& sigma_px, int reference,
                                   const BoundTrack& track, Eigen::MatrixXd* offset_only) {
   const int nc = static_cast<int>(dlts.size());
   const int k = static_cast<int>(track.ref_times_s.size());
-  Eigen::MatrixXd schur = Eigen::MatrixXd::Zero(nc, nc);
+  Eigen::MatrixXd schur = Eigen::MatrixXd::Zero(2 * nc, 2 * nc);
   if (k < 4 || static_cast<int>(track.positions.size()) != k) return schur;
 
   // Runs of the reference track without gaps (a gap: over 1.5 periods).
@@ -64,8 +65,8 @@ Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vecto
   }
 
   std::vector<Eigen::Triplet<double>> xx;
-  Eigen::MatrixXd xd = Eigen::MatrixXd::Zero(3 * k, nc);
-  Eigen::MatrixXd dd = Eigen::MatrixXd::Zero(nc, nc);
+  Eigen::MatrixXd xd = Eigen::MatrixXd::Zero(3 * k, 2 * nc);
+  Eigen::MatrixXd dd = Eigen::MatrixXd::Zero(2 * nc, 2 * nc);
   const auto add_block = [&xx](int a, int b, const Eigen::Matrix3d& m) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) xx.emplace_back(3 * a + r, 3 * b + c, m(r, c));
@@ -89,10 +90,15 @@ Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vecto
       for (int a = 0; a < 4; ++a)
         x += w[a] * track.positions[first + a], velocity += dw[a] * track.positions[first + a];
       const Jacobian23 j = ProjectionJacobian(dlts[c], x) / sigma_px[c];
-      const Eigen::Vector2d row_offset = j * velocity;
+      // d u / d offset, and d u / d line time = the same times the row seen.
+      const Eigen::Vector2d row_offset = j * velocity, row_line = row_offset * dlts[c].Project(x).y();
       dd(c, c) += row_offset.squaredNorm();
+      dd(c, nc + c) += row_offset.dot(row_line);
+      dd(nc + c, c) += row_offset.dot(row_line);
+      dd(nc + c, nc + c) += row_line.squaredNorm();
       for (int a = 0; a < 4; ++a) {
         xd.block<3, 1>(3 * (first + a), c) += w[a] * j.transpose() * row_offset;
+        xd.block<3, 1>(3 * (first + a), nc + c) += w[a] * j.transpose() * row_line;
         for (int b = 0; b < 4; ++b) add_block(first + a, first + b, w[a] * w[b] * (j.transpose() * j));
       }
     }
@@ -119,31 +125,47 @@ Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vecto
 }  // namespace
 
 OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector<double>& sigma_px, int reference,
-                                 const std::vector<BoundTrack>& tracks) {
+                                 const std::vector<BoundTrack>& tracks, const std::vector<bool>& line_time_free) {
   OffsetBound bound;
   const int nc = static_cast<int>(dlts.size());
   bound.offset_sd_s.assign(nc, std::numeric_limits<double>::infinity());
   if (nc < 2 || static_cast<int>(sigma_px.size()) != nc || reference < 0 || reference >= nc) return bound;
   bound.offset_sd_s[reference] = 0.0;
-  Eigen::MatrixXd information = Eigen::MatrixXd::Zero(nc, nc), offset_only = Eigen::MatrixXd::Zero(nc, nc);
+  Eigen::MatrixXd information = Eigen::MatrixXd::Zero(2 * nc, 2 * nc);
+  Eigen::MatrixXd offset_only = information;
   for (const BoundTrack& track : tracks)
     information += MarkerInformation(dlts, sigma_px, reference, track, &offset_only);
 
-  // The offsets' information without the reference camera (its offset is 0).
-  std::vector<int> others;
+  // The unknowns: every offset but the reference's (it is 0), and the free
+  // line times of the other cameras; the offsets first.
+  std::vector<int> unknowns;
   for (int c = 0; c < nc; ++c)
-    if (c != reference) others.push_back(c);
-  const int n = static_cast<int>(others.size());
-  Eigen::MatrixXd f(n, n);
+    if (c != reference) unknowns.push_back(c);
+  const int n = static_cast<int>(unknowns.size());
+  for (int c = 0; c < nc; ++c)
+    if (c != reference && c < static_cast<int>(line_time_free.size()) && line_time_free[c]) unknowns.push_back(nc + c);
+  const int m = static_cast<int>(unknowns.size());
+  Eigen::MatrixXd f(m, m);
   double largest = 0.0;
-  for (int a = 0; a < n; ++a) {
-    largest = std::max(largest, offset_only(others[a], others[a]));
-    for (int b = 0; b < n; ++b) f(a, b) = information(others[a], others[b]);
+  for (int a = 0; a < m; ++a) {
+    if (a < n) largest = std::max(largest, offset_only(unknowns[a], unknowns[a]));
+    for (int b = 0; b < m; ++b) f(a, b) = information(unknowns[a], unknowns[b]);
   }
+  // Each unknown scaled by its information before the positions were
+  // eliminated (line times in s a row beside offsets in s): a tiny eigenvalue
+  // then says that elimination left next to nothing of some combination.
+  Eigen::VectorXd scale(m);
+  for (int a = 0; a < m; ++a) {
+    const double before = offset_only(unknowns[a], unknowns[a]);
+    scale(a) = before > 0.0 ? 1.0 / std::sqrt(before) : 1.0;
+  }
+  f = scale.asDiagonal() * f * scale.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (f + f.transpose()));
-  if (largest <= 0.0 || eigen.eigenvalues().minCoeff() <= 1e-9 * largest) return bound;
+  if (largest <= 0.0 || eigen.eigenvalues().minCoeff() <= 1e-9) return bound;
   const Eigen::MatrixXd covariance =
-      eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
+      scale.asDiagonal() *
+      (eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose()) *
+      scale.asDiagonal();
   // A bound wider than the recording says nothing: the motion (still
   // markers, say) does not pin the offset down.
   double first = std::numeric_limits<double>::infinity(), last = -first;
@@ -152,7 +174,7 @@ OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector
       first = std::min(first, track.ref_times_s.front()), last = std::max(last, track.ref_times_s.back());
   for (int a = 0; a < n; ++a)
     if (!(std::sqrt(covariance(a, a)) < last - first)) return bound;
-  for (int a = 0; a < n; ++a) bound.offset_sd_s[others[a]] = std::sqrt(covariance(a, a));
+  for (int a = 0; a < n; ++a) bound.offset_sd_s[unknowns[a]] = std::sqrt(covariance(a, a));
   bound.determined = true;
   return bound;
 }

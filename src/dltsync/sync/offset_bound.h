@@ -44,8 +44,12 @@ struct OffsetBound {
   std::vector<double> offset_sd_s;  // per camera; 0 for the reference
 };
 
-// sigma_px[c]: camera c's pixel noise, per coordinate.
+// sigma_px[c]: camera c's pixel noise, per coordinate. line_time_free[c]
+// (empty: none): camera c's rolling-shutter line time l_c is one more unknown
+// (not the reference's): its observation at row v then moves with it as
+// with an offset of l_c v, d u / d l_c = v d u / d delta_c, and its
+// information is eliminated with the positions'.
 OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector<double>& sigma_px, int reference,
-                                 const std::vector<BoundTrack>& tracks);
+                                 const std::vector<BoundTrack>& tracks, const std::vector<bool>& line_time_free = {});
 
 }  // namespace dltsync
