@@ -376,12 +376,12 @@ void JointIntervals(const SyncScene& scene, const std::vector<ClockMapping>& map
       std::copy(ci[c].line_time_s.begin(), ci[c].line_time_s.end(), cs.line_time_ci95);
       const double width = ci[c].line_time_s[1] - ci[c].line_time_s[0];
       if (std::abs(cs.line_time_s) >= 0.99 * kLineTimeLimitFraction * longest)
-        why << "it reaches the longest a frame allows (a readout of one frame down to row "
+        why << "it reaches the longest line time a frame allows (a readout of one frame down to row "
             << std::lround(rows.lowest_px) << ")";
       else if (!(width < kLineTimeWidthFraction * longest))
         why << "its 95% interval is " << std::lround(100 * width / longest)
-            << "% of the longest a frame allows (a readout of one frame down to row " << std::lround(rows.lowest_px)
-            << ")";
+            << "% of the longest line time a frame allows (a readout of one frame down to row "
+            << std::lround(rows.lowest_px) << ")";
       if (!why.str().empty())
         why << ": "
             << (rows.span_px < 100 ? "the markers span only " + std::to_string(std::lround(rows.span_px)) +
