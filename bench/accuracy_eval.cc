@@ -13,7 +13,12 @@
 //   pixel noise (px): RMS per coordinate of the digitised landmarks against
 //     their true image positions;
 //   bound (s): the Cramer-Rao bound (sync/offset_bound.h) for that noise, the
-//     true cameras and the true motion, with the markers each camera digitised.
+//     true cameras and the true motion, with the markers each camera digitised;
+//   bound, calibration free (s): the same with every camera's DLT (the model
+//     run chose) unknown too, fixed by the control points each camera saw at
+//     the error their detections' medians show against their true image
+//     positions, and by the moving markers: the bound of the problem run
+//     solves, whose DLTs are not given.
 // Writes OUT/accuracy.md and OUT/accuracy.csv (every trial).
 // Run: build/bench/accuracy_eval --out bench/results   (about 15 min)
 #include <CLI/CLI.hpp>
@@ -63,6 +68,7 @@ struct Outcome {
   int calibration_points = 0, fields = 0, cameras = 0;
   double dlt_error_m = NAN, rms_distance_m = NAN, landmark_rms_m = NAN, pixel_noise_px = NAN;
   double true_offset_s = NAN, offset_s = NAN, error_s = NAN, bound_s = NAN, ci_low_s = NAN, ci_high_s = NAN;
+  double bound_free_s = NAN;  // with the calibration free
   double seconds = 0.0;
 };
 
@@ -89,6 +95,20 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The medians of each camera's detections of the control points, by name.
+std::vector<std::map<std::string, Eigen::Vector2d>> ControlMedians(const fs::path& run, int cameras) {
+  std::vector<std::map<std::string, Eigen::Vector2d>> medians(cameras);
+  for (int c = 0; c < cameras; ++c) {
+    std::vector<dltsync::DigitisedRow> rows;
+    std::string error;
+    if (!dltsync::ReadUvCsv((run / ("cam" + std::to_string(c + 1) + "_uv.csv")).string(), {}, &rows, &error)) return {};
+    std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> seen;
+    for (const auto& r : rows) seen[r.marker].first.push_back(r.u_px), seen[r.marker].second.push_back(r.v_px);
+    for (const auto& [name, uv] : seen) medians[c][name] = {Median(uv.first), Median(uv.second)};
+  }
+  return medians;
+}
+
 // The paper's DLT error from run's outputs: each control point at the median
 // of its detections in every camera, reconstructed with run's DLTs.
 dltsync::DltErrorReport DltError(const fs::path& dir, const fs::path& run, int cameras) {
@@ -98,23 +118,47 @@ dltsync::DltErrorReport DltError(const fs::path& dir, const fs::path& run, int c
   if (!dltsync::ReadDltCsv((run / "dlt.csv").string(), &dlts, &error) ||
       !dltsync::ReadObjectJson((dir / "object.json").string(), &object, &error))
     return {};
+  const auto medians = ControlMedians(run, cameras);
+  if (medians.empty()) return {};
   std::vector<std::vector<dltsync::ControlPointObservation>> observations(cameras);
-  for (int c = 0; c < cameras; ++c) {
-    std::vector<dltsync::DigitisedRow> rows;
-    if (!dltsync::ReadUvCsv((run / ("cam" + std::to_string(c + 1) + "_uv.csv")).string(), {}, &rows, &error)) return {};
-    std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> seen;
-    for (const auto& r : rows) seen[r.marker].first.push_back(r.u_px), seen[r.marker].second.push_back(r.v_px);
-    for (const auto& p : object.points) {
-      const auto it = seen.find(p.name);
-      if (it == seen.end()) continue;
-      observations[c].push_back({p.name, p.xyz, {Median(it->second.first), Median(it->second.second)}});
-    }
-  }
+  for (int c = 0; c < cameras; ++c)
+    for (const auto& p : object.points)
+      if (const auto it = medians[c].find(p.name); it != medians[c].end())
+        observations[c].push_back({p.name, p.xyz, it->second});
   return dltsync::ComputeDltError(dlts, observations);
 }
 
-// The pixel noise of each camera's digitised landmarks and the bound for it.
-void NoiseAndBound(const json& truth, const fs::path& run, Outcome* out) {
+// The calibration as the bound's unknowns: the control points each camera
+// saw, at the RMS error (per coordinate) of their medians against the true
+// image positions. False without them.
+bool BoundCalibrationOf(const json& truth, const fs::path& dir, const fs::path& run,
+                        dltsync::BoundCalibration* calibration) {
+  const int nc = static_cast<int>(truth["cameras"].size());
+  dltsync::CalibrationObject object;
+  std::string error;
+  if (!dltsync::ReadObjectJson((dir / "object.json").string(), &object, &error)) return false;
+  const auto medians = ControlMedians(run, nc);
+  if (medians.empty()) return false;
+  calibration->control_points.assign(nc, {});
+  calibration->control_sigma_px.assign(nc, 0.0);
+  for (int c = 0; c < nc; ++c) {
+    const json& true_uv = truth["cameras"][c]["object_uv"];
+    double sum_sq = 0.0;
+    for (const auto& p : object.points) {
+      const auto it = medians[c].find(p.name);
+      if (it == medians[c].end() || !true_uv.contains(p.name)) continue;
+      const Eigen::Vector2d truth_uv(true_uv[p.name][0].get<double>(), true_uv[p.name][1].get<double>());
+      sum_sq += (it->second - truth_uv).squaredNorm();
+      calibration->control_points[c].push_back(p.xyz);
+    }
+    if (calibration->control_points[c].empty()) return false;
+    calibration->control_sigma_px[c] = std::sqrt(sum_sq / (2.0 * calibration->control_points[c].size()));
+  }
+  return true;
+}
+
+// The pixel noise of each camera's digitised landmarks and the bounds for it.
+void NoiseAndBound(const json& truth, const fs::path& dir, const fs::path& run, Outcome* out) {
   const int nc = static_cast<int>(truth["cameras"].size());
   std::vector<dltsync::Dlt> dlts(nc);
   std::vector<double> sigma(nc);
@@ -156,8 +200,18 @@ void NoiseAndBound(const json& truth, const fs::path& run, Outcome* out) {
   out->pixel_noise_px = std::sqrt(sum_sq_all / n_all);
   std::vector<dltsync::BoundTrack> list;
   for (auto& [name, track] : tracks) list.push_back(std::move(track));
-  const dltsync::OffsetBound bound = dltsync::OffsetCramerRaoBound(dlts, sigma, 0, list);
-  out->bound_s = bound.offset_sd_s[1];
+  out->bound_s = dltsync::OffsetCramerRaoBound(dlts, sigma, 0, list).offset_sd_s[1];
+  // With the calibration free: the true cameras in the model run fitted.
+  std::vector<dltsync::Dlt> fitted;
+  std::string error;
+  dltsync::BoundUnknowns unknowns;
+  unknowns.calibration.emplace();
+  if (!dltsync::ReadDltCsv((run / "dlt.csv").string(), &fitted, &error) || static_cast<int>(fitted.size()) != nc ||
+      !BoundCalibrationOf(truth, dir, run, &*unknowns.calibration))
+    return;
+  for (int c = 0; c < nc; ++c) dlts[c].distortion_terms = fitted[c].distortion_terms;
+  const dltsync::OffsetBound free = dltsync::OffsetCramerRaoBound(dlts, sigma, 0, list, unknowns);
+  if (free.determined) out->bound_free_s = free.offset_sd_s[1];
 }
 
 Outcome RunTrial(const Trial& trial, const fs::path& scenes, const fs::path& work, const std::string& dltsync,
@@ -212,7 +266,7 @@ Outcome RunTrial(const Trial& trial, const fs::path& scenes, const fs::path& wor
   out.dlt_error_m = dlt_error.points_used > 0 ? dlt_error.rms_error : NAN;
   int compared = 0;
   out.landmark_rms_m = dltsync::testing::LandmarkRms(truth, run / "points3d.csv", &compared);
-  NoiseAndBound(truth, run, &out);
+  NoiseAndBound(truth, dir / "video", run, &out);
   fs::remove_all(dir / "video");  // the videos are the bulk; the rest stays for inspection
   return out;
 }
@@ -307,7 +361,7 @@ std::string Num(double x, const char* format) {
 std::string SummaryRow(const std::string& name, const std::vector<const Outcome*>& cell) {
   int ran = 0, determined = 0;
   double points = 0, dlt = 0, fields = 0, r = 0, landmarks = 0, mean = 0, worst = 0, best = INFINITY, bound = 0,
-         ratio = 0;
+         ratio = 0, bound_free = 0, ratio_free = 0;
   for (const Outcome* o : cell) {
     if (!o->ran) continue;
     ++ran;
@@ -318,23 +372,26 @@ std::string SummaryRow(const std::string& name, const std::vector<const Outcome*
     const double e = std::abs(o->error_s);
     mean += e, worst = std::max(worst, e), best = std::min(best, e);
     bound += o->bound_s, ratio += e / o->bound_s;
+    bound_free += o->bound_free_s, ratio_free += e / o->bound_free_s;
   }
   std::string row = "| " + name + " | " + std::to_string(ran) + "/" + std::to_string(cell.size()) + " | ";
-  if (ran == 0) return row + "failed | | | | | | | | | | |\n";
+  if (ran == 0) return row + "failed | | | | | | | | | | | | |\n";
   const double d = std::max(determined, 1);
   row += Num(points / ran, "%.0f") + " | " + Num(dlt / ran, "%.4f") + " | " + Num(fields / ran, "%.0f") + " | " +
          Num(r / ran, "%.5f") + " | " + Num(landmarks / ran, "%.4f") + " | ";
-  if (determined == 0) return row + "undetermined | | | | |\n";
+  if (determined == 0) return row + "undetermined | | | | | | |\n";
   row += Num(1e3 * mean / d, "%.4f") + " | " + Num(1e3 * worst, "%.4f") + " | " + Num(1e3 * best, "%.4f") + " | " +
-         Num(1e3 * bound / d, "%.4f") + " | " + Num(ratio / d, "%.1f") + " |";
+         Num(1e3 * bound / d, "%.4f") + " | " + Num(ratio / d, "%.1f") + " | " + Num(1e3 * bound_free / d, "%.4f") +
+         " | " + Num(ratio_free / d, "%.1f") + " |";
   if (determined < ran) row += " (" + std::to_string(ran - determined) + " undetermined)";
   return row + "\n";
 }
 
 const char* kSummaryHeader =
     "| trials run | calibration points | DLT error (m) | fields | average RMS distance R (m) | landmark RMS (m) "
-    "| mean abs sync error (ms) | max (ms) | min (ms) | mean bound (ms) | mean error / bound |\n"
-    "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    "| mean abs sync error (ms) | max (ms) | min (ms) | mean bound (ms) | mean error / bound "
+    "| mean bound, calibration free (ms) | mean error / that bound |\n"
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 
 // One line of accuracy.csv split at commas outside quotes.
 std::vector<std::string> SplitCsv(const std::string& line) {
@@ -358,7 +415,9 @@ bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector
   if (!std::getline(in, line)) return false;
   while (std::getline(in, line)) {
     const auto f = SplitCsv(line);
-    if (f.size() != 21) return false;
+    // 21 fields before the bound with the calibration free was added.
+    if (f.size() != 21 && f.size() != 22) return false;
+    const size_t free = f.size() == 22 ? 1 : 0;
     Trial t{f[0], f[1], f[2], std::stoi(f[3]), std::stod(f[5]), nullptr, ""};
     Outcome o;
     o.cameras = std::stoi(f[4]);
@@ -366,7 +425,8 @@ bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector
     o.ci_low_s = std::stod(f[9]), o.ci_high_s = std::stod(f[10]), o.determined = f[11] == "1";
     o.calibration_points = std::stoi(f[12]), o.dlt_error_m = std::stod(f[13]), o.fields = std::stoi(f[14]);
     o.rms_distance_m = std::stod(f[15]), o.landmark_rms_m = std::stod(f[16]), o.pixel_noise_px = std::stod(f[17]);
-    o.bound_s = std::stod(f[18]), o.seconds = std::stod(f[19]), o.failure = f[20], o.ran = f[20].empty();
+    o.bound_s = std::stod(f[18]), o.bound_free_s = free ? std::stod(f[19]) : NAN;
+    o.seconds = std::stod(f[19 + free]), o.failure = f[20 + free], o.ran = o.failure.empty();
     trials->push_back(t);
     outcomes->push_back(o);
   }
@@ -419,7 +479,8 @@ int main(int argc, char** argv) {
     if (!o.ran)
       std::fprintf(stderr, "FAILED: %s\n", o.failure.c_str());
     else
-      std::fprintf(stderr, "error %+.3f ms, bound %.3f ms (%.0f s)\n", 1e3 * o.error_s, 1e3 * o.bound_s, o.seconds);
+      std::fprintf(stderr, "error %+.3f ms, bound %.3f ms, %.3f ms with the calibration free (%.0f s)\n",
+                   1e3 * o.error_s, 1e3 * o.bound_s, 1e3 * o.bound_free_s, o.seconds);
   }
   if (tables_from.empty())
     minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0;
@@ -427,17 +488,18 @@ int main(int argc, char** argv) {
   std::ostringstream csv;
   csv << "table,cell,scene,seed,cameras,true_offset_fields,true_offset_s,offset_s,error_s,ci95_low_s,ci95_high_s,"
          "determined,calibration_points,dlt_error_m,fields,rms_distance_m,landmark_rms_m,pixel_noise_px,bound_s,"
-         "seconds,failure\n";
+         "bound_free_s,seconds,failure\n";
   for (size_t i = 0; i < trials.size(); ++i) {
     const Trial& t = trials[i];
     const Outcome& o = outcomes[i];
     char buf[1024];
-    std::snprintf(buf, sizeof buf,
-                  "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.1f,\"%s\"\n",
-                  t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames, o.true_offset_s,
-                  o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0, o.calibration_points,
-                  o.dlt_error_m, o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px, o.bound_s, o.seconds,
-                  o.failure.c_str());
+    std::snprintf(
+        buf, sizeof buf,
+        "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.7f,%.1f,\"%s\"\n",
+        t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames, o.true_offset_s,
+        o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0, o.calibration_points, o.dlt_error_m,
+        o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px, o.bound_s, o.bound_free_s, o.seconds,
+        o.failure.c_str());
     csv << buf;
   }
 
@@ -452,7 +514,11 @@ int main(int argc, char** argv) {
         "the row says otherwise; the seed and cam2's offset changed) and runs `dltsync run` on the videos. "
         "Errors are cam2's offset found minus the truth; the bound is the Cramer-Rao lower bound on its standard "
         "deviation for the pixel noise the digitised landmarks showed, the true cameras and the true motion "
-        "(`src/dltsync/sync/offset_bound.h`). Every trial is a row of `accuracy.csv`.\n\n";
+        "(`src/dltsync/sync/offset_bound.h`); the bound with the calibration free is that of the problem `run` solves: "
+        "every camera's DLT unknown as well, fixed by the control points (at the error their detections' medians show "
+        "against the truth) and by the moving markers themselves. `run` calibrates from the control points alone "
+        "unless `--refine-calibration on`, so it stands above that bound by what the moving markers could add. "
+        "Every trial is a row of `accuracy.csv`.\n\n";
   const auto table = [&](const std::string& which, const std::string& title, const std::string& first_column) {
     std::vector<std::string> cells;
     for (const Trial& t : trials)
@@ -474,20 +540,22 @@ int main(int argc, char** argv) {
   table("half", "Offsets of a whole number and a half (0.5, -1.5, 2.5 fields = 10, -30, 50 ms)", "activity");
   table("conditions", "Conditions (giant circles or the wide-angle scene; offsets 0.3 and -1.7 fields)", "condition");
   md << "## Every trial\n\n| table | cell | seed | true offset (ms) | error (ms) | 95% interval covers | "
-        "pixel noise (px) | bound (ms) | error / bound |\n|---|---|---|---|---|---|---|---|---|\n";
+        "pixel noise (px) | bound (ms) | error / bound | bound, calibration free (ms) | error / that bound |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t i = 0; i < trials.size(); ++i) {
     const Trial& t = trials[i];
     const Outcome& o = outcomes[i];
     md << "| " << t.table << " | " << t.cell << " | " << t.seed << " | ";
     if (!o.ran) {
-      md << Num(1e3 * t.offset_frames * 0.02, "%+.2f") << " | failed: " << o.failure << " | | | | |\n";
+      md << Num(1e3 * t.offset_frames * 0.02, "%+.2f") << " | failed: " << o.failure << " | | | | | | |\n";
       continue;
     }
     const bool covers = o.ci_low_s <= o.true_offset_s && o.true_offset_s <= o.ci_high_s;
     md << Num(1e3 * o.true_offset_s, "%+.2f") << " | "
        << (o.determined ? Num(1e3 * o.error_s, "%+.4f") : std::string("undetermined")) << " | "
        << (covers ? "yes" : "no") << " | " << Num(o.pixel_noise_px, "%.3f") << " | " << Num(1e3 * o.bound_s, "%.4f")
-       << " | " << Num(std::abs(o.error_s) / o.bound_s, "%.1f") << " |\n";
+       << " | " << Num(std::abs(o.error_s) / o.bound_s, "%.1f") << " | " << Num(1e3 * o.bound_free_s, "%.4f") << " | "
+       << Num(std::abs(o.error_s) / o.bound_free_s, "%.1f") << " |\n";
   }
   std::string error;
   fs::create_directories(out_dir);

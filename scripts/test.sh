@@ -11,7 +11,9 @@
 #      accuracy cases (RollingShutterSync: about 800 joint refinements; the
 #      same code runs there in RollingShutterCameras.* and in
 #      Cli.ALineTimeEstimatedBySyncIsUsedByReconstruct, sync --line-time
-#      free,0 and reconstruct end to end);
+#      free,0 and reconstruct end to end), and the calibration-free bound
+#      against its estimators (CalibrationFreeBound: 24 joint refinements;
+#      the bound itself runs there in OffsetBound.*);
 #   3. every fuzz target replayed over its corpus (fuzz/corpus), in that build.
 # DLTSYNC_TESTS=release runs the first only (a quick check while working).
 set -euo pipefail
@@ -22,5 +24,5 @@ if [ "${DLTSYNC_TESTS:-all}" = release ]; then exit 0; fi
 scripts/build-sanitized.sh
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp" \
-  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|RollingShutterSync'
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|RollingShutterSync|CalibrationFreeBound'
 scripts/fuzz.sh replay

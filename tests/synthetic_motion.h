@@ -12,6 +12,7 @@
 
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
+#include "dltsync/sync/offset_bound.h"
 #include "dltsync/synth/scene.h"
 
 namespace dltsync::testing {
@@ -64,6 +65,39 @@ inline Eigen::Vector3d GiantCircleLandmark(int m, double t, bool exactly_periodi
   }
   const Eigen::Matrix3d rot = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
   return Eigen::Vector3d(0, 0, 2.5) + rot * p;
+}
+
+// A frame of 24 control points around the bar (as the giant-circles
+// object), 6 x 2 x 2.2 m.
+inline std::vector<Eigen::Vector3d> ControlFrame() {
+  std::vector<Eigen::Vector3d> points;
+  for (double x : {-3.0, -1.0, 1.0, 3.0})
+    for (double y : {-1.0, 1.0})
+      for (double z : {0.4, 1.5, 2.6}) points.emplace_back(x, y, z);
+  return points;
+}
+
+// The giant circles' truth for the Cramer-Rao bound (sync/offset_bound.h):
+// every landmark seen by every camera at every frame of fps over
+// duration_s; camera c's frame f is the reference instant f / fps +
+// offsets[c] (kept away from the recording's ends). still: the body at its
+// pose of t = 0 throughout.
+inline std::vector<BoundTrack> GiantCircleBoundTracks(const std::vector<double>& offsets, double duration_s,
+                                                      bool still = false, double fps = 50.0) {
+  std::vector<BoundTrack> tracks(kNumLandmarks);
+  const int frames = static_cast<int>(std::round(duration_s * fps));
+  for (int m = 0; m < kNumLandmarks; ++m) {
+    BoundTrack& track = tracks[m];
+    track.seen_at_s.resize(offsets.size());
+    for (int f = 0; f < frames; ++f) {
+      const double t = f / fps;
+      track.ref_times_s.push_back(t);
+      track.positions.push_back(GiantCircleLandmark(m, still ? 0.0 : t, false));
+      for (size_t c = 1; c < offsets.size(); ++c)
+        if (t + offsets[c] > 0.05 && t + offsets[c] < duration_s - 0.1) track.seen_at_s[c].push_back(t + offsets[c]);
+    }
+  }
+  return tracks;
 }
 
 struct Sampling {

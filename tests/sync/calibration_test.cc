@@ -12,6 +12,7 @@
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/sync/calibration_interval.h"
 #include "dltsync/sync/calibration_refinement.h"
+#include "dltsync/sync/offset_bound.h"
 #include "dltsync/sync/offset_search.h"
 #include "synthetic_motion.h"
 
@@ -36,13 +37,10 @@ CalibratedPair MakePair(std::uint32_t seed, double control_px, double moving_px,
   p.control.resize(2);
   for (size_t c = 0; c < 2; ++c) {
     int index = 0;
-    for (double x : {-3.0, -1.0, 1.0, 3.0})
-      for (double y : {-1.0, 1.0})
-        for (double z : {0.4, 1.5, 2.6}) {
-          const Eigen::Vector3d point(x, y, z);
-          const Eigen::Vector2d uv = p.truth[c].Project(point) + Eigen::Vector2d(noise(rng), noise(rng));
-          p.control[c].push_back({"cp" + std::to_string(index++), point, uv});
-        }
+    for (const Eigen::Vector3d& point : testing::ControlFrame()) {
+      const Eigen::Vector2d uv = p.truth[c].Project(point) + Eigen::Vector2d(noise(rng), noise(rng));
+      p.control[c].push_back({"cp" + std::to_string(index++), point, uv});
+    }
     const DltCalibration k = CalibrateDlt(p.control[c]);
     EXPECT_TRUE(k.ok()) << k.message;
     p.dlts.push_back(k.dlt);
@@ -98,6 +96,54 @@ TEST(CalibrationInterval, CoversTheTruthWhenTheCalibrationDominates) {
   EXPECT_LT(covered_without, covered_with);
   EXPECT_GT(ratio, 0.5);
   EXPECT_LT(ratio, 2.0);
+}
+
+// The bound with the calibration free (offset_bound.h), against the two
+// estimators of that problem, on 24 control points with frozen errors of
+// 0.5 px and moving markers at 0.05 px: the search with DLTs calibrated from
+// the control points alone stands far above it (the moving markers pin the
+// DLTs down far better), and the joint refinement, where its checks keep
+// it, reaches it. It may go below it: the bound leaves every frame's
+// position free, while the splines that the refinement fits to each track
+// also use that the motion is smooth (at 0.05 px it stood at 0.5x of the
+// bound over all 12 trials).
+TEST(CalibrationFreeBound, IsReachedByTheJointRefinementNotByTheCalibrationAlone) {
+  const std::vector<Dlt> truth = testing::GymCameras(2);
+  const std::vector<BoundTrack> tracks = testing::GiantCircleBoundTracks({0.0, kTrueOffsetS}, 4.0);
+  BoundUnknowns unknowns;
+  unknowns.calibration = BoundCalibration{{testing::ControlFrame(), testing::ControlFrame()}, {0.5, 0.5}};
+  const OffsetBound known = OffsetCramerRaoBound(truth, {0.05, 0.05}, 0, tracks);
+  const OffsetBound free = OffsetCramerRaoBound(truth, {0.05, 0.05}, 0, tracks, unknowns);
+  ASSERT_TRUE(known.determined && free.determined);
+  constexpr int kTrials = 12;
+  double sum_sq_calibrated = 0.0, sum_sq_refined = 0.0;
+  int refined_used = 0;
+  SyncOptions options;
+  options.bootstrap_replicates = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const CalibratedPair p = MakePair(200 + trial, 0.5, 0.05);
+    const CamerasInMemory source(p.cams);
+    const SyncResult calibrated = FindOffsets(source, p.dlts, options);
+    ASSERT_TRUE(calibrated.ok) << calibrated.message;
+    sum_sq_calibrated += std::pow(calibrated.cameras[1].offset_s - kTrueOffsetS, 2);
+    const CalibrationRefinement refinement = RefineCalibration(source, p.dlts, p.control, calibrated, options);
+    if (!refinement.report.used) continue;
+    const SyncResult refined = FindOffsets(source, refinement.dlts, options);
+    ASSERT_TRUE(refined.ok) << refined.message;
+    sum_sq_refined += std::pow(refined.cameras[1].offset_s - kTrueOffsetS, 2);
+    ++refined_used;
+  }
+  const double sd = free.offset_sd_s[1], calibrated = std::sqrt(sum_sq_calibrated / kTrials);
+  const double refined = std::sqrt(sum_sq_refined / std::max(refined_used, 1));
+  std::printf(
+      "bound %.4f ms with the cameras known, %.4f ms with the calibration free; RMS error %.4f ms (%.1f x) "
+      "calibrated from the control points, %.4f ms (%.1f x) refined jointly (kept in %d of %d)\n",
+      1e3 * known.offset_sd_s[1], 1e3 * sd, 1e3 * calibrated, calibrated / sd, 1e3 * refined, refined / sd,
+      refined_used, kTrials);
+  EXPECT_GT(calibrated, 3.0 * sd);
+  ASSERT_GE(refined_used, kTrials / 2);
+  EXPECT_GT(refined, 0.25 * sd);
+  EXPECT_LT(refined, 2.0 * sd);
 }
 
 // The refinement's checks: with moving markers as clean as these (no bias

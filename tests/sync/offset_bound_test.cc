@@ -22,23 +22,8 @@ using testing::GiantCircleLandmark;
 constexpr double kFps = 50.0;
 constexpr double kDuration = 4.0;
 
-// Every landmark seen by every camera at every frame; camera c's frame f is
-// the reference instant f / fps + offsets[c].
 std::vector<BoundTrack> AnalyticTracks(const std::vector<double>& offsets, bool still) {
-  std::vector<BoundTrack> tracks(testing::kNumLandmarks);
-  const int frames = static_cast<int>(std::round(kDuration * kFps));
-  for (int m = 0; m < testing::kNumLandmarks; ++m) {
-    BoundTrack& track = tracks[m];
-    track.seen_at_s.resize(offsets.size());
-    for (int f = 0; f < frames; ++f) {
-      const double t = f / kFps;
-      track.ref_times_s.push_back(t);
-      track.positions.push_back(GiantCircleLandmark(m, still ? 0.0 : t, false));
-      for (size_t c = 1; c < offsets.size(); ++c)
-        if (t + offsets[c] > 0.05 && t + offsets[c] < kDuration - 0.1) track.seen_at_s[c].push_back(t + offsets[c]);
-    }
-  }
-  return tracks;
+  return testing::GiantCircleBoundTracks(offsets, kDuration, still, kFps);
 }
 
 TEST(OffsetBound, ScalesWithThePixelNoise) {
@@ -68,6 +53,40 @@ TEST(OffsetBound, AThirdCameraOnlyAddsInformation) {
   ASSERT_TRUE(three.determined);
   EXPECT_LT(three.offset_sd_s[1], two.offset_sd_s[1]);
   EXPECT_TRUE(std::isfinite(three.offset_sd_s[2]));
+}
+
+// With the calibration free the bound grows; with control points far more
+// precise than the markers it falls back to the one with the cameras known,
+// for the 11-parameter DLT and for the 16-parameter one (its distortion
+// terms carried through the correction's derivative).
+TEST(OffsetBound, TheCalibrationFreeBoundFallsToTheKnownCamerasOneWithPreciseControlPoints) {
+  const auto tracks = AnalyticTracks({0.0, 0.0123}, false);
+  for (int terms : {0, 5}) {
+    auto dlts = testing::GymCameras(2);
+    for (Dlt& dlt : dlts) {
+      dlt.distortion_terms = terms;
+      dlt.D = {-2e-8, 1e-14, 0.0, 1e-7, -1e-7};
+    }
+    const auto bound = [&](double control_px) {
+      BoundUnknowns unknowns;
+      unknowns.calibration =
+          BoundCalibration{{testing::ControlFrame(), testing::ControlFrame()}, {control_px, control_px}};
+      return OffsetCramerRaoBound(dlts, {0.05, 0.05}, 0, tracks, unknowns);
+    };
+    const OffsetBound known = OffsetCramerRaoBound(dlts, {0.05, 0.05}, 0, tracks);
+    const OffsetBound precise = bound(1e-5), noisy = bound(0.5);
+    ASSERT_TRUE(known.determined && precise.determined && noisy.determined) << terms;
+    EXPECT_NEAR(precise.offset_sd_s[1] / known.offset_sd_s[1], 1.0, 0.02) << terms;
+    EXPECT_GT(noisy.offset_sd_s[1], 2.0 * known.offset_sd_s[1]) << terms;
+    std::printf(
+        "%d parameters: bound %.5f ms, calibration free %.5f ms (control points at 1e-5 px) and %.5f ms "
+        "(0.5 px)\n",
+        11 + terms, 1e3 * known.offset_sd_s[1], 1e3 * precise.offset_sd_s[1], 1e3 * noisy.offset_sd_s[1]);
+  }
+  // Too few control points to fix a DLT: undetermined.
+  BoundUnknowns few;
+  few.calibration = BoundCalibration{{testing::ControlFrame(), {testing::ControlFrame()[0]}}, {0.1, 0.1}};
+  EXPECT_FALSE(OffsetCramerRaoBound(testing::GymCameras(2), {0.05, 0.05}, 0, tracks, few).determined);
 }
 
 // The estimator's RMS error over trials against the bound. Its sampling

@@ -132,7 +132,9 @@ Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset
     }
   }
   trial.bound_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks).offset_sd_s[1];
-  trial.bound_second_free_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks, {false, true}).offset_sd_s[1];
+  BoundUnknowns second_free;
+  second_free.line_time_free = {false, true};
+  trial.bound_second_free_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks, second_free).offset_sd_s[1];
   return trial;
 }
 

@@ -298,6 +298,21 @@ bool HeldOutErrors(const SyncScene& scene, const std::vector<std::vector<Control
   return true;
 }
 
+// How much lower the given calibration's DLT error over its own control
+// points is than that of DLTs at the truth: fitted to those very points, it
+// leaves residuals low by sqrt((2n - p) / 2n) for n points and p parameters
+// (least squares' degrees of freedom); the camera with the fewest points per
+// parameter sets it.
+double FittedErrorDeflation(const std::vector<Dlt>& dlts,
+                            const std::vector<std::vector<ControlPointObservation>>& control) {
+  double deflation = 1.0;
+  for (size_t c = 0; c < dlts.size(); ++c) {
+    const double coordinates = 2.0 * control[c].size(), p = dlts[c].parameter_count();
+    if (coordinates > p) deflation = std::max(deflation, std::sqrt(coordinates / (coordinates - p)));
+  }
+  return deflation;
+}
+
 // The scene of the search at the mappings found.
 bool SceneAt(const CameraSource& source, const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& maps,
              const SyncOptions& options, SyncLoader* loader, SyncScene* scene, std::string* error) {
@@ -360,7 +375,7 @@ CalibrationRefinement RefineCalibration(const CameraSource& source, const std::v
     report.reason = "the refinement does not lower the held-out DLT error";
     return out;
   }
-  if (report.dlt_error_after > kMaxDltErrorGrowth * report.dlt_error_before) {
+  if (report.dlt_error_after > kMaxDltErrorGrowth * FittedErrorDeflation(dlts, control) * report.dlt_error_before) {
     report.reason = "the refinement raises the DLT error over the control points";
     return out;
   }

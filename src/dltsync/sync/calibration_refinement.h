@@ -30,8 +30,10 @@
 // The refinement is kept only when it converges, lowers the control
 // points' held-out DLT error (2 folds of them: each fold's points
 // reconstructed from DLTs refined and calibrated without them) and the DLT
-// error over all of them grows by no more than 10%; otherwise the reason is
-// recorded and the given DLTs stand.
+// error over all of them grows by no more than 10% beyond what DLTs at the
+// truth would show (the given DLTs were fitted to those very points, so
+// their error there is low by sqrt((2n - p) / 2n), n points, p parameters);
+// otherwise the reason is recorded and the given DLTs stand.
 // Units: seconds, pixels, object units.
 #pragma once
 
