@@ -109,5 +109,61 @@ TEST(QuinticSpline, NonUniformSpacingInterpolates) {
   EXPECT_NEAR(v, std::exp(0.45), 1e-3);
 }
 
+// The smoothing spline's normal equations (B'B + lambda Omega) c = B'y give
+// c'B'(y - Bc) = lambda c'Omega c: sum_i f(t_i) (y_i - f(t_i)) =
+// lambda h^5 integral f'''(t)^2 dt. Both sides from the fitted spline alone
+// (f''' is quadratic on each interval, so 3-point Gauss-Legendre integrates
+// its square exactly): a check of the penalty and the solve together.
+TEST(QuinticSpline, SatisfiesItsNormalEquationsOnUnevenTimes) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.4, 0.4);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::vector<double> t, y;
+  for (int i = 0; i < 120; ++i) {
+    t.push_back(0.02 * (i + jitter(rng)));
+    y.push_back(50 * std::sin(4 * t.back()) + 10 * std::cos(11 * t.back()) + noise(rng));
+  }
+  const double h = (t.back() - t.front()) / (t.size() - 1);
+  const double gauss_x[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)};
+  const double gauss_w[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  for (double lambda : {0.1, 10.0, 1e3}) {
+    const auto s = QuinticSpline::Fit(t, y, Fixed(lambda));
+    ASSERT_TRUE(s.has_value());
+    double data_side = 0.0, penalty = 0.0;
+    for (size_t i = 0; i < t.size(); ++i) data_side += s->Evaluate(t[i]) * (y[i] - s->Evaluate(t[i]));
+    for (size_t j = 0; j + 1 < t.size(); ++j) {
+      const double half = 0.5 * (t[j + 1] - t[j]), middle = 0.5 * (t[j + 1] + t[j]);
+      for (int g = 0; g < 3; ++g)
+        penalty += gauss_w[g] * half * std::pow(s->Evaluate(middle + half * gauss_x[g], 3), 2);
+    }
+    EXPECT_NEAR(data_side, lambda * std::pow(h, 5) * penalty, 1e-6 * std::abs(data_side)) << lambda;
+  }
+}
+
+TEST(QuinticSpline, FitEachGivesEachCoordinateItsOwnFit) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<double> t, u, v, w, bad;
+  for (int i = 0; i < 200; ++i) {
+    t.push_back(0.01 * i);
+    u.push_back(300 + 100 * std::sin(3 * t.back()) + noise(rng));
+    v.push_back(200 + 80 * std::cos(2 * t.back()) + noise(rng));
+    w.push_back(0.5 + 0.5 * (i % 3));
+    bad.push_back(i == 50 ? NAN : u.back());
+  }
+  const auto each = QuinticSpline::FitEach(t, {&u, &v, &bad}, SplineOptions{}, w);
+  ASSERT_EQ(each.size(), 3u);
+  ASSERT_TRUE(each[0] && each[1]);
+  EXPECT_FALSE(each[2].has_value());
+  const auto fu = QuinticSpline::Fit(t, u, SplineOptions{}, w), fv = QuinticSpline::Fit(t, v, SplineOptions{}, w);
+  EXPECT_EQ(each[0]->lambda(), fu->lambda());
+  EXPECT_EQ(each[1]->lambda(), fv->lambda());
+  EXPECT_NE(each[0]->lambda(), each[1]->lambda());
+  for (double x = 0.0; x <= 1.99; x += 0.0173) {
+    EXPECT_EQ(each[0]->Evaluate(x), fu->Evaluate(x));
+    EXPECT_EQ(each[1]->Evaluate(x, 1), fv->Evaluate(x, 1));
+  }
+}
+
 }  // namespace
 }  // namespace dltsync

@@ -1,10 +1,9 @@
 #include "dltsync/detect/tag_tracker.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <thread>
 
+#include "dltsync/core/parallel.h"
 #include "dltsync/detect/plate_overlap.h"
 
 namespace dltsync {
@@ -50,17 +49,13 @@ TagTracker::Region TagTracker::RegionAround(const GrayView& image, const Eigen::
 std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayView& image,
                                                                    const std::vector<Region>& regions) {
   std::vector<std::vector<TagDetection>> results(regions.size());
-  std::atomic<size_t> next{0};
-  const auto work = [&](AprilTagDetector* detector) {
-    for (size_t i = next++; i < regions.size(); i = next++)
-      results[i] = detector->DetectInRegion(image, regions[i].u0, regions[i].v0, regions[i].u1 - regions[i].u0,
-                                            regions[i].v1 - regions[i].v0, regions[i].decimate);
-  };
-  std::vector<std::thread> workers;
-  for (size_t w = 1; w < region_detectors_.size() && w < regions.size(); ++w)
-    workers.emplace_back(work, region_detectors_[w].get());
-  work(region_detectors_[0].get());
-  for (auto& w : workers) w.join();
+  ParallelFor(
+      regions.size(),
+      [&](size_t i, unsigned worker) {
+        const Region& r = regions[i];
+        results[i] = region_detectors_[worker]->DetectInRegion(image, r.u0, r.v0, r.u1 - r.u0, r.v1 - r.v0, r.decimate);
+      },
+      static_cast<unsigned>(region_detectors_.size()));
   return results;
 }
 

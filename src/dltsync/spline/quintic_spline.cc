@@ -37,15 +37,20 @@ class BandMatrix {
 // (at(i, 0) holds D_i). Returns false if M is not numerically positive definite.
 bool FactorLdl(BandMatrix* m) {
   const int n = m->size();
+  double ld[kBand + 1];  // L(j, k) D(k) for the row j, at [j - k]
   for (int j = 0; j < n; ++j) {
     double d = m->at(j, 0);
-    for (int k = std::max(0, j - kBand); k < j; ++k) d -= m->at(j, j - k) * m->at(j, j - k) * m->at(k, 0);
+    for (int k = std::max(0, j - kBand); k < j; ++k) {
+      ld[j - k] = m->at(j, j - k) * m->at(k, 0);
+      d -= m->at(j, j - k) * ld[j - k];
+    }
     if (!(d > 0.0)) return false;
     m->at(j, 0) = d;
+    const double inverse_d = 1.0 / d;
     for (int i = j + 1; i <= std::min(n - 1, j + kBand); ++i) {
       double s = m->at(i, i - j);
-      for (int k = std::max(0, i - kBand); k < j; ++k) s -= m->at(i, i - k) * m->at(j, j - k) * m->at(k, 0);
-      m->at(i, i - j) = s / d;
+      for (int k = std::max(0, i - kBand); k < j; ++k) s -= m->at(i, i - k) * ld[j - k];
+      m->at(i, i - j) = s * inverse_d;
     }
   }
   return true;
@@ -62,43 +67,53 @@ void SolveLdl(const BandMatrix& f, std::vector<double>* x) {
 }
 
 // The entries of M^-1 inside the band, from the LDL' factor (Takahashi's
-// recurrences, as used for GCV by Hutchinson & de Hoog 1985).
-BandMatrix BandOfInverse(const BandMatrix& f) {
+// recurrences, as used for GCV by Hutchinson & de Hoog 1985), into
+// *inverse (of f's size), every entry of whose band is written.
+void BandOfInverse(const BandMatrix& f, BandMatrix* inverse) {
   const int n = f.size();
-  BandMatrix s(n);
+  BandMatrix& s = *inverse;
   for (int i = n - 1; i >= 0; --i) {
     const int last = std::min(n - 1, i + kBand);
     for (int j = last; j > i; --j) {
       double v = 0.0;
-      for (int k = i + 1; k <= last; ++k) v -= f.at(k, k - i) * s.sym(k, j);
+      for (int k = i + 1; k < j; ++k) v -= f.at(k, k - i) * s.at(j, j - k);  // S(k, j), k < j
+      for (int k = j; k <= last; ++k) v -= f.at(k, k - i) * s.at(k, k - j);
       s.at(j, j - i) = v;
     }
     double v = 1.0 / f.at(i, 0);
     for (int k = i + 1; k <= last; ++k) v -= f.at(k, k - i) * s.at(k, k - i);
     s.at(i, 0) = v;
   }
-  return s;
 }
 
-// Everything about the problem that does not depend on lambda, in scaled time.
-struct Problem {
+// Everything about the fit that depends on the sample times and weights
+// alone, in scaled time: shared by every coordinate sampled at those times.
+struct Basis {
   int n = 0;  // samples
   int m = 0;  // basis functions, n + 4
   EigenSpline::KnotVectorType knots;
   std::vector<int> first_basis;               // per sample: index of its first nonzero basis function
   std::vector<std::array<double, kOrder>> b;  // per sample: the nonzero basis values
-  BandMatrix gram{0};                         // B'B
-  BandMatrix penalty{0};                      // Omega, integral of B_i''' B_j'''
-  std::vector<double> bty;                    // B'Wy
-  std::vector<double> y;
+  // Per interval j (basis functions j..j+5 are nonzero on it): their
+  // derivatives 0..5 at its left end, from the right, der[j][k * kOrder + a].
+  std::vector<std::array<double, kOrder * kOrder>> der;
+  BandMatrix gram{0};     // B'WB
+  BandMatrix penalty{0};  // Omega, the integrals of B_i''' B_j'''
   std::vector<double> w;  // per sample, mean 1
 };
 
-Problem Setup(const std::vector<double>& s, const std::vector<double>& y, const std::vector<double>& w) {
-  Problem p;
+// The integral over [-L/2, L/2] of (a0 + a1 x + a2 x^2)(c0 + c1 x + c2 x^2):
+// the odd powers integrate to 0.
+double QuadraticProductIntegral(const double a[3], const double c[3], double length) {
+  const double half = 0.5 * length;
+  const double x0 = 2.0 * half, x2 = 2.0 * half * half * half / 3.0, x4 = 2.0 * std::pow(half, 5) / 5.0;
+  return a[0] * c[0] * x0 + (a[0] * c[2] + a[1] * c[1] + a[2] * c[0]) * x2 + a[2] * c[2] * x4;
+}
+
+Basis SetupBasis(const std::vector<double>& s, const std::vector<double>& w) {
+  Basis p;
   p.n = static_cast<int>(s.size());
   p.m = p.n + 4;
-  p.y = y;
   p.w = w;
   p.knots.resize(p.m + kOrder);
   for (int i = 0; i < kOrder; ++i) {
@@ -109,7 +124,6 @@ Problem Setup(const std::vector<double>& s, const std::vector<double>& y, const 
 
   p.gram = BandMatrix(p.m);
   p.penalty = BandMatrix(p.m);
-  p.bty.assign(p.m, 0.0);
   p.first_basis.resize(p.n);
   p.b.resize(p.n);
   for (int i = 0; i < p.n; ++i) {
@@ -117,27 +131,49 @@ Problem Setup(const std::vector<double>& s, const std::vector<double>& y, const 
     const auto basis = EigenSpline::BasisFunctions(s[i], QuinticSpline::kDegree, p.knots);
     p.first_basis[i] = span - kBand;
     for (int a = 0; a < kOrder; ++a) p.b[i][a] = basis(a);
-    for (int a = 0; a < kOrder; ++a) {
-      p.bty[span - kBand + a] += w[i] * basis(a) * y[i];
+    for (int a = 0; a < kOrder; ++a)
       for (int c = 0; c <= a; ++c) p.gram.sym(span - kBand + a, span - kBand + c) += w[i] * basis(a) * basis(c);
-    }
   }
-  // Third derivatives of quintic B-splines are quadratic on each interval, so
-  // 3-point Gauss-Legendre integrates their products exactly.
-  const double gauss_x[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)};
-  const double gauss_w[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  // On interval j a quintic B-spline's third derivative is d3 + d4 x +
+  // d5 x^2 / 2, the d_k at the interval's middle and x from there, and the
+  // penalty's products integrate exactly in closed form. (Expanded about the
+  // middle, not the left end, the null space of quadratics is kept to
+  // rounding at the largest lambda.)
+  p.der.resize(p.n - 1);
   for (int j = 0; j + 1 < p.n; ++j) {
-    const double half = 0.5 * (s[j + 1] - s[j]);
-    const double mid = 0.5 * (s[j + 1] + s[j]);
-    const int span = j + kBand;
-    for (int g = 0; g < 3; ++g) {
-      const auto der =
-          EigenSpline::BasisFunctionDerivatives(mid + half * gauss_x[g], 3, QuinticSpline::kDegree, p.knots);
-      for (int a = 0; a < kOrder; ++a)
-        for (int c = 0; c <= a; ++c)
-          p.penalty.sym(span - kBand + a, span - kBand + c) += gauss_w[g] * half * der(3, a) * der(3, c);
+    const auto left =
+        EigenSpline::BasisFunctionDerivatives(s[j], QuinticSpline::kDegree, QuinticSpline::kDegree, p.knots);
+    const auto middle = EigenSpline::BasisFunctionDerivatives(0.5 * (s[j] + s[j + 1]), QuinticSpline::kDegree,
+                                                              QuinticSpline::kDegree, p.knots);
+    double third[kOrder][3];
+    for (int a = 0; a < kOrder; ++a) {
+      for (int k = 0; k < kOrder; ++k) p.der[j][k * kOrder + a] = left(k, a);
+      third[a][0] = middle(3, a);
+      third[a][1] = middle(4, a);
+      third[a][2] = 0.5 * middle(5, a);
     }
+    const double length = s[j + 1] - s[j];
+    for (int a = 0; a < kOrder; ++a)
+      for (int c = 0; c <= a; ++c) p.penalty.sym(j + a, j + c) += QuadraticProductIntegral(third[a], third[c], length);
   }
+  return p;
+}
+
+// One coordinate's samples on a basis.
+struct Problem {
+  const Basis& basis;
+  const std::vector<double>& y;
+  std::vector<double> bty;  // B'Wy
+  // Work space of the solves, the size of the basis: M = B'WB + lambda
+  // Omega (then its factor) and the band of its inverse.
+  BandMatrix m{0};
+  BandMatrix inverse{0};
+};
+
+Problem SetupProblem(const Basis& basis, const std::vector<double>& y) {
+  Problem p{basis, y, std::vector<double>(basis.m, 0.0), BandMatrix(basis.m), BandMatrix(basis.m)};
+  for (int i = 0; i < basis.n; ++i)
+    for (int a = 0; a < kOrder; ++a) p.bty[basis.first_basis[i] + a] += basis.w[i] * basis.b[i][a] * y[i];
   return p;
 }
 
@@ -149,21 +185,40 @@ struct Solution {
 };
 
 double Rss(const Problem& p, const std::vector<double>& c) {
+  const Basis& basis = p.basis;
   double rss = 0.0;
-  for (int i = 0; i < p.n; ++i) {
+  for (int i = 0; i < basis.n; ++i) {
     double f = 0.0;
-    for (int a = 0; a < kOrder; ++a) f += p.b[i][a] * c[p.first_basis[i] + a];
-    rss += p.w[i] * (p.y[i] - f) * (p.y[i] - f);
+    for (int a = 0; a < kOrder; ++a) f += basis.b[i][a] * c[basis.first_basis[i] + a];
+    rss += basis.w[i] * (p.y[i] - f) * (p.y[i] - f);
   }
   return rss;
 }
 
-Solution SolveSmoothing(const Problem& p, double lambda, bool want_trace, bool refine = false) {
+// trace A = sum_i w_i b_i' M^-1 b_i over each sample's nonzero basis
+// values, from the band of the inverse.
+double HatTrace(const Basis& basis, const BandMatrix& inverse) {
+  double trace = 0.0;
+  for (int i = 0; i < basis.n; ++i) {
+    const int f = basis.first_basis[i];
+    const auto& b = basis.b[i];
+    double diagonal = 0.0, off_diagonal = 0.0;
+    for (int a = 0; a < kOrder; ++a) {
+      diagonal += b[a] * b[a] * inverse.at(f + a, 0);
+      for (int c = 0; c < a; ++c) off_diagonal += b[a] * b[c] * inverse.at(f + a, a - c);
+    }
+    trace += basis.w[i] * (diagonal + 2.0 * off_diagonal);
+  }
+  return trace;
+}
+
+Solution SolveSmoothing(Problem& p, double lambda, bool want_trace, bool refine = false) {
+  const Basis& basis = p.basis;
   Solution sol;
-  BandMatrix m(p.m);
-  for (int i = 0; i < p.m; ++i)
-    for (int d = 0; d <= kBand && d <= i; ++d) m.at(i, d) = p.gram.at(i, d) + lambda * p.penalty.at(i, d);
-  const BandMatrix original = m;
+  BandMatrix& m = p.m;
+  for (int i = 0; i < basis.m; ++i)
+    for (int d = 0; d <= kBand && d <= i; ++d) m.at(i, d) = basis.gram.at(i, d) + lambda * basis.penalty.at(i, d);
+  const BandMatrix original = refine ? m : BandMatrix(0);
   if (!FactorLdl(&m)) return sol;
   sol.coefficients = p.bty;
   SolveLdl(m, &sol.coefficients);
@@ -171,19 +226,16 @@ Solution SolveSmoothing(const Problem& p, double lambda, bool want_trace, bool r
   // iterative refinement recovers the digits that the factorisation lost.
   for (int pass = 0; refine && pass < 2; ++pass) {
     std::vector<double> residual = p.bty;
-    for (int i = 0; i < p.m; ++i)
-      for (int j = std::max(0, i - kBand); j <= std::min(p.m - 1, i + kBand); ++j)
+    for (int i = 0; i < basis.m; ++i)
+      for (int j = std::max(0, i - kBand); j <= std::min(basis.m - 1, i + kBand); ++j)
         residual[i] -= original.sym(i, j) * sol.coefficients[j];
     SolveLdl(m, &residual);
-    for (int i = 0; i < p.m; ++i) sol.coefficients[i] += residual[i];
+    for (int i = 0; i < basis.m; ++i) sol.coefficients[i] += residual[i];
   }
   sol.rss = Rss(p, sol.coefficients);
   if (want_trace) {
-    const BandMatrix inv = BandOfInverse(m);
-    for (int i = 0; i < p.n; ++i)
-      for (int a = 0; a < kOrder; ++a)
-        for (int c = 0; c < kOrder; ++c)
-          sol.trace += p.w[i] * p.b[i][a] * p.b[i][c] * inv.sym(p.first_basis[i] + a, p.first_basis[i] + c);
+    BandOfInverse(m, &p.inverse);
+    sol.trace = HatTrace(basis, p.inverse);
   }
   sol.ok = true;
   return sol;
@@ -192,36 +244,73 @@ Solution SolveSmoothing(const Problem& p, double lambda, bool want_trace, bool r
 // lambda = 0: minimise c' Omega c subject to B c = y (the natural interpolant),
 // through the KKT system, which is sparse, symmetric and indefinite.
 Solution SolveInterpolation(const Problem& p) {
+  const Basis& basis = p.basis;
   Solution sol;
   std::vector<Eigen::Triplet<double>> triplets;
-  for (int i = 0; i < p.m; ++i)
-    for (int j = std::max(0, i - kBand); j <= std::min(p.m - 1, i + kBand); ++j)
-      if (p.penalty.sym(i, j) != 0.0) triplets.emplace_back(i, j, p.penalty.sym(i, j));
-  for (int i = 0; i < p.n; ++i)
+  for (int i = 0; i < basis.m; ++i)
+    for (int j = std::max(0, i - kBand); j <= std::min(basis.m - 1, i + kBand); ++j)
+      if (basis.penalty.sym(i, j) != 0.0) triplets.emplace_back(i, j, basis.penalty.sym(i, j));
+  for (int i = 0; i < basis.n; ++i)
     for (int a = 0; a < kOrder; ++a) {
-      triplets.emplace_back(p.m + i, p.first_basis[i] + a, p.b[i][a]);
-      triplets.emplace_back(p.first_basis[i] + a, p.m + i, p.b[i][a]);
+      triplets.emplace_back(basis.m + i, basis.first_basis[i] + a, basis.b[i][a]);
+      triplets.emplace_back(basis.first_basis[i] + a, basis.m + i, basis.b[i][a]);
     }
-  Eigen::SparseMatrix<double> kkt(p.m + p.n, p.m + p.n);
+  Eigen::SparseMatrix<double> kkt(basis.m + basis.n, basis.m + basis.n);
   kkt.setFromTriplets(triplets.begin(), triplets.end());
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
   lu.compute(kkt);
   if (lu.info() != Eigen::Success) return sol;
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(p.m + p.n);
-  for (int i = 0; i < p.n; ++i) rhs(p.m + i) = p.y[i];
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(basis.m + basis.n);
+  for (int i = 0; i < basis.n; ++i) rhs(basis.m + i) = p.y[i];
   const Eigen::VectorXd x = lu.solve(rhs);
   if (lu.info() != Eigen::Success) return sol;
-  sol.coefficients.assign(x.data(), x.data() + p.m);
+  sol.coefficients.assign(x.data(), x.data() + basis.m);
   sol.rss = Rss(p, sol.coefficients);
-  sol.trace = p.n;
+  sol.trace = basis.n;
   sol.ok = true;
   return sol;
 }
 
 double Gcv(const Problem& p, const Solution& s) {
-  const double dof_left = p.n - s.trace;
+  const int n = p.basis.n;
+  const double dof_left = n - s.trace;
   if (!s.ok || dof_left <= 1e-9) return std::numeric_limits<double>::infinity();
-  return p.n * s.rss / (dof_left * dof_left);
+  return n * s.rss / (dof_left * dof_left);
+}
+
+// The smoothing parameter and its solution: the given lambda, or GCV's.
+// GCV is not always unimodal in lambda: a coarse grid first, then a
+// golden-section search in the bracket of the best grid point.
+Solution SolveForLambda(Problem& p, const SplineOptions& options, double* lambda) {
+  *lambda = options.lambda;
+  if (options.mode == SplineOptions::Mode::kFixedLambda)
+    return *lambda == 0.0 ? SolveInterpolation(p) : SolveSmoothing(p, *lambda, true, true);
+  const double step = 1.0;
+  double best_x = options.gcv_log10_lambda_min, best_v = std::numeric_limits<double>::infinity();
+  for (double x = options.gcv_log10_lambda_min; x <= options.gcv_log10_lambda_max + 1e-9; x += step) {
+    const double v = Gcv(p, SolveSmoothing(p, std::pow(10.0, x), true));
+    if (v < best_v) best_v = v, best_x = x;
+  }
+  double lo = std::max(options.gcv_log10_lambda_min, best_x - step);
+  double hi = std::min(options.gcv_log10_lambda_max, best_x + step);
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = hi - golden * (hi - lo), x2 = lo + golden * (hi - lo);
+  double v1 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x1), true));
+  double v2 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x2), true));
+  for (int it = 0; it < 12; ++it) {  // bracket 2 -> 0.006 in log10(lambda)
+    if (v1 < v2) {
+      hi = x2, x2 = x1, v2 = v1;
+      x1 = hi - golden * (hi - lo);
+      v1 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x1), true));
+    } else {
+      lo = x1, x1 = x2, v1 = v2;
+      x2 = lo + golden * (hi - lo);
+      v2 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x2), true));
+    }
+  }
+  const double x = std::min(v1, v2) <= best_v ? (v1 < v2 ? x1 : x2) : best_x;
+  *lambda = std::pow(10.0, x);
+  return SolveSmoothing(p, *lambda, true, true);
 }
 
 }  // namespace
@@ -240,12 +329,21 @@ bool SplineOptions::IsValid(std::string* error) const {
 
 std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, const std::vector<double>& y,
                                                 const SplineOptions& options, const std::vector<double>& weights) {
+  return std::move(FitEach(t, {&y}, options, weights).front());
+}
+
+std::vector<std::optional<QuinticSpline>> QuinticSpline::FitEach(const std::vector<double>& t,
+                                                                 const std::vector<const std::vector<double>*>& ys,
+                                                                 const SplineOptions& options,
+                                                                 const std::vector<double>& weights) {
+  std::vector<std::optional<QuinticSpline>> fits(ys.size());
   const int n = static_cast<int>(t.size());
-  if (n < kMinSamples || y.size() != t.size() || (!weights.empty() && weights.size() != t.size())) return std::nullopt;
+  std::string error;
+  if (n < kMinSamples || (!weights.empty() && weights.size() != t.size()) || !options.IsValid(&error)) return fits;
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(t[i]) || !std::isfinite(y[i])) return std::nullopt;
-    if (i > 0 && !(t[i] > t[i - 1])) return std::nullopt;
-    if (!weights.empty() && !(weights[i] > 0.0 && std::isfinite(weights[i]))) return std::nullopt;
+    if (!std::isfinite(t[i])) return fits;
+    if (i > 0 && !(t[i] > t[i - 1])) return fits;
+    if (!weights.empty() && !(weights[i] > 0.0 && std::isfinite(weights[i]))) return fits;
   }
   // Weights scaled to mean 1, so that lambda means what it means unweighted.
   std::vector<double> w(n, 1.0);
@@ -253,70 +351,37 @@ std::optional<QuinticSpline> QuinticSpline::Fit(const std::vector<double>& t, co
     const double mean = std::accumulate(weights.begin(), weights.end(), 0.0) / n;
     for (int i = 0; i < n; ++i) w[i] = weights[i] / mean;
   }
-  std::string error;
-  if (!options.IsValid(&error)) return std::nullopt;
-
   // Time in units of the mean sample spacing keeps the system well scaled.
   const double h = (t.back() - t.front()) / (n - 1);
   std::vector<double> s(n);
   for (int i = 0; i < n; ++i) s[i] = (t[i] - t.front()) / h;
   s.back() = n - 1.0;
-  const Problem p = Setup(s, y, w);
-
-  Solution best;
-  double lambda = options.lambda;
-  if (options.mode == SplineOptions::Mode::kFixedLambda) {
-    best = lambda == 0.0 ? SolveInterpolation(p) : SolveSmoothing(p, lambda, true, true);
-  } else {
-    // GCV is not always unimodal in lambda: a coarse grid first, then a
-    // golden-section search in the bracket of the best grid point.
-    const double step = 1.0;
-    double best_x = options.gcv_log10_lambda_min, best_v = std::numeric_limits<double>::infinity();
-    for (double x = options.gcv_log10_lambda_min; x <= options.gcv_log10_lambda_max + 1e-9; x += step) {
-      const double v = Gcv(p, SolveSmoothing(p, std::pow(10.0, x), true));
-      if (v < best_v) best_v = v, best_x = x;
-    }
-    double lo = std::max(options.gcv_log10_lambda_min, best_x - step);
-    double hi = std::min(options.gcv_log10_lambda_max, best_x + step);
-    const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
-    double x1 = hi - golden * (hi - lo), x2 = lo + golden * (hi - lo);
-    double v1 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x1), true));
-    double v2 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x2), true));
-    for (int it = 0; it < 12; ++it) {  // bracket 2 -> 0.006 in log10(lambda)
-      if (v1 < v2) {
-        hi = x2, x2 = x1, v2 = v1;
-        x1 = hi - golden * (hi - lo);
-        v1 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x1), true));
-      } else {
-        lo = x1, x1 = x2, v1 = v2;
-        x2 = lo + golden * (hi - lo);
-        v2 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x2), true));
+  const Basis basis = SetupBasis(s, w);
+  for (size_t coordinate = 0; coordinate < ys.size(); ++coordinate) {
+    const std::vector<double>& y = *ys[coordinate];
+    if (y.size() != t.size() || !std::all_of(y.begin(), y.end(), [](double v) { return std::isfinite(v); })) continue;
+    double lambda = 0.0;
+    Problem problem = SetupProblem(basis, y);
+    const Solution best = SolveForLambda(problem, options, &lambda);
+    if (!best.ok) continue;
+    QuinticSpline spline;
+    spline.breaks_ = t;
+    spline.lambda_ = lambda;
+    spline.degrees_of_freedom_ = best.trace;
+    spline.rms_residual_ = std::sqrt(best.rss / n);
+    spline.taylor_.resize(n - 1);
+    for (int j = 0; j + 1 < n; ++j) {  // basis functions j..j+5 are nonzero on interval j
+      double factorial = 1.0, h_power = 1.0;
+      for (int k = 0; k <= kDegree; ++k) {
+        if (k > 0) factorial *= k, h_power *= h;
+        double d = 0.0;
+        for (int a = 0; a < kOrder; ++a) d += best.coefficients[j + a] * basis.der[j][k * kOrder + a];
+        spline.taylor_[j][k] = d / (h_power * factorial);
       }
     }
-    const double x = std::min(v1, v2) <= best_v ? (v1 < v2 ? x1 : x2) : best_x;
-    lambda = std::pow(10.0, x);
-    best = SolveSmoothing(p, lambda, true, true);
+    fits[coordinate] = std::move(spline);
   }
-  if (!best.ok) return std::nullopt;
-
-  QuinticSpline spline;
-  spline.breaks_ = t;
-  spline.lambda_ = lambda;
-  spline.degrees_of_freedom_ = best.trace;
-  spline.rms_residual_ = std::sqrt(best.rss / n);
-  spline.taylor_.resize(n - 1);
-  for (int j = 0; j + 1 < n; ++j) {
-    const auto der = EigenSpline::BasisFunctionDerivatives(s[j], kDegree, kDegree, p.knots);
-    const int first = static_cast<int>(EigenSpline::Span(s[j], kDegree, p.knots)) - kBand;
-    double factorial = 1.0, h_power = 1.0;
-    for (int k = 0; k <= kDegree; ++k) {
-      if (k > 0) factorial *= k, h_power *= h;
-      double d = 0.0;
-      for (int a = 0; a < kOrder; ++a) d += best.coefficients[first + a] * der(k, a);
-      spline.taylor_[j][k] = d / (h_power * factorial);
-    }
-  }
-  return spline;
+  return fits;
 }
 
 int QuinticSpline::Interval(double t) const {

@@ -52,6 +52,14 @@ class QuinticSpline {
   // nullopt if the samples break the preconditions.
   static std::optional<QuinticSpline> Fit(const std::vector<double>& t, const std::vector<double>& y,
                                           const SplineOptions& options, const std::vector<double>& weights = {});
+  // One spline per coordinate sampled at the same times with the same
+  // weights (a track's u and v), each with its own lambda, as Fit would give
+  // it; what depends on the times alone is computed once. An entry is
+  // nullopt where Fit would return nullopt.
+  static std::vector<std::optional<QuinticSpline>> FitEach(const std::vector<double>& t,
+                                                           const std::vector<const std::vector<double>*>& ys,
+                                                           const SplineOptions& options,
+                                                           const std::vector<double>& weights = {});
 
   double t_begin() const { return breaks_.front(); }
   double t_end() const { return breaks_.back(); }

@@ -23,10 +23,9 @@ TrackSpline TrackSpline::Fit(const Track& track, const TrackSplineOptions& optio
         weighted |= s[i].weight != 1.0f;
       }
       if (!weighted) w.clear();
-      auto fu = QuinticSpline::Fit(t, u, options.spline, w);
-      auto fv = QuinticSpline::Fit(t, v, options.spline, w);
-      if (fu && fv)
-        result.runs_.push_back({std::move(*fu), std::move(*fv), weighted ? t : std::vector<double>{},
+      auto fits = QuinticSpline::FitEach(t, {&u, &v}, options.spline, w);
+      if (fits[0] && fits[1])
+        result.runs_.push_back({std::move(*fits[0]), std::move(*fits[1]), weighted ? t : std::vector<double>{},
                                 std::vector<float>(w.begin(), w.end())});
     }
     begin = end;

@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <memory>
 #include <sstream>
-#include <thread>
 
+#include "dltsync/core/parallel.h"
 #include "dltsync/core/rolling_shutter.h"
 #include "dltsync/sync/bootstrap.h"
 #include "dltsync/sync/calibration_interval.h"
@@ -62,17 +61,10 @@ std::vector<TrackSpline> FitTrackSplines(const CameraData& camera, const TrackSp
   for (size_t k = 0; k < camera.tracks.size(); ++k)
     if (!only || only->count(camera.tracks[k].marker)) jobs.push_back(k);
   // Tracks are independent: share them out over the cores.
-  std::atomic<size_t> next{0};
-  const auto work = [&] {
-    for (size_t j = next++; j < jobs.size(); j = next++)
-      splines[jobs[j]] = cache ? cache->FitOrFind(camera_index, camera.tracks[jobs[j]], keep)
-                               : TrackSpline::Fit(camera.tracks[jobs[j]], options);
-  };
-  const unsigned threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (unsigned i = 1; i < threads && i < jobs.size(); ++i) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  ParallelFor(jobs.size(), [&](size_t j, unsigned) {
+    splines[jobs[j]] = cache ? cache->FitOrFind(camera_index, camera.tracks[jobs[j]], keep)
+                             : TrackSpline::Fit(camera.tracks[jobs[j]], options);
+  });
   return splines;
 }
 

@@ -5,8 +5,48 @@
 #include <sstream>
 
 #include "dltsync/core/check.h"
+#include "dltsync/core/parallel.h"
 
 namespace dltsync {
+namespace {
+
+// One point's W r^2 on the grid of var's offsets; ok false when var does
+// not see the point's marker over the whole grid or a grid point fails.
+struct PointRow {
+  std::array<double, kSliceGridPoints> r2;
+  double weight = 0.0;
+  bool ok = false;
+};
+
+PointRow RowOf(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams, int var,
+               const std::vector<double>& grid_s, const RefPoint& p, std::vector<PlanePair>* planes) {
+  PointRow row;
+  const ClockMapping& m = maps[var];
+  const double t_lo = (p.t_ref - grid_s.back()) / m.rate, t_hi = (p.t_ref - grid_s.front()) / m.rate;
+  if (scene.RunCovering(var, p.marker, t_lo, t_hi) == nullptr) return row;
+  planes->clear();
+  planes->push_back(p.ref_planes);
+  for (int c : cams) {
+    if (c == var || c == scene.ref) continue;
+    PlanePair pp;
+    if (scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes->push_back(pp);
+  }
+  planes->emplace_back();
+  double weights[kSliceGridPoints];
+  for (int g = 0; g < kSliceGridPoints; ++g) {
+    scene.Planes(var, p.marker, (p.t_ref - grid_s[g]) / m.rate, &planes->back());
+    row.r2[g] = PointR2(*planes, &weights[g]);
+    if (std::isnan(row.r2[g])) return row;
+  }
+  // One weight for the point across the window, so that R^2's curve is
+  // the points' r^2 alone (the weight varies little over a few frames).
+  row.weight = weights[kSliceGridPoints / 2];
+  for (double& r2 : row.r2) r2 *= row.weight;
+  row.ok = true;
+  return row;
+}
+
+}  // namespace
 
 Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams,
                     int var, double centre_s, double half_width_s, const std::vector<int>& point_ids) {
@@ -16,37 +56,21 @@ Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& map
   slice.cam = var;
   for (int g = 0; g < kSliceGridPoints; ++g)
     slice.grid_s.push_back(centre_s + half_width_s * (2.0 * g / (kSliceGridPoints - 1) - 1.0));
-  const ClockMapping& m = maps[var];
-  std::vector<PlanePair> planes;
+  // Each point's row, computed over the cores in chunks, then kept in
+  // point order (the sums below then add in the same order as one loop).
+  std::vector<PointRow> rows(point_ids.size());
+  constexpr size_t kChunk = 64;
+  ParallelFor((point_ids.size() + kChunk - 1) / kChunk, [&](size_t chunk, unsigned) {
+    std::vector<PlanePair> planes;
+    for (size_t k = chunk * kChunk; k < std::min(point_ids.size(), (chunk + 1) * kChunk); ++k)
+      rows[k] = RowOf(scene, maps, cams, var, slice.grid_s, scene.points[point_ids[k]], &planes);
+  });
   double weight_sum = 0.0;  // of the points used: R^2 = sum W r^2 / sum W
-  for (int id : point_ids) {
-    const RefPoint& p = scene.points[id];
-    const double t_lo = (p.t_ref - slice.grid_s.back()) / m.rate, t_hi = (p.t_ref - slice.grid_s.front()) / m.rate;
-    if (scene.RunCovering(var, p.marker, t_lo, t_hi) == nullptr) continue;
-    planes.clear();
-    planes.push_back(p.ref_planes);
-    for (int c : cams) {
-      if (c == var || c == scene.ref) continue;
-      PlanePair pp;
-      if (scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
-    }
-    planes.emplace_back();
-    std::array<double, kSliceGridPoints> row;
-    double weights[kSliceGridPoints];
-    bool ok = true;
-    for (int g = 0; g < kSliceGridPoints && ok; ++g) {
-      scene.Planes(var, p.marker, (p.t_ref - slice.grid_s[g]) / m.rate, &planes.back());
-      row[g] = PointR2(planes, &weights[g]);
-      ok = !std::isnan(row[g]);
-    }
-    if (!ok) continue;
-    // One weight for the point across the window, so that R^2's curve is
-    // the points' r^2 alone (the weight varies little over a few frames).
-    const double weight = weights[kSliceGridPoints / 2];
-    for (double& r2 : row) r2 *= weight;
-    slice.point_ids.push_back(id);
-    slice.r2.push_back(row);
-    weight_sum += weight;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    if (!rows[k].ok) continue;
+    slice.point_ids.push_back(point_ids[k]);
+    slice.r2.push_back(rows[k].r2);
+    weight_sum += rows[k].weight;
   }
   slice.mean_r2.assign(kSliceGridPoints, kNaN);
   if (slice.point_ids.empty()) return slice;

@@ -5,8 +5,8 @@
 #include <limits>
 #include <map>
 #include <optional>
-#include <thread>
 
+#include "dltsync/core/parallel.h"
 #include "dltsync/core/rolling_shutter.h"
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/spline/quintic_spline.h"
@@ -32,19 +32,13 @@ std::vector<TrajectorySample> Reconstruct(const CameraData& stamped_reference,
   for (const Track& track : stamped_reference.tracks) {
     const auto& tracks = by_marker[track.marker];
     if (tracks.size() < 2) continue;
-    // This marker's splines only, one thread per camera, let go before the
+    // This marker's splines only, fitted over the cores, let go before the
     // next marker: memory holds one marker's splines, not every track's.
     std::vector<TrackSpline> splines(tracks.size());
-    {
-      const auto fit = [&](size_t i) {
-        splines[i] = cache ? cache->FitOrFind(tracks[i].first, *tracks[i].second, false)
-                           : TrackSpline::Fit(*tracks[i].second, spline_options);
-      };
-      std::vector<std::thread> fits;
-      for (size_t i = 1; i < tracks.size(); ++i) fits.emplace_back(fit, i);
-      fit(0);
-      for (auto& f : fits) f.join();
-    }
+    ParallelFor(tracks.size(), [&](size_t i, unsigned) {
+      splines[i] = cache ? cache->FitOrFind(tracks[i].first, *tracks[i].second, false)
+                         : TrackSpline::Fit(*tracks[i].second, spline_options);
+    });
     for (const TrackSample& s : track.samples) {
       if (s.time_s < from_s || s.time_s >= to_s) continue;
       obs.clear();
