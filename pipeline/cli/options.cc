@@ -38,11 +38,17 @@ bool ParseLineTimes(const std::string& text, std::vector<double>* line_times_s) 
   std::string field;
   while (std::getline(ss, field, ',')) {
     std::vector<double> one;
+    const size_t slash = field.find('/');
+    int rows = 0;
     if (field == "free")
       line_times_s->push_back(std::numeric_limits<double>::quiet_NaN());
-    else if (ParseNumbers(
-                 field, [](double l) { return std::abs(l) < 1e-3; }, &one))
+    else if (slash == std::string::npos && ParseNumbers(
+                                               field, [](double l) { return std::abs(l) < 1e-3; }, &one))
       line_times_s->push_back(one[0]);
+    else if (slash != std::string::npos && ParseInt(field.substr(slash + 1), &rows) && rows > 0 &&
+             ParseNumbers(
+                 field.substr(0, slash), [](double r) { return r >= 0.0 && r < 1.0; }, &one))
+      line_times_s->push_back(one[0] / rows);  // a readout of R s over ROWS rows
     else
       return false;
   }
@@ -153,18 +159,19 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
       ->default_str("1");
   app->add_option_function<std::string>(
          "--line-time", [o](const std::string& text) { ParseLineTimes(text, &o->line_time_s); },
-         "rolling shutter: each camera's line time, s a row (its readout time over its rows; 0 for a global shutter; "
-         "free to estimate it), one for every camera or one each: an observation at row v is then taken line time * v "
-         "after its frame's stamp (see the README)")
+         "rolling shutter: each camera's line time, s a row (0 for a global shutter; R/ROWS for a readout of R s "
+         "over ROWS rows, e.g. 0.03/1080; free to estimate it), one for every camera or one each: an observation at "
+         "row v is then taken line time * v after its frame's stamp (see the README)")
       ->check(
           [](const std::string& text) {
             std::vector<double> l;
             return ParseLineTimes(text, &l)
                        ? std::string()
-                       : "expected seconds a row or free, L or L1,L2,..., each under 0.001 in size";
+                       : "expected seconds a row (each under 0.001 in size), a readout over its rows (R/ROWS, "
+                         "R in s, e.g. 0.03/1080) or free, one for every camera or one each (L1,L2,...)";
           },
           "LINE_TIMES")
-      ->type_name("L|free[,...]")
+      ->type_name("L|R/ROWS|free[,...]")
       ->default_str("0");
   app->add_option("--sync-span", o->sync_span_s,
                   "s of the reference recording the sync looks at: a longer one in 6 windows spread over it, so "

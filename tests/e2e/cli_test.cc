@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -257,31 +258,56 @@ TEST_F(Cli, AnUndeterminedOffsetIsPrintedAsItsCandidates) {
   }
 }
 
-// A phone's rolling shutter beside a global-shutter camera, through sync and
-// reconstruct: --line-time free,0 estimates cam1's line time (30 ms over 720
-// rows at 30 frames/s) with its interval, prints it, records it in the
-// report, and reconstruct takes it from there (the 3D at the stamps).
-TEST_F(Cli, ALineTimeEstimatedBySyncIsUsedByReconstruct) {
+// A phone's rolling shutter (cam1: 30 ms over 720 rows at 30 frames/s)
+// beside a global-shutter camera (cam2, its clock offset by offset_s) on
+// analytic giant circles: writes the pair's CSVs and DLTs, returns sync's
+// --dlt and --uv arguments.
+std::string WriteRollingShutterPair(const std::function<std::string(const std::string&)>& path, double offset_s) {
   const auto dlts = testing::GymCameras(2);
-  const double line_time = 0.030 / 720, offset = 0.0123;
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
   std::vector<std::string> uv;
   for (int c = 0; c < 2; ++c) {
     const CameraData cam = testing::SampleCamera("cam", dlts[c], motion,
                                                  {.fps = 30,
                                                   .duration_s = 4,
-                                                  .offset_s = c ? offset : 0.0,
+                                                  .offset_s = c ? offset_s : 0.0,
                                                   .noise_px = 0.3,
                                                   .seed = 17u + c,
-                                                  .line_time_s = c ? 0.0 : line_time});
+                                                  .line_time_s = c ? 0.0 : 0.030 / 720});
     std::vector<DigitisedRow> rows;
     for (const Track& t : cam.tracks)
       for (const TrackSample& s : t.samples) rows.push_back({s.frame, s.time_s, t.marker, s.u_px, s.v_px});
-    uv.push_back(P("cam" + std::to_string(c + 1) + "_uv.csv"));
+    uv.push_back(path("cam" + std::to_string(c + 1) + "_uv.csv"));
     std::ofstream(uv.back()) << std::setprecision(10) << FormatUvCsv(rows);
   }
-  std::ofstream(P("dlt.csv")) << FormatDltCsv(dlts);
-  const std::string inputs = " --dlt " + P("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1];
+  std::ofstream(path("dlt.csv")) << FormatDltCsv(dlts);
+  return " --dlt " + path("dlt.csv") + " --uv " + uv[0] + " --uv " + uv[1];
+}
+
+// The readout over the rows (R/ROWS) is the same line time as R / ROWS given
+// in seconds a row: the same report's line time and the same offset.
+TEST_F(Cli, AReadoutOverItsRowsIsTheLineTime) {
+  const std::string inputs = WriteRollingShutterPair([this](const std::string& f) { return P(f); }, 0.0123);
+  const CommandRun a = Dltsync("sync" + inputs + " --line-time 0.03/720,0 --bootstrap 50 --out " + P("a.json"), dir_);
+  const CommandRun b =
+      Dltsync("sync" + inputs + " --line-time 4.1666666666666665e-05,0 --bootstrap 50 --out " + P("b.json"), dir_);
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(b.status, 0) << b.err;
+  std::ifstream in_a(P("a.json")), in_b(P("b.json"));
+  const auto ra = nlohmann::json::parse(in_a), rb = nlohmann::json::parse(in_b);
+  EXPECT_DOUBLE_EQ(ra["cameras"][0]["line_time_s"].get<double>(), 0.03 / 720);
+  EXPECT_EQ(ra["cameras"][1]["line_time_s"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(ra["offset_s"].get<double>(), rb["offset_s"].get<double>());
+  EXPECT_NEAR(ra["offset_s"].get<double>(), 0.0123, 1e-4);
+}
+
+// The same pair through sync and reconstruct: --line-time free,0 estimates
+// cam1's line time with its interval, prints it, records it in the report,
+// and reconstruct takes it from there (the 3D at the stamps).
+TEST_F(Cli, ALineTimeEstimatedBySyncIsUsedByReconstruct) {
+  const double line_time = 0.030 / 720, offset = 0.0123;
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  const std::string inputs = WriteRollingShutterPair([this](const std::string& f) { return P(f); }, offset);
   const CommandRun s = Dltsync("sync" + inputs + " --line-time free,0 --out " + P("r.json"), dir_);
   ASSERT_EQ(s.status, 0) << s.err;
   EXPECT_NE(s.out.find("cam1: line time "), std::string::npos) << s.out;
