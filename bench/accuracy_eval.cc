@@ -551,11 +551,13 @@ int main(int argc, char** argv) {
       continue;
     }
     const bool covers = o.ci_low_s <= o.true_offset_s && o.true_offset_s <= o.ci_high_s;
+    // An undetermined offset has no error to compare with a bound.
+    const auto ratio = [&](double bound) { return o.determined ? Num(std::abs(o.error_s) / bound, "%.1f") : ""; };
     md << Num(1e3 * o.true_offset_s, "%+.2f") << " | "
        << (o.determined ? Num(1e3 * o.error_s, "%+.4f") : std::string("undetermined")) << " | "
        << (covers ? "yes" : "no") << " | " << Num(o.pixel_noise_px, "%.3f") << " | " << Num(1e3 * o.bound_s, "%.4f")
-       << " | " << Num(std::abs(o.error_s) / o.bound_s, "%.1f") << " | " << Num(1e3 * o.bound_free_s, "%.4f") << " | "
-       << Num(std::abs(o.error_s) / o.bound_free_s, "%.1f") << " |\n";
+       << " | " << ratio(o.bound_s) << " | " << Num(1e3 * o.bound_free_s, "%.4f") << " | " << ratio(o.bound_free_s)
+       << " |\n";
   }
   std::string error;
   fs::create_directories(out_dir);
