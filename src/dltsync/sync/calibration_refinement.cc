@@ -17,7 +17,11 @@
 namespace dltsync {
 namespace {
 
-constexpr double kHuberWhitened = 3.0;
+// The image residuals' robust loss: soft L1 (Ceres' SoftLOneLoss, a smooth
+// Huber) at 3 sigma. Huber's kink stalled Levenberg-Marquardt on the
+// rendered tumbles (100 iterations, the cost still falling by 6e-7 of
+// itself each); with a continuous second derivative they converge in 30.
+constexpr double kRobustWhitened = 3.0;
 constexpr int kHeldOutFoldsBA = 2;
 constexpr double kMaxDltErrorGrowth = 1.1;
 constexpr double kMinPixelSigma = 1e-3;
@@ -170,7 +174,7 @@ class Adjustment {
  private:
   void AddImageResidual(ceres::CostFunction* cost, std::vector<double*> blocks,
                         std::vector<ceres::ResidualBlockId>* group) {
-    group->push_back(problem_.AddResidualBlock(cost, new ceres::HuberLoss(kHuberWhitened), blocks));
+    group->push_back(problem_.AddResidualBlock(cost, new ceres::SoftLOneLoss(kRobustWhitened), blocks));
   }
 
   void AddControlPoints(const std::vector<std::vector<ControlPointObservation>>& control, const SyncOptions& options,

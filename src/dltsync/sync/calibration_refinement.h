@@ -13,7 +13,8 @@
 //   control point j's survey:      (X_j - X_j,surveyed) / survey_sigma
 // with P_c the DLT's ideal projection, U_c its undistortion and s_c the
 // camera's quintic spline of the marker (the sub-frame interpolation the
-// offset search uses). Huber loss at 3 sigma on the image residuals.
+// offset search uses). A soft L1 loss (a smooth Huber) at 3 sigma on the
+// image residuals.
 // The two kinds of image position have their own noise: the control
 // points', from the given calibration's residuals (calibration_interval.h),
 // and the moving markers', from their own residuals over their degrees of
