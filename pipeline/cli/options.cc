@@ -37,20 +37,20 @@ bool ParseLineTimes(const std::string& text, std::vector<double>* line_times_s) 
   std::stringstream ss(text);
   std::string field;
   while (std::getline(ss, field, ',')) {
-    std::vector<double> one;
-    const size_t slash = field.find('/');
-    int rows = 0;
-    if (field == "free")
+    if (field == "free") {
       line_times_s->push_back(std::numeric_limits<double>::quiet_NaN());
-    else if (slash == std::string::npos && ParseNumbers(
-                                               field, [](double l) { return std::abs(l) < 1e-3; }, &one))
-      line_times_s->push_back(one[0]);
-    else if (slash != std::string::npos && ParseInt(field.substr(slash + 1), &rows) && rows > 0 &&
-             ParseNumbers(
-                 field.substr(0, slash), [](double r) { return r >= 0.0 && r < 1.0; }, &one))
-      line_times_s->push_back(one[0] / rows);  // a readout of R s over ROWS rows
-    else
+      continue;
+    }
+    // L in s a row, or R/ROWS: a readout of R s over ROWS rows. Either way
+    // the line time is under 1 ms a row (a readout given as L is caught).
+    const size_t slash = field.find('/');
+    int rows = 1;
+    if (slash != std::string::npos && !(ParseInt(field.substr(slash + 1), &rows) && rows > 0)) return false;
+    std::vector<double> readout;
+    if (!ParseNumbers(
+            field.substr(0, slash), [rows](double r) { return std::abs(r / rows) < 1e-3; }, &readout))
       return false;
+    line_times_s->push_back(readout[0] / rows);
   }
   return !line_times_s->empty();
 }
@@ -167,8 +167,9 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
             std::vector<double> l;
             return ParseLineTimes(text, &l)
                        ? std::string()
-                       : "expected seconds a row (each under 0.001 in size), a readout over its rows (R/ROWS, "
-                         "R in s, e.g. 0.03/1080) or free, one for every camera or one each (L1,L2,...)";
+                       : "expected line times under 0.001 s a row, each in seconds a row, as a readout over its "
+                         "rows (R/ROWS, R in s, e.g. 0.03/1080) or free; one for every camera or one each "
+                         "(L1,L2,...)";
           },
           "LINE_TIMES")
       ->type_name("L|R/ROWS|free[,...]")

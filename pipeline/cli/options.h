@@ -82,9 +82,8 @@ void AddWeightColumnOption(CLI::App* app, UvCsvOptions* options);
 // "1080" or "1080,720" -> heights; false on anything else.
 bool ParseHeights(const std::string& text, std::vector<double>* heights);
 // "1.6e-5", "0,1.6e-5", "0.03/1080,0" (a readout of 0.03 s over 1080 rows)
-// or "free,0" -> line times, s a row, each given one |l| < 1e-3, each
-// readout in [0, 1) s over at least 1 row (NaN for free:
-// SyncOptions::line_time_s).
+// or "free,0" -> line times, s a row, each |l| < 1e-3 however given (NaN
+// for free: SyncOptions::line_time_s).
 bool ParseLineTimes(const std::string& text, std::vector<double>* line_times_s);
 // "A:B" -> [A, B], both included, A <= B, both >= 0.
 bool ParseFrameRange(const std::string& text, int* first, int* last);

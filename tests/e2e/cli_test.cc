@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -260,9 +259,10 @@ TEST_F(Cli, AnUndeterminedOffsetIsPrintedAsItsCandidates) {
 
 // A phone's rolling shutter (cam1: 30 ms over 720 rows at 30 frames/s)
 // beside a global-shutter camera (cam2, its clock offset by offset_s) on
-// analytic giant circles: writes the pair's CSVs and DLTs, returns sync's
-// --dlt and --uv arguments.
-std::string WriteRollingShutterPair(const std::function<std::string(const std::string&)>& path, double offset_s) {
+// analytic giant circles: writes the pair's CSVs and DLTs into dir, returns
+// sync's --dlt and --uv arguments.
+std::string WriteRollingShutterPair(const std::filesystem::path& dir, double offset_s) {
+  const auto path = [&](const std::string& name) { return (dir / name).string(); };
   const auto dlts = testing::GymCameras(2);
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
   std::vector<std::string> uv;
@@ -287,7 +287,7 @@ std::string WriteRollingShutterPair(const std::function<std::string(const std::s
 // The readout over the rows (R/ROWS) is the same line time as R / ROWS given
 // in seconds a row: the same report's line time and the same offset.
 TEST_F(Cli, AReadoutOverItsRowsIsTheLineTime) {
-  const std::string inputs = WriteRollingShutterPair([this](const std::string& f) { return P(f); }, 0.0123);
+  const std::string inputs = WriteRollingShutterPair(dir_, 0.0123);
   const CommandRun a = Dltsync("sync" + inputs + " --line-time 0.03/720,0 --bootstrap 50 --out " + P("a.json"), dir_);
   const CommandRun b =
       Dltsync("sync" + inputs + " --line-time 4.1666666666666665e-05,0 --bootstrap 50 --out " + P("b.json"), dir_);
@@ -307,7 +307,7 @@ TEST_F(Cli, AReadoutOverItsRowsIsTheLineTime) {
 TEST_F(Cli, ALineTimeEstimatedBySyncIsUsedByReconstruct) {
   const double line_time = 0.030 / 720, offset = 0.0123;
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
-  const std::string inputs = WriteRollingShutterPair([this](const std::string& f) { return P(f); }, offset);
+  const std::string inputs = WriteRollingShutterPair(dir_, offset);
   const CommandRun s = Dltsync("sync" + inputs + " --line-time free,0 --out " + P("r.json"), dir_);
   ASSERT_EQ(s.status, 0) << s.err;
   EXPECT_NE(s.out.find("cam1: line time "), std::string::npos) << s.out;
