@@ -4,8 +4,12 @@
 //   alone, the same file;
 //   detection alone, on the frames decoded into memory beforehand: full-frame
 //   detection every frame (libapriltag at decimation 2, its default, and at
-//   full resolution) / the region-of-interest tracker, with their recalls
-//   (detections / the full-frame pass's).
+//   full resolution) / the tracker, with their recalls (detections / the
+//   full-resolution pass's); the tracker re-measuring tracked tags
+//   (detect/tag_remeasure.h) and searching every tracked tag's region;
+//   centre accuracy: the body tags' centres against the renderer's truth,
+//   over the detections all three of the trackers and the full-resolution
+//   pass share.
 // Renders the sequence once (50 fps, H.264) into a temporary file: the
 // project's benchmark scene (a textured background, 0.2 m body tags, sensor
 // noise 1.5, CRF 20, 2 ms exposure), or with --scene cluttered one that looks
@@ -14,10 +18,13 @@
 // --height 720.
 // Run: build/bench/detect_bench [frames, default 250] [--full-frame-decimate D]
 //        [--scene textured|cluttered] [--height 1080|720]
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -41,17 +48,58 @@ struct DecodedFrames {
   int width = 0, height = 0;
 };
 
+// Centre errors against the renderer's truth, by (frame, id): the body
+// tags' (the object's tags have no truth per frame).
+using CentreErrors = std::map<std::pair<int, int>, double>;
+
+struct DetectedFrames {
+  long detections = 0;
+  CentreErrors errors;
+};
+
 // Detections in frames already decoded, one tracker over all of them.
-long DetectDecoded(const DecodedFrames& frames, const TagTrackerOptions& options) {
+DetectedFrames DetectDecoded(const DecodedFrames& frames, const TagTrackerOptions& options, const Renderer& truth,
+                             int body_first_id) {
   TagTracker tracker(options);
-  long n = 0;
-  const auto count = [&n](const std::vector<TrackedFrame>& done) {
-    for (const TrackedFrame& t : done) n += static_cast<long>(t.detections.size());
+  DetectedFrames out;
+  const auto count = [&](const std::vector<TrackedFrame>& done) {
+    for (const TrackedFrame& t : done) {
+      out.detections += static_cast<long>(t.detections.size());
+      const Renderer::LandmarkTruth at = truth.Truth(truth.Samples(t.serial)[0]);
+      for (const TagDetection& d : t.detections) {
+        const int landmark = d.id - body_first_id;
+        if (landmark >= 0 && landmark < kNumLandmarks && at.visible[landmark])
+          out.errors[{t.serial, d.id}] = (d.centre_px - at.uv_px[landmark]).norm();
+      }
+    }
   };
   for (size_t k = 0; k < frames.pixels.size(); ++k)
     count(tracker.Process({frames.width, frames.height, frames.width, frames.pixels[k].data()}, frames.times_s[k]));
   count(tracker.Finish());
-  return n;
+  return out;
+}
+
+// RMS and 95th percentile of the errors at the (frame, id)s that `common`
+// also has, px.
+void PrintAccuracy(const char* name, const CentreErrors& errors, const CentreErrors& common) {
+  std::vector<double> e;
+  for (const auto& [key, error] : errors)
+    if (common.count(key)) e.push_back(error);
+  if (e.empty()) return;
+  double sum_sq = 0;
+  for (const double x : e) sum_sq += x * x;
+  std::sort(e.begin(), e.end());
+  std::printf(
+      "  %s: centre error against the truth over %zu body-tag detections it shares with the others: RMS %.4f px, "
+      "95th percentile %.4f px\n",
+      name, e.size(), std::sqrt(sum_sq / static_cast<double>(e.size())), e[e.size() * 95 / 100]);
+}
+
+CentreErrors Shared(const std::vector<const CentreErrors*>& all) {
+  CentreErrors shared = *all.front();
+  for (const CentreErrors* e : all)
+    for (auto it = shared.begin(); it != shared.end();) it = e->count(it->first) ? std::next(it) : shared.erase(it);
+  return shared;
 }
 
 long DetectAll(const std::string& path, const TagTrackerOptions& options, int* full_passes) {
@@ -163,27 +211,48 @@ int main(int argc, char** argv) {
       decoded.times_s.push_back(f.time_s);
     }
   }
+  TagTrackerOptions by_regions = tracked;
+  by_regions.remeasure_tracked = false;
   TagTrackerOptions full2;
   full2.tracking = false;
   TagTrackerOptions full1 = full2;
   full1.detector.quad_decimate = 1.0f;
-  double tracked_s = 1e30, full2_s = 1e30, full1_s = 1e30;
-  long tracked_n = 0, full2_n = 0, full1_n = 0;
+  const Renderer truth(scene, 0);
+  double tracked_s = 1e30, regions_s = 1e30, full2_s = 1e30, full1_s = 1e30;
+  DetectedFrames tracked_d, regions_d, full2_d, full1_d;
+  const auto time = [&](const TagTrackerOptions& o, double* best_s, DetectedFrames* d) {
+    *best_s = std::min(*best_s, Seconds([&] { *d = DetectDecoded(decoded, o, truth, scene.body_first_id); }));
+  };
   for (int rep = 0; rep < 3; ++rep) {
-    tracked_s = std::min(tracked_s, Seconds([&] { tracked_n = DetectDecoded(decoded, tracked); }));
-    full2_s = std::min(full2_s, Seconds([&] { full2_n = DetectDecoded(decoded, full2); }));
-    full1_s = std::min(full1_s, Seconds([&] { full1_n = DetectDecoded(decoded, full1); }));
+    time(tracked, &tracked_s, &tracked_d);
+    time(by_regions, &regions_s, &regions_d);
+    time(full2, &full2_s, &full2_d);
+    time(full1, &full1_s, &full1_d);
   }
   const double n = static_cast<double>(decoded.pixels.size());
-  std::printf("detection alone, frames in memory (ms per frame, detections, recall against full frame at 2):\n");
-  std::printf("  tracker (full-frame search every %d frames at decimation %.0f): %.2f ms, %ld, %.4f\n",
-              tracked.full_frame_interval, tracked.full_frame_decimate, 1e3 * tracked_s / n, tracked_n,
-              tracked_n / static_cast<double>(full2_n));
-  std::printf("  full frame at decimation 2 every frame: %.2f ms, %ld\n", 1e3 * full2_s / n, full2_n);
-  std::printf("  full frame at full resolution every frame: %.2f ms, %ld, %.4f\n", 1e3 * full1_s / n, full1_n,
-              full1_n / static_cast<double>(full2_n));
+  const auto recall = [&](const DetectedFrames& d) {
+    return static_cast<double>(d.detections) / static_cast<double>(full1_d.detections);
+  };
+  std::printf(
+      "detection alone, frames in memory (ms per frame, detections, recall against full frame at full "
+      "resolution):\n");
+  std::printf(
+      "  tracker, tracked tags re-measured (full-frame search every %d frames at decimation %.0f): %.2f ms, "
+      "%ld, %.4f\n",
+      tracked.full_frame_interval, tracked.full_frame_decimate, 1e3 * tracked_s / n, tracked_d.detections,
+      recall(tracked_d));
+  std::printf("  tracker, every tracked tag's region searched: %.2f ms, %ld, %.4f\n", 1e3 * regions_s / n,
+              regions_d.detections, recall(regions_d));
+  std::printf("  full frame at decimation 2 every frame: %.2f ms, %ld, %.4f\n", 1e3 * full2_s / n, full2_d.detections,
+              recall(full2_d));
+  std::printf("  full frame at full resolution every frame: %.2f ms, %ld\n", 1e3 * full1_s / n, full1_d.detections);
+  std::printf("  ratio tracker by regions / tracker re-measuring = %.2f\n", regions_s / tracked_s);
   std::printf("  ratio full frame at decimation 2 / tracker = %.2f\n", full2_s / tracked_s);
   std::printf("  ratio full frame at full resolution / tracker = %.2f\n", full1_s / tracked_s);
+  const CentreErrors shared = Shared({&tracked_d.errors, &regions_d.errors, &full1_d.errors});
+  PrintAccuracy("tracker, re-measured", tracked_d.errors, shared);
+  PrintAccuracy("tracker, by regions", regions_d.errors, shared);
+  PrintAccuracy("full frame at full resolution", full1_d.errors, shared);
   std::filesystem::remove(path);
   return 0;
 }

@@ -64,6 +64,7 @@ class FrameDigitiser {
   int roi_passes() const { return tags_ ? tags_->roi_passes() : 0; }
   long long overlapping_left_out() const { return tags_ ? tags_->overlapping_left_out() : 0; }
   long long found_looking_back() const { return tags_ ? tags_->found_looking_back() : 0; }
+  long long remeasured() const { return tags_ ? tags_->remeasured() : 0; }
 
  private:
   static void Add(const std::string& marker, const Eigen::Vector2d& uv_field, double margin, int hamming,
@@ -218,6 +219,7 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   summary->roi_passes = digitiser ? digitiser->roi_passes() : 0;
   summary->overlapping_left_out = digitiser ? digitiser->overlapping_left_out() : 0;
   summary->found_looking_back = digitiser ? digitiser->found_looking_back() : 0;
+  summary->remeasured = digitiser ? digitiser->remeasured() : 0;
   const std::string failure = MediaFailure(media, reader, options, summary->detections);
   if (!failure.empty()) return fail(failure);
   if (overlay) {

@@ -1,6 +1,7 @@
 // The tag tracker on frames drawn from tag36h11's own patterns: every tag in
-// every frame, at the centre it was drawn at, found by region passes once
-// tracked and by a whole-frame pass every full_frame_interval frames.
+// every frame, at the centre it was drawn at, re-measured at its prediction
+// (or found by region passes) once tracked and by a whole-frame pass every
+// full_frame_interval frames.
 #include "dltsync/detect/tag_tracker.h"
 
 #include <gtest/gtest.h>
@@ -27,39 +28,50 @@ TEST(TagTracker, FollowsMovingTagsToTheirDrawnCentres) {
   int total = 0, at_border = 0;
   family.Pattern(0, &total, &at_border);
   const double size_px = total * kCellPx;
-  TagTrackerOptions options;
-  TagTracker tracker(options);
-  ASSERT_TRUE(tracker.ok());
-  constexpr int kFrames = 30;
-  const auto u3 = [](int f) { return 40 + 3 * f; };
-  const auto v3 = [](int f) { return 60 + f; };
-  const auto u7 = [](int f) { return 400 - 2 * f; };
-  std::vector<TrackedFrame> frames;
-  for (int f = 0; f < kFrames; ++f) {
-    GrayImage image(640, 360, 128);
-    DrawTag(family, 3, u3(f), v3(f), &image);
-    DrawTag(family, 7, u7(f), 200, &image);
-    for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
-    EXPECT_LE(frames.size(), static_cast<size_t>(f + 1));
+  for (const bool remeasure : {true, false}) {
+    SCOPED_TRACE(remeasure ? "tracked tags re-measured" : "tracked tags searched by regions");
+    TagTrackerOptions options;
+    options.remeasure_tracked = remeasure;
+    TagTracker tracker(options);
+    ASSERT_TRUE(tracker.ok());
+    constexpr int kFrames = 30;
+    const auto u3 = [](int f) { return 40 + 3 * f; };
+    const auto v3 = [](int f) { return 60 + f; };
+    const auto u7 = [](int f) { return 400 - 2 * f; };
+    std::vector<TrackedFrame> frames;
+    for (int f = 0; f < kFrames; ++f) {
+      GrayImage image(640, 360, 128);
+      DrawTag(family, 3, u3(f), v3(f), &image);
+      DrawTag(family, 7, u7(f), 200, &image);
+      for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
+      EXPECT_LE(frames.size(), static_cast<size_t>(f + 1));
+    }
+    for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+    ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
+    for (int f = 0; f < kFrames; ++f) {
+      const std::vector<TagDetection>& found = frames[f].detections;
+      EXPECT_EQ(frames[f].serial, f);
+      ASSERT_EQ(found.size(), 2u) << "frame " << f;
+      EXPECT_EQ(found[0].id, 3);
+      EXPECT_EQ(found[1].id, 7);
+      // The centre of the drawn square, in OpenCV's convention (pixel centres).
+      const Eigen::Vector2d want3(u3(f) + size_px / 2 - 0.5, v3(f) + size_px / 2 - 0.5);
+      const Eigen::Vector2d want7(u7(f) + size_px / 2 - 0.5, 200 + size_px / 2 - 0.5);
+      EXPECT_LT((found[0].centre_px - want3).norm(), 0.25) << "frame " << f;
+      EXPECT_LT((found[1].centre_px - want7).norm(), 0.25) << "frame " << f;
+      EXPECT_EQ(found[0].hamming, 0);
+    }
+    // Frames 0, 10 and 20 are searched whole; in the rest each tag is
+    // re-measured at its prediction, or searched by its region.
+    EXPECT_EQ(tracker.full_frame_passes(), 3);
+    if (remeasure) {
+      EXPECT_EQ(tracker.remeasured(), 2 * (kFrames - 1)) << "every frame after the first";
+      EXPECT_EQ(tracker.roi_passes(), 2) << "the first frame's, measuring what its search found";
+    } else {
+      EXPECT_EQ(tracker.remeasured(), 0);
+      EXPECT_GE(tracker.roi_passes(), 2 * (kFrames - 3));
+    }
   }
-  for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
-  ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
-  for (int f = 0; f < kFrames; ++f) {
-    const std::vector<TagDetection>& found = frames[f].detections;
-    EXPECT_EQ(frames[f].serial, f);
-    ASSERT_EQ(found.size(), 2u) << "frame " << f;
-    EXPECT_EQ(found[0].id, 3);
-    EXPECT_EQ(found[1].id, 7);
-    // The centre of the drawn square, in OpenCV's convention (pixel centres).
-    const Eigen::Vector2d want3(u3(f) + size_px / 2 - 0.5, v3(f) + size_px / 2 - 0.5);
-    const Eigen::Vector2d want7(u7(f) + size_px / 2 - 0.5, 200 + size_px / 2 - 0.5);
-    EXPECT_LT((found[0].centre_px - want3).norm(), 0.25) << "frame " << f;
-    EXPECT_LT((found[1].centre_px - want7).norm(), 0.25) << "frame " << f;
-    EXPECT_EQ(found[0].hamming, 0);
-  }
-  // Frames 0, 10 and 20 are searched whole; the rest by regions only.
-  EXPECT_EQ(tracker.full_frame_passes(), 3);
-  EXPECT_GE(tracker.roi_passes(), 2 * (kFrames - 3));
 }
 
 TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {

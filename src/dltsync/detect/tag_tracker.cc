@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dltsync/core/parallel.h"
+#include "dltsync/detect/edge_refine.h"
 #include "dltsync/detect/plate_overlap.h"
 
 namespace dltsync {
@@ -74,8 +75,49 @@ std::map<int, std::vector<TagDetection>> TagTracker::PlacesOfEachId(
   return places;
 }
 
+std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image, double time_s) {
+  std::vector<const TrackState*> followed;  // into the last frame
+  if (options_.remeasure_tracked)
+    for (const auto& [id, t] : tracks_)
+      if (t.missing == 0 && t.time_s < time_s && patterns_.count(id)) followed.push_back(&t);
+  std::vector<TagDetection> found(followed.size());
+  std::vector<char> ok(followed.size(), 0);
+  ParallelFor(
+      followed.size(),
+      [&](size_t i, unsigned) {
+        const TrackState& t = *followed[i];
+        std::array<Eigen::Vector2d, 4> corners = t.last.corners_px;
+        for (Eigen::Vector2d& c : corners) c += t.velocity_px_per_s * (time_s - t.time_s);
+        RemeasureOptions o;
+        o.search_px = options_.remeasure_margin_px + 2.0 * t.prediction_error_px;
+        o.max_bit_errors = options_.detector.max_bits_corrected;
+        o.min_decision_margin = options_.detector.min_decision_margin;
+        const TagPattern& pattern = patterns_.at(t.last.id);
+        ok[i] = RemeasureTag(image, corners, pattern, o, &found[i]);
+        SquareRefinement refined;
+        if (ok[i] && options_.detector.refine_by_coverage &&
+            RefineSquareByEdgeCoverage(image, found[i].corners_px, pattern.width_at_border, EdgeRefineOptions{},
+                                       &refined)) {
+          found[i].corners_px = refined.corners_px;
+          found[i].centre_px = refined.centre_px;
+          found[i].coverage_refined = true;
+        }
+      },
+      static_cast<unsigned>(region_detectors_.size()));
+  std::map<int, TagDetection> remeasured;
+  for (size_t i = 0; i < found.size(); ++i)
+    if (ok[i]) remeasured[found[i].id] = found[i];
+  remeasured_ += static_cast<long long>(remeasured.size());
+  return remeasured;
+}
+
 void TagTracker::Seed(const TagDetection& d, double time_s) {
   tracks_[d.id] = {d, Eigen::Vector2d::Zero(), time_s, 0.5 * d.size_px, 0};
+  if (!patterns_.count(d.id)) {
+    TagPattern& p = patterns_[d.id];
+    p.id = d.id;
+    p.cells = family_.Pattern(d.id, &p.total_width, &p.width_at_border);
+  }
   largest_tag_px_ = std::max(largest_tag_px_, d.size_px);
   smallest_tag_px_ = std::min(smallest_tag_px_, d.size_px);
 }
@@ -193,12 +235,13 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
                          std::min(image.height, (k + 1) * rows + overlap), decimate});
   }
   const size_t first_region = regions.size();
+  for (auto& [id, t] : tracks_) predicted[id] = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
+  const std::map<int, TagDetection> remeasured = Remeasure(image, time_s);
   for (auto& [id, t] : tracks_) {
-    const Eigen::Vector2d p = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
-    predicted[id] = p;
+    if (remeasured.count(id)) continue;
     const double uncertainty =
         std::min(t.prediction_error_px * (1 + t.missing), options_.max_uncertainty_tags * t.last.size_px);
-    const Region r = RegionAround(image, p, t.last, uncertainty);
+    const Region r = RegionAround(image, predicted[id], t.last, uncertainty);
     if (r.u0 < r.u1 && r.v0 < r.v1) regions.push_back(r);
   }
   for (bool merged = true; merged;) {
@@ -232,6 +275,7 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
       }
   };
   keep_nearest(results, first_region);
+  for (const auto& [id, d] : remeasured) best[id] = d;  // as accurate, and where its track predicted it
   // The search's new tags (and tracked ones their region missed) are
   // measured by a region pass of their own, in this frame.
   std::vector<TagDetection> repeated;  // ids the search saw at two places or more

@@ -1,7 +1,10 @@
-// Fast AprilTag digitisation of a video. Once a tag is found it is searched
-// for next where it is predicted to be: a region of interest around its
-// constant-velocity prediction, as small as the tag and the track's recent
-// prediction error allow. New and lost tags are found by a coarse search
+// Fast AprilTag digitisation of a video. Once a tag is found it is looked
+// for next where it is predicted to be (constant velocity): a tag followed
+// into the last frame is re-measured at its predicted corners, its edges and
+// bits checked against its id (detect/tag_remeasure.h), without a search;
+// where that fails, or the tag was missed, libapriltag searches a region of
+// interest around the prediction, as small as the tag and the track's
+// recent prediction error allow. New and lost tags are found by a coarse search
 // (decimated) of the whole frame every full_frame_interval frames, and on any
 // frame with nothing tracked (the first, a photo, after every tag was lost;
 // the first frame, a photo, at full resolution, so that small tags are found);
@@ -36,6 +39,7 @@
 #include <vector>
 
 #include "dltsync/detect/apriltag_detector.h"
+#include "dltsync/detect/tag_remeasure.h"
 #include "dltsync/markers/tag_family.h"
 
 namespace dltsync {
@@ -74,6 +78,13 @@ struct TagTrackerOptions {
   // lost small tags grew over much of a cluttered 720p frame: 4.6 s against
   // 1.3 s to digitise its 150 frames, for the same detections.
   double max_uncertainty_tags = 2.0;
+  // A tag followed into the last frame is first re-measured at its
+  // predicted corners (detect/tag_remeasure.h), each edge searched within
+  // remeasure_margin_px + 2 x its track's prediction error; only where that
+  // fails is its region searched by libapriltag. false: every tracked tag's
+  // region is searched.
+  bool remeasure_tracked = true;
+  double remeasure_margin_px = 1.5;
   // Frames a tag may be missing before its track is dropped (a static tag
   // behind a passing limb is then found again where it was, not at the next
   // full-frame search).
@@ -116,6 +127,8 @@ class TagTracker {
   int roi_passes() const { return roi_passes_; }
   // Detections left out because their plate was not wholly in view.
   long long overlapping_left_out() const { return overlapping_left_out_; }
+  // Tracked tags re-measured at their prediction, without a region pass.
+  long long remeasured() const { return remeasured_; }
   // Detections found by looking back from a whole-frame search.
   long long found_looking_back() const { return found_looking_back_; }
 
@@ -158,6 +171,9 @@ class TagTracker {
   // whole-frame strips).
   static std::map<int, std::vector<TagDetection>> PlacesOfEachId(const std::vector<std::vector<TagDetection>>& results,
                                                                  size_t searches);
+  // The tags followed into the last frame that are re-measured at their
+  // prediction in this one, by id.
+  std::map<int, TagDetection> Remeasure(const GrayView& image, double time_s);
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
   // found without the tags whose plate is not wholly in view (unless
@@ -175,7 +191,8 @@ class TagTracker {
   double smallest_tag_px_ = INFINITY;  // of every tag found so far: the search's decimation
   int frame_ = 0;
   int full_frame_passes_ = 0, roi_passes_ = 0;
-  long long overlapping_left_out_ = 0, found_looking_back_ = 0;
+  long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0;
+  std::map<int, TagPattern> patterns_;  // of every id tracked so far, for re-measuring
   std::deque<HeldFrame> held_;
   GrayImage spare_;  // a released frame's buffer, for the next copy
 };
