@@ -5,6 +5,17 @@
 #include <sstream>
 
 namespace dltsync {
+namespace {
+
+// Whether window w pins camera c's offset (see "Does an offset move?").
+bool Pins(const WindowOffsets& w, size_t c) {
+  if (!w.ok || !w.cameras[c].note.empty()) return false;
+  const CameraSync& s = w.cameras[c];
+  return s.is_reference || s.ci95_s[1] - s.ci95_s[0] <= s.frame_period_s;
+}
+
+}  // namespace
+
 DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,
                              const SyncOptions& options, int num_windows) {
   DriftReport report;
@@ -34,7 +45,12 @@ DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>
     report.windows.push_back(win);
   }
   // Does an offset move? Between two windows that pinned it, by more than
-  // their intervals allow and more than the tolerance.
+  // their intervals allow and more than the tolerance. A window pins a
+  // camera's offset when it is determined and its interval is at most a
+  // frame of that camera wide: a wider one cannot show a dropped or
+  // repeated frame, and comes from motion that hardly moves in the window
+  // (a gymnast standing after a vault, 2 markers over 45 frames: 11 ms,
+  // interval -23 to +30 ms, the truth 40 ms and the other windows 39-40 ms).
   std::ostringstream os;
   os.precision(3);
   os << std::fixed;
@@ -46,7 +62,7 @@ DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>
       for (size_t j = i + 1; j < report.windows.size(); ++j) {
         const auto& wi = report.windows[i];
         const auto& wj = report.windows[j];
-        if (!wi.ok || !wj.ok || !wi.cameras[c].note.empty() || !wj.cameras[c].note.empty()) continue;
+        if (!Pins(wi, c) || !Pins(wj, c)) continue;
         const CameraSync& x = wi.cameras[c];
         const CameraSync& y = wj.cameras[c];
         const bool apart = x.ci95_s[1] < y.ci95_s[0] || y.ci95_s[1] < x.ci95_s[0];
@@ -66,15 +82,14 @@ DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>
     }
     for (size_t c = 0; c < w.cameras.size(); ++c)
       if (static_cast<int>(c) != ref)
-        os << " " << w.cameras[c].name << " " << w.cameras[c].offset_s * 1e3 << " ms"
-           << (w.cameras[c].note.empty() ? "" : "?");
+        os << " " << w.cameras[c].name << " " << w.cameras[c].offset_s * 1e3 << " ms" << (Pins(w, c) ? "" : "?");
     os << "]";
   }
   report.moves = worst_move_s > 0.0;
   int pinned = 0;
   for (const auto& w : report.windows) {
     bool all = w.ok;
-    for (size_t c = 0; all && c < w.cameras.size(); ++c) all = w.cameras[c].is_reference || w.cameras[c].note.empty();
+    for (size_t c = 0; all && c < w.cameras.size(); ++c) all = w.cameras[c].is_reference || Pins(w, c);
     pinned += all;
   }
   if (report.moves)

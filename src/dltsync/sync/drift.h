@@ -3,7 +3,9 @@
 // it move steadily, a dropped or repeated field makes it jump by a field.
 // The reference recording is cut into num_windows equal spans; each other
 // camera keeps the samples that its whole-recording mapping puts in the span
-// (plus two frames), and FindOffsets runs on each window alone.
+// (plus two frames), and FindOffsets runs on each window alone. Windows are
+// compared only where they pin an offset: determined, with an interval at
+// most a frame wide (drift.cc says why); the summary marks the others "?".
 #pragma once
 
 #include <string>
