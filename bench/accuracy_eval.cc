@@ -157,8 +157,25 @@ bool BoundCalibrationOf(const json& truth, const fs::path& dir, const fs::path& 
   return true;
 }
 
-// The pixel noise of each camera's digitised landmarks and the bounds for it.
-void NoiseAndBound(const json& truth, const fs::path& dir, const fs::path& run, Outcome* out) {
+// The cameras whose line time `run_options` leaves free (--line-time free:
+// all; free,0: the first), for the bounds of the same problem.
+std::vector<bool> LineTimesFree(const std::string& run_options, int cameras) {
+  const std::string flag = "--line-time ";
+  const size_t at = run_options.find(flag);
+  if (at == std::string::npos) return {};
+  std::string value = run_options.substr(at + flag.size());
+  value = value.substr(0, value.find(' '));
+  std::vector<bool> free;
+  std::stringstream fields(value);
+  for (std::string field; std::getline(fields, field, ',');) free.push_back(field == "free");
+  if (free.size() == 1) free.assign(cameras, free.front());
+  return free;
+}
+
+// The pixel noise of each camera's digitised landmarks and the bounds for it
+// (line_time_free: as BoundUnknowns').
+void NoiseAndBound(const json& truth, const fs::path& dir, const fs::path& run, const std::vector<bool>& line_time_free,
+                   Outcome* out) {
   const int nc = static_cast<int>(truth["cameras"].size());
   std::vector<dltsync::Dlt> dlts(nc);
   std::vector<double> sigma(nc);
@@ -200,11 +217,12 @@ void NoiseAndBound(const json& truth, const fs::path& dir, const fs::path& run, 
   out->pixel_noise_px = std::sqrt(sum_sq_all / n_all);
   std::vector<dltsync::BoundTrack> list;
   for (auto& [name, track] : tracks) list.push_back(std::move(track));
-  out->bound_s = dltsync::OffsetCramerRaoBound(dlts, sigma, 0, list).offset_sd_s[1];
+  dltsync::BoundUnknowns unknowns;
+  unknowns.line_time_free = line_time_free;
+  out->bound_s = dltsync::OffsetCramerRaoBound(dlts, sigma, 0, list, unknowns).offset_sd_s[1];
   // With the calibration free: the true cameras in the model run fitted.
   std::vector<dltsync::Dlt> fitted;
   std::string error;
-  dltsync::BoundUnknowns unknowns;
   unknowns.calibration.emplace();
   if (!dltsync::ReadDltCsv((run / "dlt.csv").string(), &fitted, &error) || static_cast<int>(fitted.size()) != nc ||
       !BoundCalibrationOf(truth, dir, run, &*unknowns.calibration))
@@ -266,7 +284,7 @@ Outcome RunTrial(const Trial& trial, const fs::path& scenes, const fs::path& wor
   out.dlt_error_m = dlt_error.points_used > 0 ? dlt_error.rms_error : NAN;
   int compared = 0;
   out.landmark_rms_m = dltsync::testing::LandmarkRms(truth, run / "points3d.csv", &compared);
-  NoiseAndBound(truth, dir / "video", run, &out);
+  NoiseAndBound(truth, dir / "video", run, LineTimesFree(trial.run_options, out.cameras), &out);
   fs::remove_all(dir / "video");  // the videos are the bulk; the rest stays for inspection
   return out;
 }
@@ -518,7 +536,8 @@ int main(int argc, char** argv) {
         "every camera's DLT unknown as well, fixed by the control points (at the error their detections' medians show "
         "against the truth) and by the moving markers themselves. `run` calibrates from the control points alone "
         "unless `--refine-calibration on`, so it stands above that bound by what the moving markers could add. "
-        "Every trial is a row of `accuracy.csv`.\n\n";
+        "In the rows whose line times are estimated (`--line-time free`), those line times are unknowns of both "
+        "bounds. Every trial is a row of `accuracy.csv`.\n\n";
   const auto table = [&](const std::string& which, const std::string& title, const std::string& first_column) {
     std::vector<std::string> cells;
     for (const Trial& t : trials)

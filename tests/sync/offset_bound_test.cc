@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "dltsync/core/camera_source.h"
@@ -53,6 +54,29 @@ TEST(OffsetBound, AThirdCameraOnlyAddsInformation) {
   ASSERT_TRUE(three.determined);
   EXPECT_LT(three.offset_sd_s[1], two.offset_sd_s[1]);
   EXPECT_TRUE(std::isfinite(three.offset_sd_s[2]));
+}
+
+// Line times as unknowns only take information away: each one free widens
+// the bound, the reference's as well as the other camera's, and both free
+// widen it further, while the motion (markers over hundreds of rows) still
+// tells them from the offset.
+TEST(OffsetBound, EveryFreeLineTimeWidensTheBoundTheReferencesToo) {
+  const auto dlts = testing::GymCameras(2);
+  const auto tracks = AnalyticTracks({0.0, 0.0123}, false);
+  const auto bound = [&](std::vector<bool> free) {
+    BoundUnknowns unknowns;
+    unknowns.line_time_free = std::move(free);
+    return OffsetCramerRaoBound(dlts, {0.3, 0.3}, 0, tracks, unknowns);
+  };
+  const OffsetBound known = bound({}), reference = bound({true, false}), other = bound({false, true}),
+                    both = bound({true, true});
+  ASSERT_TRUE(known.determined && reference.determined && other.determined && both.determined);
+  EXPECT_GT(reference.offset_sd_s[1], known.offset_sd_s[1]);
+  EXPECT_GT(other.offset_sd_s[1], known.offset_sd_s[1]);
+  EXPECT_GE(both.offset_sd_s[1], std::max(reference.offset_sd_s[1], other.offset_sd_s[1]));
+  std::printf("offset bound %.4f ms; with the reference's line time free %.4f, the other's %.4f, both %.4f\n",
+              known.offset_sd_s[1] * 1e3, reference.offset_sd_s[1] * 1e3, other.offset_sd_s[1] * 1e3,
+              both.offset_sd_s[1] * 1e3);
 }
 
 // With the calibration free the bound grows; with control points far more

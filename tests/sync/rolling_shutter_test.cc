@@ -84,6 +84,7 @@ struct Trial {
   double error_s = 0.0;
   double bound_s = 0.0;              // the line times known
   double bound_second_free_s = 0.0;  // cam2's line time an unknown too
+  double bound_both_free_s = 0.0;    // both line times unknowns
   SyncResult result;
   std::vector<CameraData> cameras;
 };
@@ -135,6 +136,9 @@ Trial RunTrial(double fps, const std::array<double, 2>& readout_s, double offset
   BoundUnknowns second_free;
   second_free.line_time_free = {false, true};
   trial.bound_second_free_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks, second_free).offset_sd_s[1];
+  BoundUnknowns both_free;
+  both_free.line_time_free = {true, true};
+  trial.bound_both_free_s = OffsetCramerRaoBound(dlts, {kNoisePx, kNoisePx}, 0, tracks, both_free).offset_sd_s[1];
   return trial;
 }
 
@@ -202,18 +206,20 @@ TEST(RollingShutterSync, AGenlockedRollingPairIsGenlocked) {
 }
 
 // Line times estimated with the offsets (--line-time free, both cameras):
-// the offsets within 3 times the bound (of the problem with the line times
-// known), each line time within 10% of the rig's longest, its interval
-// holding the truth. On these 4 s the line times' errors reach 6% of the
+// the offsets within 3 times the bound of the problem with the line times
+// known and within 2 times that of their own problem (both line times
+// unknowns, offset_bound.h), each line time within 10% of the rig's
+// longest, its interval holding the truth. On these 4 s the line times' errors reach 6% of the
 // readout (their intervals are about +/-7%): a longer recording narrows them.
 void ExpectLineTimesEstimated(double fps, const std::array<double, 2>& readout_s) {
   const double offsets[] = {0.0123, -0.0371, 0.0057};
-  double sum_sq = 0.0, bound = 0.0;
+  double sum_sq = 0.0, bound = 0.0, both_free = 0.0;
   for (int i = 0; i < 3; ++i) {
     const Trial t = RunTrial(fps, readout_s, offsets[i], 7 + i, LineTimes::kFree);
     ASSERT_TRUE(t.result.ok && t.result.determined) << t.result.message << t.result.cameras[1].note;
     sum_sq += t.error_s * t.error_s / 3;
     bound += t.bound_s / 3;
+    both_free += t.bound_both_free_s / 3;
     for (int c = 0; c < 2; ++c) {
       const CameraSync& cs = t.result.cameras[c];
       const double truth = readout_s[c] / kRows;
@@ -231,9 +237,13 @@ void ExpectLineTimesEstimated(double fps, const std::array<double, 2>& readout_s
     }
   }
   const double rms = std::sqrt(sum_sq);
-  std::printf("%.0f frames/s, readouts %.0f and %.0f ms, line times free: offset RMS error %.4f ms, bound %.4f ms\n",
-              fps, readout_s[0] * 1e3, readout_s[1] * 1e3, rms * 1e3, bound * 1e3);
+  std::printf(
+      "%.0f frames/s, readouts %.0f and %.0f ms, line times free: offset RMS error %.4f ms, bound %.4f ms with the "
+      "line times known, %.4f ms with both free\n",
+      fps, readout_s[0] * 1e3, readout_s[1] * 1e3, rms * 1e3, bound * 1e3, both_free * 1e3);
   EXPECT_LT(rms, 3.0 * bound);
+  EXPECT_GE(both_free, bound) << "two more unknowns cannot add information";
+  EXPECT_LT(rms, 2.0 * both_free) << "within 2x the bound of its own problem";
 }
 
 TEST(RollingShutterSync, LineTimesEstimatedBothRolling15MsAt50Fps) { ExpectLineTimesEstimated(50, {0.015, 0.015}); }

@@ -146,9 +146,20 @@ Eigen::MatrixXd MarkerInformation(const std::vector<Dlt>& dlts, const std::vecto
   };
   for (int i = 0; i < k; ++i) {
     const double s = sigma_px[reference], one = 1.0;
+    const Jacobian23 j = ProjectionJacobian(dlts[reference], track.positions[i]) / s;
     SharedRow row;
+    if (run_end[i] - run_start[i] >= 4) {
+      // d u / d the reference's line time: its node seen at row v is the
+      // position l v after it, d u / d l = J x'(t_i) v.
+      const int first = std::clamp(i - 1, run_start[i], run_end[i] - 4);
+      double w[4], dw[4];
+      LagrangeWeights(&track.ref_times_s[first], track.ref_times_s[i], w, dw);
+      Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+      for (int a = 0; a < 4; ++a) velocity += dw[a] * track.positions[first + a];
+      row.emplace_back(nc + reference, (j * velocity) * dlts[reference].Project(track.positions[i]).y());
+    }
     AddDltColumns(layout, dlts, reference, track.positions[i], s, &row);
-    add_observation(i, 1, &one, ProjectionJacobian(dlts[reference], track.positions[i]) / s, row);
+    add_observation(i, 1, &one, j, row);
   }
   for (int c = 0; c < nc; ++c) {
     if (c == reference || c >= static_cast<int>(track.seen_at_s.size())) continue;
@@ -250,14 +261,14 @@ OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector
   if (!EliminateCalibration(shared, layout, &information)) return bound;
 
   // The unknowns: every offset but the reference's (it is 0), and the free
-  // line times of the other cameras; the offsets first.
+  // line times (the reference's too); the offsets first.
   const std::vector<bool>& line_time_free = unknowns_given.line_time_free;
   std::vector<int> unknowns;
   for (int c = 0; c < nc; ++c)
     if (c != reference) unknowns.push_back(c);
   const int n = static_cast<int>(unknowns.size());
   for (int c = 0; c < nc; ++c)
-    if (c != reference && c < static_cast<int>(line_time_free.size()) && line_time_free[c]) unknowns.push_back(nc + c);
+    if (c < static_cast<int>(line_time_free.size()) && line_time_free[c]) unknowns.push_back(nc + c);
   const int m = static_cast<int>(unknowns.size());
   Eigen::MatrixXd f(m, m);
   double largest = 0.0;

@@ -71,9 +71,11 @@ struct BoundCalibration {
 // What is unknown besides the offsets and the positions.
 struct BoundUnknowns {
   // line_time_free[c] (empty: none): camera c's rolling-shutter line time l_c
-  // (not the reference's): its observation at row v then moves with it as
-  // with an offset of l_c v, d u / d l_c = v d u / d delta_c, and its
-  // information is eliminated with the positions'.
+  // is unknown: its observation at row v then moves with it as with an
+  // offset of l_c v, d u / d l_c = v d u / d delta_c; for the reference, whose
+  // observations are the positions at its frame instants, d u / d l_ref =
+  // v J x'(t) (the position l_ref v after the instant). Its information is
+  // eliminated with the positions'.
   std::vector<bool> line_time_free;
   // Set: every camera's DLT (header). The bound is then undetermined when
   // some camera's control points do not fix its DLT.
