@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "dltsync/detect/image_line.h"
+
 namespace dltsync {
 namespace {
 
@@ -13,20 +15,9 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-struct Line {
-  Eigen::Vector2d point, direction;
-};
-
-Eigen::Vector2d Intersect(const Line& a, const Line& b) {
-  Eigen::Matrix2d m;
-  m << a.direction, -b.direction;
-  const Eigen::Vector2d st = m.partialPivLu().solve(b.point - a.point);
-  return a.point + st[0] * a.direction;
-}
-
 // The edge from a to b; `inside`: a point of the dark square.
 bool MeasureEdge(const GrayView& image, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                 const Eigen::Vector2d& inside, double cell_px, const EdgeRefineOptions& options, Line* line,
+                 const Eigen::Vector2d& inside, double cell_px, const EdgeRefineOptions& options, ImageLine* line,
                  double* rms_px) {
   const Eigen::Vector2d d = b - a;
   const bool steep = std::abs(d.y()) > std::abs(d.x());  // crossings along rows
@@ -84,7 +75,7 @@ bool RefineSquareByEdgeCoverage(const GrayView& image, const std::array<Eigen::V
                                 const EdgeRefineOptions& options, SquareRefinement* out) {
   if (cells_across < 1 || image.data == nullptr) return false;
   const Eigen::Vector2d inside = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
-  Line lines[4];
+  ImageLine lines[4];
   for (int k = 0; k < 4; ++k) {
     const double cell = (corners[(k + 1) % 4] - corners[k]).norm() / cells_across;
     if (cell < options.min_cell_px) return false;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "dltsync/detect/image_line.h"
+
 namespace dltsync {
 namespace {
 
@@ -22,17 +24,6 @@ bool Bilinear(const GrayView& image, const Eigen::Vector2d& p, double* value) {
   const double bottom = (1 - fu) * image.at(u, v + 1) + fu * image.at(u + 1, v + 1);
   *value = (1 - fv) * top + fv * bottom;
   return true;
-}
-
-struct Line {
-  Eigen::Vector2d point, direction;
-};
-
-Eigen::Vector2d Intersect(const Line& a, const Line& b) {
-  Eigen::Matrix2d m;
-  m << a.direction, -b.direction;
-  const Eigen::Vector2d st = m.partialPivLu().solve(b.point - a.point);
-  return a.point + st[0] * a.direction;
 }
 
 // The zeroth and first moments, over [lo, hi], of w linear between its
@@ -94,7 +85,7 @@ bool RowCrossing(const Pixel& pixel, int limit, double guess, int sign, double s
 }
 
 // Total least squares line through the points; *rms: their distances'.
-Line FitLine(const std::vector<Eigen::Vector2d>& points, double* rms) {
+ImageLine FitLine(const std::vector<Eigen::Vector2d>& points, double* rms) {
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2d& p : points) mean += p;
   mean /= static_cast<double>(points.size());
@@ -104,7 +95,7 @@ Line FitLine(const std::vector<Eigen::Vector2d>& points, double* rms) {
     sxx += d.x() * d.x(), sxy += d.x() * d.y(), syy += d.y() * d.y();
   }
   const double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
-  const Line line{mean, Eigen::Vector2d(std::cos(angle), std::sin(angle))};
+  const ImageLine line{mean, Eigen::Vector2d(std::cos(angle), std::sin(angle))};
   const Eigen::Vector2d normal(-line.direction.y(), line.direction.x());
   double sum_sq = 0;
   for (const Eigen::Vector2d& p : points) sum_sq += std::pow((p - mean).dot(normal), 2);
@@ -117,7 +108,7 @@ Line FitLine(const std::vector<Eigen::Vector2d>& points, double* rms) {
 // (a steep edge) or columns between 0.15 and 0.85 of the way along.
 bool MeasureEdge(const GrayView& image, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                  const Eigen::Vector2d& inside, double search_px, double half_window_px,
-                 const RemeasureOptions& options, Line* line) {
+                 const RemeasureOptions& options, ImageLine* line) {
   const Eigen::Vector2d d = b - a;
   const bool steep = std::abs(d.y()) > std::abs(d.x());
   const int along = steep ? 1 : 0, across = 1 - along;
@@ -164,7 +155,7 @@ bool MeasureEdge(const GrayView& image, const Eigen::Vector2d& a, const Eigen::V
 bool MeasureSquare(const GrayView& image, const std::array<Eigen::Vector2d, 4>& corners, double search_px,
                    double half_window_px, const RemeasureOptions& options, std::array<Eigen::Vector2d, 4>* measured) {
   const Eigen::Vector2d inside = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
-  Line lines[4];
+  ImageLine lines[4];
   for (int k = 0; k < 4; ++k)
     if (!MeasureEdge(image, corners[k], corners[(k + 1) % 4], inside, search_px, half_window_px, options, &lines[k]))
       return false;
