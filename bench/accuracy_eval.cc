@@ -453,56 +453,8 @@ bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app{"accuracy of dltsync run on rendered sequences, against the truth and the Cramer-Rao bound"};
-  std::string out_dir = "bench/results", work_dir = (fs::temp_directory_path() / "dltsync_accuracy").string();
-  std::string dltsync = DLTSYNC_BINARY, scenes = DLTSYNC_SCENES_DIR;
-  bool smoke = false;
-  std::string only;
-  app.add_option("--out", out_dir, "directory for accuracy.md and accuracy.csv")->capture_default_str();
-  app.add_option("--work", work_dir, "directory for the trials' renderings and runs")->capture_default_str();
-  app.add_option("--dltsync", dltsync, "the dltsync binary")->capture_default_str();
-  app.add_option("--scenes", scenes, "the sample scenes")->capture_default_str();
-  app.add_flag("--smoke", smoke, "one trial per activity and offset kind (about 3 min)");
-  app.add_option("--only", only, "only the trials whose row name contains this text");
-  std::string tables_from;
-  app.add_option("--tables-from", tables_from,
-                 "write the tables from an earlier run's accuracy.csv instead of running the trials");
-  CLI11_PARSE(app, argc, argv);
-
-  std::vector<Trial> trials;
-  std::vector<Outcome> outcomes;
-  double minutes = 0.0;  // with --tables-from: the trials' own times, summed
-  if (!tables_from.empty()) {
-    if (!ReadTrials(tables_from, &trials, &outcomes)) {
-      std::fprintf(stderr, "%s: not an accuracy.csv of this program\n", tables_from.c_str());
-      return 1;
-    }
-    for (const Outcome& o : outcomes) minutes += o.seconds / 60.0;
-  } else {
-    trials = Trials(smoke);
-    std::erase_if(trials, [&](const Trial& t) { return t.cell.find(only) == std::string::npos; });
-  }
-  if (trials.empty()) {
-    std::fprintf(stderr, "no trial's row name contains \"%s\"\n", only.c_str());
-    return 1;
-  }
-  const auto start = std::chrono::steady_clock::now();
-  for (size_t i = outcomes.size(); i < trials.size(); ++i) {
-    const Trial& t = trials[i];
-    std::fprintf(stderr, "[%zu/%zu] %s, %s, seed %d, offset %+.2f fields ... ", i + 1, trials.size(), t.table.c_str(),
-                 t.cell.c_str(), t.seed, t.offset_frames);
-    outcomes.push_back(RunTrial(t, scenes, work_dir, dltsync, static_cast<int>(i)));
-    const Outcome& o = outcomes.back();
-    if (!o.ran)
-      std::fprintf(stderr, "FAILED: %s\n", o.failure.c_str());
-    else
-      std::fprintf(stderr, "error %+.3f ms, bound %.3f ms, %.3f ms with the calibration free (%.0f s)\n",
-                   1e3 * o.error_s, 1e3 * o.bound_s, 1e3 * o.bound_free_s, o.seconds);
-  }
-  if (tables_from.empty())
-    minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0;
-
+// accuracy.csv: a row a trial.
+std::string CsvOf(const std::vector<Trial>& trials, const std::vector<Outcome>& outcomes) {
   std::ostringstream csv;
   csv << "table,cell,scene,seed,cameras,true_offset_fields,true_offset_s,offset_s,error_s,ci95_low_s,ci95_high_s,"
          "determined,calibration_points,dlt_error_m,fields,rms_distance_m,landmark_rms_m,pixel_noise_px,bound_s,"
@@ -521,6 +473,12 @@ int main(int argc, char** argv) {
     csv << buf;
   }
 
+  return csv.str();
+}
+
+// accuracy.md: the summary tables and every trial; minutes: the trials'.
+std::string MarkdownOf(const std::vector<Trial>& trials, const std::vector<Outcome>& outcomes, double minutes,
+                       bool smoke) {
   std::time_t now = std::time(nullptr);
   char date[32];
   std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
@@ -578,10 +536,64 @@ int main(int argc, char** argv) {
        << " | " << ratio(o.bound_s) << " | " << Num(1e3 * o.bound_free_s, "%.4f") << " | " << ratio(o.bound_free_s)
        << " |\n";
   }
+  return md.str();
+}
+
+int main(int argc, char** argv) {
+  CLI::App app{"accuracy of dltsync run on rendered sequences, against the truth and the Cramer-Rao bound"};
+  std::string out_dir = "bench/results", work_dir = (fs::temp_directory_path() / "dltsync_accuracy").string();
+  std::string dltsync = DLTSYNC_BINARY, scenes = DLTSYNC_SCENES_DIR;
+  bool smoke = false;
+  std::string only;
+  app.add_option("--out", out_dir, "directory for accuracy.md and accuracy.csv")->capture_default_str();
+  app.add_option("--work", work_dir, "directory for the trials' renderings and runs")->capture_default_str();
+  app.add_option("--dltsync", dltsync, "the dltsync binary")->capture_default_str();
+  app.add_option("--scenes", scenes, "the sample scenes")->capture_default_str();
+  app.add_flag("--smoke", smoke, "one trial per activity and offset kind (about 3 min)");
+  app.add_option("--only", only, "only the trials whose row name contains this text");
+  std::string tables_from;
+  app.add_option("--tables-from", tables_from,
+                 "write the tables from an earlier run's accuracy.csv instead of running the trials");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<Trial> trials;
+  std::vector<Outcome> outcomes;
+  double minutes = 0.0;  // with --tables-from: the trials' own times, summed
+  if (!tables_from.empty()) {
+    if (!ReadTrials(tables_from, &trials, &outcomes)) {
+      std::fprintf(stderr, "%s: not an accuracy.csv of this program\n", tables_from.c_str());
+      return 1;
+    }
+    for (const Outcome& o : outcomes) minutes += o.seconds / 60.0;
+  } else {
+    trials = Trials(smoke);
+    std::erase_if(trials, [&](const Trial& t) { return t.cell.find(only) == std::string::npos; });
+  }
+  if (trials.empty()) {
+    std::fprintf(stderr, "no trial's row name contains \"%s\"\n", only.c_str());
+    return 1;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  for (size_t i = outcomes.size(); i < trials.size(); ++i) {
+    const Trial& t = trials[i];
+    std::fprintf(stderr, "[%zu/%zu] %s, %s, seed %d, offset %+.2f fields ... ", i + 1, trials.size(), t.table.c_str(),
+                 t.cell.c_str(), t.seed, t.offset_frames);
+    outcomes.push_back(RunTrial(t, scenes, work_dir, dltsync, static_cast<int>(i)));
+    const Outcome& o = outcomes.back();
+    if (!o.ran)
+      std::fprintf(stderr, "FAILED: %s\n", o.failure.c_str());
+    else
+      std::fprintf(stderr, "error %+.3f ms, bound %.3f ms, %.3f ms with the calibration free (%.0f s)\n",
+                   1e3 * o.error_s, 1e3 * o.bound_s, 1e3 * o.bound_free_s, o.seconds);
+  }
+  if (tables_from.empty())
+    minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0;
+
   std::string error;
   fs::create_directories(out_dir);
-  if (!dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.csv").string(), csv.str(), &error) ||
-      !dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.md").string(), md.str(), &error)) {
+  if (!dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.csv").string(), CsvOf(trials, outcomes), &error) ||
+      !dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.md").string(),
+                                    MarkdownOf(trials, outcomes, minutes, smoke), &error)) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
   }

@@ -43,9 +43,8 @@ double Seconds(const std::function<void()>& f) {
 }
 
 struct DecodedFrames {
-  std::vector<std::vector<std::uint8_t>> pixels;
+  std::vector<GrayImage> images;
   std::vector<double> times_s;
-  int width = 0, height = 0;
 };
 
 // Centre errors against the renderer's truth, by (frame, id): the body
@@ -73,8 +72,7 @@ DetectedFrames DetectDecoded(const DecodedFrames& frames, const TagTrackerOption
       }
     }
   };
-  for (size_t k = 0; k < frames.pixels.size(); ++k)
-    count(tracker.Process({frames.width, frames.height, frames.width, frames.pixels[k].data()}, frames.times_s[k]));
+  for (size_t k = 0; k < frames.images.size(); ++k) count(tracker.Process(frames.images[k].view(), frames.times_s[k]));
   count(tracker.Finish());
   return out;
 }
@@ -117,73 +115,57 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
   *full_passes = tracker.full_frame_passes();
   return n;
 }
-}  // namespace
-
-int main(int argc, char** argv) {
-  int frames = 250, height = 1080;
-  float full_frame_decimate = 2.0f;
-  std::string background = "textured";
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--full-frame-decimate" && i + 1 < argc)
-      full_frame_decimate = static_cast<float>(std::atof(argv[++i]));
-    else if (arg == "--scene" && i + 1 < argc)
-      background = argv[++i];
-    else if (arg == "--height" && i + 1 < argc)
-      height = std::atoi(argv[++i]);
-    else
-      frames = std::atoi(argv[i]);
-  }
-  if ((background != "textured" && background != "cluttered") || (height != 1080 && height != 720)) {
-    std::fprintf(stderr, "--scene textured|cluttered, --height 1080|720\n");
-    return 2;
-  }
+// The benchmark scene (header), or false for an unknown one.
+bool BenchScene(int frames, const std::string& background, int height, SynthScene* scene) {
+  if ((background != "textured" && background != "cluttered") || (height != 1080 && height != 720)) return false;
   const bool gym = background == "cluttered";
-  const int width = height * 16 / 9;
-  nlohmann::json j = {{"seed", 7},
-                      {"duration_s", frames / 50.0},
-                      {"movement", "giant_circle"},
-                      {"background", background},
-                      {"body_tag_size_m", gym ? 0.14 : 0.2},
-                      {"object", {{"kind", "frame"}, {"tag_size_m", 0.22}}},
-                      {"cameras",
-                       {{{"size", {width, height}},
-                         {"focal_px", 1425.0 * height / 1080},
-                         {"position", {-2.0, -7.0, 2.0}},
-                         {"look_at", {0.3, 0, 2.7}},
-                         {"exposure_s", gym ? 0.004 : 0.002},
-                         {"noise_sigma", gym ? 2.0 : 1.5},
-                         {"crf", gym ? 23 : 20}}}}};
-  SynthScene scene;
+  const nlohmann::json j = {{"seed", 7},
+                            {"duration_s", frames / 50.0},
+                            {"movement", "giant_circle"},
+                            {"background", background},
+                            {"body_tag_size_m", gym ? 0.14 : 0.2},
+                            {"object", {{"kind", "frame"}, {"tag_size_m", 0.22}}},
+                            {"cameras",
+                             {{{"size", {height * 16 / 9, height}},
+                               {"focal_px", 1425.0 * height / 1080},
+                               {"position", {-2.0, -7.0, 2.0}},
+                               {"look_at", {0.3, 0, 2.7}},
+                               {"exposure_s", gym ? 0.004 : 0.002},
+                               {"noise_sigma", gym ? 2.0 : 1.5},
+                               {"crf", gym ? 23 : 20}}}}};
   std::string error;
-  if (!SceneFromJson(j, &scene, &error)) return 1;
-  const std::string path = (std::filesystem::temp_directory_path() / "dltsync_detect_bench.mp4").string();
-  {
-    Renderer renderer(scene, 0);
-    VideoWriterOptions o;
-    o.width = width;
-    o.height = height;
-    VideoWriter writer;
-    if (!writer.Open(path, o, &error)) return 1;
-    GrayImage image;
-    const double t = Seconds([&] {
-      for (int k = 0; k < frames; ++k) {
-        renderer.RenderFrame(k, &image);
-        writer.Write(image.view(), &error);
-      }
-    });
-    writer.Close(&error);
-    std::printf("rendered %d frames of the %s scene at %dp in %.1f s (%.1f frames/s, one thread, encoding included)\n",
-                frames, background.c_str(), height, t, frames / t);
-  }
+  return SceneFromJson(j, scene, &error);
+}
+
+bool RenderToFile(const SynthScene& scene, int frames, const std::string& path) {
+  Renderer renderer(scene, 0);
+  VideoWriterOptions o;
+  o.width = scene.cameras[0].width;
+  o.height = scene.cameras[0].height;
+  VideoWriter writer;
+  std::string error;
+  if (!writer.Open(path, o, &error)) return false;
+  GrayImage image;
+  const double t = Seconds([&] {
+    for (int k = 0; k < frames; ++k) {
+      renderer.RenderFrame(k, &image);
+      writer.Write(image.view(), &error);
+    }
+  });
+  std::printf("rendered %d frames at %dp in %.1f s (%.1f frames/s, one thread, encoding included)\n", frames, o.height,
+              t, frames / t);
+  return writer.Close(&error);
+}
+
+// Decoding alone against decoding and tracking, the same file.
+void TimeEndToEnd(const std::string& path, const TagTrackerOptions& tracked, int frames) {
   double decode_s = 1e30, detect_s = 1e30;
   long detect_n = 0;
   int detect_passes = 0;
-  TagTrackerOptions tracked;
-  tracked.full_frame_decimate = full_frame_decimate;
   for (int rep = 0; rep < 3; ++rep) {
     decode_s = std::min(decode_s, Seconds([&] {
                           VideoReader reader;
+                          std::string error;
                           reader.Open(path, {}, &error);
                           DecodedFrame f;
                           while (reader.Next(&f)) {
@@ -195,22 +177,24 @@ int main(int argc, char** argv) {
   std::printf("  decode only: %.3f s (%.1f frames/s)\n", decode_s, frames / decode_s);
   std::printf("  decode + tracker: %.3f s, %ld detections, %d full-frame passes\n", detect_s, detect_n, detect_passes);
   std::printf("  ratio detect / decode = %.2f\n", detect_s / decode_s);
+}
 
+DecodedFrames DecodeIntoMemory(const std::string& path) {
   DecodedFrames decoded;
-  {
-    VideoReader reader;
-    reader.Open(path, {}, &error);
-    DecodedFrame f;
-    while (reader.Next(&f)) {
-      decoded.width = f.gray.width, decoded.height = f.gray.height;
-      std::vector<std::uint8_t> p(static_cast<size_t>(f.gray.width) * f.gray.height);
-      for (int v = 0; v < f.gray.height; ++v)
-        std::copy_n(f.gray.data + static_cast<long>(v) * f.gray.stride_bytes, f.gray.width,
-                    p.data() + static_cast<long>(v) * f.gray.width);
-      decoded.pixels.push_back(std::move(p));
-      decoded.times_s.push_back(f.time_s);
-    }
+  VideoReader reader;
+  std::string error;
+  reader.Open(path, {}, &error);
+  DecodedFrame f;
+  while (reader.Next(&f)) {
+    decoded.images.emplace_back().Assign(f.gray);
+    decoded.times_s.push_back(f.time_s);
   }
+  return decoded;
+}
+
+// The trackers and the full-frame passes on frames in memory: times,
+// recalls and centre errors (header).
+void TimeDetectionAlone(const DecodedFrames& decoded, const TagTrackerOptions& tracked, const SynthScene& scene) {
   TagTrackerOptions by_regions = tracked;
   by_regions.remeasure_tracked = false;
   TagTrackerOptions full2;
@@ -229,7 +213,7 @@ int main(int argc, char** argv) {
     time(full2, &full2_s, &full2_d);
     time(full1, &full1_s, &full1_d);
   }
-  const double n = static_cast<double>(decoded.pixels.size());
+  const double n = static_cast<double>(decoded.images.size());
   const auto recall = [&](const DetectedFrames& d) {
     return static_cast<double>(d.detections) / static_cast<double>(full1_d.detections);
   };
@@ -237,7 +221,7 @@ int main(int argc, char** argv) {
       "detection alone, frames in memory (ms per frame, detections, recall against full frame at full "
       "resolution):\n");
   std::printf(
-      "  tracker, tracked tags re-measured (full-frame search every %d frames at decimation %.0f): %.2f ms, "
+      "  tracker, tracked tags re-measured (full-frame search every %d frames at decimation up to %.0f): %.2f ms, "
       "%ld, %.4f\n",
       tracked.full_frame_interval, tracked.full_frame_decimate, 1e3 * tracked_s / n, tracked_d.detections,
       recall(tracked_d));
@@ -253,6 +237,37 @@ int main(int argc, char** argv) {
   PrintAccuracy("tracker, re-measured", tracked_d.errors, shared);
   PrintAccuracy("tracker, by regions", regions_d.errors, shared);
   PrintAccuracy("full frame at full resolution", full1_d.errors, shared);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 250, height = 1080;
+  float full_frame_decimate = 2.0f;
+  std::string background = "textured";
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--full-frame-decimate" && i + 1 < argc)
+      full_frame_decimate = static_cast<float>(std::atof(argv[++i]));
+    else if (arg == "--scene" && i + 1 < argc)
+      background = argv[++i];
+    else if (arg == "--height" && i + 1 < argc)
+      height = std::atoi(argv[++i]);
+    else
+      frames = std::atoi(argv[i]);
+  }
+  SynthScene scene;
+  if (!BenchScene(frames, background, height, &scene)) {
+    std::fprintf(stderr, "--scene textured|cluttered, --height 1080|720\n");
+    return 2;
+  }
+  const std::string path = (std::filesystem::temp_directory_path() / "dltsync_detect_bench.mp4").string();
+  std::printf("the %s scene:\n", background.c_str());
+  if (!RenderToFile(scene, frames, path)) return 1;
+  TagTrackerOptions tracked;
+  tracked.full_frame_decimate = full_frame_decimate;
+  TimeEndToEnd(path, tracked, frames);
+  TimeDetectionAlone(DecodeIntoMemory(path), tracked, scene);
   std::filesystem::remove(path);
   return 0;
 }

@@ -75,19 +75,20 @@ std::map<int, std::vector<TagDetection>> TagTracker::PlacesOfEachId(
   return places;
 }
 
-std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image, double time_s) {
-  std::vector<const TrackState*> followed;  // into the last frame
+std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
+                                                  const std::map<int, Eigen::Vector2d>& predicted) {
+  std::vector<std::pair<const TrackState*, Eigen::Vector2d>> followed;  // into the last frame, and their shift
   if (options_.remeasure_tracked)
     for (const auto& [id, t] : tracks_)
-      if (t.missing == 0 && t.time_s < time_s && patterns_.count(id)) followed.push_back(&t);
+      if (t.missing == 0 && patterns_.count(id)) followed.push_back({&t, predicted.at(id) - t.last.centre_px});
   std::vector<TagDetection> found(followed.size());
   std::vector<char> ok(followed.size(), 0);
   ParallelFor(
       followed.size(),
       [&](size_t i, unsigned) {
-        const TrackState& t = *followed[i];
+        const TrackState& t = *followed[i].first;
         std::array<Eigen::Vector2d, 4> corners = t.last.corners_px;
-        for (Eigen::Vector2d& c : corners) c += t.velocity_px_per_s * (time_s - t.time_s);
+        for (Eigen::Vector2d& c : corners) c += followed[i].second;
         RemeasureOptions o;
         o.search_px = options_.remeasure_margin_px + 2.0 * t.prediction_error_px;
         o.max_bit_errors = options_.detector.max_bits_corrected;
@@ -209,110 +210,99 @@ void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
   }
 }
 
-std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s,
-                                            std::vector<TagDetection>* found_anew) {
-  // The work: on every full_frame_interval-th frame the whole frame, cut
-  // into one horizontal strip per worker (overlapping by 0.75 of the largest
-  // tag seen, so that each tag of that size lies whole in one), or in one
-  // piece while nothing is tracked (a first frame or a photo: tags of any
-  // size); then one region per track around its prediction, overlapping
-  // regions merged (fewer calls). All of it shared out between the workers.
-  std::map<int, Eigen::Vector2d> predicted;
-  std::vector<Region> regions;
-  if (frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty()) {
-    ++full_frame_passes_;
-    const int n = tracks_.empty() ? 1 : static_cast<int>(region_detectors_.size());
-    const int rows = (image.height + n - 1) / n;
-    const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
-    // The first frame (a photo is one) at full resolution: small tags that a
-    // decimated search misses are found once, then tracked.
-    const float decimate = frame_ == 0
-                               ? 1.0f
-                               : static_cast<float>(std::clamp(smallest_tag_px_ / options_.min_searched_tag_px, 1.0,
-                                                               static_cast<double>(options_.full_frame_decimate)));
-    for (int k = 0; k < n; ++k)
-      regions.push_back({0, std::max(0, k * rows - overlap), image.width,
-                         std::min(image.height, (k + 1) * rows + overlap), decimate});
-  }
-  const size_t first_region = regions.size();
-  for (auto& [id, t] : tracks_) predicted[id] = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
-  const std::map<int, TagDetection> remeasured = Remeasure(image, time_s);
-  for (auto& [id, t] : tracks_) {
-    if (remeasured.count(id)) continue;
-    const double uncertainty =
-        std::min(t.prediction_error_px * (1 + t.missing), options_.max_uncertainty_tags * t.last.size_px);
-    const Region r = RegionAround(image, predicted[id], t.last, uncertainty);
-    if (r.u0 < r.u1 && r.v0 < r.v1) regions.push_back(r);
-  }
+std::vector<TagTracker::Region> TagTracker::WholeFrameStrips(const GrayView& image) const {
+  // One horizontal strip per worker, overlapping by 0.75 of the largest tag
+  // seen (so that each tag of that size lies whole in one), or one piece
+  // while nothing is tracked (a first frame or a photo: tags of any size).
+  const int n = tracks_.empty() ? 1 : static_cast<int>(region_detectors_.size());
+  const int rows = (image.height + n - 1) / n;
+  const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
+  // The first frame (a photo is one) at full resolution: small tags that a
+  // decimated search misses are found once, then tracked.
+  const float decimate = frame_ == 0
+                             ? 1.0f
+                             : static_cast<float>(std::clamp(smallest_tag_px_ / options_.min_searched_tag_px, 1.0,
+                                                             static_cast<double>(options_.full_frame_decimate)));
+  std::vector<Region> strips;
+  for (int k = 0; k < n; ++k)
+    strips.push_back(
+        {0, std::max(0, k * rows - overlap), image.width, std::min(image.height, (k + 1) * rows + overlap), decimate});
+  return strips;
+}
+
+void TagTracker::MergeOverlapping(std::vector<Region>* regions, size_t first) {
   for (bool merged = true; merged;) {
     merged = false;
-    for (size_t a = first_region; a < regions.size() && !merged; ++a)
-      for (size_t b = a + 1; b < regions.size() && !merged; ++b) {
-        const Region& x = regions[a];
-        const Region& y = regions[b];
+    for (size_t a = first; a < regions->size() && !merged; ++a)
+      for (size_t b = a + 1; b < regions->size() && !merged; ++b) {
+        const Region& x = (*regions)[a];
+        const Region& y = (*regions)[b];
         const Region both = {std::min(x.u0, y.u0), std::min(x.v0, y.v0), std::max(x.u1, y.u1), std::max(x.v1, y.v1),
                              std::min(x.decimate, y.decimate)};
         if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1 && both.area() <= x.area() + y.area()) {
-          regions[a] = both;
-          regions.erase(regions.begin() + static_cast<long>(b));
+          (*regions)[a] = both;
+          regions->erase(regions->begin() + static_cast<long>(b));
           merged = true;
         }
       }
   }
-  roi_passes_ += static_cast<int>(regions.size() - first_region);
-  std::vector<std::vector<TagDetection>> results = DetectInRegions(image, regions);
-  // A tag may show in another's region too: keep each id's detection nearest
-  // its own prediction.
-  std::map<int, TagDetection> best;
-  const auto keep_nearest = [&](const std::vector<std::vector<TagDetection>>& lists, size_t first) {
-    for (size_t i = first; i < lists.size(); ++i)
-      for (const TagDetection& d : lists[i]) {
-        const auto p = predicted.find(d.id);
-        if (p == predicted.end()) continue;
-        auto it = best.find(d.id);
-        if (it == best.end() || (d.centre_px - p->second).norm() < (it->second.centre_px - p->second).norm())
-          best[d.id] = d;
-      }
-  };
-  keep_nearest(results, first_region);
-  for (const auto& [id, d] : remeasured) best[id] = d;  // as accurate, and where its track predicted it
-  // The search's new tags (and tracked ones their region missed) are
-  // measured by a region pass of their own, in this frame.
+}
+
+void TagTracker::KeepNearest(const std::vector<std::vector<TagDetection>>& lists, size_t first,
+                             const std::map<int, Eigen::Vector2d>& predicted, std::map<int, TagDetection>* best) {
+  for (size_t i = first; i < lists.size(); ++i)
+    for (const TagDetection& d : lists[i]) {
+      const auto p = predicted.find(d.id);
+      if (p == predicted.end()) continue;
+      const auto it = best->find(d.id);
+      if (it == best->end() || (d.centre_px - p->second).norm() < (it->second.centre_px - p->second).norm())
+        (*best)[d.id] = d;
+    }
+}
+
+std::vector<TagDetection> TagTracker::SeedFromSearch(const GrayView& image, double time_s,
+                                                     const std::vector<std::vector<TagDetection>>& results,
+                                                     size_t searches, std::map<int, Eigen::Vector2d>* predicted,
+                                                     std::map<int, TagDetection>* best,
+                                                     std::vector<TagDetection>* found_anew) {
   std::vector<TagDetection> repeated;  // ids the search saw at two places or more
   std::vector<int> seeded_ids;         // found by it, not by their track
-  if (first_region > 0) {
-    std::vector<Region> seeded;
-    for (const auto& [id, places] : PlacesOfEachId(results, first_region)) {
-      if (places.size() > 1) {
-        // Which one a track would follow cannot be told: every place is
-        // given, none is tracked (consumers leave the id out of the frame).
-        repeated.insert(repeated.end(), places.begin(), places.end());
-        tracks_.erase(id);
-        best.erase(id);
-        continue;
-      }
-      const TagDetection& d = places.front();
-      if (!best.count(id)) {
-        seeded_ids.push_back(id);
-        Seed(d, time_s);
-        predicted[d.id] = d.centre_px;
-        seeded.push_back(RegionAround(image, d.centre_px, d, 0.0));
-      }
+  std::vector<Region> seeded;
+  for (const auto& [id, places] : PlacesOfEachId(results, searches)) {
+    if (places.size() > 1) {
+      // Which one a track would follow cannot be told: every place is
+      // given, none is tracked (consumers leave the id out of the frame).
+      repeated.insert(repeated.end(), places.begin(), places.end());
+      tracks_.erase(id);
+      best->erase(id);
+      continue;
     }
-    roi_passes_ += static_cast<int>(seeded.size());
-    keep_nearest(DetectInRegions(image, seeded), 0);
-    for (const TagDetection& d : repeated) best.erase(d.id);  // a region may have found one of them
-    found_anew->clear();
-    for (const int id : seeded_ids)
-      if (best.count(id)) found_anew->push_back(best[id]);
+    const TagDetection& d = places.front();
+    if (!best->count(id)) {
+      seeded_ids.push_back(id);
+      Seed(d, time_s);
+      (*predicted)[d.id] = d.centre_px;
+      seeded.push_back(RegionAround(image, d.centre_px, d, 0.0));
+    }
   }
+  roi_passes_ += static_cast<int>(seeded.size());
+  KeepNearest(DetectInRegions(image, seeded), 0, *predicted, best);
+  for (const TagDetection& d : repeated) best->erase(d.id);  // a region may have found one of them
+  found_anew->clear();
+  for (const int id : seeded_ids)
+    if (best->count(id)) found_anew->push_back(best->at(id));
+  return repeated;
+}
+
+std::vector<TagDetection> TagTracker::UpdateTracks(const std::map<int, TagDetection>& best,
+                                                   const std::map<int, Eigen::Vector2d>& predicted, double time_s) {
   std::vector<TagDetection> found;
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     TrackState& t = it->second;
     const auto b = best.find(it->first);
     if (b != best.end()) {
       const double dt = time_s - t.time_s;
-      const double error = (b->second.centre_px - predicted[it->first]).norm();
+      const double error = (b->second.centre_px - predicted.at(it->first)).norm();
       t.prediction_error_px = std::max(error, 0.5 * t.prediction_error_px);
       if (t.missing == 0 && dt > 0) t.velocity_px_per_s = (b->second.centre_px - t.last.centre_px) / dt;
       t.last = b->second;
@@ -328,6 +318,46 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
       ++it;
     }
   }
+  return found;
+}
+
+std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s,
+                                            std::vector<TagDetection>* found_anew) {
+  // The work: on every full_frame_interval-th frame (or while nothing is
+  // tracked) the whole frame in strips; each tag followed into the last
+  // frame re-measured at its prediction; one region per other track around
+  // its prediction, overlapping regions merged (fewer calls). The strips and
+  // regions are shared out between the workers.
+  std::vector<Region> regions;
+  if (frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty()) {
+    ++full_frame_passes_;
+    regions = WholeFrameStrips(image);
+  }
+  const size_t searches = regions.size();
+  std::map<int, Eigen::Vector2d> predicted;
+  for (const auto& [id, t] : tracks_) predicted[id] = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
+  const std::map<int, TagDetection> remeasured = Remeasure(image, predicted);
+  for (const auto& [id, t] : tracks_) {
+    if (remeasured.count(id)) continue;
+    const double uncertainty =
+        std::min(t.prediction_error_px * (1 + t.missing), options_.max_uncertainty_tags * t.last.size_px);
+    const Region r = RegionAround(image, predicted[id], t.last, uncertainty);
+    if (r.u0 < r.u1 && r.v0 < r.v1) regions.push_back(r);
+  }
+  MergeOverlapping(&regions, searches);
+  roi_passes_ += static_cast<int>(regions.size() - searches);
+  const std::vector<std::vector<TagDetection>> results = DetectInRegions(image, regions);
+  // A tag may show in another's region too: keep each id's detection nearest
+  // its own prediction; a re-measured one is as accurate, and where its
+  // track predicted it.
+  std::map<int, TagDetection> best;
+  KeepNearest(results, searches, predicted, &best);
+  for (const auto& [id, d] : remeasured) best[id] = d;
+  // The search's new tags (and tracked ones their region missed) are
+  // measured by a region pass of their own, in this frame.
+  std::vector<TagDetection> repeated;
+  if (searches > 0) repeated = SeedFromSearch(image, time_s, results, searches, &predicted, &best, found_anew);
+  std::vector<TagDetection> found = UpdateTracks(best, predicted, time_s);
   found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;
 }

@@ -172,8 +172,28 @@ class TagTracker {
   static std::map<int, std::vector<TagDetection>> PlacesOfEachId(const std::vector<std::vector<TagDetection>>& results,
                                                                  size_t searches);
   // The tags followed into the last frame that are re-measured at their
-  // prediction in this one, by id.
-  std::map<int, TagDetection> Remeasure(const GrayView& image, double time_s);
+  // predicted centres in this one, by id.
+  std::map<int, TagDetection> Remeasure(const GrayView& image, const std::map<int, Eigen::Vector2d>& predicted);
+  // The whole-frame search's strips.
+  std::vector<Region> WholeFrameStrips(const GrayView& image) const;
+  // Merges overlapping regions from `first` on where one box costs no more.
+  static void MergeOverlapping(std::vector<Region>* regions, size_t first);
+  // Into *best, each id's detection of lists[first...] nearest its
+  // predicted centre (ids without a prediction are left out).
+  static void KeepNearest(const std::vector<std::vector<TagDetection>>& lists, size_t first,
+                          const std::map<int, Eigen::Vector2d>& predicted, std::map<int, TagDetection>* best);
+  // Tracks for what the first `searches` results (the whole-frame strips)
+  // found and no track did, measured by a region pass each (into *best,
+  // *predicted; *found_anew: those found); returns every place of an id
+  // seen at two places or more, which is not tracked.
+  std::vector<TagDetection> SeedFromSearch(const GrayView& image, double time_s,
+                                           const std::vector<std::vector<TagDetection>>& results, size_t searches,
+                                           std::map<int, Eigen::Vector2d>* predicted, std::map<int, TagDetection>* best,
+                                           std::vector<TagDetection>* found_anew);
+  // Each track moved on to its detection in best, or counted missing (and
+  // dropped after max_missing_frames); returns the tracked detections.
+  std::vector<TagDetection> UpdateTracks(const std::map<int, TagDetection>& best,
+                                         const std::map<int, Eigen::Vector2d>& predicted, double time_s);
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
   // found without the tags whose plate is not wholly in view (unless
