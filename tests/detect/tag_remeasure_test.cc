@@ -18,13 +18,6 @@ namespace {
 
 constexpr int kScale = 8;
 
-TagPattern PatternOf(const TagFamily& family, int id) {
-  TagPattern p;
-  p.id = id;
-  p.cells = family.Pattern(id, &p.total_width, &p.width_at_border);
-  return p;
-}
-
 // A 320 x 240 grey image with tag `id`, cell_px a cell, its whole pattern's
 // top-left pixel edge at (u0, v0) (fractions of 1/8 px), blurred by sigma px.
 struct DrawnTag {
@@ -113,6 +106,8 @@ TEST(TagRemeasure, LeavesFamiliesWhoseBlackBorderIsNotOutermostToTheSearch) {
   const TagFamily family("tagStandard41h12");
   ASSERT_TRUE(family.ok());
   const TagPattern pattern = PatternOf(family, 0);
+  EXPECT_FALSE(pattern.black_border_outermost);
+  EXPECT_TRUE(PatternOf(TagFamily("tag36h11"), 0).black_border_outermost);
   GrayImage image(320, 240, 140);
   TagDetection d;
   EXPECT_FALSE(

@@ -166,22 +166,27 @@ bool MeasureSquare(const GrayView& image, const std::array<Eigen::Vector2d, 4>& 
   return true;
 }
 
-// Whether the pattern's black-bordered square is its outermost dark ring
-// (tag36h11, tag25h9, tag16h5), with one white cell around it: the edges
-// measured are then the border's.
-bool BlackBorderOutermost(const TagPattern& p) {
-  if (p.total_width != p.width_at_border + 2 || p.width_at_border < 3) return false;
-  for (int r = 0; r < p.total_width; ++r)
+}  // namespace
+
+TagPattern PatternOf(const TagFamily& family, int id) {
+  TagPattern p;
+  p.id = id;
+  p.cells = family.Pattern(id, &p.total_width, &p.width_at_border);
+  p.black_border_outermost = p.total_width == p.width_at_border + 2 && p.width_at_border >= 3;
+  for (int r = 0; r < p.total_width && p.black_border_outermost; ++r)
     for (int c = 0; c < p.total_width; ++c) {
       const int ring = std::min({r, c, p.total_width - 1 - r, p.total_width - 1 - c});
       const bool white = p.cells[static_cast<size_t>(r) * p.total_width + c] >= 128;
-      if ((ring == 0 && !white) || (ring == 1 && white)) return false;
+      if ((ring == 0 && !white) || (ring == 1 && white)) p.black_border_outermost = false;
     }
-  return true;
+  return p;
 }
 
+namespace {
+
 struct CellCheck {
-  int errors = 0;
+  int errors = 0;       // cells on the wrong side of the threshold
+  int data_errors = 0;  // of them data bits
   double decision_margin = 0;
 };
 
@@ -220,11 +225,13 @@ bool CheckCells(const GrayView& image, const std::array<Eigen::Vector2d, 4>& cor
   const Eigen::Vector3d white_plane = plane(true), black_plane = plane(false);
   double white_margin = 0, black_margin = 0;
   int white_bits = 0, black_bits = 0;
-  check->errors = 0;
+  check->errors = check->data_errors = 0;
   for (size_t i = 0; i < levels.size(); ++i) {
     const double above = levels[i] - 0.5 * (white_plane + black_plane).dot(where[i]);
-    if ((above > 0) != white[i]) ++check->errors;
+    const bool wrong = (above > 0) != white[i];
+    check->errors += wrong;
     if (!data[i]) continue;
+    check->data_errors += wrong;
     if (white[i])
       white_margin += above, ++white_bits;
     else
@@ -239,7 +246,7 @@ bool CheckCells(const GrayView& image, const std::array<Eigen::Vector2d, 4>& cor
 
 bool RemeasureTag(const GrayView& image, const std::array<Eigen::Vector2d, 4>& predicted_corners,
                   const TagPattern& pattern, const RemeasureOptions& options, TagDetection* out) {
-  if (image.data == nullptr || !BlackBorderOutermost(pattern)) return false;
+  if (image.data == nullptr || !pattern.black_border_outermost) return false;
   double shortest = INFINITY;
   for (int k = 0; k < 4; ++k)
     shortest = std::min(shortest, (predicted_corners[(k + 1) % 4] - predicted_corners[k]).norm());
@@ -257,7 +264,7 @@ bool RemeasureTag(const GrayView& image, const std::array<Eigen::Vector2d, 4>& p
   d.corners_px = corners;
   d.centre_px = Intersect({corners[0], corners[2] - corners[0]}, {corners[1], corners[3] - corners[1]});
   for (int k = 0; k < 4; ++k) d.size_px += 0.25 * (corners[(k + 1) % 4] - corners[k]).norm();
-  d.hamming = check.errors;
+  d.hamming = check.data_errors;
   d.decision_margin = check.decision_margin;
   *out = d;
   return true;

@@ -25,7 +25,9 @@
 // bits) a grey level, bilinear at its centre (as libapriltag samples bits).
 // White and black levels are each a plane a + b x + c y fitted to
 // the cells the id's pattern says are white or black; the threshold is
-// their mean. Cells on the wrong side are bit errors; the decision margin
+// their mean. Cells on the wrong side are errors: at most max_bit_errors
+// of them over border and data bits, and the data bits among them are the
+// detection's hamming (as libapriltag's counts data bits); the decision margin
 // is libapriltag's measure: the smaller of the mean (level - threshold)
 // over white data bits and the mean (threshold - level) over black ones,
 // grey levels. The centre is H(0, 0) (libapriltag's), the size the mean
@@ -39,18 +41,25 @@
 
 #include "dltsync/core/image.h"
 #include "dltsync/detect/apriltag_detector.h"
+#include "dltsync/markers/tag_family.h"
 
 namespace dltsync {
 
 // One id's printed pattern (markers/tag_family.h's Pattern): total_width^2
 // cells row-major, 0 black and 255 white; the black-bordered square is the
-// middle width_at_border cells.
+// middle width_at_border cells. black_border_outermost: that square's
+// border is the outermost dark ring, with one white cell around it
+// (tag36h11, tag25h9, tag16h5), so its edges are what is measured; other
+// families are not re-measured.
 struct TagPattern {
   int id = 0;
   int total_width = 0;
   int width_at_border = 0;
   std::vector<unsigned char> cells;
+  bool black_border_outermost = false;
 };
+
+TagPattern PatternOf(const TagFamily& family, int id);
 
 struct RemeasureOptions {
   // How far along each edge's normal its crossing may lie from the
@@ -66,7 +75,7 @@ struct RemeasureOptions {
 };
 
 // True and *out set (id, corners in the prediction's order, centre,
-// size_px, hamming = bit errors, decision_margin) when the tag is found at
+// size_px, hamming = data bits in error, decision_margin) when the tag is found at
 // the predicted corners and passes the check; false otherwise, *out unset.
 bool RemeasureTag(const GrayView& image, const std::array<Eigen::Vector2d, 4>& predicted_corners,
                   const TagPattern& pattern, const RemeasureOptions& options, TagDetection* out);

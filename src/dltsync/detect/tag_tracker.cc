@@ -80,7 +80,7 @@ std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
   std::vector<std::pair<const TrackState*, Eigen::Vector2d>> followed;  // into the last frame, and their shift
   if (options_.remeasure_tracked)
     for (const auto& [id, t] : tracks_)
-      if (t.missing == 0 && patterns_.count(id)) followed.push_back({&t, predicted.at(id) - t.last.centre_px});
+      if (t.missing == 0) followed.push_back({&t, predicted.at(id) - t.last.centre_px});
   std::vector<TagDetection> found(followed.size());
   std::vector<char> ok(followed.size(), 0);
   ParallelFor(
@@ -114,11 +114,7 @@ std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
 
 void TagTracker::Seed(const TagDetection& d, double time_s) {
   tracks_[d.id] = {d, Eigen::Vector2d::Zero(), time_s, 0.5 * d.size_px, 0};
-  if (!patterns_.count(d.id)) {
-    TagPattern& p = patterns_[d.id];
-    p.id = d.id;
-    p.cells = family_.Pattern(d.id, &p.total_width, &p.width_at_border);
-  }
+  if (!patterns_.count(d.id)) patterns_[d.id] = PatternOf(family_, d.id);
   largest_tag_px_ = std::max(largest_tag_px_, d.size_px);
   smallest_tag_px_ = std::min(smallest_tag_px_, d.size_px);
 }

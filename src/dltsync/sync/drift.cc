@@ -9,9 +9,9 @@ namespace {
 
 // Whether window w pins camera c's offset (see "Does an offset move?").
 bool Pins(const WindowOffsets& w, size_t c) {
-  if (!w.ok || !w.cameras[c].note.empty()) return false;
+  if (!w.ok) return false;
   const CameraSync& s = w.cameras[c];
-  return s.is_reference || s.ci95_s[1] - s.ci95_s[0] <= s.frame_period_s;
+  return s.is_reference || (s.note.empty() && s.ci95_s[1] - s.ci95_s[0] <= s.frame_period_s);
 }
 
 }  // namespace
@@ -87,11 +87,15 @@ DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>
   }
   report.moves = worst_move_s > 0.0;
   int pinned = 0;
+  bool some_unpinned = false;
   for (const auto& w : report.windows) {
     bool all = w.ok;
-    for (size_t c = 0; all && c < w.cameras.size(); ++c) all = w.cameras[c].is_reference || Pins(w, c);
+    for (size_t c = 0; all && c < w.cameras.size(); ++c) all = Pins(w, c);
     pinned += all;
+    some_unpinned = some_unpinned || (w.ok && !all);
   }
+  if (some_unpinned)
+    os << " (?: the window does not pin that offset: undetermined, or its interval wider than a frame)";
   if (report.moves)
     os << "; " << worst_camera << "'s offset moves by " << worst_move_s * 1e3
        << " ms along the recording: a drifting clock, or dropped or repeated fields";
