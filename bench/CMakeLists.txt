@@ -23,3 +23,6 @@ target_link_libraries(pose2sim_eval PRIVATE dltsync_sync dltsync_io CLI11::CLI11
 target_compile_definitions(pose2sim_eval PRIVATE DLTSYNC_BINARY="$<TARGET_FILE:dltsync>"
                            DLTSYNC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(pose2sim_eval dltsync)
+add_executable(clock_eval clock_eval.cc)
+target_link_libraries(clock_eval PRIVATE dltsync_pipeline)
+target_include_directories(clock_eval PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -5,8 +5,10 @@
 #include <optional>
 
 #include "dltsync/dlt/camera_geometry.h"
+#include "dltsync/sync/calibration_interval.h"
 #include "dltsync/sync/calibration_refinement.h"
 #include "dltsync/sync/drift.h"
+#include "dltsync/sync/genlock.h"
 
 namespace dltsync {
 
@@ -79,15 +81,62 @@ bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
   return true;
 }
 
-// Does one constant offset fit? The offset in 3 windows along the recording.
+// The windows the drift is looked for in: 3 along a recording up to the
+// sync span, and windows of sync_span_s / sync_windows covering a longer one.
+int DriftWindows(double length_s, const SyncOptions& options) {
+  if (length_s <= options.sync_span_s) return 3;
+  return static_cast<int>(std::ceil(length_s / (options.sync_span_s / options.sync_windows)));
+}
+
+// A reference longer than the sync span: each determined camera's clock
+// from the windows that cover the recording (the search saw sync_span_s of
+// it), its interval widened by the calibration's share as the search's was.
+// Returns what the drift summary adds: the cameras left with the search's.
+std::string ClocksFromWindows(const DriftReport& d, const SyncOptions& options, SyncResult* result) {
+  std::vector<std::string> too_few;
+  for (size_t c = 0; c < result->cameras.size(); ++c) {
+    CameraSync& cs = result->cameras[c];
+    if (cs.is_reference || !cs.note.empty()) continue;
+    const WindowClock clock = FitClock(d, static_cast<int>(c), options.free_rate);
+    if (!clock.ok) {
+      too_few.push_back(cs.name);
+      continue;
+    }
+    cs.offset_s = clock.offset_s;
+    cs.rate = clock.rate;
+    std::copy(clock.offset_ci95_s, clock.offset_ci95_s + 2, cs.ci95_s);
+    if (options.free_rate) std::copy(clock.rate_ci95, clock.rate_ci95 + 2, cs.rate_ci95);
+    cs.candidates.front().offset_s = cs.offset_s;
+    cs.clock_windows = clock.windows;
+  }
+  std::vector<double> share;
+  for (const CameraSync& cs : result->cameras) share.push_back(cs.clock_windows > 0 ? cs.calibration_sigma_s : 0.0);
+  WidenIntervals(share, result);
+  DecideGenlock(options.tolerance_s, result);
+  std::string note;
+  for (const std::string& name : too_few)
+    note += "; " + name + "'s clock is the search's (from " + std::to_string(options.sync_windows) +
+            " windows of the recording): fewer than " + std::to_string(kMinClockWindows) +
+            " of the windows covering it pin its offset";
+  return note;
+}
+
+// Does one constant offset (at the rate found) fit? The offset in windows
+// along the recording; on a long one, the clocks from them.
 void LookForDrift(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncOptions& options,
                   SyncResult* result) {
   const CameraData& ref = cameras.Extent(result->reference);
-  if (ref.last_time_s - ref.first_time_s < 3 * kMinDriftWindowS) {
+  const double length_s = ref.last_time_s - ref.first_time_s;
+  if (length_s < 3 * kMinDriftWindowS) {
     result->drift = "recording too short to look for drift in windows";
     return;
   }
-  const DriftReport d = OffsetsInWindows(cameras, dlts, *result, options, 3);
+  DriftReport d = OffsetsInWindows(cameras, dlts, *result, options, DriftWindows(length_s, options));
+  if (length_s > options.sync_span_s) {
+    const std::string too_few = ClocksFromWindows(d, options, result);
+    DescribeDrift(*result, options.tolerance_s, &d);
+    d.summary += too_few;
+  }
   result->drift = d.summary;
   result->offset_moves = d.moves;
   if (d.moves && !options.free_rate) result->drift += "; if a clock runs at another rate, try --rate free";

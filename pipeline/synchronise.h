@@ -24,8 +24,14 @@ namespace dltsync {
 // Fails first, naming the pair, when two cameras cannot triangulate
 // (dlt/camera_geometry.h) at the control points, or where the cameras look.
 // A reference recording at least 3 * kMinDriftWindowS long is then looked
-// at in 3 windows (sync/drift.h): when an offset moves between them beyond
-// their intervals and the tolerance, a constant offset may not fit (a
+// at in windows (sync/drift.h): 3 up to SyncOptions::sync_span_s, and
+// beyond it windows of sync_span_s / sync_windows that cover it. On such a
+// long recording, where the search itself saw only sync_span_s of it, every
+// determined camera's offset and rate (with --rate free) and their
+// intervals come from the windows (FitClock: the whole recording in the
+// memory of one window), the calibration's share added as the search adds
+// it. When an offset moves between windows beyond their intervals and the
+// tolerance, once the clock found is taken off, that clock may not fit (a
 // drifting clock with the rate fixed, or dropped fields): SyncResult::drift
 // and offset_moves say so, and the commands warn. It does not overrule the
 // answer: the windows' intervals leave the calibration out (the same DLTs

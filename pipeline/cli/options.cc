@@ -175,8 +175,9 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
       ->type_name("L|R/ROWS|free[,...]")
       ->default_str("0");
   app->add_option("--sync-span", o->sync_span_s,
-                  "s of the reference recording the sync looks at: a longer one in 6 windows spread over it, so "
-                  "that memory does not grow with the recording")
+                  "s of the reference recording the sync searches: a longer one in 6 windows spread over it, and its "
+                  "clocks then from windows of a sixth of this covering it, so that memory does not grow with the "
+                  "recording")
       ->check(kPositive)
       ->default_val(60);
   app->add_option_function<std::string>(

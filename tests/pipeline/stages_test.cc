@@ -203,6 +203,44 @@ TEST(CheckGenlock, ADriftingClockIsNotAConstantOffset) {
   EXPECT_NEAR(whole.cameras[1].rate, 1.001, 2e-5);
 }
 
+// A recording longer than the sync span: the search sees 4 windows of 2 s
+// of 40 s, and the clock comes from the 20 windows of 2 s that cover it.
+// cam2's clock runs 200 ppm fast: over 40 s its local offset moves by 8 ms.
+TEST(Synchronise, ALongRecordingsClockComesFromWindowsThatCoverIt) {
+  const auto dlts = testing::GymCameras(2);
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  constexpr double kRate = 1.0002, kOffset = 0.0123;
+  const std::vector<CameraData> cams = {
+      testing::SampleCamera("cam1", dlts[0], motion, {.duration_s = 40, .noise_px = 0.3, .seed = 1}),
+      testing::SampleCamera("cam2", dlts[1], motion,
+                            {.duration_s = 40, .offset_s = kOffset, .rate = kRate, .noise_px = 0.3, .seed = 2})};
+  SyncOptions options;
+  options.free_rate = true;
+  options.sync_span_s = 8.0;
+  options.sync_windows = 4;
+  options.rate_bootstrap_replicates = 30;
+  SyncResult r;
+  std::string error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, options, &r, &used_dlts, &error)) << error;
+  const CameraSync& cam2 = r.cameras[1];
+  ASSERT_TRUE(cam2.note.empty()) << cam2.note;
+  EXPECT_GE(cam2.clock_windows, 18) << r.drift;
+  EXPECT_NEAR(cam2.rate, kRate, 3e-6);
+  EXPECT_NEAR(cam2.offset_s, kOffset, 2e-4);
+  EXPECT_LE(cam2.rate_ci95[0], kRate);
+  EXPECT_GE(cam2.rate_ci95[1], kRate);
+  EXPECT_LE(cam2.ci95_s[0], kOffset);
+  EXPECT_GE(cam2.ci95_s[1], kOffset);
+  EXPECT_FALSE(r.offset_moves) << r.drift;
+  EXPECT_NE(r.drift.find("20 windows"), std::string::npos) << r.drift;
+  // With the rate held at 1 no constant offset fits: the windows say so.
+  options.free_rate = false;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, options, &r, &used_dlts, &error)) << error;
+  EXPECT_TRUE(r.offset_moves) << r.drift;
+  EXPECT_NE(r.drift.find("--rate free"), std::string::npos) << r.drift;
+}
+
 TEST(CheckGenlock, AShortRecordingIsNotCutIntoWindows) {
   const auto dlts = testing::GymCameras(2);
   const auto cams = Pair(0.0, dlts, 2.0);

@@ -68,5 +68,55 @@ TEST(OffsetsInWindows, AWindowThatHardlyPinsTheOffsetIsNotTakenForAMove) {
   EXPECT_NE(d.summary.find("steady"), std::string::npos) << "the first two windows pin it: " << d.summary;
 }
 
+// 10 windows along 100 s whose local offsets follow eq. (1) for a clock,
+// each +/-0.1 ms; window `outlier` found another minimum (a repetitive
+// movement) 0.4 s away.
+DriftReport WindowsOfAClock(double rate, double offset_s, int outlier) {
+  DriftReport report;
+  for (int w = 0; w < 10; ++w) {
+    WindowOffsets win;
+    win.begin_s = 10.0 * w;
+    win.end_s = 10.0 * (w + 1);
+    win.ok = true;
+    win.cameras.resize(2);
+    win.cameras[0].is_reference = true;
+    CameraSync& s = win.cameras[1];
+    s.frame_period_s = 0.02;
+    const double t = 10.0 * w + 5.0;
+    s.offset_s = t * (1.0 - 1.0 / rate) + offset_s / rate + (w == outlier ? 0.4 : 0.0);
+    s.ci95_s[0] = s.offset_s - 1e-4;
+    s.ci95_s[1] = s.offset_s + 1e-4;
+    report.windows.push_back(win);
+  }
+  return report;
+}
+
+TEST(FitClock, TheRateAndOffsetOfWindowsThatFollowAClock) {
+  const WindowClock clock = FitClock(WindowsOfAClock(1.00005, 0.02, 3), 1, true);
+  ASSERT_TRUE(clock.ok);
+  EXPECT_EQ(clock.windows, 9);
+  EXPECT_EQ(clock.left_out, 1);
+  EXPECT_NEAR(clock.rate, 1.00005, 1e-12);
+  EXPECT_NEAR(clock.offset_s, 0.02, 1e-10);
+  // Half the interval is 1.96 sigma / sqrt(sum (T_w - mean)^2): 0.1 ms over
+  // sqrt(8000) s for these 9 window centres, about 1.1 ppm.
+  EXPECT_NEAR(clock.rate_ci95[1] - clock.rate, 1e-4 / std::sqrt(8000.0), 1e-8);
+  EXPECT_LE(clock.offset_ci95_s[0], 0.02);
+  EXPECT_GE(clock.offset_ci95_s[1], 0.02);
+  EXPECT_EQ(clock.scatter, 1.0);
+  // With the rate held at 1 the local offsets scatter by 5 ms, far more
+  // than their intervals: the interval grows with them.
+  const WindowClock fixed = FitClock(WindowsOfAClock(1.00005, 0.02, -1), 1, false);
+  ASSERT_TRUE(fixed.ok);
+  EXPECT_EQ(fixed.rate, 1.0);
+  EXPECT_NEAR(fixed.offset_s, 50.0 * (1.0 - 1.0 / 1.00005) + 0.02 / 1.00005, 1e-12);  // the mean of eq. (1)
+  EXPECT_GT(fixed.scatter, 10.0);
+  EXPECT_GT(fixed.offset_ci95_s[1] - fixed.offset_s, 5e-4);
+  // Too few windows pin it: no clock.
+  DriftReport few = WindowsOfAClock(1.0, 0.0, -1);
+  few.windows.resize(3);
+  EXPECT_FALSE(FitClock(few, 1, true).ok);
+}
+
 }  // namespace
 }  // namespace dltsync

@@ -116,6 +116,7 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
                          {"sigma", Number(c.sigma)},
                          {"k", Number(c.k)},
                          {"calibration_sigma_s", Number(c.calibration_sigma_s)},
+                         {"clock_windows", c.clock_windows},
                          {"note", c.note}};
     nlohmann::json cc = nlohmann::json::array();
     for (const auto& k : c.candidates)

@@ -3,9 +3,19 @@
 // it move steadily, a dropped or repeated field makes it jump by a field.
 // The reference recording is cut into num_windows equal spans; each other
 // camera keeps the samples that its whole-recording mapping puts in the span
-// (plus two frames), and FindOffsets runs on each window alone. Windows are
-// compared only where they pin an offset: determined, with an interval at
-// most a frame wide (drift.cc says why); the summary marks the others "?".
+// (plus two frames), and FindOffsets runs on each window alone, every rate
+// 1: a window's offset o_w is the local one at its centre T_w (reference
+// clock). A clock t_ref = rate t + offset gives
+//   o_w = T_w (1 - 1 / rate) + offset / rate,                          (1)
+// constant for rate 1. The drift is what (1) at the whole answer's mapping
+// leaves: windows are compared by o_w minus (1), and only where they pin an
+// offset: determined, with an interval at most a frame wide (drift.cc says
+// why); the summary marks the others "?".
+//
+// FitClock fits (1) to the windows that pin a camera (weighted least
+// squares, weights from their intervals): a camera's rate and offset from
+// windows that cover the whole recording, each read alone, so in the
+// memory of one window. Units: seconds.
 #pragma once
 
 #include <string>
@@ -32,9 +42,32 @@ struct DriftReport {
 };
 
 // whole: FindOffsets on the whole recordings (its mappings select the
-// samples). Each window is read from `cameras` as FindOffsets needs it (its
-// memory bounded as FindOffsets' is, core/camera_source.h).
+// samples, and are what the drift is measured from). Each window is read
+// from `cameras` as FindOffsets needs it (its memory bounded as
+// FindOffsets' is, core/camera_source.h).
 DriftReport OffsetsInWindows(const CameraSource& cameras, const std::vector<Dlt>& dlts, const SyncResult& whole,
                              const SyncOptions& options, int num_windows);
+// report->moves and summary again, the drift measured from `whole`'s
+// mappings (after they changed: FitClock).
+void DescribeDrift(const SyncResult& whole, double tolerance_s, DriftReport* report);
+
+// Camera c's clock from the windows that pin it: (1) fitted with the rate
+// free, or the rate held at 1. The intervals are the fit's, scaled by
+// sqrt(chi^2 / dof) where the windows scatter more than their intervals
+// say, with Student's t for dof; windows whose local offset lies more than
+// half a frame and kClockOutlierSigmas from the fit (in sigmas scaled by
+// the residuals' median, which one outlier cannot inflate) are left out
+// one at a time (another minimum in a repetitive movement).
+struct WindowClock {
+  bool ok = false;  // at least kMinClockWindows windows pin it
+  int windows = 0;  // used
+  int left_out = 0;
+  double offset_s = 0.0, rate = 1.0;
+  double offset_ci95_s[2] = {0.0, 0.0}, rate_ci95[2] = {1.0, 1.0};
+  double scatter = 1.0;  // sqrt(chi^2 / dof), 1 with dof 0
+};
+constexpr int kMinClockWindows = 4;
+constexpr double kClockOutlierSigmas = 5.0;
+WindowClock FitClock(const DriftReport& report, int camera, bool free_rate);
 
 }  // namespace dltsync
