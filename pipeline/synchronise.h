@@ -30,10 +30,17 @@ namespace dltsync {
 // determined camera's offset and rate (with --rate free) and their
 // intervals come from the windows (FitClock: the whole recording in the
 // memory of one window), the calibration's share added as the search adds
-// it. When an offset moves between windows beyond their intervals and the
-// tolerance, once the clock found is taken off, that clock may not fit (a
-// drifting clock with the rate fixed, or dropped fields): SyncResult::drift
-// and offset_moves say so, and the commands warn. It does not overrule the
+// it. A camera that the search left undetermined is first searched in each
+// of the search's windows alone: where they pin a clock (one that drifts
+// too far for the search at rate 1), the covering windows are cut around
+// it. With the rate fixed, a camera whose covering windows follow a clock
+// at another rate (its 95% interval leaving out 1, moving the offset by
+// more than the tolerance over the recording) is undetermined: no constant
+// offset fits, and the note says how far it moves. When an offset moves
+// between windows beyond their intervals and the tolerance, once the clock
+// found is taken off, that clock may not fit (a drifting clock with the
+// rate fixed, or dropped fields): SyncResult::drift and offset_moves say
+// so, and the commands warn. That warning alone does not overrule the
 // answer: the windows' intervals leave the calibration out (the same DLTs
 // for all), and where the calibration's error changes with where the
 // markers are, windows of a few frames can disagree by that much (the
@@ -47,7 +54,8 @@ bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,
 
 // check-genlock's answer, from Synchronise's result: its verdict, overruled
 // to not-genlocked when the offset moves along the recording (genlocked
-// cameras cannot drift), and what the windows showed.
+// cameras cannot drift; windows that pin different offsets say so even
+// where the whole answer is undetermined), and what the windows showed.
 struct GenlockCheck {
   GenlockVerdict verdict = GenlockVerdict::kUndetermined;
   std::string reason;  // in a sentence a user understands

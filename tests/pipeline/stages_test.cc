@@ -234,11 +234,60 @@ TEST(Synchronise, ALongRecordingsClockComesFromWindowsThatCoverIt) {
   EXPECT_GE(cam2.ci95_s[1], kOffset);
   EXPECT_FALSE(r.offset_moves) << r.drift;
   EXPECT_NE(r.drift.find("20 windows"), std::string::npos) << r.drift;
-  // With the rate held at 1 no constant offset fits: the windows say so.
+  // With the rate held at 1 no constant offset fits: the windows say so,
+  // and the answer is undetermined, saying by how much it moves (8 ms).
   options.free_rate = false;
   ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, options, &r, &used_dlts, &error)) << error;
   EXPECT_TRUE(r.offset_moves) << r.drift;
   EXPECT_NE(r.drift.find("--rate free"), std::string::npos) << r.drift;
+  EXPECT_FALSE(r.determined);
+  EXPECT_EQ(r.cameras[1].note.find("no constant offset fits: along the recording the offset moves by 8."), 0u)
+      << r.cameras[1].note;
+}
+
+// cam2's clock runs 8000 ppm slow (a stand-in for a phone at -960 ppm over
+// 5 minutes, bench/results/clock_eval.md): between the search's first and
+// last windows (4 of 2 s over 40 s) its offset moves by 240 ms, and the
+// coarse scan at rate 1 smears so that the search alone does not pin it
+// (at 3000 ppm it still does). Each window searched alone does:
+// with a free rate the clock comes from the covering windows cut around the
+// line through them; with the rate held at 1 no constant offset fits, and
+// the answer says so.
+TEST(Synchronise, AClockThatDriftsTooFarForTheSearchIsSeededFromItsWindows) {
+  const auto dlts = testing::GymCameras(2);
+  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
+  constexpr double kRate = 1.0 - 8000e-6, kOffset = -0.0456;
+  const std::vector<CameraData> cams = {
+      testing::SampleCamera("cam1", dlts[0], motion, {.duration_s = 40, .noise_px = 0.3, .seed = 3}),
+      testing::SampleCamera("cam2", dlts[1], motion,
+                            {.duration_s = 40, .offset_s = kOffset, .rate = kRate, .noise_px = 0.3, .seed = 4})};
+  SyncOptions options;
+  options.free_rate = true;
+  options.sync_span_s = 8.0;
+  options.sync_windows = 4;
+  options.rate_bootstrap_replicates = 30;
+  const SyncResult search = FindOffsets(CamerasInMemory(cams), dlts, options);
+  ASSERT_TRUE(search.ok) << search.message;
+  ASSERT_FALSE(search.determined) << "the search alone pins it: the case is not the one meant";
+  SyncResult r;
+  std::string error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, options, &r, &used_dlts, &error)) << error;
+  const CameraSync& cam2 = r.cameras[1];
+  ASSERT_TRUE(r.determined) << cam2.note << "; " << r.drift;
+  EXPECT_GE(cam2.clock_windows, 15) << r.drift;
+  EXPECT_NEAR(cam2.rate, kRate, 2e-5);
+  EXPECT_NEAR(cam2.offset_s, kOffset, 1e-3);
+  EXPECT_LE(cam2.ci95_s[0], kOffset);
+  EXPECT_GE(cam2.ci95_s[1], kOffset);
+  EXPECT_LE(cam2.rate_ci95[0], kRate);
+  EXPECT_GE(cam2.rate_ci95[1], kRate);
+  options.free_rate = false;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, options, &r, &used_dlts, &error)) << error;
+  EXPECT_FALSE(r.determined);
+  EXPECT_NE(r.cameras[1].note.find("no constant offset fits"), std::string::npos) << r.cameras[1].note;
+  // The covering windows' line: -79xx ppm, within 1.3% of the truth.
+  EXPECT_NE(r.cameras[1].note.find("-79"), std::string::npos) << r.cameras[1].note << "; " << r.drift;
 }
 
 TEST(CheckGenlock, AShortRecordingIsNotCutIntoWindows) {
