@@ -97,6 +97,7 @@ int DriftWindows(double length_s, const SyncOptions& options) {
 // through their local offsets (FitClock, rate free) as that camera's
 // mapping, for the covering windows to be cut around. seeded[c]: camera c
 // was so seeded.
+constexpr int kMinSeedScanFrames = 20;
 std::vector<bool> SeedDriftingClocks(const CameraSource& cameras, const std::vector<Dlt>& dlts,
                                      const SyncOptions& options, SyncResult* cut_around) {
   const size_t nc = cameras.size();
@@ -107,6 +108,9 @@ std::vector<bool> SeedDriftingClocks(const CameraSource& cameras, const std::vec
   window_options.spline_cache = nullptr;
   window_options.line_time_s.clear();
   for (const CameraSync& cs : cut_around->cameras) window_options.line_time_s.push_back(cs.line_time_s);
+  // Every window scans every allowed offset: together on as many frames as
+  // the search's one scan (kMinSeedScanFrames at least each).
+  window_options.coarse_max_frames = std::max(kMinSeedScanFrames, options.coarse_max_frames / options.sync_windows);
   DriftReport local;
   for (const TimeInterval& w : SyncWindows(cameras.Extent(cut_around->reference), options)) {
     std::vector<TimeInterval> within;
