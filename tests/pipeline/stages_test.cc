@@ -203,22 +203,40 @@ TEST(CheckGenlock, ADriftingClockIsNotAConstantOffset) {
   EXPECT_NEAR(whole.cameras[1].rate, 1.001, 2e-5);
 }
 
-// A recording longer than the sync span: the search sees 4 windows of 2 s
-// of 40 s, and the clock comes from the 20 windows of 2 s that cover it.
-// cam2's clock runs 200 ppm fast: over 40 s its local offset moves by 8 ms.
-TEST(Synchronise, ALongRecordingsClockComesFromWindowsThatCoverIt) {
-  const auto dlts = testing::GymCameras(2);
+// 40 s of giant circles, cam2's clock at rate and offset_s.
+std::vector<CameraData> LongPair(const std::vector<Dlt>& dlts, double rate, double offset_s, std::uint32_t seed) {
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
-  constexpr double kRate = 1.0002, kOffset = 0.0123;
-  const std::vector<CameraData> cams = {
-      testing::SampleCamera("cam1", dlts[0], motion, {.duration_s = 40, .noise_px = 0.3, .seed = 1}),
+  return {
+      testing::SampleCamera("cam1", dlts[0], motion, {.duration_s = 40, .noise_px = 0.3, .seed = seed}),
       testing::SampleCamera("cam2", dlts[1], motion,
-                            {.duration_s = 40, .offset_s = kOffset, .rate = kRate, .noise_px = 0.3, .seed = 2})};
+                            {.duration_s = 40, .offset_s = offset_s, .rate = rate, .noise_px = 0.3, .seed = seed + 1})};
+}
+
+// A free rate, and a sync span of 8 s in 4 windows (so 2 s windows).
+SyncOptions LongRecordingOptions() {
   SyncOptions options;
   options.free_rate = true;
   options.sync_span_s = 8.0;
   options.sync_windows = 4;
   options.rate_bootstrap_replicates = 30;
+  return options;
+}
+
+void ExpectIntervalsCover(const CameraSync& camera, double rate, double offset_s) {
+  EXPECT_LE(camera.rate_ci95[0], rate);
+  EXPECT_GE(camera.rate_ci95[1], rate);
+  EXPECT_LE(camera.ci95_s[0], offset_s);
+  EXPECT_GE(camera.ci95_s[1], offset_s);
+}
+
+// A recording longer than the sync span: the search sees 4 windows of 2 s
+// of 40 s, and the clock comes from the 20 windows of 2 s that cover it.
+// cam2's clock runs 200 ppm fast: over 40 s its local offset moves by 8 ms.
+TEST(Synchronise, ALongRecordingsClockComesFromWindowsThatCoverIt) {
+  const auto dlts = testing::GymCameras(2);
+  constexpr double kRate = 1.0002, kOffset = 0.0123;
+  const std::vector<CameraData> cams = LongPair(dlts, kRate, kOffset, 1);
+  SyncOptions options = LongRecordingOptions();
   SyncResult r;
   std::string error;
   std::vector<Dlt> used_dlts;
@@ -228,10 +246,7 @@ TEST(Synchronise, ALongRecordingsClockComesFromWindowsThatCoverIt) {
   EXPECT_GE(cam2.clock_windows, 18) << r.drift;
   EXPECT_NEAR(cam2.rate, kRate, 3e-6);
   EXPECT_NEAR(cam2.offset_s, kOffset, 2e-4);
-  EXPECT_LE(cam2.rate_ci95[0], kRate);
-  EXPECT_GE(cam2.rate_ci95[1], kRate);
-  EXPECT_LE(cam2.ci95_s[0], kOffset);
-  EXPECT_GE(cam2.ci95_s[1], kOffset);
+  ExpectIntervalsCover(cam2, kRate, kOffset);
   EXPECT_FALSE(r.offset_moves) << r.drift;
   EXPECT_NE(r.drift.find("20 windows"), std::string::npos) << r.drift;
   // With the rate held at 1 no constant offset fits: the windows say so,
@@ -255,17 +270,9 @@ TEST(Synchronise, ALongRecordingsClockComesFromWindowsThatCoverIt) {
 // the answer says so.
 TEST(Synchronise, AClockThatDriftsTooFarForTheSearchIsSeededFromItsWindows) {
   const auto dlts = testing::GymCameras(2);
-  const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
   constexpr double kRate = 1.0 - 8000e-6, kOffset = -0.0456;
-  const std::vector<CameraData> cams = {
-      testing::SampleCamera("cam1", dlts[0], motion, {.duration_s = 40, .noise_px = 0.3, .seed = 3}),
-      testing::SampleCamera("cam2", dlts[1], motion,
-                            {.duration_s = 40, .offset_s = kOffset, .rate = kRate, .noise_px = 0.3, .seed = 4})};
-  SyncOptions options;
-  options.free_rate = true;
-  options.sync_span_s = 8.0;
-  options.sync_windows = 4;
-  options.rate_bootstrap_replicates = 30;
+  const std::vector<CameraData> cams = LongPair(dlts, kRate, kOffset, 3);
+  SyncOptions options = LongRecordingOptions();
   const SyncResult search = FindOffsets(CamerasInMemory(cams), dlts, options);
   ASSERT_TRUE(search.ok) << search.message;
   ASSERT_FALSE(search.determined) << "the search alone pins it: the case is not the one meant";
@@ -278,10 +285,7 @@ TEST(Synchronise, AClockThatDriftsTooFarForTheSearchIsSeededFromItsWindows) {
   EXPECT_GE(cam2.clock_windows, 15) << r.drift;
   EXPECT_NEAR(cam2.rate, kRate, 2e-5);
   EXPECT_NEAR(cam2.offset_s, kOffset, 1e-3);
-  EXPECT_LE(cam2.ci95_s[0], kOffset);
-  EXPECT_GE(cam2.ci95_s[1], kOffset);
-  EXPECT_LE(cam2.rate_ci95[0], kRate);
-  EXPECT_GE(cam2.rate_ci95[1], kRate);
+  ExpectIntervalsCover(cam2, kRate, kOffset);
   options.free_rate = false;
   ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, options, &r, &used_dlts, &error)) << error;
   EXPECT_FALSE(r.determined);
