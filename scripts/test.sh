@@ -13,7 +13,11 @@
 #      Cli.ALineTimeEstimatedBySyncIsUsedByReconstruct, sync --line-time
 #      free,0 and reconstruct end to end), and the calibration-free bound
 #      against its estimators (CalibrationFreeBound: 24 joint refinements;
-#      the bound itself runs there in OffsetBound.*);
+#      the bound itself runs there in OffsetBound.*), and the long-recording
+#      clocks on 40 s pairs (Synchronise.ALongRecordingsClock...,
+#      Synchronise.AClockThatDrifts...: 189 and 372 s there; FitClock.*,
+#      OffsetsInWindows.* and VideoPipeline.RunInWindowsAsALongRecordingIs,
+#      run --sync-span 1.5, run the same code there);
 #   3. every fuzz target replayed over its corpus (fuzz/corpus), in that build.
 # DLTSYNC_TESTS=release runs the first only (a quick check while working).
 set -euo pipefail
@@ -24,5 +28,5 @@ if [ "${DLTSYNC_TESTS:-all}" = release ]; then exit 0; fi
 scripts/build-sanitized.sh
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp" \
-  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|RollingShutterSync|CalibrationFreeBound'
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|RollingShutterSync|CalibrationFreeBound|LongRecordingsClock|AClockThatDrifts'
 scripts/fuzz.sh replay
