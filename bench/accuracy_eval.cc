@@ -69,6 +69,11 @@ struct Outcome {
   double dlt_error_m = NAN, rms_distance_m = NAN, landmark_rms_m = NAN, pixel_noise_px = NAN;
   double true_offset_s = NAN, offset_s = NAN, error_s = NAN, bound_s = NAN, ci_low_s = NAN, ci_high_s = NAN;
   double bound_free_s = NAN;  // with the calibration free
+  // The estimated line times (--line-time free): the largest error, in % of
+  // the true line time, and whether every 95% interval covers the truth (-1:
+  // none estimated).
+  double line_time_error_pct = NAN;
+  int line_time_covered = -1;
   double seconds = 0.0;
 };
 
@@ -232,6 +237,22 @@ void NoiseAndBound(const json& truth, const fs::path& dir, const fs::path& run, 
   if (free.determined) out->bound_free_s = free.offset_sd_s[1];
 }
 
+// The estimated line times against the rendered ones (truth.json).
+void LineTimeErrors(const json& truth, const json& report, Outcome* out) {
+  for (size_t c = 0; c < report["cameras"].size(); ++c) {
+    const json& found = report["cameras"][c];
+    const double true_s = truth["cameras"][c].value("line_time_s", 0.0);
+    if (!found.value("line_time_estimated", false) || !(true_s > 0.0) || !found["line_time_s"].is_number()) continue;
+    const double error_pct = 100.0 * std::abs(found["line_time_s"].get<double>() - true_s) / true_s;
+    out->line_time_error_pct =
+        std::isnan(out->line_time_error_pct) ? error_pct : std::max(out->line_time_error_pct, error_pct);
+    const json& ci = found["line_time_ci95"];
+    const bool covers =
+        ci[0].is_number() && ci[1].is_number() && ci[0].get<double>() <= true_s && true_s <= ci[1].get<double>();
+    out->line_time_covered = out->line_time_covered == 0 ? 0 : (covers ? 1 : 0);
+  }
+}
+
 Outcome RunTrial(const Trial& trial, const fs::path& scenes, const fs::path& work, const std::string& dltsync,
                  int index) {
   Outcome out;
@@ -277,6 +298,7 @@ Outcome RunTrial(const Trial& trial, const fs::path& scenes, const fs::path& wor
   out.offset_s = found["offset_s"].get<double>();
   out.error_s = out.offset_s - out.true_offset_s;
   out.ci_low_s = found["ci95_s"][0].get<double>(), out.ci_high_s = found["ci95_s"][1].get<double>();
+  LineTimeErrors(truth, report, &out);
   out.fields = report.value("frames_used", 0);
   out.rms_distance_m = report.value("global_rms_distance", NAN);
   const dltsync::DltErrorReport dlt_error = DltError(dir / "video", run, out.cameras);
@@ -307,10 +329,12 @@ std::vector<Trial> Trials(bool smoke) {
       for (auto& c : (*s)["cameras"]) f(c);
     };
   };
+  // Two trials a condition; the rolling shutters four (their line times
+  // estimated are judged over more seeds and offsets).
+  const double offsets[] = {0.3, -1.7, 1.1, -0.6};
   const auto cell = [&](const std::string& name, const std::string& scene, std::function<void(json*)> change,
-                        const std::string& options = "") {
-    trials.push_back({"conditions", name, scene, 31, 0.3, change, options});
-    trials.push_back({"conditions", name, scene, 32, -1.7, change, options});
+                        const std::string& options = "", int count = 2) {
+    for (int i = 0; i < count; ++i) trials.push_back({"conditions", name, scene, 31 + i, offsets[i], change, options});
   };
   cell("baseline: H.264 CRF 20, sensor noise 1.5, 2 ms exposure", "giant_circles", nullptr);
   cell("sensor noise 0.5 grey levels", "giant_circles", each_camera([](json& c) { c["noise_sigma"] = 0.5; }));
@@ -350,21 +374,21 @@ std::vector<Trial> Trials(bool smoke) {
     };
   };
   const std::string one_15 = "rolling shutter: cam1 read out over 15 ms, cam2 global; ";
-  cell(one_15 + "line time ignored", "giant_circles", rolling(0.015, 0.0, 50));
-  cell(one_15 + "given (--line-time)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time 2.0833333333e-05,0");
-  cell(one_15 + "estimated (--line-time free,0)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time free,0");
+  cell(one_15 + "line time ignored", "giant_circles", rolling(0.015, 0.0, 50), "", 4);
+  cell(one_15 + "given (--line-time)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time 2.0833333333e-05,0", 4);
+  cell(one_15 + "estimated (--line-time free,0)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time free,0", 4);
   const std::string both_30 = "rolling shutter: both read out over 30 ms, 30 frames/s; ";
-  cell(both_30 + "line times ignored", "giant_circles", rolling(0.030, 0.030, 30));
-  cell(both_30 + "given (--line-time)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time 4.1666666667e-05");
-  cell(both_30 + "estimated (--line-time free)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time free");
+  cell(both_30 + "line times ignored", "giant_circles", rolling(0.030, 0.030, 30), "", 4);
+  cell(both_30 + "given (--line-time)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time 4.1666666667e-05", 4);
+  cell(both_30 + "estimated (--line-time free)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time free", 4);
   // Fields keep their stamps; the rows of each are read out over 15 ms.
   const auto rolling_fields = [rolling](json* s) {
     rolling(0.015, 0.0, 25)(s);
     for (auto& c : (*s)["cameras"]) c["scan"] = "tff";
   };
   const std::string fields_15 = "rolling shutter: interlaced 25i, cam1 read out over 15 ms a field, cam2 global; ";
-  cell(fields_15 + "given (--line-time)", "giant_circles", rolling_fields, "--line-time 2.0833333333e-05,0");
-  cell(fields_15 + "estimated (--line-time free,0)", "giant_circles", rolling_fields, "--line-time free,0");
+  cell(fields_15 + "given (--line-time)", "giant_circles", rolling_fields, "--line-time 2.0833333333e-05,0", 4);
+  cell(fields_15 + "estimated (--line-time free,0)", "giant_circles", rolling_fields, "--line-time free,0", 4);
   return trials;
 }
 
@@ -433,9 +457,10 @@ bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector
   if (!std::getline(in, line)) return false;
   while (std::getline(in, line)) {
     const auto f = SplitCsv(line);
-    // 21 fields before the bound with the calibration free was added.
-    if (f.size() != 21 && f.size() != 22) return false;
-    const size_t free = f.size() == 22 ? 1 : 0;
+    // 21 fields before the bound with the calibration free was added, 22
+    // before the line times' errors.
+    if (f.size() != 21 && f.size() != 22 && f.size() != 24) return false;
+    const size_t free = f.size() >= 22 ? 1 : 0, line = f.size() == 24 ? 2 : 0;
     Trial t{f[0], f[1], f[2], std::stoi(f[3]), std::stod(f[5]), nullptr, ""};
     Outcome o;
     o.cameras = std::stoi(f[4]);
@@ -444,7 +469,8 @@ bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector
     o.calibration_points = std::stoi(f[12]), o.dlt_error_m = std::stod(f[13]), o.fields = std::stoi(f[14]);
     o.rms_distance_m = std::stod(f[15]), o.landmark_rms_m = std::stod(f[16]), o.pixel_noise_px = std::stod(f[17]);
     o.bound_s = std::stod(f[18]), o.bound_free_s = free ? std::stod(f[19]) : NAN;
-    o.seconds = std::stod(f[19 + free]), o.failure = f[20 + free], o.ran = o.failure.empty();
+    if (line) o.line_time_error_pct = std::stod(f[20]), o.line_time_covered = std::stoi(f[21]);
+    o.seconds = std::stod(f[19 + free + line]), o.failure = f[20 + free + line], o.ran = o.failure.empty();
     trials->push_back(t);
     outcomes->push_back(o);
   }
@@ -458,22 +484,48 @@ std::string CsvOf(const std::vector<Trial>& trials, const std::vector<Outcome>& 
   std::ostringstream csv;
   csv << "table,cell,scene,seed,cameras,true_offset_fields,true_offset_s,offset_s,error_s,ci95_low_s,ci95_high_s,"
          "determined,calibration_points,dlt_error_m,fields,rms_distance_m,landmark_rms_m,pixel_noise_px,bound_s,"
-         "bound_free_s,seconds,failure\n";
+         "bound_free_s,line_time_error_pct,line_time_covered,seconds,failure\n";
   for (size_t i = 0; i < trials.size(); ++i) {
     const Trial& t = trials[i];
     const Outcome& o = outcomes[i];
     char buf[1024];
     std::snprintf(
         buf, sizeof buf,
-        "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.7f,%.1f,\"%s\"\n",
+        "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.7f,%.3f,%d,%.1f,\"%s\"\n",
         t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames, o.true_offset_s,
         o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0, o.calibration_points, o.dlt_error_m,
-        o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px, o.bound_s, o.bound_free_s, o.seconds,
-        o.failure.c_str());
+        o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px, o.bound_s, o.bound_free_s,
+        o.line_time_error_pct, o.line_time_covered, o.seconds, o.failure.c_str());
     csv << buf;
   }
 
   return csv.str();
+}
+
+// The cells whose line times were estimated: their errors and coverage.
+void LineTimeTable(const std::vector<Trial>& trials, const std::vector<Outcome>& outcomes, std::ostringstream* md) {
+  std::vector<std::string> cells;
+  for (size_t i = 0; i < trials.size(); ++i)
+    if (outcomes[i].line_time_covered >= 0 && std::find(cells.begin(), cells.end(), trials[i].cell) == cells.end())
+      cells.push_back(trials[i].cell);
+  if (cells.empty()) return;
+  *md << "## Line times estimated (--line-time free)\n\nThe largest error of a trial's estimated line times, in % of "
+         "the true one, and whether their 95% intervals cover the truth.\n\n"
+         "| condition | trials | mean error (%) | max error (%) | within 5% | intervals cover |\n"
+         "|---|---|---|---|---|---|\n";
+  for (const std::string& c : cells) {
+    int n = 0, within = 0, covered = 0;
+    double sum = 0.0, worst = 0.0;
+    for (size_t i = 0; i < trials.size(); ++i) {
+      const Outcome& o = outcomes[i];
+      if (trials[i].cell != c || o.line_time_covered < 0) continue;
+      ++n, sum += o.line_time_error_pct, worst = std::max(worst, o.line_time_error_pct);
+      within += o.line_time_error_pct <= 5.0, covered += o.line_time_covered;
+    }
+    *md << "| " << c << " | " << n << " | " << Num(sum / n, "%.2f") << " | " << Num(worst, "%.2f") << " | " << within
+        << "/" << n << " | " << covered << "/" << n << " |\n";
+  }
+  *md << "\n";
 }
 
 // accuracy.md: the summary tables and every trial; minutes: the trials'.
@@ -515,7 +567,11 @@ std::string MarkdownOf(const std::vector<Trial>& trials, const std::vector<Outco
   };
   table("whole", "Offsets of a whole number of fields (2, -3, 5)", "activity");
   table("half", "Offsets of a whole number and a half (0.5, -1.5, 2.5 fields = 10, -30, 50 ms)", "activity");
-  table("conditions", "Conditions (giant circles or the wide-angle scene; offsets 0.3 and -1.7 fields)", "condition");
+  table("conditions",
+        "Conditions (giant circles or the wide-angle scene; offsets 0.3 and -1.7 fields, the rolling shutters' also "
+        "1.1 and -0.6)",
+        "condition");
+  LineTimeTable(trials, outcomes, &md);
   md << "## Every trial\n\n| table | cell | seed | true offset (ms) | error (ms) | 95% interval covers | "
         "pixel noise (px) | bound (ms) | error / bound | bound, calibration free (ms) | error / that bound |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n";

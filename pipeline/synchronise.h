@@ -18,33 +18,16 @@
 #include "dltsync/core/dlt_types.h"
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/sync/offset_search.h"
+#include "dltsync/sync/recording_clock.h"
 
 namespace dltsync {
 
 // Fails first, naming the pair, when two cameras cannot triangulate
 // (dlt/camera_geometry.h) at the control points, or where the cameras look.
-// A reference recording at least 3 * kMinDriftWindowS long is then looked
-// at in windows (sync/drift.h): 3 up to SyncOptions::sync_span_s, and
-// beyond it windows of sync_span_s / sync_windows that cover it. On such a
-// long recording, where the search itself saw only sync_span_s of it, every
-// determined camera's offset and rate (with --rate free) and their
-// intervals come from the windows (FitClock: the whole recording in the
-// memory of one window), the calibration's share added as the search adds
-// it. A camera that the search left undetermined is first searched in each
-// of the search's windows alone: where they pin a clock (one that drifts
-// too far for the search at rate 1), the covering windows are cut around
-// it. With the rate fixed, a camera whose covering windows follow a clock
-// at another rate (its 95% interval leaving out 1, moving the offset by
-// more than the tolerance over the recording) is undetermined: no constant
-// offset fits, and the note says how far it moves. When an offset moves
-// between windows beyond their intervals and the tolerance, once the clock
-// found is taken off, that clock may not fit (a drifting clock with the
-// rate fixed, or dropped fields): SyncResult::drift and offset_moves say
-// so, and the commands warn. That warning alone does not overrule the
-// answer: the windows' intervals leave the calibration out (the same DLTs
-// for all), and where the calibration's error changes with where the
-// markers are, windows of a few frames can disagree by that much (the
-// caliscope webcams: 78 ms at 6 frames/s).
+// The recording is then looked at in windows for whether one clock fits
+// it, and on a recording longer than the sync span every clock comes from
+// windows that cover it (sync/recording_clock.h); the commands warn when
+// the offset moves.
 // control[c]: camera c's control-point observations (none: no refinement).
 // *dlts_used: the DLTs the result comes from. False with the search's
 // message when it could not run.
@@ -63,7 +46,6 @@ struct GenlockCheck {
   int worst = -1;      // the non-reference camera with the largest |offset|
 };
 
-constexpr double kMinDriftWindowS = 0.8;
 GenlockCheck CheckGenlock(const SyncResult& whole);
 
 }  // namespace dltsync

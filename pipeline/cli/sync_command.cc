@@ -1,4 +1,5 @@
 // dltsync sync --dlt DLT.csv --uv UV1.csv --uv UV2.csv [--uv ...] [--object OBJECT.json] --out REPORT.json
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -38,7 +39,7 @@ void PrintSummary(const SyncResult& r, bool free_rate) {
       continue;
     }
     std::printf("%s", CameraSummaryLine(c, "frame steps", free_rate, r.interval_includes_calibration, "").c_str());
-    if (c.note.empty()) std::printf("; sigma %.4g, k %.4g", c.sigma, c.k);
+    if (c.note.empty() && std::isfinite(c.sigma)) std::printf("; sigma %.4g, k %.4g", c.sigma, c.k);
     std::printf("\n");
   }
   for (const CameraSync& c : r.cameras)

@@ -244,6 +244,8 @@ TEST(Synchronise, ALongRecordingsClockComesFromWindowsThatCoverIt) {
   const CameraSync& cam2 = r.cameras[1];
   ASSERT_TRUE(cam2.note.empty()) << cam2.note;
   EXPECT_GE(cam2.clock_windows, 18) << r.drift;
+  EXPECT_EQ(cam2.clock_windows + cam2.clock_windows_left_out, 20) << r.drift;
+  EXPECT_GE(cam2.clock_scatter, 1.0);
   EXPECT_NEAR(cam2.rate, kRate, 3e-6);
   EXPECT_NEAR(cam2.offset_s, kOffset, 2e-4);
   ExpectIntervalsCover(cam2, kRate, kOffset);
@@ -283,6 +285,8 @@ TEST(Synchronise, AClockThatDriftsTooFarForTheSearchIsSeededFromItsWindows) {
   const CameraSync& cam2 = r.cameras[1];
   ASSERT_TRUE(r.determined) << cam2.note << "; " << r.drift;
   EXPECT_GE(cam2.clock_windows, 15) << r.drift;
+  // The search's hyperbola, fitted at another minimum, is not kept.
+  EXPECT_TRUE(std::isnan(cam2.sigma) && std::isnan(cam2.k));
   EXPECT_NEAR(cam2.rate, kRate, 2e-5);
   EXPECT_NEAR(cam2.offset_s, kOffset, 1e-3);
   ExpectIntervalsCover(cam2, kRate, kOffset);

@@ -66,6 +66,8 @@ struct CameraSync : ClockMapping {
   // intervals come from this many windows covering the recording
   // (sync/drift.h, FitClock); 0 where they come from the search itself.
   int clock_windows = 0;
+  int clock_windows_left_out = 0;  // pinned it but lay off the line (FitClock's outliers)
+  double clock_scatter = 1.0;      // the windows' scatter about the line, in their own sigmas
 };
 
 // What the joint refinement of the calibration with the timing did

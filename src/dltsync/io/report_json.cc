@@ -117,6 +117,8 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
                          {"k", Number(c.k)},
                          {"calibration_sigma_s", Number(c.calibration_sigma_s)},
                          {"clock_windows", c.clock_windows},
+                         {"clock_windows_left_out", c.clock_windows_left_out},
+                         {"clock_scatter", Number(c.clock_scatter)},
                          {"note", c.note}};
     nlohmann::json cc = nlohmann::json::array();
     for (const auto& k : c.candidates)

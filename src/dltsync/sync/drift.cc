@@ -74,6 +74,7 @@ void ListWindows(const DriftReport& report, int ref, std::ostringstream* os) {
 }
 
 void SummariseWindows(const SyncResult& whole, const DriftReport& report, std::ostringstream* os) {
+  bool first = true;
   for (size_t c = 0; c < whole.cameras.size(); ++c) {
     if (static_cast<int>(c) == whole.reference) continue;
     int pinning = 0;
@@ -84,9 +85,9 @@ void SummariseWindows(const SyncResult& whole, const DriftReport& report, std::o
         const double r = w.cameras[c].offset_s - LocalOffset(whole.cameras[c], Centre(w));
         lo = std::min(lo, r), hi = std::max(hi, r);
       }
-    *os << (c == (whole.reference == 0 ? 1u : 0u) ? " " : "; ") << whole.cameras[c].name << ": " << pinning
-        << " pin it";
+    *os << (first ? " " : "; ") << whole.cameras[c].name << ": " << pinning << " pin it";
     if (pinning > 0) *os << ", " << lo * 1e3 << " to " << hi * 1e3 << " ms from its clock";
+    first = false;
   }
 }
 

@@ -144,7 +144,9 @@ function drawCurves(data) {
                                series(c.note ? "candidates" : "offset", marks, "#d62728",
                                       {showLine: false, pointRadius: 5, pointStyle: "crossRot", borderWidth: 2})],
               "offset of " + c.name + " (ms), whole scan", "R (" + units + ")", {title: c.name + ": the whole scan"});
-    if (c.note) continue;
+    // No hyperbola where the clock was seeded from windows (sigma null): the
+    // whole scan, at rate 1, does not show its minimum.
+    if (c.note || c.sigma == null) continue;
     const w = Math.max(4 * c.frame_period_s, 3 * (c.ci95_s[1] - c.ci95_s[0]));
     const near = c.curve.filter(q => Math.abs(q[0] - c.offset_s) <= w).map(q => ({x: q[0] * 1e3, y: q[1]}));
     const hyperbola = [];
