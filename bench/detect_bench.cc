@@ -17,7 +17,7 @@
 // 0.14 m body tags, noise 2.0, CRF 23, 4 ms exposure); 1080p, or 720p with
 // --height 720.
 // Run: build/bench/detect_bench [frames, default 250] [--full-frame-decimate D]
-//        [--scene textured|cluttered] [--height 1080|720]
+//        [--full-frame-every N] [--scene textured|cluttered] [--height 1080|720]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -244,11 +244,14 @@ void TimeDetectionAlone(const DecodedFrames& decoded, const TagTrackerOptions& t
 int main(int argc, char** argv) {
   int frames = 250, height = 1080;
   float full_frame_decimate = 2.0f;
+  int full_frame_every = TagTrackerOptions().full_frame_interval;
   std::string background = "textured";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--full-frame-decimate" && i + 1 < argc)
       full_frame_decimate = static_cast<float>(std::atof(argv[++i]));
+    else if (arg == "--full-frame-every" && i + 1 < argc)
+      full_frame_every = std::atoi(argv[++i]);
     else if (arg == "--scene" && i + 1 < argc)
       background = argv[++i];
     else if (arg == "--height" && i + 1 < argc)
@@ -266,6 +269,7 @@ int main(int argc, char** argv) {
   if (!RenderToFile(scene, frames, path)) return 1;
   TagTrackerOptions tracked;
   tracked.full_frame_decimate = full_frame_decimate;
+  tracked.full_frame_interval = full_frame_every;
   TimeEndToEnd(path, tracked, frames);
   TimeDetectionAlone(DecodeIntoMemory(path), tracked, scene);
   std::filesystem::remove(path);

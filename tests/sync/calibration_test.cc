@@ -29,7 +29,8 @@ struct CalibratedPair {
   std::vector<CameraData> cams;
 };
 
-CalibratedPair MakePair(std::uint32_t seed, double control_px, double moving_px, double duration_s = 4.0) {
+CalibratedPair MakePair(std::uint32_t seed, double control_px, double moving_px, double duration_s = 4.0,
+                        double line_time_s = 0.0) {
   CalibratedPair p;
   p.truth = testing::GymCameras(2);
   std::mt19937 rng(seed);
@@ -46,11 +47,15 @@ CalibratedPair MakePair(std::uint32_t seed, double control_px, double moving_px,
     p.dlts.push_back(k.dlt);
   }
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };
-  p.cams = {testing::SampleCamera("cam1", p.truth[0], motion,
-                                  {.duration_s = duration_s, .noise_px = moving_px, .seed = seed * 7 + 1}),
-            testing::SampleCamera(
-                "cam2", p.truth[1], motion,
-                {.duration_s = duration_s, .offset_s = kTrueOffsetS, .noise_px = moving_px, .seed = seed * 7 + 2})};
+  p.cams = {testing::SampleCamera(
+                "cam1", p.truth[0], motion,
+                {.duration_s = duration_s, .noise_px = moving_px, .seed = seed * 7 + 1, .line_time_s = line_time_s}),
+            testing::SampleCamera("cam2", p.truth[1], motion,
+                                  {.duration_s = duration_s,
+                                   .offset_s = kTrueOffsetS,
+                                   .noise_px = moving_px,
+                                   .seed = seed * 7 + 2,
+                                   .line_time_s = line_time_s})};
   return p;
 }
 
@@ -96,6 +101,51 @@ TEST(CalibrationInterval, CoversTheTruthWhenTheCalibrationDominates) {
   EXPECT_LT(covered_without, covered_with);
   EXPECT_GT(ratio, 0.5);
   EXPECT_LT(ratio, 2.0);
+}
+
+// Both line times free (a 15 ms readout over 720 rows), the calibration
+// dominating (frozen control-point errors of 0.15 px, the moving markers at
+// 0.05 px): a line time takes up part of the calibration's
+// error (on a rendered pair at 30 frames/s, 4.7-9.2% high in 4 of 4 trials,
+// the bootstrap's interval covering the truth in 1). Its share, from joint
+// refinements of recalibrated replicates, is in the line times' intervals
+// and the offset's, which then cover the truth at about their nominal rate.
+TEST(CalibrationInterval, TheLineTimesIntervalsHoldTheCalibrationsShare) {
+  constexpr int kTrials = 3;
+  constexpr double kLineTimeS = 0.015 / 720;
+  int covered_without = 0, covered_with = 0, offsets_covered = 0;
+  SyncOptions options;
+  options.bootstrap_replicates = 100;
+  options.rate_bootstrap_replicates = 50;  // the joint bootstrap: each a refinement
+  options.line_time_s = {NAN};             // both free
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const CalibratedPair p = MakePair(200 + trial, 0.15, 0.05, 3.0, kLineTimeS);
+    const CamerasInMemory source(p.cams);
+    const SyncResult without = FindOffsets(source, p.dlts, options);
+    const SyncResult with = FindOffsets(source, p.dlts, options, &p.control);
+    ASSERT_TRUE(without.ok && with.ok) << without.message << with.message;
+    for (int c = 0; c < 2; ++c) {
+      const CameraSync &a = without.cameras[c], &b = with.cameras[c];
+      EXPECT_NEAR(a.line_time_s, b.line_time_s, 1e-9 * kLineTimeS);  // the intervals change, not the estimates
+      EXPECT_GT(b.calibration_line_time_sigma_s, 0.0);
+      EXPECT_LT(b.line_time_ci95[0], a.line_time_ci95[0]);
+      EXPECT_GT(b.line_time_ci95[1], a.line_time_ci95[1]);
+      const auto covers = [&](const CameraSync& x) {
+        return x.line_time_ci95[0] <= kLineTimeS && kLineTimeS <= x.line_time_ci95[1];
+      };
+      covered_without += covers(a);
+      covered_with += covers(b);
+      std::printf("trial %d %s: line time %+.2f%% of the truth, share %.2f%%, covered %d without, %d with\n", trial,
+                  b.name.c_str(), 100 * (b.line_time_s / kLineTimeS - 1),
+                  100 * b.calibration_line_time_sigma_s / kLineTimeS, covers(a), covers(b));
+    }
+    const CameraSync& b = with.cameras[1];
+    EXPECT_GT(b.calibration_sigma_s, 0.0);
+    offsets_covered += b.ci95_s[0] <= kTrueOffsetS && kTrueOffsetS <= b.ci95_s[1];
+  }
+  EXPECT_GE(covered_with, 2 * kTrials - 1);
+  EXPECT_LE(covered_without, covered_with);
+  EXPECT_GE(offsets_covered, kTrials - 1);
 }
 
 // The bound with the calibration free (offset_bound.h), against the two

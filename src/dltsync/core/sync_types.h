@@ -62,6 +62,10 @@ struct CameraSync : ClockMapping {
   // in ci95_s (sync/calibration_interval.h); 0 when no control points were
   // given, NaN when it could not be measured (the interval is then unbounded).
   double calibration_sigma_s = 0.0;
+  // The same for the rate and the line time (s a row) where they are
+  // estimated, included in rate_ci95 and line_time_ci95; 0 otherwise.
+  double calibration_rate_sigma = 0.0;
+  double calibration_line_time_sigma_s = 0.0;
   // A reference longer than the sync span: offset_s, rate and their
   // intervals come from this many windows covering the recording
   // (sync/drift.h, FitClock); 0 where they come from the search itself.

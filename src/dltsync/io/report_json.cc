@@ -116,6 +116,8 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
                          {"sigma", Number(c.sigma)},
                          {"k", Number(c.k)},
                          {"calibration_sigma_s", Number(c.calibration_sigma_s)},
+                         {"calibration_rate_sigma", Number(c.calibration_rate_sigma)},
+                         {"calibration_line_time_sigma_s", Number(c.calibration_line_time_sigma_s)},
                          {"clock_windows", c.clock_windows},
                          {"clock_windows_left_out", c.clock_windows_left_out},
                          {"clock_scatter", Number(c.clock_scatter)},

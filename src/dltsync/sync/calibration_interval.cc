@@ -1,9 +1,11 @@
 #include "dltsync/sync/calibration_interval.h"
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <limits>
 #include <random>
 
+#include "dltsync/sync/joint_refinement.h"
 #include "dltsync/sync/slice.h"
 
 namespace dltsync {
@@ -51,54 +53,94 @@ bool DisplacedCalibration(const std::vector<Dlt>& dlts,
 
 }  // namespace
 
-std::vector<double> CalibrationOffsetSigma(const SyncScene& scene,
-                                           const std::vector<std::vector<ControlPointObservation>>& control,
-                                           const std::vector<ClockMapping>& maps, const SyncOptions& options) {
+namespace {
+
+// One replicate's estimates, as deviations from `maps`, into the sums: by
+// the joint refinement where the search refined jointly, else each offset
+// by its hyperbola.
+struct ShareSums {
+  std::vector<Eigen::Vector3d> sum, sum_sq;  // offset, rate, line time
+  std::vector<int> count;
+};
+void AddReplicate(const SyncScene& displaced, const std::vector<ClockMapping>& maps, const SyncOptions& options,
+                  ShareSums* sums) {
+  const int nc = displaced.num_cameras;
+  const auto add = [&](int c, const Eigen::Vector3d& d) {
+    sums->sum[c] += d;
+    sums->sum_sq[c] += d.cwiseProduct(d);
+    ++sums->count[c];
+  };
+  if (options.free_rate || options.AnyLineTimeFree()) {
+    std::vector<ClockMapping> replicate = maps;
+    std::string message;
+    if (!RefineJointly(displaced, options, &replicate, &message)) return;
+    for (int c = 0; c < nc; ++c)
+      add(c, {replicate[c].offset_s - maps[c].offset_s, replicate[c].rate - maps[c].rate,
+              replicate[c].line_time_s - maps[c].line_time_s});
+    return;
+  }
+  std::vector<int> all_ids(displaced.points.size()), all_cams(nc);
+  for (size_t i = 0; i < all_ids.size(); ++i) all_ids[i] = static_cast<int>(i);
+  for (int c = 0; c < nc; ++c) all_cams[c] = c;
+  for (int c = 0; c < nc; ++c) {
+    if (c == displaced.ref) continue;
+    const Slice slice = FitSlice(displaced, maps, all_cams, c, maps[c].offset_s, options, all_ids);
+    if (slice.note.empty()) add(c, {slice.fit.t0_s - maps[c].offset_s, 0.0, 0.0});
+  }
+}
+
+}  // namespace
+
+std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene,
+                                                const std::vector<std::vector<ControlPointObservation>>& control,
+                                                const std::vector<ClockMapping>& maps, const SyncOptions& options) {
   const int nc = scene.num_cameras;
   const std::vector<Dlt>& dlts = *scene.dlts;
   std::vector<double> noise_px(nc);
   for (int c = 0; c < nc; ++c) noise_px[c] = ControlPointNoisePx(dlts[c], control[c]);
-  std::vector<int> all_ids(scene.points.size()), all_cams(nc);
-  for (size_t i = 0; i < all_ids.size(); ++i) all_ids[i] = static_cast<int>(i);
-  for (int c = 0; c < nc; ++c) all_cams[c] = c;
-  std::vector<double> sum(nc, 0.0), sum_sq(nc, 0.0);
-  std::vector<int> count(nc, 0);
+  ShareSums sums{std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()),
+                 std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()), std::vector<int>(nc, 0)};
   std::mt19937 rng(options.seed);
   for (int b = 0; b < kCalibrationReplicates; ++b) {
     std::vector<Dlt> replicate;
-    if (!DisplacedCalibration(dlts, control, noise_px, &rng, &replicate)) continue;
-    const SyncScene displaced = WithDlts(scene, replicate);
-    for (int c = 0; c < nc; ++c) {
-      if (c == scene.ref) continue;
-      const Slice slice = FitSlice(displaced, maps, all_cams, c, maps[c].offset_s, options, all_ids);
-      if (!slice.note.empty()) continue;
-      const double d = slice.fit.t0_s - maps[c].offset_s;
-      sum[c] += d;
-      sum_sq[c] += d * d;
-      ++count[c];
-    }
+    if (DisplacedCalibration(dlts, control, noise_px, &rng, &replicate))
+      AddReplicate(WithDlts(scene, replicate), maps, options, &sums);
   }
-  std::vector<double> sigma(nc, 0.0);
+  std::vector<CalibrationShare> shares(nc);
   for (int c = 0; c < nc; ++c) {
-    if (c == scene.ref) continue;
-    if (2 * count[c] < kCalibrationReplicates) {
-      sigma[c] = std::numeric_limits<double>::quiet_NaN();
-      continue;
+    if (c == scene.ref && !options.LineTimeFree(c)) continue;
+    const int n = sums.count[c];
+    Eigen::Vector3d sd = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (2 * n >= kCalibrationReplicates) {
+      const Eigen::Vector3d mean = sums.sum[c] / n;
+      sd = ((sums.sum_sq[c] - n * mean.cwiseProduct(mean)) / (n - 1)).cwiseMax(0.0).cwiseSqrt();
     }
-    const double mean = sum[c] / count[c];
-    sigma[c] = std::sqrt(std::max(0.0, (sum_sq[c] - count[c] * mean * mean) / (count[c] - 1)));
+    shares[c].offset_s = c == scene.ref ? 0.0 : sd(0);
+    shares[c].rate = options.free_rate && c != scene.ref ? sd(1) : 0.0;
+    shares[c].line_time_s = options.LineTimeFree(c) ? sd(2) : 0.0;
   }
-  return sigma;
+  return shares;
 }
 
-void WidenIntervals(const std::vector<double>& calibration_sigma_s, SyncResult* result) {
-  for (size_t c = 0; c < result->cameras.size() && c < calibration_sigma_s.size(); ++c) {
+namespace {
+
+// [lo, hi] about x, each half-width h made sqrt(h^2 + (1.96 sigma)^2).
+void Widen(double x, double sigma, double* interval) {
+  const double extra = 1.96 * sigma;
+  interval[0] = x - std::hypot(x - interval[0], extra);
+  interval[1] = x + std::hypot(interval[1] - x, extra);
+}
+
+}  // namespace
+
+void WidenIntervals(const std::vector<CalibrationShare>& shares, SyncResult* result) {
+  for (size_t c = 0; c < result->cameras.size() && c < shares.size(); ++c) {
     CameraSync& cs = result->cameras[c];
-    if (cs.is_reference) continue;
-    const double extra = 1.96 * calibration_sigma_s[c];
-    const double low = cs.offset_s - cs.ci95_s[0], high = cs.ci95_s[1] - cs.offset_s;
-    cs.ci95_s[0] = cs.offset_s - std::hypot(low, extra);
-    cs.ci95_s[1] = cs.offset_s + std::hypot(high, extra);
+    if (!cs.is_reference) Widen(cs.offset_s, shares[c].offset_s, cs.ci95_s);
+    if (!cs.is_reference && std::isfinite(cs.rate_ci95[0]) && shares[c].rate != 0.0)
+      Widen(cs.rate, shares[c].rate, cs.rate_ci95);
+    if (cs.line_time_estimated && std::isfinite(cs.line_time_ci95[0]) && shares[c].line_time_s != 0.0)
+      Widen(cs.line_time_s, shares[c].line_time_s, cs.line_time_ci95);
   }
 }
 

@@ -1,19 +1,23 @@
-// The calibration's share of each offset's error, for the 95% interval.
+// The calibration's share of the error of what the search estimates (each
+// camera's offset, and its rate and line time where they are free), for
+// the 95% intervals.
 //
 // The control points' image positions are medians over many frames, so
 // what is left in them is mostly frozen (a static tag's detection bias),
-// and it reaches the offset through the DLTs: the same for every frame, so
-// the bootstrap over frames (bootstrap.h) cannot see it. Its size, camera
+// and it reaches the estimates through the DLTs: the same for every frame,
+// so the bootstrap over frames (bootstrap.h) cannot see it. Its size, camera
 // c's control-point noise per coordinate,
 //   sigma_c^2 = sum of squared reprojection residuals / (2 n_c - p_c)
 // (n_c points, p_c DLT coefficients), is propagated by simulation: each of
 // kCalibrationReplicates replicates displaces every control point's image
 // position by independent N(0, sigma_c^2) per coordinate, recalibrates
-// every camera (its model, from its DLT), and re-finds each camera's offset
-// by the hyperbola at the mapping found (the others held there). A camera's
-// calibration_sigma_s is the standard deviation of its replicated offsets,
-// and its interval's half-widths h become sqrt(h^2 + (1.96 sigma)^2).
-// Units: seconds, pixels.
+// every camera (its model, from its DLT), and solves again what the search
+// solved at the mapping found: each camera's offset by the hyperbola (the
+// others held there), or, where rates or line times are free, every
+// mapping jointly (joint_refinement.h: a line time takes up part of a
+// calibration's error, and moves the offsets with it). A camera's share is
+// the standard deviation of its replicated estimates, and each interval's
+// half-widths h become sqrt(h^2 + (1.96 sigma)^2). Units: seconds, pixels.
 #pragma once
 
 #include <vector>
@@ -30,16 +34,21 @@ constexpr int kCalibrationReplicates = 40;
 // Camera c's control-point noise, px per coordinate (0: too few points).
 double ControlPointNoisePx(const Dlt& dlt, const std::vector<ControlPointObservation>& points);
 
-// Per camera, the calibration's share of the offset's standard deviation
-// (0 for the reference, and NaN where fewer than half of the replicates
-// gave an offset). control[c]: camera c's control points; maps: the
-// mappings found; scene: the search's, with its DLTs.
-std::vector<double> CalibrationOffsetSigma(const SyncScene& scene,
-                                           const std::vector<std::vector<ControlPointObservation>>& control,
-                                           const std::vector<ClockMapping>& maps, const SyncOptions& options);
+// Per camera, the calibration's share of the standard deviations: of the
+// offset (s), the rate, and the line time (s a row); 0 for the reference's
+// offset and rate and for what is not estimated, NaN where fewer than half
+// of the replicates gave an answer. control[c]: camera c's control points;
+// maps: the mappings found; scene: the search's, with its DLTs.
+struct CalibrationShare {
+  double offset_s = 0.0, rate = 0.0, line_time_s = 0.0;
+};
+std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene,
+                                                const std::vector<std::vector<ControlPointObservation>>& control,
+                                                const std::vector<ClockMapping>& maps, const SyncOptions& options);
 
-// Every non-reference camera's interval widened by its share (a NaN share
-// makes it unbounded: the calibration's effect could not be measured).
-void WidenIntervals(const std::vector<double>& calibration_sigma_s, SyncResult* result);
+// Every interval widened by its share: each non-reference camera's offset,
+// and the rates and line times that have intervals (a NaN share makes the
+// interval unbounded: the calibration's effect could not be measured).
+void WidenIntervals(const std::vector<CalibrationShare>& shares, SyncResult* result);
 
 }  // namespace dltsync

@@ -349,53 +349,61 @@ constexpr double kLineTimeWidthFraction = 0.2;
 
 // With free rates or line times: their 95% intervals from the joint
 // bootstrap, and each offset's interval widened to hold the joint
-// replicates' (which include the line times' error). A line time whose
-// interval is too wide for the rows its markers span is undetermined.
-void JointIntervals(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
+// replicates' (which include the line times' error). False where the
+// bootstrap could not measure them.
+bool JointIntervals(const SyncScene& scene, const std::vector<ClockMapping>& maps, const SyncOptions& options,
                     SyncResult* result) {
   std::vector<JointInterval> ci;
   const bool measured = BootstrapJoint(scene, maps, options, &ci);
+  if (!measured) return false;
   for (int c = 0; c < scene.num_cameras; ++c) {
     CameraSync& cs = result->cameras[c];
-    if (measured && options.free_rate) std::copy(ci[c].rate.begin(), ci[c].rate.end(), cs.rate_ci95);
-    if (!options.LineTimeFree(c)) continue;
-    const RowsSeen rows = RowsSeenBy(scene, c);
-    const double longest = LongestLineTime(scene, c);
-    std::ostringstream why;
-    if (!measured) {
-      why << "the refinements of resampled points did not converge";
-    } else {
-      std::copy(ci[c].line_time_s.begin(), ci[c].line_time_s.end(), cs.line_time_ci95);
-      const double width = ci[c].line_time_s[1] - ci[c].line_time_s[0];
-      if (std::abs(cs.line_time_s) >= 0.99 * kLineTimeLimitFraction * longest)
-        why << "it reaches the longest line time a frame allows (a readout of one frame down to row "
-            << std::lround(rows.lowest_px) << ")";
-      else if (!(width < kLineTimeWidthFraction * longest))
-        why << "its 95% interval is " << std::lround(100 * width / longest)
-            << "% of the longest line time a frame allows (a readout of one frame down to row "
-            << std::lround(rows.lowest_px) << ")";
-      if (!why.str().empty())
-        why << ": "
-            << (rows.span_px < 100 ? "the markers span only " + std::to_string(std::lround(rows.span_px)) +
-                                         " rows, too few to tell it from the offset"
-                                   : std::string("the motion does not tell it from the offset"));
-    }
-    cs.line_time_note = why.str();
-  }
-  if (!options.AnyLineTimeFree()) return;
-  // The offsets share the line times' error, and cannot be told without them.
-  std::string undetermined;
-  for (const CameraSync& cs : result->cameras)
-    if (undetermined.empty() && !cs.line_time_note.empty())
-      undetermined = "it cannot be told apart from " + cs.name + "'s line time: " + cs.line_time_note;
-  for (int c = 0; c < scene.num_cameras; ++c) {
-    CameraSync& cs = result->cameras[c];
-    if (cs.is_reference) continue;
-    if (cs.note.empty()) cs.note = undetermined;
-    if (!measured) continue;
+    if (options.free_rate) std::copy(ci[c].rate.begin(), ci[c].rate.end(), cs.rate_ci95);
+    if (options.LineTimeFree(c)) std::copy(ci[c].line_time_s.begin(), ci[c].line_time_s.end(), cs.line_time_ci95);
+    if (cs.is_reference || !options.AnyLineTimeFree()) continue;
     cs.ci95_s[0] = std::min(cs.ci95_s[0], ci[c].offset_s[0]);
     cs.ci95_s[1] = std::max(cs.ci95_s[1], ci[c].offset_s[1]);
   }
+  return true;
+}
+
+// Why camera c's estimated line time is not trusted ("" when it is): its
+// interval (the calibration's share included) too wide for the rows its
+// markers span, or at the longest a frame allows.
+std::string LineTimeDoubt(const SyncScene& scene, int c, bool measured, const CameraSync& cs) {
+  if (!measured) return "the refinements of resampled points did not converge";
+  const RowsSeen rows = RowsSeenBy(scene, c);
+  const double longest = LongestLineTime(scene, c);
+  std::ostringstream why;
+  const double width = cs.line_time_ci95[1] - cs.line_time_ci95[0];
+  if (std::abs(cs.line_time_s) >= 0.99 * kLineTimeLimitFraction * longest)
+    why << "it reaches the longest line time a frame allows (a readout of one frame down to row "
+        << std::lround(rows.lowest_px) << ")";
+  else if (!(width < kLineTimeWidthFraction * longest))
+    why << "its 95% interval is " << std::lround(100 * width / longest)
+        << "% of the longest line time a frame allows (a readout of one frame down to row "
+        << std::lround(rows.lowest_px) << ")";
+  if (!why.str().empty())
+    why << ": "
+        << (rows.span_px < 100 ? "the markers span only " + std::to_string(std::lround(rows.span_px)) +
+                                     " rows, too few to tell it from the offset"
+                               : std::string("the motion does not tell it from the offset"));
+  return why.str();
+}
+
+// Each estimated line time judged (LineTimeDoubt); the offsets, which
+// share the line times' error, are undetermined with any doubted one.
+void JudgeLineTimes(const SyncScene& scene, const SyncOptions& options, bool measured, SyncResult* result) {
+  std::string undetermined;
+  for (int c = 0; c < scene.num_cameras; ++c) {
+    CameraSync& cs = result->cameras[c];
+    if (!options.LineTimeFree(c)) continue;
+    cs.line_time_note = LineTimeDoubt(scene, c, measured, cs);
+    if (undetermined.empty() && !cs.line_time_note.empty())
+      undetermined = "it cannot be told apart from " + cs.name + "'s line time: " + cs.line_time_note;
+  }
+  for (CameraSync& cs : result->cameras)
+    if (!cs.is_reference && cs.note.empty()) cs.note = undetermined;
 }
 
 }  // namespace
@@ -443,13 +451,18 @@ SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts
   std::set<int> frames_used;
   for (int c = 0; c < nc; ++c)
     if (c != ref) FinalSlice(scene, c, range[c], options, &maps, &result.cameras[c], &markers_used, &frames_used);
-  if (options.free_rate || free_line_times) JointIntervals(scene, maps, options, &result);
+  const bool measured = (options.free_rate || free_line_times) && JointIntervals(scene, maps, options, &result);
   if (control != nullptr && control->size() == dlts.size()) {
-    const std::vector<double> share = CalibrationOffsetSigma(scene, *control, maps, options);
-    for (int c = 0; c < nc; ++c) result.cameras[c].calibration_sigma_s = share[c];
+    const std::vector<CalibrationShare> share = CalibrationShares(scene, *control, maps, options);
+    for (int c = 0; c < nc; ++c) {
+      result.cameras[c].calibration_sigma_s = share[c].offset_s;
+      result.cameras[c].calibration_rate_sigma = share[c].rate;
+      result.cameras[c].calibration_line_time_sigma_s = share[c].line_time_s;
+    }
     WidenIntervals(share, &result);
     result.interval_includes_calibration = true;
   }
+  if (free_line_times) JudgeLineTimes(scene, options, measured, &result);
   result.ok = true;
   result.ambiguous = false;
   result.determined = true;

@@ -115,9 +115,14 @@ std::string ClocksFromWindows(const DriftReport& d, const SyncOptions& options, 
     cs.clock_windows_left_out = clock.left_out;
     cs.clock_scatter = clock.scatter;
   }
-  std::vector<double> share;
-  for (const CameraSync& cs : result->cameras) share.push_back(cs.clock_windows > 0 ? cs.calibration_sigma_s : 0.0);
-  WidenIntervals(share, result);
+  // The windows' intervals leave the calibration out (the same DLTs for
+  // all): its share, as the search measured it, is added (the line times
+  // are the search's, their intervals already widened).
+  std::vector<CalibrationShare> shares(result->cameras.size());
+  for (size_t c = 0; c < result->cameras.size(); ++c)
+    if (result->cameras[c].clock_windows > 0)
+      shares[c] = {result->cameras[c].calibration_sigma_s, result->cameras[c].calibration_rate_sigma, 0.0};
+  WidenIntervals(shares, result);
   result->ambiguous = false;
   result->determined = true;
   for (const CameraSync& cs : result->cameras) {
