@@ -278,38 +278,75 @@ double Gcv(const Problem& p, const Solution& s) {
   return n * s.rss / (dof_left * dof_left);
 }
 
+// Brent's minimisation of f on [lo, hi] from an interior point x with
+// value fx below f at both ends (a bracket): parabolic steps through the
+// three best points, golden-section steps where a parabola would not
+// shrink the bracket fast enough, until x is within tol of the minimum.
+// Returns the best point; *best: f there.
+template <typename F>
+double BrentMinimum(const F& f, double lo, double hi, double x, double fx, double tol, int max_steps, double* best) {
+  const double golden = 0.5 * (3.0 - std::sqrt(5.0));  // the smaller golden part
+  double w = x, v = x, fw = fx, fv = fx;
+  double step = 0.0, previous_step = 0.0;
+  for (int it = 0; it < max_steps; ++it) {
+    const double middle = 0.5 * (lo + hi);
+    if (std::abs(x - middle) <= 2.0 * tol - 0.5 * (hi - lo)) break;
+    bool parabolic = false;
+    if (std::abs(previous_step) > tol) {
+      // The parabola through (x, fx), (w, fw), (v, fv): its vertex x + p / q.
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      if (std::abs(p) < std::abs(0.5 * q * previous_step) && p > q * (lo - x) && p < q * (hi - x)) {
+        previous_step = step;
+        step = p / q;
+        parabolic = true;
+        if ((x + step) - lo < 2.0 * tol || hi - (x + step) < 2.0 * tol) step = middle > x ? tol : -tol;
+      }
+    }
+    if (!parabolic) {
+      previous_step = x >= middle ? lo - x : hi - x;
+      step = golden * previous_step;
+    }
+    const double u = std::abs(step) >= tol ? x + step : x + (step > 0 ? tol : -tol);
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u >= x ? lo : hi) = x;
+      v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
+    } else {
+      (u < x ? lo : hi) = u;
+      if (fu <= fw || w == x) {
+        v = w, fv = fw, w = u, fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u, fv = fu;
+      }
+    }
+  }
+  *best = fx;
+  return x;
+}
+
 // The smoothing parameter and its solution: the given lambda, or GCV's.
-// GCV is not always unimodal in lambda: a coarse grid first, then a
-// golden-section search in the bracket of the best grid point.
+// GCV is not always unimodal in lambda: a coarse grid first, then Brent's
+// search in the bracket of the best grid point, to 0.002 in log10(lambda)
+// (the offsets move by about 1e-3 us per 0.001: sync_speed.md).
 Solution SolveForLambda(Problem& p, const SplineOptions& options, double* lambda) {
   *lambda = options.lambda;
   if (options.mode == SplineOptions::Mode::kFixedLambda)
     return *lambda == 0.0 ? SolveInterpolation(p) : SolveSmoothing(p, *lambda, true, true);
+  const auto gcv = [&](double x) { return Gcv(p, SolveSmoothing(p, std::pow(10.0, x), true)); };
   const double step = 1.0;
   double best_x = options.gcv_log10_lambda_min, best_v = std::numeric_limits<double>::infinity();
   for (double x = options.gcv_log10_lambda_min; x <= options.gcv_log10_lambda_max + 1e-9; x += step) {
-    const double v = Gcv(p, SolveSmoothing(p, std::pow(10.0, x), true));
+    const double v = gcv(x);
     if (v < best_v) best_v = v, best_x = x;
   }
-  double lo = std::max(options.gcv_log10_lambda_min, best_x - step);
-  double hi = std::min(options.gcv_log10_lambda_max, best_x + step);
-  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
-  double x1 = hi - golden * (hi - lo), x2 = lo + golden * (hi - lo);
-  double v1 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x1), true));
-  double v2 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x2), true));
-  for (int it = 0; it < 12; ++it) {  // bracket 2 -> 0.006 in log10(lambda)
-    if (v1 < v2) {
-      hi = x2, x2 = x1, v2 = v1;
-      x1 = hi - golden * (hi - lo);
-      v1 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x1), true));
-    } else {
-      lo = x1, x1 = x2, v1 = v2;
-      x2 = lo + golden * (hi - lo);
-      v2 = Gcv(p, SolveSmoothing(p, std::pow(10.0, x2), true));
-    }
-  }
-  const double x = std::min(v1, v2) <= best_v ? (v1 < v2 ? x1 : x2) : best_x;
-  *lambda = std::pow(10.0, x);
+  const double lo = std::max(options.gcv_log10_lambda_min, best_x - step);
+  const double hi = std::min(options.gcv_log10_lambda_max, best_x + step);
+  double v = best_v;
+  const double x = std::isfinite(best_v) ? BrentMinimum(gcv, lo, hi, best_x, best_v, 1e-3, 20, &v) : best_x;
+  *lambda = std::pow(10.0, v <= best_v ? x : best_x);
   return SolveSmoothing(p, *lambda, true, true);
 }
 
