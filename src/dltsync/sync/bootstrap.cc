@@ -5,6 +5,7 @@
 #include <set>
 #include <string>
 
+#include "dltsync/core/parallel.h"
 #include "dltsync/sync/joint_refinement.h"
 
 namespace dltsync {
@@ -100,17 +101,25 @@ bool BootstrapJoint(const SyncScene& scene, const std::vector<ClockMapping>& map
   if (replicates <= 0 || scene.points.empty()) return false;
   std::vector<int> ids(scene.points.size());
   for (size_t i = 0; i < ids.size(); ++i) ids[i] = static_cast<int>(i);
+  // The draws in order, then the refinements over the cores, each into
+  // its own place: the same replicates as one after another.
   TwoWayResampler resampler(scene, ids, options.seed + 104729u);
+  std::vector<std::vector<int>> multiplicities;
+  for (int rep = 0; rep < replicates; ++rep) multiplicities.push_back(resampler.Draw());
+  std::vector<std::vector<ClockMapping>> replicated(replicates, maps);
+  std::vector<char> solved(replicates, 0);
+  ParallelFor(replicates, [&](size_t rep, unsigned) {
+    std::string message;
+    solved[rep] = RefineJointly(scene, options, &replicated[rep], &message, &multiplicities[rep]);
+  });
   std::vector<std::vector<ClockMapping>> drawn(nc);
   int failures = 0;
   for (int rep = 0; rep < replicates; ++rep) {
-    std::vector<ClockMapping> replicate = maps;
-    std::string message;
-    if (!RefineJointly(scene, options, &replicate, &message, &resampler.Draw())) {
+    if (!solved[rep]) {
       ++failures;
       continue;
     }
-    for (int c = 0; c < nc; ++c) drawn[c].push_back(replicate[c]);
+    for (int c = 0; c < nc; ++c) drawn[c].push_back(replicated[rep][c]);
   }
   if (failures > 0.025 * replicates) return false;
   ci->assign(nc, {});

@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 
+#include "dltsync/core/parallel.h"
 #include "dltsync/sync/joint_refinement.h"
 #include "dltsync/sync/slice.h"
 
@@ -98,14 +99,26 @@ std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene,
   const std::vector<Dlt>& dlts = *scene.dlts;
   std::vector<double> noise_px(nc);
   for (int c = 0; c < nc; ++c) noise_px[c] = ControlPointNoisePx(dlts[c], control[c]);
-  ShareSums sums{std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()),
-                 std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()), std::vector<int>(nc, 0)};
+  // The displaced calibrations in order, then their solves over the cores,
+  // each into its own sums: the same replicates as one after another.
   std::mt19937 rng(options.seed);
-  for (int b = 0; b < kCalibrationReplicates; ++b) {
-    std::vector<Dlt> replicate;
-    if (DisplacedCalibration(dlts, control, noise_px, &rng, &replicate))
-      AddReplicate(WithDlts(scene, replicate), maps, options, &sums);
-  }
+  std::vector<std::vector<Dlt>> replicates(kCalibrationReplicates);
+  std::vector<char> calibrated(kCalibrationReplicates, 0);
+  for (int b = 0; b < kCalibrationReplicates; ++b)
+    calibrated[b] = DisplacedCalibration(dlts, control, noise_px, &rng, &replicates[b]);
+  const ShareSums zero{std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()),
+                       std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()), std::vector<int>(nc, 0)};
+  std::vector<ShareSums> each(kCalibrationReplicates, zero);
+  ParallelFor(kCalibrationReplicates, [&](size_t b, unsigned) {
+    if (calibrated[b]) AddReplicate(WithDlts(scene, replicates[b]), maps, options, &each[b]);
+  });
+  ShareSums sums = zero;
+  for (const ShareSums& one : each)
+    for (int c = 0; c < nc; ++c) {
+      sums.sum[c] += one.sum[c];
+      sums.sum_sq[c] += one.sum_sq[c];
+      sums.count[c] += one.count[c];
+    }
   std::vector<CalibrationShare> shares(nc);
   for (int c = 0; c < nc; ++c) {
     if (c == scene.ref && !options.LineTimeFree(c)) continue;

@@ -138,7 +138,11 @@ class Adjustment {
     solver.max_num_iterations = 100;
     solver.function_tolerance = 1e-12;
     solver.parameter_tolerance = 1e-12;
-    solver.num_threads = 2;
+    // One thread: the threads of the Schur elimination add into the reduced
+    // system in no fixed order, so that two runs differed in the last digits
+    // (a line time at 1e-11 relative); and on problems this small one thread
+    // was faster too (sync with free line times 0.84 s against 1.88 s).
+    solver.num_threads = 1;
     solver.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(solver, &problem_, &summary);

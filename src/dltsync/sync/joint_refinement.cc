@@ -145,7 +145,11 @@ bool RefineJointly(const SyncScene& scene, const SyncOptions& options, std::vect
   solver.function_tolerance = 1e-12;
   solver.gradient_tolerance = 1e-14;
   solver.parameter_tolerance = 1e-12;
-  solver.num_threads = 2;
+  // One thread: the threads of the Schur elimination add into the reduced
+  // system in no fixed order, so that two runs differed in the last digits
+  // (a line time at 1e-11 relative); and on problems this small one thread
+  // was faster too (sync with free line times 0.84 s against 1.88 s).
+  solver.num_threads = 1;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
