@@ -126,7 +126,7 @@ TEST(CalibrationInterval, TheLineTimesIntervalsHoldTheCalibrationsShare) {
     ASSERT_TRUE(without.ok && with.ok) << without.message << with.message;
     for (int c = 0; c < 2; ++c) {
       const CameraSync &a = without.cameras[c], &b = with.cameras[c];
-      EXPECT_NEAR(a.line_time_s, b.line_time_s, 1e-9 * kLineTimeS);  // the intervals change, not the estimates
+      EXPECT_EQ(a.line_time_s, b.line_time_s);  // the intervals change, not the estimates
       EXPECT_GT(b.calibration_line_time_sigma_s, 0.0);
       EXPECT_LT(b.line_time_ci95[0], a.line_time_ci95[0]);
       EXPECT_GT(b.line_time_ci95[1], a.line_time_ci95[1]);
