@@ -135,6 +135,8 @@ TEST(CalibrationInterval, TheLineTimesIntervalsHoldTheCalibrationsShare) {
       };
       covered_without += covers(a);
       covered_with += covers(b);
+      // So wide a share leaves the line time untrusted, and says why.
+      EXPECT_NE(b.line_time_note.find("mostly the calibration's error"), std::string::npos) << b.line_time_note;
       std::printf("trial %d %s: line time %+.2f%% of the truth, share %.2f%%, covered %d without, %d with\n", trial,
                   b.name.c_str(), 100 * (b.line_time_s / kLineTimeS - 1),
                   100 * b.calibration_line_time_sigma_s / kLineTimeS, covers(a), covers(b));

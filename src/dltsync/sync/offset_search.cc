@@ -383,11 +383,18 @@ std::string LineTimeDoubt(const SyncScene& scene, int c, bool measured, const Ca
     why << "its 95% interval is " << std::lround(100 * width / longest)
         << "% of the longest line time a frame allows (a readout of one frame down to row "
         << std::lround(rows.lowest_px) << ")";
-  if (!why.str().empty())
-    why << ": "
-        << (rows.span_px < 100 ? "the markers span only " + std::to_string(std::lround(rows.span_px)) +
-                                     " rows, too few to tell it from the offset"
-                               : std::string("the motion does not tell it from the offset"));
+  if (why.str().empty()) return "";
+  // The calibration's share (calibration_interval.h) is most of the width
+  // when its 95% half-width exceeds half the interval's half-width.
+  const double calibration_half = 1.96 * cs.calibration_line_time_sigma_s;
+  if (rows.span_px < 100)
+    why << ": the markers span only " << std::lround(rows.span_px) << " rows, too few to tell it from the offset";
+  else if (calibration_half > 0.25 * width)
+    why << ": mostly the calibration's error (its share +/-" << std::lround(100 * calibration_half / longest)
+        << "% of that limit), which a line time can take up; estimate only the line times you do not know, or "
+           "calibrate more precisely";
+  else
+    why << ": the motion does not tell it from the offset";
   return why.str();
 }
 
