@@ -344,9 +344,10 @@ Solution SolveForLambda(Problem& p, const SplineOptions& options, double* lambda
   }
   const double lo = std::max(options.gcv_log10_lambda_min, best_x - step);
   const double hi = std::min(options.gcv_log10_lambda_max, best_x + step);
-  double v = best_v;
-  const double x = std::isfinite(best_v) ? BrentMinimum(gcv, lo, hi, best_x, best_v, 1e-3, 20, &v) : best_x;
-  *lambda = std::pow(10.0, v <= best_v ? x : best_x);
+  // Brent returns its best point, which is never worse than the grid's.
+  double at_best = best_v;
+  const double x = std::isfinite(best_v) ? BrentMinimum(gcv, lo, hi, best_x, best_v, 1e-3, 20, &at_best) : best_x;
+  *lambda = std::pow(10.0, x);
   return SolveSmoothing(p, *lambda, true, true);
 }
 
