@@ -17,7 +17,8 @@
 // 0.14 m body tags, noise 2.0, CRF 23, 4 ms exposure); 1080p, or 720p with
 // --height 720.
 // Run: build/bench/detect_bench [frames, default 250] [--full-frame-decimate D]
-//        [--full-frame-every N] [--scene textured|cluttered] [--height 1080|720]
+//        [--full-frame-every N] [--search-min-white-black-diff G]
+//        [--scene textured|cluttered] [--height 1080|720]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -245,6 +246,7 @@ int main(int argc, char** argv) {
   int frames = 250, height = 1080;
   float full_frame_decimate = 2.0f;
   int full_frame_every = TagTrackerOptions().full_frame_interval;
+  int search_flat = TagTrackerOptions().search_min_white_black_diff;
   std::string background = "textured";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -252,6 +254,8 @@ int main(int argc, char** argv) {
       full_frame_decimate = static_cast<float>(std::atof(argv[++i]));
     else if (arg == "--full-frame-every" && i + 1 < argc)
       full_frame_every = std::atoi(argv[++i]);
+    else if (arg == "--search-min-white-black-diff" && i + 1 < argc)
+      search_flat = std::atoi(argv[++i]);
     else if (arg == "--scene" && i + 1 < argc)
       background = argv[++i];
     else if (arg == "--height" && i + 1 < argc)
@@ -270,6 +274,7 @@ int main(int argc, char** argv) {
   TagTrackerOptions tracked;
   tracked.full_frame_decimate = full_frame_decimate;
   tracked.full_frame_interval = full_frame_every;
+  tracked.search_min_white_black_diff = search_flat;
   TimeEndToEnd(path, tracked, frames);
   TimeDetectionAlone(DecodeIntoMemory(path), tracked, scene);
   std::filesystem::remove(path);

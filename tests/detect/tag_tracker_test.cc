@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "dltsync/core/image.h"
 #include "dltsync/markers/tag_family.h"
@@ -91,25 +93,31 @@ TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {
 }
 
 // A tag that comes into view between two whole-frame searches is found by
-// the next one and followed back to the frame it appeared in.
+// the next one and followed back to the frame it appeared in; a faint one
+// too (its black and white 30 grey levels apart on a mid-grey wall), though
+// the searches after the first frame leave flat neighbourhoods out
+// (search_min_white_black_diff, 20 grey levels).
 TEST(TagTracker, ANewTagIsFollowedBackToTheFrameItAppearedIn) {
   const TagFamily family("tag36h11");
-  TagTracker tracker(TagTrackerOptions{});
-  std::vector<TrackedFrame> frames;
-  for (int f = 0; f < 30; ++f) {
-    GrayImage image(640, 360, 128);
-    DrawTag(family, 1, 40, 40, &image);                        // tracked from frame 0
-    if (f >= 3) DrawTag(family, 9, 200 + 4 * f, 150, &image);  // from frame 3, moving
-    for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
+  for (const auto& [black, white] : {std::pair<unsigned char, unsigned char>{0, 255}, {113, 143}}) {
+    SCOPED_TRACE("black " + std::to_string(black) + ", white " + std::to_string(white));
+    TagTracker tracker(TagTrackerOptions{});
+    std::vector<TrackedFrame> frames;
+    for (int f = 0; f < 30; ++f) {
+      GrayImage image(640, 360, 128);
+      DrawTag(family, 1, 40, 40, &image);                                                        // tracked from frame 0
+      if (f >= 3) testing::DrawTag(family, 9, 200 + 4 * f, 150, kCellPx, &image, black, white);  // from frame 3, moving
+      for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
+    }
+    for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+    ASSERT_EQ(frames.size(), 30u);
+    for (const TrackedFrame& t : frames) {
+      const bool has9 =
+          std::any_of(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 9; });
+      EXPECT_EQ(has9, t.serial >= 3) << "frame " << t.serial;
+    }
+    EXPECT_EQ(tracker.found_looking_back(), 7) << "frames 3 to 9, before the search of frame 10 found it";
   }
-  for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
-  ASSERT_EQ(frames.size(), 30u);
-  for (const TrackedFrame& t : frames) {
-    const bool has9 =
-        std::any_of(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 9; });
-    EXPECT_EQ(has9, t.serial >= 3) << "frame " << t.serial;
-  }
-  EXPECT_EQ(tracker.found_looking_back(), 7) << "frames 3 to 9, before the search of frame 10 found it";
 }
 
 // libapriltag decimates by 1.5 or a whole number and scales quads back by

@@ -22,8 +22,9 @@ bool AprilTagOptions::IsValid(std::string* error) const {
     *error = "quad_decimate must be >= 1";
     return false;
   }
-  if (quad_sigma < 0 || threads < 1 || max_bits_corrected < 0 || max_bits_corrected > 3) {
-    *error = "quad_sigma >= 0, threads >= 1, max_bits_corrected in 0..3";
+  if (quad_sigma < 0 || threads < 1 || max_bits_corrected < 0 || max_bits_corrected > 3 || min_white_black_diff < 0 ||
+      min_white_black_diff > 255) {
+    *error = "quad_sigma >= 0, threads >= 1, max_bits_corrected in 0..3, min_white_black_diff in 0..255";
     return false;
   }
   if (!TagFamily(family).ok()) {
@@ -112,11 +113,12 @@ AprilTagDetector::~AprilTagDetector() = default;
 bool AprilTagDetector::ok() const { return impl_->td != nullptr; }
 
 std::vector<TagDetection> AprilTagDetector::Detect(const GrayView& image) const {
-  return DetectInRegion(image, 0, 0, image.width, image.height, impl_->options.quad_decimate);
+  return DetectInRegion(image, 0, 0, image.width, image.height, impl_->options.quad_decimate,
+                        impl_->options.min_white_black_diff);
 }
 
 std::vector<TagDetection> AprilTagDetector::DetectInRegion(const GrayView& image, int u0, int v0, int w, int h,
-                                                           float quad_decimate) const {
+                                                           float quad_decimate, int min_white_black_diff) const {
   std::vector<TagDetection> out;
   if (!ok()) return out;
   const int x0 = std::clamp(u0, 0, image.width), y0 = std::clamp(v0, 0, image.height);
@@ -126,6 +128,7 @@ std::vector<TagDetection> AprilTagDetector::DetectInRegion(const GrayView& image
   image_u8_t view = {x1 - x0, y1 - y0, image.stride_bytes,
                      const_cast<uint8_t*>(image.data + static_cast<long>(y0) * image.stride_bytes + x0)};
   impl_->td->quad_decimate = SupportedDecimation(quad_decimate);
+  impl_->td->qtp.min_white_black_diff = min_white_black_diff;
   zarray_t* detections = apriltag_detector_detect(impl_->td, &view);
   for (int i = 0; i < zarray_size(detections); ++i) {
     apriltag_detection_t* d;

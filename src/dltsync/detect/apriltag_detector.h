@@ -42,6 +42,11 @@ struct AprilTagOptions {
   // sample_videos/giant_circles: 0.095 against 0.046 px).
   bool refine_by_coverage = false;
   double decode_sharpening = 0.25;
+  // Grey levels: pixels whose neighbourhood (libapriltag's 3x3 tiles of 4x4
+  // pixels, on the decimated image) spans less than this are left out of the
+  // quad search, as too flat to hold a tag's edge. 5 is libapriltag's
+  // default; see TagTrackerOptions::search_min_white_black_diff for more.
+  int min_white_black_diff = 5;
   // Bit errors corrected per tag: more finds damaged tags, costs memory and
   // risks false detections. 2 as libapriltag's examples.
   int max_bits_corrected = 2;
@@ -76,10 +81,11 @@ class AprilTagDetector {
 
   bool ok() const;  // false if the family is unknown
   // Detections in the whole image, or in the region [u0, u0 + w) x [v0, v0 + h)
-  // (clamped to the image); coordinates are always full-image.
+  // (clamped to the image) at the decimation and min_white_black_diff given
+  // there; coordinates are always full-image.
   std::vector<TagDetection> Detect(const GrayView& image) const;
-  std::vector<TagDetection> DetectInRegion(const GrayView& image, int u0, int v0, int w, int h,
-                                           float quad_decimate) const;
+  std::vector<TagDetection> DetectInRegion(const GrayView& image, int u0, int v0, int w, int h, float quad_decimate,
+                                           int min_white_black_diff) const;
 
  private:
   struct Impl;

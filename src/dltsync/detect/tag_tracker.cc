@@ -41,10 +41,12 @@ TagTracker::Region TagTracker::RegionAround(const GrayView& image, const Eigen::
   const double margin = options_.region_margin_px + options_.region_margin_tag_fraction * size + 2.0 * uncertainty_px;
   lo += centre - last.centre_px - Eigen::Vector2d::Constant(margin);
   hi += centre - last.centre_px + Eigen::Vector2d::Constant(margin);
-  return {std::max(0, static_cast<int>(std::floor(lo.x()))), std::max(0, static_cast<int>(std::floor(lo.y()))),
+  return {std::max(0, static_cast<int>(std::floor(lo.x()))),
+          std::max(0, static_cast<int>(std::floor(lo.y()))),
           std::min(image.width, static_cast<int>(std::ceil(hi.x())) + 1),
           std::min(image.height, static_cast<int>(std::ceil(hi.y())) + 1),
-          size >= 2 * options_.min_decimated_tag_px ? 2.0f : 1.0f};
+          size >= 2 * options_.min_decimated_tag_px ? 2.0f : 1.0f,
+          options_.detector.min_white_black_diff};
 }
 
 std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayView& image,
@@ -54,7 +56,8 @@ std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayVie
       regions.size(),
       [&](size_t i, unsigned worker) {
         const Region& r = regions[i];
-        results[i] = region_detectors_[worker]->DetectInRegion(image, r.u0, r.v0, r.u1 - r.u0, r.v1 - r.v0, r.decimate);
+        results[i] = region_detectors_[worker]->DetectInRegion(image, r.u0, r.v0, r.u1 - r.u0, r.v1 - r.v0, r.decimate,
+                                                               r.min_white_black_diff);
       },
       static_cast<unsigned>(region_detectors_.size()));
   return results;
@@ -213,16 +216,18 @@ std::vector<TagTracker::Region> TagTracker::WholeFrameStrips(const GrayView& ima
   const int n = tracks_.empty() ? 1 : static_cast<int>(region_detectors_.size());
   const int rows = (image.height + n - 1) / n;
   const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
-  // The first frame (a photo is one) at full resolution: small tags that a
-  // decimated search misses are found once, then tracked.
+  // The first frame (a photo is one) at full resolution and with the
+  // detector's min_white_black_diff: small or faint tags that a later search
+  // misses are found once, then tracked.
   const float decimate = frame_ == 0
                              ? 1.0f
                              : static_cast<float>(std::clamp(smallest_tag_px_ / options_.min_searched_tag_px, 1.0,
                                                              static_cast<double>(options_.full_frame_decimate)));
+  const int flat = frame_ == 0 ? options_.detector.min_white_black_diff : options_.search_min_white_black_diff;
   std::vector<Region> strips;
   for (int k = 0; k < n; ++k)
-    strips.push_back(
-        {0, std::max(0, k * rows - overlap), image.width, std::min(image.height, (k + 1) * rows + overlap), decimate});
+    strips.push_back({0, std::max(0, k * rows - overlap), image.width, std::min(image.height, (k + 1) * rows + overlap),
+                      decimate, flat});
   return strips;
 }
 
@@ -233,8 +238,12 @@ void TagTracker::MergeOverlapping(std::vector<Region>* regions, size_t first) {
       for (size_t b = a + 1; b < regions->size() && !merged; ++b) {
         const Region& x = (*regions)[a];
         const Region& y = (*regions)[b];
-        const Region both = {std::min(x.u0, y.u0), std::min(x.v0, y.v0), std::max(x.u1, y.u1), std::max(x.v1, y.v1),
-                             std::min(x.decimate, y.decimate)};
+        const Region both = {std::min(x.u0, y.u0),
+                             std::min(x.v0, y.v0),
+                             std::max(x.u1, y.u1),
+                             std::max(x.v1, y.v1),
+                             std::min(x.decimate, y.decimate),
+                             std::min(x.min_white_black_diff, y.min_white_black_diff)};
         if (x.u0 < y.u1 && y.u0 < x.u1 && x.v0 < y.v1 && y.v0 < x.v1 && both.area() <= x.area() + y.area()) {
           (*regions)[a] = both;
           regions->erase(regions->begin() + static_cast<long>(b));

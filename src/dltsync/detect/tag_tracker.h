@@ -5,7 +5,8 @@
 // where that fails, or the tag was missed, libapriltag searches a region of
 // interest around the prediction, as small as the tag and the track's
 // recent prediction error allow. New and lost tags are found by a coarse search
-// (decimated) of the whole frame every full_frame_interval frames, and on any
+// (decimated, and blind to flat neighbourhoods: search_min_white_black_diff)
+// of the whole frame every full_frame_interval frames, and on any
 // frame with nothing tracked (the first, a photo, after every tag was lost;
 // the first frame, a photo, at full resolution, so that small tags are found);
 // a tag found there is then measured by a region pass in the same frame. The
@@ -58,6 +59,19 @@ struct TagTrackerOptions {
   // search of every frame).
   float full_frame_decimate = 2.0f;
   double min_searched_tag_px = 12.0;
+  // That search (after the first frame) leaves out the pixels whose
+  // neighbourhood spans fewer grey levels than this
+  // (AprilTagOptions::min_white_black_diff; the first frame and every region
+  // keep the detector's, libapriltag's 5): a noisy or cluttered background
+  // is mostly such, and it made most of the search's cost. Measured with
+  // libapriltag alone at full resolution on 720p frames of the cluttered and
+  // the giant-circles samples: 14-15 ms a frame against 31-41 ms at 5, the
+  // same tags found. On those frames and a photo of tags, their contrast
+  // scaled down to 0.5-0.07 of itself with noise added, 20 kept every tag of
+  // decision margin 15 or more (min_decision_margin) that 5 kept down to a
+  // scale of 0.1 (a tag's black and white about 20 grey levels apart), where
+  // 30 lost them from a scale of 0.15.
+  int search_min_white_black_diff = 20;
   // A region is searched at decimation 2 when its tag is at least twice this
   // many pixels across (libapriltag finds the quad on the decimated image and
   // refines its edges on the full one), else at full resolution: 4x fewer
@@ -136,6 +150,7 @@ class TagTracker {
   struct Region {
     int u0, v0, u1, v1;  // inclusive-exclusive pixel box
     float decimate;
+    int min_white_black_diff;
     long area() const { return static_cast<long>(u1 - u0) * (v1 - v0); }
   };
   struct TrackState {
