@@ -1,5 +1,5 @@
 add_executable(sync_bench sync_bench.cc)
-target_link_libraries(sync_bench PRIVATE dltsync_sync dltsync_synth benchmark::benchmark)
+target_link_libraries(sync_bench PRIVATE dltsync_pipeline dltsync_sync dltsync_synth benchmark::benchmark)
 target_include_directories(sync_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_executable(sync_accuracy sync_accuracy.cc)
 target_link_libraries(sync_accuracy PRIVATE dltsync_sync dltsync_synth)

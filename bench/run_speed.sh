@@ -4,7 +4,8 @@
 # same files (build/bench/decode_only: libavformat + libavcodec, nothing
 # else), and run's peak resident memory (GNU time), for
 #   - 720p and 1080p pairs (10 s at 50 fps, giant circles, H.264 CRF 20),
-#   - 2 and 3 cameras (720p),
+#   - 2 and 3 cameras (720p), and the 720p pair with the calibration
+#     refined jointly with the timing (--refine-calibration on),
 #   - 10, 20 and 40 s (the 720p pair repeated without re-encoding; the
 #     motion then repeats, so these runs get --max-offset 1),
 #   - and a scene that looks like a gym (sample_videos/cluttered_circles.json:
@@ -68,6 +69,7 @@ v720=("$scratch/720/cam1.mp4" "$scratch/720/cam2.mp4")
 printf '| case | frames per camera | bare decoding (s) | run (s) | run / decoding | decoding peak RSS (MB) | run peak RSS (MB) | cam2 offset found (truth +13.7 ms) |\n'
 printf '|---|---|---|---|---|---|---|---|\n'
 measure "720p, 2 cameras, $seconds s" "$frames" "" "${v720[@]}"
+measure "720p, 2 cameras, $seconds s, --refine-calibration on" "$frames" "--refine-calibration on" "${v720[@]}"
 object=$scratch/1080/object.json
 measure "1080p, 2 cameras, $seconds s" "$frames" "" "$scratch/1080/cam1.mp4" "$scratch/1080/cam2.mp4"
 object=$scratch/720/object.json

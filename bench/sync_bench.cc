@@ -1,13 +1,16 @@
 // Benchmarks of the numeric core: spline fitting and evaluation, one point's
 // reconstruction, one evaluation of R, and the whole offset search (2 cameras, 15 markers, 500
 // frames at 50 fps, a 2-second range of offsets), with and without the
-// bootstrap interval. Run: build/bench/sync_bench
+// bootstrap interval, and the whole of `dltsync sync --object` on that pair
+// calibrated from noisy control points, with and without the joint
+// refinement of the DLTs. Run: build/bench/sync_bench
 #include <benchmark/benchmark.h>
 
 #include "dltsync/core/camera_source.h"
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/spline/quintic_spline.h"
 #include "dltsync/sync/offset_search.h"
+#include "pipeline/synchronise.h"
 #include "synthetic_motion.h"
 
 namespace dltsync {
@@ -84,6 +87,39 @@ void BM_FindOffsets(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(FindOffsets(CamerasInMemory(cams), dlts, options));
 }
 BENCHMARK(BM_FindOffsets)->Arg(0)->Arg(400)->Unit(benchmark::kMillisecond);
+
+// The pair as `sync --object` gets it: each camera calibrated (11
+// parameters) from the 24-point control frame, whose image positions are
+// off by a frozen 0.3 px, the calibration's error then above the moving
+// markers' noise. Arg 0: Synchronise as `sync --object` runs it (the search
+// with the calibration's share in its intervals, 40 recalibrated
+// replicates, and the drift windows); Arg 1: with --refine-calibration on
+// (the joint refinement of the DLTs with the timing, then the search again
+// from the refined DLTs where it is kept).
+void BM_SynchroniseWithControlPoints(benchmark::State& state) {
+  std::vector<Dlt> truth;
+  const auto cams = TwoCameras(&truth);
+  std::mt19937 rng(5);
+  std::vector<std::vector<ControlPointObservation>> control;
+  std::vector<Dlt> dlts;
+  for (const Dlt& dlt : truth) {
+    control.push_back(testing::ObservedControlFrame(dlt, 0.3, &rng));
+    dlts.push_back(CalibrateDlt(control.back()).dlt);
+  }
+  SyncOptions options;
+  options.max_offset_s = 1.0;
+  options.refine_calibration = state.range(0) == 1;
+  const CamerasInMemory source(cams);
+  SyncResult result;
+  for (auto _ : state) {
+    std::vector<Dlt> used;
+    std::string error;
+    if (!Synchronise(source, dlts, control, options, &result, &used, &error)) state.SkipWithError(error.c_str());
+  }
+  state.counters["refined"] = result.calibration.used;
+  state.SetLabel(result.calibration.reason);
+}
+BENCHMARK(BM_SynchroniseWithControlPoints)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace dltsync

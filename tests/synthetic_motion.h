@@ -12,6 +12,7 @@
 
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
+#include "dltsync/dlt/calibrate.h"
 #include "dltsync/sync/offset_bound.h"
 #include "dltsync/synth/scene.h"
 
@@ -75,6 +76,19 @@ inline std::vector<Eigen::Vector3d> ControlFrame() {
     for (double y : {-1.0, 1.0})
       for (double z : {0.4, 1.5, 2.6}) points.emplace_back(x, y, z);
   return points;
+}
+
+// The control frame as camera `truth` sees it, each image position off by
+// N(0, noise_px^2) per coordinate (frozen, as a static tag's detection
+// bias), named cp0, cp1, ...
+inline std::vector<ControlPointObservation> ObservedControlFrame(const Dlt& truth, double noise_px, std::mt19937* rng) {
+  std::normal_distribution<double> noise(0.0, noise_px);
+  std::vector<ControlPointObservation> observed;
+  for (const Eigen::Vector3d& point : ControlFrame()) {
+    const Eigen::Vector2d uv = truth.Project(point) + Eigen::Vector2d(noise(*rng), noise(*rng));
+    observed.push_back({"cp" + std::to_string(observed.size()), point, uv});
+  }
+  return observed;
 }
 
 // The giant circles' truth for the Cramer-Rao bound (sync/offset_bound.h):

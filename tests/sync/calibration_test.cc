@@ -34,14 +34,8 @@ CalibratedPair MakePair(std::uint32_t seed, double control_px, double moving_px,
   CalibratedPair p;
   p.truth = testing::GymCameras(2);
   std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, control_px);
-  p.control.resize(2);
   for (size_t c = 0; c < 2; ++c) {
-    int index = 0;
-    for (const Eigen::Vector3d& point : testing::ControlFrame()) {
-      const Eigen::Vector2d uv = p.truth[c].Project(point) + Eigen::Vector2d(noise(rng), noise(rng));
-      p.control[c].push_back({"cp" + std::to_string(index++), point, uv});
-    }
+    p.control.push_back(testing::ObservedControlFrame(p.truth[c], control_px, &rng));
     const DltCalibration k = CalibrateDlt(p.control[c]);
     EXPECT_TRUE(k.ok()) << k.message;
     p.dlts.push_back(k.dlt);

@@ -56,15 +56,35 @@ bool DisplacedCalibration(const std::vector<Dlt>& dlts,
 
 namespace {
 
+// Each non-reference camera's slice as the search's last step fitted it
+// (FitSlice at the mapping found, the others held there): the window that
+// the replicates tabulate again. Empty where it does not pin the offset.
+std::vector<Slice> BaseSlices(const SyncScene& scene, const std::vector<ClockMapping>& maps,
+                              const SyncOptions& options) {
+  std::vector<int> all_ids(scene.points.size()), all_cams(scene.num_cameras);
+  for (size_t i = 0; i < all_ids.size(); ++i) all_ids[i] = static_cast<int>(i);
+  for (int c = 0; c < scene.num_cameras; ++c) all_cams[c] = c;
+  std::vector<Slice> base(scene.num_cameras);
+  for (int c = 0; c < scene.num_cameras; ++c) {
+    if (c == scene.ref) continue;
+    Slice slice = FitSlice(scene, maps, all_cams, c, maps[c].offset_s, options, all_ids);
+    if (slice.note.empty()) base[c] = std::move(slice);
+  }
+  return base;
+}
+
 // One replicate's estimates, as deviations from `maps`, into the sums: by
 // the joint refinement where the search refined jointly, else each offset
-// by its hyperbola.
+// by its hyperbola on its base slice's window and points (the window the
+// search settled on: searching it again for each replicate cost two to four
+// tabulations where one does; the deviations' spread is the share, so the
+// window's own choice is left out of it).
 struct ShareSums {
   std::vector<Eigen::Vector3d> sum, sum_sq;  // offset, rate, line time
   std::vector<int> count;
 };
-void AddReplicate(const SyncScene& displaced, const std::vector<ClockMapping>& maps, const SyncOptions& options,
-                  ShareSums* sums) {
+void AddReplicate(const SyncScene& displaced, const std::vector<ClockMapping>& maps, const std::vector<Slice>& base,
+                  const SyncOptions& options, ShareSums* sums) {
   const int nc = displaced.num_cameras;
   const auto add = [&](int c, const Eigen::Vector3d& d) {
     sums->sum[c] += d;
@@ -80,13 +100,14 @@ void AddReplicate(const SyncScene& displaced, const std::vector<ClockMapping>& m
               replicate[c].line_time_s - maps[c].line_time_s});
     return;
   }
-  std::vector<int> all_ids(displaced.points.size()), all_cams(nc);
-  for (size_t i = 0; i < all_ids.size(); ++i) all_ids[i] = static_cast<int>(i);
+  std::vector<int> all_cams(nc);
   for (int c = 0; c < nc; ++c) all_cams[c] = c;
   for (int c = 0; c < nc; ++c) {
-    if (c == displaced.ref) continue;
-    const Slice slice = FitSlice(displaced, maps, all_cams, c, maps[c].offset_s, options, all_ids);
-    if (slice.note.empty()) add(c, {slice.fit.t0_s - maps[c].offset_s, 0.0, 0.0});
+    if (c == displaced.ref || base[c].point_ids.empty()) continue;
+    const std::vector<double>& grid = base[c].grid_s;
+    const Slice slice = TabulateSlice(displaced, maps, all_cams, c, grid[kSliceGridPoints / 2],
+                                      0.5 * (grid.back() - grid.front()), base[c].point_ids);
+    if (slice.fit.ok) add(c, {slice.fit.t0_s - maps[c].offset_s, 0.0, 0.0});
   }
 }
 
@@ -109,8 +130,10 @@ std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene,
   const ShareSums zero{std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()),
                        std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()), std::vector<int>(nc, 0)};
   std::vector<ShareSums> each(kCalibrationReplicates, zero);
+  const std::vector<Slice> base =
+      options.free_rate || options.AnyLineTimeFree() ? std::vector<Slice>() : BaseSlices(scene, maps, options);
   ParallelFor(kCalibrationReplicates, [&](size_t b, unsigned) {
-    if (calibrated[b]) AddReplicate(WithDlts(scene, replicates[b]), maps, options, &each[b]);
+    if (calibrated[b]) AddReplicate(WithDlts(scene, replicates[b]), maps, base, options, &each[b]);
   });
   ShareSums sums = zero;
   for (const ShareSums& one : each)

@@ -13,7 +13,8 @@
 // position by independent N(0, sigma_c^2) per coordinate, recalibrates
 // every camera (its model, from its DLT), and solves again what the search
 // solved at the mapping found: each camera's offset by the hyperbola (the
-// others held there), or, where rates or line times are free, every
+// others held there) over the window and points of the slice that the
+// search settled on, or, where rates or line times are free, every
 // mapping jointly (joint_refinement.h: a line time takes up part of a
 // calibration's error, and moves the offsets with it). A camera's share is
 // the standard deviation of its replicated estimates, and each interval's
