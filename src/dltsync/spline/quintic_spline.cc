@@ -164,14 +164,10 @@ struct Problem {
   const Basis& basis;
   const std::vector<double>& y;
   std::vector<double> bty;  // B'Wy
-  // Work space of the solves, the size of the basis: M = B'WB + lambda
-  // Omega (then its factor) and the band of its inverse.
-  BandMatrix m{0};
-  BandMatrix inverse{0};
 };
 
 Problem SetupProblem(const Basis& basis, const std::vector<double>& y) {
-  Problem p{basis, y, std::vector<double>(basis.m, 0.0), BandMatrix(basis.m), BandMatrix(basis.m)};
+  Problem p{basis, y, std::vector<double>(basis.m, 0.0)};
   for (int i = 0; i < basis.n; ++i)
     for (int a = 0; a < kOrder; ++a) p.bty[basis.first_basis[i] + a] += basis.w[i] * basis.b[i][a] * y[i];
   return p;
@@ -212,31 +208,57 @@ double HatTrace(const Basis& basis, const BandMatrix& inverse) {
   return trace;
 }
 
-Solution SolveSmoothing(Problem& p, double lambda, bool want_trace, bool refine = false) {
-  const Basis& basis = p.basis;
-  Solution sol;
-  BandMatrix& m = p.m;
+// What one lambda costs whatever the coordinate, so shared by every
+// coordinate sampled at the basis' times: M = B'WB + lambda Omega, its
+// factor, and trace A(lambda). The matrices are work space of the basis'
+// size, reused from one lambda to the next.
+struct Smoother {
+  explicit Smoother(const Basis& b) : basis(b), factor(b.m), inverse(b.m) {}
+  const Basis& basis;
+  BandMatrix factor;       // M, then its LDL' factor
+  BandMatrix inverse;      // the band of M^-1
+  BandMatrix original{0};  // M itself, kept for iterative refinement
+  double trace = 0.0;      // trace A, where asked for
+  bool ok = false;         // M was positive definite
+  bool refine = false;     // original holds M
+};
+
+// Sets *s to lambda: M's factor, and with want_trace trace A; with refine,
+// M kept for the solves' iterative refinement.
+void FactorSmoothing(double lambda, bool want_trace, bool refine, Smoother* s) {
+  const Basis& basis = s->basis;
+  BandMatrix& m = s->factor;
   for (int i = 0; i < basis.m; ++i)
     for (int d = 0; d <= kBand && d <= i; ++d) m.at(i, d) = basis.gram.at(i, d) + lambda * basis.penalty.at(i, d);
-  const BandMatrix original = refine ? m : BandMatrix(0);
-  if (!FactorLdl(&m)) return sol;
+  s->refine = refine;
+  s->original = refine ? m : BandMatrix(0);
+  s->trace = 0.0;
+  s->ok = FactorLdl(&m);
+  if (s->ok && want_trace) {
+    BandOfInverse(m, &s->inverse);
+    s->trace = HatTrace(basis, s->inverse);
+  }
+}
+
+// One coordinate's smoothing spline at the smoother's lambda.
+Solution SolveSmoothing(const Smoother& s, const Problem& p) {
+  const Basis& basis = p.basis;
+  Solution sol;
+  if (!s.ok) return sol;
   sol.coefficients = p.bty;
-  SolveLdl(m, &sol.coefficients);
+  SolveLdl(s.factor, &sol.coefficients);
   // Large lambda makes M ill-conditioned (its condition grows like lambda);
   // iterative refinement recovers the digits that the factorisation lost.
-  for (int pass = 0; refine && pass < 2; ++pass) {
+  for (int pass = 0; s.refine && pass < 2; ++pass) {
     std::vector<double> residual = p.bty;
     for (int i = 0; i < basis.m; ++i)
       for (int j = std::max(0, i - kBand); j <= std::min(basis.m - 1, i + kBand); ++j)
-        residual[i] -= original.sym(i, j) * sol.coefficients[j];
-    SolveLdl(m, &residual);
+        residual[i] -= s.original.sym(i, j) * sol.coefficients[j];
+    SolveLdl(s.factor, &residual);
     for (int i = 0; i < basis.m; ++i) sol.coefficients[i] += residual[i];
   }
   sol.rss = Rss(p, sol.coefficients);
-  if (want_trace) {
-    BandOfInverse(m, &p.inverse);
-    sol.trace = HatTrace(basis, p.inverse);
-  }
+  sol.trace = s.trace;
   sol.ok = true;
   return sol;
 }
@@ -327,28 +349,49 @@ double BrentMinimum(const F& f, double lo, double hi, double x, double fx, doubl
   return x;
 }
 
-// The smoothing parameter and its solution: the given lambda, or GCV's.
-// GCV is not always unimodal in lambda: a coarse grid first, then Brent's
-// search in the bracket of the best grid point, to 0.002 in log10(lambda)
-// (the offsets move by about 1e-3 us per 0.001: sync_speed.md).
-Solution SolveForLambda(Problem& p, const SplineOptions& options, double* lambda) {
-  *lambda = options.lambda;
-  if (options.mode == SplineOptions::Mode::kFixedLambda)
-    return *lambda == 0.0 ? SolveInterpolation(p) : SolveSmoothing(p, *lambda, true, true);
-  const auto gcv = [&](double x) { return Gcv(p, SolveSmoothing(p, std::pow(10.0, x), true)); };
-  const double step = 1.0;
-  double best_x = options.gcv_log10_lambda_min, best_v = std::numeric_limits<double>::infinity();
-  for (double x = options.gcv_log10_lambda_min; x <= options.gcv_log10_lambda_max + 1e-9; x += step) {
-    const double v = gcv(x);
-    if (v < best_v) best_v = v, best_x = x;
+// Each coordinate's smoothing parameter and solution: the given lambda, or
+// GCV's. GCV is not always unimodal in lambda: a coarse grid first, each
+// grid lambda factored once for every coordinate, then per coordinate
+// Brent's search in the bracket of its best grid point, to 0.002 in
+// log10(lambda) (the offsets move by about 1e-3 us per 0.001: sync_speed.md).
+std::vector<Solution> SolveForLambdas(const Basis& basis, const std::vector<Problem>& problems,
+                                      const SplineOptions& options, std::vector<double>* lambdas) {
+  const size_t count = problems.size();
+  std::vector<Solution> solutions(count);
+  lambdas->assign(count, options.lambda);
+  Smoother smoother(basis);
+  if (options.mode == SplineOptions::Mode::kFixedLambda) {
+    if (options.lambda > 0.0) FactorSmoothing(options.lambda, true, true, &smoother);
+    for (size_t k = 0; k < count; ++k)
+      solutions[k] = options.lambda == 0.0 ? SolveInterpolation(problems[k]) : SolveSmoothing(smoother, problems[k]);
+    return solutions;
   }
-  const double lo = std::max(options.gcv_log10_lambda_min, best_x - step);
-  const double hi = std::min(options.gcv_log10_lambda_max, best_x + step);
-  // Brent returns its best point, which is never worse than the grid's.
-  double at_best = best_v;
-  const double x = std::isfinite(best_v) ? BrentMinimum(gcv, lo, hi, best_x, best_v, 1e-3, 20, &at_best) : best_x;
-  *lambda = std::pow(10.0, x);
-  return SolveSmoothing(p, *lambda, true, true);
+  const double step = 1.0;
+  std::vector<double> best_x(count, options.gcv_log10_lambda_min);
+  std::vector<double> best_v(count, std::numeric_limits<double>::infinity());
+  for (double x = options.gcv_log10_lambda_min; x <= options.gcv_log10_lambda_max + 1e-9; x += step) {
+    FactorSmoothing(std::pow(10.0, x), true, false, &smoother);
+    for (size_t k = 0; k < count; ++k) {
+      const double v = Gcv(problems[k], SolveSmoothing(smoother, problems[k]));
+      if (v < best_v[k]) best_v[k] = v, best_x[k] = x;
+    }
+  }
+  for (size_t k = 0; k < count; ++k) {
+    const auto gcv = [&](double x) {
+      FactorSmoothing(std::pow(10.0, x), true, false, &smoother);
+      return Gcv(problems[k], SolveSmoothing(smoother, problems[k]));
+    };
+    const double lo = std::max(options.gcv_log10_lambda_min, best_x[k] - step);
+    const double hi = std::min(options.gcv_log10_lambda_max, best_x[k] + step);
+    // Brent returns its best point, which is never worse than the grid's.
+    double at_best = best_v[k];
+    const double x =
+        std::isfinite(best_v[k]) ? BrentMinimum(gcv, lo, hi, best_x[k], best_v[k], 1e-3, 20, &at_best) : best_x[k];
+    (*lambdas)[k] = std::pow(10.0, x);
+    FactorSmoothing((*lambdas)[k], true, true, &smoother);
+    solutions[k] = SolveSmoothing(smoother, problems[k]);
+  }
+  return solutions;
 }
 
 }  // namespace
@@ -395,16 +438,22 @@ std::vector<std::optional<QuinticSpline>> QuinticSpline::FitEach(const std::vect
   for (int i = 0; i < n; ++i) s[i] = (t[i] - t.front()) / h;
   s.back() = n - 1.0;
   const Basis basis = SetupBasis(s, w);
+  std::vector<size_t> fitted;  // the coordinates with a value at every sample
+  std::vector<Problem> problems;
   for (size_t coordinate = 0; coordinate < ys.size(); ++coordinate) {
     const std::vector<double>& y = *ys[coordinate];
     if (y.size() != t.size() || !std::all_of(y.begin(), y.end(), [](double v) { return std::isfinite(v); })) continue;
-    double lambda = 0.0;
-    Problem problem = SetupProblem(basis, y);
-    const Solution best = SolveForLambda(problem, options, &lambda);
+    fitted.push_back(coordinate);
+    problems.push_back(SetupProblem(basis, y));
+  }
+  std::vector<double> lambdas;
+  const std::vector<Solution> solutions = SolveForLambdas(basis, problems, options, &lambdas);
+  for (size_t k = 0; k < fitted.size(); ++k) {
+    const Solution& best = solutions[k];
     if (!best.ok) continue;
     QuinticSpline spline;
     spline.breaks_ = t;
-    spline.lambda_ = lambda;
+    spline.lambda_ = lambdas[k];
     spline.degrees_of_freedom_ = best.trace;
     spline.rms_residual_ = std::sqrt(best.rss / n);
     spline.taylor_.resize(n - 1);
@@ -417,7 +466,7 @@ std::vector<std::optional<QuinticSpline>> QuinticSpline::FitEach(const std::vect
         spline.taylor_[j][k] = d / (h_power * factorial);
       }
     }
-    fits[coordinate] = std::move(spline);
+    fits[fitted[k]] = std::move(spline);
   }
   return fits;
 }

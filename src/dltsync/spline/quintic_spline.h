@@ -54,7 +54,8 @@ class QuinticSpline {
                                           const SplineOptions& options, const std::vector<double>& weights = {});
   // One spline per coordinate sampled at the same times with the same
   // weights (a track's u and v), each with its own lambda, as Fit would give
-  // it; what depends on the times alone is computed once. An entry is
+  // it; what depends on the times alone is computed once, and so is each
+  // lambda of the GCV grid's factor and hat-matrix trace. An entry is
   // nullopt where Fit would return nullopt.
   static std::vector<std::optional<QuinticSpline>> FitEach(const std::vector<double>& t,
                                                            const std::vector<const std::vector<double>*>& ys,
