@@ -126,33 +126,47 @@ Basis SetupBasis(const std::vector<double>& s, const std::vector<double>& w) {
   p.penalty = BandMatrix(p.m);
   p.first_basis.resize(p.n);
   p.b.resize(p.n);
-  for (int i = 0; i < p.n; ++i) {
-    const int span = static_cast<int>(EigenSpline::Span(s[i], QuinticSpline::kDegree, p.knots));
-    const auto basis = EigenSpline::BasisFunctions(s[i], QuinticSpline::kDegree, p.knots);
-    p.first_basis[i] = span - kBand;
-    for (int a = 0; a < kOrder; ++a) p.b[i][a] = basis(a);
+  // Per interval j, the derivatives 0..5 of basis functions j..j+5 at its
+  // left end, s_j, from the right: the Taylor coefficients of the fit, the
+  // basis values at the sample s_j, and the penalty below.
+  p.der.resize(p.n - 1);
+  for (int j = 0; j + 1 < p.n; ++j) {
+    const auto left =
+        EigenSpline::BasisFunctionDerivatives(s[j], QuinticSpline::kDegree, QuinticSpline::kDegree, p.knots);
     for (int a = 0; a < kOrder; ++a)
-      for (int c = 0; c <= a; ++c) p.gram.sym(span - kBand + a, span - kBand + c) += w[i] * basis(a) * basis(c);
+      for (int k = 0; k < kOrder; ++k) p.der[j][k * kOrder + a] = left(k, a);
+  }
+  // Sample i < n - 1 is the left end of interval i (knot kBand + i); the
+  // last sample is the right end of the last interval.
+  for (int i = 0; i < p.n; ++i) {
+    const bool last = i + 1 == p.n;
+    p.first_basis[i] = last ? p.n - 2 : i;
+    if (last) {
+      const auto basis = EigenSpline::BasisFunctions(s[i], QuinticSpline::kDegree, p.knots);
+      for (int a = 0; a < kOrder; ++a) p.b[i][a] = basis(a);
+    } else {
+      for (int a = 0; a < kOrder; ++a) p.b[i][a] = p.der[i][a];
+    }
+    const auto& basis = p.b[i];
+    const int f = p.first_basis[i];
+    for (int a = 0; a < kOrder; ++a)
+      for (int c = 0; c <= a; ++c) p.gram.sym(f + a, f + c) += w[i] * basis[a] * basis[c];
   }
   // On interval j a quintic B-spline's third derivative is d3 + d4 x +
   // d5 x^2 / 2, the d_k at the interval's middle and x from there, and the
   // penalty's products integrate exactly in closed form. (Expanded about the
   // middle, not the left end, the null space of quadratics is kept to
-  // rounding at the largest lambda.)
-  p.der.resize(p.n - 1);
+  // rounding at the largest lambda.) The middle's d_k come from the left
+  // end's by the same Taylor series, d5 being constant on the interval.
   for (int j = 0; j + 1 < p.n; ++j) {
-    const auto left =
-        EigenSpline::BasisFunctionDerivatives(s[j], QuinticSpline::kDegree, QuinticSpline::kDegree, p.knots);
-    const auto middle = EigenSpline::BasisFunctionDerivatives(0.5 * (s[j] + s[j + 1]), QuinticSpline::kDegree,
-                                                              QuinticSpline::kDegree, p.knots);
+    const double length = s[j + 1] - s[j], half = 0.5 * length;
     double third[kOrder][3];
     for (int a = 0; a < kOrder; ++a) {
-      for (int k = 0; k < kOrder; ++k) p.der[j][k * kOrder + a] = left(k, a);
-      third[a][0] = middle(3, a);
-      third[a][1] = middle(4, a);
-      third[a][2] = 0.5 * middle(5, a);
+      const double d3 = p.der[j][3 * kOrder + a], d4 = p.der[j][4 * kOrder + a], d5 = p.der[j][5 * kOrder + a];
+      third[a][0] = d3 + half * (d4 + 0.5 * half * d5);
+      third[a][1] = d4 + half * d5;
+      third[a][2] = 0.5 * d5;
     }
-    const double length = s[j + 1] - s[j];
     for (int a = 0; a < kOrder; ++a)
       for (int c = 0; c <= a; ++c) p.penalty.sym(j + a, j + c) += QuadraticProductIntegral(third[a], third[c], length);
   }
