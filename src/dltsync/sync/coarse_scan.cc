@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dltsync/core/check.h"
+#include "dltsync/core/parallel.h"
 
 namespace dltsync {
 
@@ -42,29 +43,46 @@ CoarseScan::CoarseScan(double lo_s, double hi_s, double step_s)
 
 double CoarseScan::Offset(int k) const { return std::min(hi_s_, lo_s_ + k * step_s_); }
 
+void CoarseScan::AddPoint(const SyncScene& scene, int id, int cam, double core_begin_s, double core_end_s,
+                          double* r2_sum, double* r2_weight) const {
+  const RefPoint& p = scene.points[id];
+  int k_first = 0, k_last = steps_;
+  // t = t_ref - o in [core_begin, core_end) for o in (t_ref - core_end, t_ref - core_begin].
+  if (std::isfinite(core_end_s))
+    k_first = std::max(0, static_cast<int>(std::floor((p.t_ref - core_end_s - lo_s_) / step_s_)) - 1);
+  if (std::isfinite(core_begin_s))
+    k_last = std::min(steps_, static_cast<int>(std::ceil((p.t_ref - core_begin_s - lo_s_) / step_s_)) + 1);
+  PlanePair planes[2];
+  planes[0] = p.ref_planes;
+  for (int k = k_first; k <= k_last; ++k) {
+    const double t = p.t_ref - Offset(k);
+    if (t < core_begin_s || t >= core_end_s) continue;
+    if (!scene.Planes(cam, p.marker, t, &planes[1])) continue;
+    double weight;
+    const double r2 = PointR2(planes, &weight);
+    if (std::isnan(r2)) continue;
+    r2_sum[k] += weight * r2;
+    r2_weight[k] += weight;
+  }
+}
+
 void CoarseScan::Add(const SyncScene& scene, const std::vector<int>& ids, int cam, double core_begin_s,
                      double core_end_s) {
-  PlanePair planes[2];
-  for (int id : ids) {
-    const RefPoint& p = scene.points[id];
-    int k_first = 0, k_last = steps_;
-    // t = t_ref - o in [core_begin, core_end) for o in (t_ref - core_end, t_ref - core_begin].
-    if (std::isfinite(core_end_s))
-      k_first = std::max(0, static_cast<int>(std::floor((p.t_ref - core_end_s - lo_s_) / step_s_)) - 1);
-    if (std::isfinite(core_begin_s))
-      k_last = std::min(steps_, static_cast<int>(std::ceil((p.t_ref - core_begin_s - lo_s_) / step_s_)) + 1);
-    planes[0] = p.ref_planes;
-    for (int k = k_first; k <= k_last; ++k) {
-      const double t = p.t_ref - Offset(k);
-      if (t < core_begin_s || t >= core_end_s) continue;
-      if (!scene.Planes(cam, p.marker, t, &planes[1])) continue;
-      double weight;
-      const double r2 = PointR2(planes, &weight);
-      if (std::isnan(r2)) continue;
-      r2_sum_[k] += weight * r2;
-      r2_weight_[k] += weight;
+  // The points in a fixed number of consecutive chunks over the cores, each
+  // summed apart and the chunks added in order: the same sums on any number
+  // of cores.
+  constexpr size_t kChunks = 16;
+  const size_t bins = r2_sum_.size(), per_chunk = (ids.size() + kChunks - 1) / kChunks;
+  std::vector<double> sums(kChunks * bins, 0.0), weights(kChunks * bins, 0.0);
+  ParallelFor(kChunks, [&](size_t chunk, unsigned) {
+    for (size_t i = chunk * per_chunk; i < std::min(ids.size(), (chunk + 1) * per_chunk); ++i)
+      AddPoint(scene, ids[i], cam, core_begin_s, core_end_s, &sums[chunk * bins], &weights[chunk * bins]);
+  });
+  for (size_t chunk = 0; chunk < kChunks; ++chunk)
+    for (size_t k = 0; k < bins; ++k) {
+      r2_sum_[k] += sums[chunk * bins + k];
+      r2_weight_[k] += weights[chunk * bins + k];
     }
-  }
 }
 
 std::vector<std::pair<double, double>> CoarseScan::Curve() const {

@@ -33,13 +33,17 @@ class CoarseScan {
   CoarseScan(double lo_s, double hi_s, double step_s);
   // Adds the points of ids whose camera time t_ref - offset lies in
   // [core_begin_s, core_end_s) (a camera read in parts counts each time in
-  // the one part whose core holds it), cam's splines as attached now.
+  // the one part whose core holds it), cam's splines as attached now; the
+  // points are shared out over the cores.
   void Add(const SyncScene& scene, const std::vector<int>& ids, int cam, double core_begin_s, double core_end_s);
   // (offset, R) at every offset that some point reached.
   std::vector<std::pair<double, double>> Curve() const;
 
  private:
   double Offset(int k) const;
+  // One point's R^2 and weight added into the bins r2_sum, r2_weight.
+  void AddPoint(const SyncScene& scene, int id, int cam, double core_begin_s, double core_end_s, double* r2_sum,
+                double* r2_weight) const;
   double lo_s_, hi_s_, step_s_;
   int steps_;
   std::vector<double> r2_sum_;
