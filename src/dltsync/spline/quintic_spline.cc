@@ -102,12 +102,17 @@ struct Basis {
   std::vector<double> w;  // per sample, mean 1
 };
 
+// The integrals of x^0, x^2 and x^4 over [-L/2, L/2].
+struct EvenMoments {
+  explicit EvenMoments(double length) : half(0.5 * length) {}
+  double half;
+  double x0 = 2.0 * half, x2 = 2.0 * half * half * half / 3.0, x4 = 2.0 * std::pow(half, 5) / 5.0;
+};
+
 // The integral over [-L/2, L/2] of (a0 + a1 x + a2 x^2)(c0 + c1 x + c2 x^2):
 // the odd powers integrate to 0.
-double QuadraticProductIntegral(const double a[3], const double c[3], double length) {
-  const double half = 0.5 * length;
-  const double x0 = 2.0 * half, x2 = 2.0 * half * half * half / 3.0, x4 = 2.0 * std::pow(half, 5) / 5.0;
-  return a[0] * c[0] * x0 + (a[0] * c[2] + a[1] * c[1] + a[2] * c[0]) * x2 + a[2] * c[2] * x4;
+double QuadraticProductIntegral(const double a[3], const double c[3], const EvenMoments& m) {
+  return a[0] * c[0] * m.x0 + (a[0] * c[2] + a[1] * c[1] + a[2] * c[0]) * m.x2 + a[2] * c[2] * m.x4;
 }
 
 Basis SetupBasis(const std::vector<double>& s, const std::vector<double>& w) {
@@ -160,6 +165,7 @@ Basis SetupBasis(const std::vector<double>& s, const std::vector<double>& w) {
   // end's by the same Taylor series, d5 being constant on the interval.
   for (int j = 0; j + 1 < p.n; ++j) {
     const double length = s[j + 1] - s[j], half = 0.5 * length;
+    const EvenMoments moments(length);
     double third[kOrder][3];
     for (int a = 0; a < kOrder; ++a) {
       const double d3 = p.der[j][3 * kOrder + a], d4 = p.der[j][4 * kOrder + a], d5 = p.der[j][5 * kOrder + a];
@@ -168,7 +174,7 @@ Basis SetupBasis(const std::vector<double>& s, const std::vector<double>& w) {
       third[a][2] = 0.5 * d5;
     }
     for (int a = 0; a < kOrder; ++a)
-      for (int c = 0; c <= a; ++c) p.penalty.sym(j + a, j + c) += QuadraticProductIntegral(third[a], third[c], length);
+      for (int c = 0; c <= a; ++c) p.penalty.sym(j + a, j + c) += QuadraticProductIntegral(third[a], third[c], moments);
   }
   return p;
 }
