@@ -107,6 +107,11 @@ int BuildScene(const CameraSource& source, const CameraData& ref_data,
   int static_markers = 0;
   // Reference points: every sample of a moving reference marker that some
   // other camera also tracks, at the reference's own observation instant.
+  // (Room for them at once: hundreds of kB, grown step by step, would be
+  // mapped and copied afresh at each step.)
+  size_t moving_samples = 0;
+  for (const Track& t : ref_data.tracks) moving_samples += moving.count(t.marker) ? t.samples.size() : 0;
+  scene->points.reserve(scene->points.size() + moving_samples);
   for (const Track& t : ref_data.tracks) {
     const int m = scene->marker_index[t.marker];
     if (!moving.count(t.marker)) {

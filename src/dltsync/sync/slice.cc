@@ -10,20 +10,15 @@
 namespace dltsync {
 namespace {
 
-// One point's W r^2 on the grid of var's offsets; ok false when var does
-// not see the point's marker over the whole grid or a grid point fails.
-struct PointRow {
-  std::array<double, kSliceGridPoints> r2;
-  double weight = 0.0;
-  bool ok = false;
-};
-
-PointRow RowOf(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams, int var,
-               const std::vector<double>& grid_s, const RefPoint& p, std::vector<PlanePair>* planes) {
-  PointRow row;
+// One point's W r^2 on the grid of var's offsets, into *r2, and its weight
+// W; false when var does not see the point's marker over the whole grid or
+// a grid point fails.
+bool RowOf(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams, int var,
+           const std::vector<double>& grid_s, const RefPoint& p, std::vector<PlanePair>* planes,
+           std::array<double, kSliceGridPoints>* r2, double* weight) {
   const ClockMapping& m = maps[var];
   const double t_lo = (p.t_ref - grid_s.back()) / m.rate, t_hi = (p.t_ref - grid_s.front()) / m.rate;
-  if (scene.RunCovering(var, p.marker, t_lo, t_hi) == nullptr) return row;
+  if (scene.RunCovering(var, p.marker, t_lo, t_hi) == nullptr) return false;
   planes->clear();
   planes->push_back(p.ref_planes);
   for (int c : cams) {
@@ -35,43 +30,54 @@ PointRow RowOf(const SyncScene& scene, const std::vector<ClockMapping>& maps, co
   double weights[kSliceGridPoints];
   for (int g = 0; g < kSliceGridPoints; ++g) {
     scene.Planes(var, p.marker, (p.t_ref - grid_s[g]) / m.rate, &planes->back());
-    row.r2[g] = PointR2(*planes, &weights[g]);
-    if (std::isnan(row.r2[g])) return row;
+    (*r2)[g] = PointR2(*planes, &weights[g]);
+    if (std::isnan((*r2)[g])) return false;
   }
   // One weight for the point across the window, so that R^2's curve is
   // the points' r^2 alone (the weight varies little over a few frames).
-  row.weight = weights[kSliceGridPoints / 2];
-  for (double& r2 : row.r2) r2 *= row.weight;
-  row.ok = true;
-  return row;
+  *weight = weights[kSliceGridPoints / 2];
+  for (double& value : *r2) value *= *weight;
+  return true;
 }
 
 }  // namespace
 
 Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams,
-                    int var, double centre_s, double half_width_s, const std::vector<int>& point_ids) {
+                    int var, double centre_s, double half_width_s, const std::vector<int>& point_ids, Slice&& storage) {
   DLTSYNC_CHECK(var != scene.ref && var >= 0 && var < scene.num_cameras) << "camera " << var;
   DLTSYNC_CHECK(static_cast<int>(maps.size()) == scene.num_cameras) << maps.size() << " mappings";
   Slice slice;
+  slice.r2 = std::move(storage.r2);
+  slice.point_ids = std::move(storage.point_ids);
+  slice.r2.clear();
+  slice.point_ids.clear();
   slice.cam = var;
   for (int g = 0; g < kSliceGridPoints; ++g)
     slice.grid_s.push_back(centre_s + half_width_s * (2.0 * g / (kSliceGridPoints - 1) - 1.0));
-  // Each point's row, computed over the cores in chunks, then kept in
-  // point order (the sums below then add in the same order as one loop).
-  std::vector<PointRow> rows(point_ids.size());
+  // Each point's row, computed over the cores in chunks into its place,
+  // then the rows used moved up in point order (the sums below then add in
+  // the same order as one loop). One allocation of the rows: a slice of
+  // every point is hundreds of kB, which the allocator would otherwise map
+  // afresh, page by page, at each of the search's slices.
+  slice.r2.resize(point_ids.size());
+  std::vector<double> weights(point_ids.size());
+  std::vector<char> used(point_ids.size());
   constexpr size_t kChunk = 64;
   ParallelFor((point_ids.size() + kChunk - 1) / kChunk, [&](size_t chunk, unsigned) {
     std::vector<PlanePair> planes;
     for (size_t k = chunk * kChunk; k < std::min(point_ids.size(), (chunk + 1) * kChunk); ++k)
-      rows[k] = RowOf(scene, maps, cams, var, slice.grid_s, scene.points[point_ids[k]], &planes);
+      used[k] =
+          RowOf(scene, maps, cams, var, slice.grid_s, scene.points[point_ids[k]], &planes, &slice.r2[k], &weights[k]);
   });
   double weight_sum = 0.0;  // of the points used: R^2 = sum W r^2 / sum W
-  for (size_t k = 0; k < rows.size(); ++k) {
-    if (!rows[k].ok) continue;
+  slice.point_ids.reserve(point_ids.size());
+  for (size_t k = 0; k < point_ids.size(); ++k) {
+    if (!used[k]) continue;
+    slice.r2[slice.point_ids.size()] = slice.r2[k];
     slice.point_ids.push_back(point_ids[k]);
-    slice.r2.push_back(rows[k].r2);
-    weight_sum += rows[k].weight;
+    weight_sum += weights[k];
   }
+  slice.r2.resize(slice.point_ids.size());
   slice.mean_r2.assign(kSliceGridPoints, kNaN);
   if (slice.point_ids.empty()) return slice;
   for (int g = 0; g < kSliceGridPoints; ++g) {
@@ -93,7 +99,7 @@ Slice FitSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, co
   Slice slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
   while (!slice.point_ids.empty() && slice.relative_rise < kMinRise && w < options.max_window_frames * period) {
     w *= 2.0;
-    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
+    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids, std::move(slice));
   }
   for (int pass = 0; pass < 2 && slice.fit.ok && slice.relative_rise >= kMinRise; ++pass) {
     const double w_target =
@@ -102,7 +108,7 @@ Slice FitSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, co
     if (w_target > 0.7 * w && std::abs(c - centre_s) < 0.25 * w) break;
     centre_s = c;
     w = w_target;
-    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids);
+    slice = TabulateSlice(scene, maps, cams, var, centre_s, w, point_ids, std::move(slice));
   }
   std::ostringstream note;
   const double min_rise_r2 = (1.0 + options.min_relative_rise) * (1.0 + options.min_relative_rise) - 1.0;

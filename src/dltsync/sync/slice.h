@@ -41,9 +41,12 @@ struct Slice {
 // half_width_s], on those of point_ids that var covers across it; cams:
 // the cameras whose planes join each point (the reference always).
 // Preconditions (DLTSYNC_CHECK): var is not the reference; one mapping per
-// camera.
+// camera. The new slice's rows take over the storage of `storage`'s (an
+// earlier slice that is replaced), so that a search's successive slices
+// reuse one block of memory.
 Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams,
-                    int var, double centre_s, double half_width_s, const std::vector<int>& point_ids);
+                    int var, double centre_s, double half_width_s, const std::vector<int>& point_ids,
+                    Slice&& storage = {});
 
 // The hyperbola around a minimum near centre_s; slice.note says why it does
 // not pin the offset down, when it does not.
