@@ -118,5 +118,17 @@ TEST(FitClock, TheRateAndOffsetOfWindowsThatFollowAClock) {
   EXPECT_FALSE(FitClock(few, 1, true).ok);
 }
 
+TEST(FitClock, ALineSteeperThanAnyCameraClockIsNotTaken) {
+  // Windows pinned at different repeats of a movement can lie on a line
+  // (+148,100 ppm on a rendered 5-minute recording searched over +/-100 s).
+  const WindowClock steep = FitClock(WindowsOfAClock(1.1481, 0.02, -1), 1, true);
+  ASSERT_TRUE(steep.ok);
+  EXPECT_NEAR(steep.rate, 1.1481, 1e-9);
+  EXPECT_FALSE(PlausibleClockRate(steep.rate));
+  EXPECT_NE(ImplausibleClockNote(steep.rate).find("+148100.0 ppm"), std::string::npos);
+  // Real clocks: quartz, the worst phone seen (-960 ppm), 29.97 fps stamped 30.
+  for (double rate : {1.00005, 1.0 - 960e-6, 29.97 / 30.0, 30.0 / 29.97}) EXPECT_TRUE(PlausibleClockRate(rate)) << rate;
+}
+
 }  // namespace
 }  // namespace dltsync

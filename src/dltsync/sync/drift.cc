@@ -261,4 +261,15 @@ WindowClock FitClock(const DriftReport& report, int camera, bool free_rate) {
   return clock;
 }
 
+bool PlausibleClockRate(double rate) { return std::abs(rate - 1.0) <= kMaxClockDrift; }
+
+std::string ImplausibleClockNote(double rate) {
+  std::ostringstream os;
+  os.precision(1);
+  os << std::fixed << "the windows' offsets follow a clock at " << std::showpos << (rate - 1.0) * 1e6 << std::noshowpos
+     << " ppm, beyond any camera clock (" << kMaxClockDrift * 100
+     << "%): they are pinned at different repeats of the movement; narrow --max-offset to the offset you expect";
+  return os.str();
+}
+
 }  // namespace dltsync

@@ -70,4 +70,15 @@ constexpr int kMinClockWindows = 4;
 constexpr double kClockOutlierSigmas = 5.0;
 WindowClock FitClock(const DriftReport& report, int camera, bool free_rate);
 
+// No camera clock runs further than this from its stated rate: quartz
+// drifts by tens of ppm, the worst phone seen here by -960 ppm, and a
+// 29.97 fps camera stamped 30 fps by -1000 ppm. A line through windows'
+// offsets steeper than that joins windows pinned at different repeats of a
+// movement (seen: +148,100 ppm, on a rendered 5-minute recording searched over
+// +/-100 s), not one clock.
+constexpr double kMaxClockDrift = 0.01;
+bool PlausibleClockRate(double rate);
+// Why a clock at `rate` is not taken (PlausibleClockRate false).
+std::string ImplausibleClockNote(double rate);
+
 }  // namespace dltsync

@@ -54,7 +54,7 @@ std::vector<bool> SeedDriftingClocks(const CameraSource& cameras, const std::vec
     CameraSync& cs = cut_around->cameras[c];
     if (cs.is_reference || cs.note.empty()) continue;
     const WindowClock clock = FitClock(local, static_cast<int>(c), true);
-    if (!clock.ok) continue;
+    if (!clock.ok || !PlausibleClockRate(clock.rate)) continue;
     cs.offset_s = clock.offset_s;
     cs.rate = clock.rate;
     seeds[c] = true;
@@ -96,6 +96,10 @@ std::string ClocksFromWindows(const DriftReport& d, const SyncOptions& options, 
     const WindowClock clock = FitClock(d, static_cast<int>(c), options.free_rate);
     if (!clock.ok) {
       too_few.push_back(cs.name);
+      continue;
+    }
+    if (!PlausibleClockRate(clock.rate)) {
+      cs.note = ImplausibleClockNote(clock.rate);
       continue;
     }
     cs.offset_s = clock.offset_s;

@@ -12,7 +12,10 @@
 // (calibration_interval.h). A camera that the search left undetermined is
 // first searched in each of the search's windows alone: where they pin a
 // clock (one that drifts too far for the search at rate 1), the covering
-// windows are cut around it. With the rate fixed, a camera whose covering
+// windows are cut around it. A clock from windows further than
+// kMaxClockDrift from the stated rate (drift.h) is not taken, neither as a
+// seed nor as the answer: its windows are pinned at different repeats of
+// a movement, and the camera is undetermined. With the rate fixed, a camera whose covering
 // windows follow a clock at another rate (its 95% interval leaving out 1,
 // moving the offset by more than the tolerance over the recording) is
 // undetermined: no constant offset fits, and the note says how far it
