@@ -118,7 +118,7 @@ TEST(FitClock, TheRateAndOffsetOfWindowsThatFollowAClock) {
   EXPECT_FALSE(FitClock(few, 1, true).ok);
 }
 
-TEST(FitClock, ALineSteeperThanAnyCameraClockIsNotTaken) {
+TEST(FitClock, ALineSteeperThanAnyCameraClockIsImplausible) {
   // Windows pinned at different repeats of a movement can lie on a line
   // (+148,100 ppm on a rendered 5-minute recording searched over +/-100 s).
   const WindowClock steep = FitClock(WindowsOfAClock(1.1481, 0.02, -1), 1, true);

@@ -104,9 +104,11 @@ struct Basis {
 
 // The integrals of x^0, x^2 and x^4 over [-L/2, L/2].
 struct EvenMoments {
-  explicit EvenMoments(double length) : half(0.5 * length) {}
-  double half;
-  double x0 = 2.0 * half, x2 = 2.0 * half * half * half / 3.0, x4 = 2.0 * std::pow(half, 5) / 5.0;
+  explicit EvenMoments(double half_length)
+      : x0(2.0 * half_length),
+        x2(2.0 * half_length * half_length * half_length / 3.0),
+        x4(2.0 * std::pow(half_length, 5) / 5.0) {}
+  double x0, x2, x4;
 };
 
 // The integral over [-L/2, L/2] of (a0 + a1 x + a2 x^2)(c0 + c1 x + c2 x^2):
@@ -165,7 +167,7 @@ Basis SetupBasis(const std::vector<double>& s, const std::vector<double>& w) {
   // end's by the same Taylor series, d5 being constant on the interval.
   for (int j = 0; j + 1 < p.n; ++j) {
     const double length = s[j + 1] - s[j], half = 0.5 * length;
-    const EvenMoments moments(length);
+    const EvenMoments moments(half);
     double third[kOrder][3];
     for (int a = 0; a < kOrder; ++a) {
       const double d3 = p.der[j][3 * kOrder + a], d4 = p.der[j][4 * kOrder + a], d5 = p.der[j][5 * kOrder + a];
@@ -237,24 +239,23 @@ struct Smoother {
   const Basis& basis;
   BandMatrix factor;       // M, then its LDL' factor
   BandMatrix inverse;      // the band of M^-1
-  BandMatrix original{0};  // M itself, kept for iterative refinement
-  double trace = 0.0;      // trace A, where asked for
+  BandMatrix original{0};  // M itself where the solves refine (empty otherwise)
+  double trace = 0.0;      // trace A
   bool ok = false;         // M was positive definite
-  bool refine = false;     // original holds M
+  bool refine() const { return original.size() > 0; }
 };
 
-// Sets *s to lambda: M's factor, and with want_trace trace A; with refine,
-// M kept for the solves' iterative refinement.
-void FactorSmoothing(double lambda, bool want_trace, bool refine, Smoother* s) {
+// Sets *s to lambda: M's factor and trace A; with refine, M kept for the
+// solves' iterative refinement.
+void FactorSmoothing(double lambda, bool refine, Smoother* s) {
   const Basis& basis = s->basis;
   BandMatrix& m = s->factor;
   for (int i = 0; i < basis.m; ++i)
     for (int d = 0; d <= kBand && d <= i; ++d) m.at(i, d) = basis.gram.at(i, d) + lambda * basis.penalty.at(i, d);
-  s->refine = refine;
   s->original = refine ? m : BandMatrix(0);
   s->trace = 0.0;
   s->ok = FactorLdl(&m);
-  if (s->ok && want_trace) {
+  if (s->ok) {
     BandOfInverse(m, &s->inverse);
     s->trace = HatTrace(basis, s->inverse);
   }
@@ -269,7 +270,7 @@ Solution SolveSmoothing(const Smoother& s, const Problem& p) {
   SolveLdl(s.factor, &sol.coefficients);
   // Large lambda makes M ill-conditioned (its condition grows like lambda);
   // iterative refinement recovers the digits that the factorisation lost.
-  for (int pass = 0; s.refine && pass < 2; ++pass) {
+  for (int pass = 0; s.refine() && pass < 2; ++pass) {
     std::vector<double> residual = p.bty;
     for (int i = 0; i < basis.m; ++i)
       for (int j = std::max(0, i - kBand); j <= std::min(basis.m - 1, i + kBand); ++j)
@@ -381,7 +382,7 @@ std::vector<Solution> SolveForLambdas(const Basis& basis, const std::vector<Prob
   lambdas->assign(count, options.lambda);
   Smoother smoother(basis);
   if (options.mode == SplineOptions::Mode::kFixedLambda) {
-    if (options.lambda > 0.0) FactorSmoothing(options.lambda, true, true, &smoother);
+    if (options.lambda > 0.0) FactorSmoothing(options.lambda, true, &smoother);
     for (size_t k = 0; k < count; ++k)
       solutions[k] = options.lambda == 0.0 ? SolveInterpolation(problems[k]) : SolveSmoothing(smoother, problems[k]);
     return solutions;
@@ -390,7 +391,7 @@ std::vector<Solution> SolveForLambdas(const Basis& basis, const std::vector<Prob
   std::vector<double> best_x(count, options.gcv_log10_lambda_min);
   std::vector<double> best_v(count, std::numeric_limits<double>::infinity());
   for (double x = options.gcv_log10_lambda_min; x <= options.gcv_log10_lambda_max + 1e-9; x += step) {
-    FactorSmoothing(std::pow(10.0, x), true, false, &smoother);
+    FactorSmoothing(std::pow(10.0, x), false, &smoother);
     for (size_t k = 0; k < count; ++k) {
       const double v = Gcv(problems[k], SolveSmoothing(smoother, problems[k]));
       if (v < best_v[k]) best_v[k] = v, best_x[k] = x;
@@ -398,7 +399,7 @@ std::vector<Solution> SolveForLambdas(const Basis& basis, const std::vector<Prob
   }
   for (size_t k = 0; k < count; ++k) {
     const auto gcv = [&](double x) {
-      FactorSmoothing(std::pow(10.0, x), true, false, &smoother);
+      FactorSmoothing(std::pow(10.0, x), false, &smoother);
       return Gcv(problems[k], SolveSmoothing(smoother, problems[k]));
     };
     const double lo = std::max(options.gcv_log10_lambda_min, best_x[k] - step);
@@ -408,7 +409,7 @@ std::vector<Solution> SolveForLambdas(const Basis& basis, const std::vector<Prob
     const double x =
         std::isfinite(best_v[k]) ? BrentMinimum(gcv, lo, hi, best_x[k], best_v[k], 1e-3, 20, &at_best) : best_x[k];
     (*lambdas)[k] = std::pow(10.0, x);
-    FactorSmoothing((*lambdas)[k], true, true, &smoother);
+    FactorSmoothing((*lambdas)[k], true, &smoother);
     solutions[k] = SolveSmoothing(smoother, problems[k]);
   }
   return solutions;

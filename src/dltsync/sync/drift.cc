@@ -268,7 +268,8 @@ std::string ImplausibleClockNote(double rate) {
   os.precision(1);
   os << std::fixed << "the windows' offsets follow a clock at " << std::showpos << (rate - 1.0) * 1e6 << std::noshowpos
      << " ppm, beyond any camera clock (" << kMaxClockDrift * 100
-     << "%): they are pinned at different repeats of the movement; narrow --max-offset to the offset you expect";
+     << "%): the windows are likely pinned at different repeats of the movement (or the file's frame rate is wrong); "
+        "narrow --max-offset to the offset you expect";
   return os.str();
 }
 
