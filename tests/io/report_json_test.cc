@@ -32,7 +32,7 @@ SyncResult ThreeCameras() {
   r.cameras[0].rate = 1.00001;
   r.cameras[0].ci95_s[0] = -0.0124;
   r.cameras[0].ci95_s[1] = -0.0122;
-  r.cameras[0].candidates = {{-0.0123, 0.004}, {1.5877, 0.0045}};
+  r.cameras[0].candidates = {{-0.0123, 0.004, 1.00001}, {1.5877, 0.0045, 1.00002}};
   r.cameras[0].curve = {{-0.02, 0.03}, {0.0, 0.02}};
   r.cameras[2].offset_s = 0.5;
   r.cameras[2].ci95_s[0] = -std::numeric_limits<double>::infinity();
@@ -55,6 +55,8 @@ TEST(ReportJson, HoldsTheKeysOfTheInterface) {
   EXPECT_DOUBLE_EQ(j["offset_frames"].get<double>(), -0.615);
   EXPECT_DOUBLE_EQ(j["rate"].get<double>(), 1.00001);
   EXPECT_EQ(j["candidates"].size(), 2u);
+  EXPECT_DOUBLE_EQ(j["candidates"][1]["rate"].get<double>(), 1.00002);
+  EXPECT_DOUBLE_EQ(j["cameras"][0]["candidates"][1]["offset_s"].get<double>(), 1.5877);
   EXPECT_EQ(j["curve"].size(), 2u);
   EXPECT_EQ(j["genlock"], "undetermined");
   EXPECT_EQ(j["cameras"].size(), 3u);

@@ -27,15 +27,19 @@ struct TestScene {
   SyncScene scene;
 };
 
-std::unique_ptr<TestScene> MakeScene(const std::vector<double>& offsets_s, bool periodic = false,
-                                     double noise_px = 0.3) {
+// The cameras after the first run at rate (their clocks t_ref = rate t + offset).
+std::unique_ptr<TestScene> MakeScene(const std::vector<double>& offsets_s, bool periodic = false, double noise_px = 0.3,
+                                     double duration_s = 10.0, double rate = 1.0) {
   auto t = std::make_unique<TestScene>();
   t->dlts = testing::GymCameras(static_cast<int>(offsets_s.size()));
   const auto motion = [periodic](int m, double time) { return testing::GiantCircleLandmark(m, time, periodic); };
   for (size_t c = 0; c < offsets_s.size(); ++c)
-    t->cams.push_back(
-        testing::SampleCamera("cam" + std::to_string(c + 1), t->dlts[c], motion,
-                              {.offset_s = offsets_s[c], .noise_px = noise_px, .seed = 11u + unsigned(c)}));
+    t->cams.push_back(testing::SampleCamera("cam" + std::to_string(c + 1), t->dlts[c], motion,
+                                            {.duration_s = duration_s,
+                                             .offset_s = offsets_s[c],
+                                             .rate = c == 0 ? 1.0 : rate,
+                                             .noise_px = noise_px,
+                                             .seed = 11u + unsigned(c)}));
   const std::set<std::string> moving = MovingMarkers(t->cams, 2.0);
   for (const CameraData& cam : t->cams) {
     auto fit = std::make_shared<FittedCamera>();
@@ -92,6 +96,65 @@ TEST(CoarseScan, ItsLowestMinimumIsWithinAFrameOfTheTruth) {
   EXPECT_NEAR(curve[minima.front()].first, 0.0123, 0.02);
 }
 
+// Seeds from the fine look around the coarse curve's minima (at most
+// kFineMinima), at rate 1 or allowing max_drift.
+std::vector<CoarseSeed> FineSeeds(const TestScene& t, const std::vector<int>& ids, double lo, double hi,
+                                  double max_drift) {
+  CoarseScan scan(lo, hi, 0.02);
+  scan.Add(t.scene, ids, 1, -kInf, kInf);
+  const auto curve = scan.Curve();
+  std::vector<double> minima_s;
+  for (int k : LocalMinima(curve, kFineMinima)) minima_s.push_back(curve[k].first);
+  FineLook look(t.scene, ids, minima_s, 0.02, lo, hi, max_drift);
+  look.Add(t.scene, 1, -kInf, kInf);
+  return look.Seeds();
+}
+
+TEST(FineLook, FindsTheClockThatTheGridAndRateOneSmear) {
+  // cam2's clock 800 ppm fast over 40 s: its local offset moves by 32 ms,
+  // 1.6 frames, along the recording.
+  const double offset = 0.0123, rate = 1.0008;
+  const auto t = MakeScene({0.0, offset}, false, 0.3, 40.0, rate);
+  const std::vector<int> ids = CoarsePointIds(t->scene, 100);
+  const std::vector<CoarseSeed> at_rate_1 = FineSeeds(*t, ids, -1.0, 1.0, 0.0);
+  const std::vector<CoarseSeed> drifting = FineSeeds(*t, ids, -1.0, 1.0, kFineMaxDrift);
+  ASSERT_FALSE(at_rate_1.empty());
+  ASSERT_FALSE(drifting.empty());
+  EXPECT_EQ(at_rate_1.front().map.rate, 1.0);
+  // The best seed's clock: the rate to within the drift grid's step (one
+  // fine offset, 2.5 ms, over the furthest group's distance from the
+  // centre, about 16 s) and the offset at mid-recording to within a frame.
+  const CoarseSeed& best = drifting.front();
+  EXPECT_NEAR(best.map.rate, rate, 2e-4);
+  const ClockMapping truth{offset, rate};
+  EXPECT_NEAR(best.map.ToCamera(20.0), truth.ToCamera(20.0), 0.02);
+  // Allowing the drift takes out most of R at rate 1, which the drift sets.
+  EXPECT_LT(best.r, 0.5 * at_rate_1.front().r);
+}
+
+TEST(RankCandidates, AFreeRateIsRefinedThroughTheGroupsToTheClock) {
+  const double offset = 0.0123, rate = 1.0008;
+  const auto t = MakeScene({0.0, offset}, false, 0.3, 40.0, rate);
+  const std::vector<int> ids = CoarsePointIds(t->scene, 100);
+  SyncOptions options;
+  const auto attach = [](const ClockMapping&, const ClockMapping&, std::string*) { return true; };
+  std::vector<OffsetCandidate> fixed, free;
+  std::string error;
+  ASSERT_TRUE(RankCandidates(t->scene, 1, FineSeeds(*t, ids, -1.0, 1.0, 0.0), ids, options, attach, &fixed, &error))
+      << error;
+  options.free_rate = true;
+  ASSERT_TRUE(
+      RankCandidates(t->scene, 1, FineSeeds(*t, ids, -1.0, 1.0, kFineMaxDrift), ids, options, attach, &free, &error))
+      << error;
+  ASSERT_EQ(free.size(), 1u);
+  EXPECT_EQ(fixed.front().rate, 1.0);
+  EXPECT_NEAR(free.front().rate, rate, 5e-6);
+  EXPECT_NEAR(free.front().offset_s, offset, 2e-4);
+  // At the clock, R is the noise's (0.3 px is about 0.4 mm here), far below
+  // the best that rate 1 leaves.
+  EXPECT_LT(free.front().global_rms_distance, 0.25 * fixed.front().global_rms_distance);
+}
+
 TEST(LocalMinima, LowestFirstAndBounded) {
   const std::vector<std::pair<double, double>> curve = {{0, 5}, {1, 2}, {2, 4}, {3, 1}, {4, 3}, {5, 0.5}};
   EXPECT_EQ(LocalMinima(curve, 6), (std::vector<int>{5, 3, 1}));
@@ -119,10 +182,14 @@ TEST(RankCandidates, AnExactlyPeriodicMovementGivesSeveral) {
   const std::vector<int> ids = CoarsePointIds(t->scene, 100);
   scan.Add(t->scene, ids, 1, -kInf, kInf);
   const auto curve = scan.Curve();
+  std::vector<double> minima_s;
+  for (int k : LocalMinima(curve, kFineMinima)) minima_s.push_back(curve[k].first);
+  FineLook look(t->scene, ids, minima_s, 0.02, lo, hi, 0.0);
+  look.Add(t->scene, 1, -kInf, kInf);
   std::vector<OffsetCandidate> candidates;
   std::string error;
   ASSERT_TRUE(RankCandidates(
-      t->scene, 1, curve, LocalMinima(curve, kMaxCandidates), ids, {}, [](double, std::string*) { return true; },
+      t->scene, 1, look.Seeds(), ids, {}, [](const ClockMapping&, const ClockMapping&, std::string*) { return true; },
       &candidates, &error))
       << error;
   ASSERT_GE(candidates.size(), 2u);

@@ -17,6 +17,7 @@ const char* ToString(GenlockVerdict verdict);
 struct OffsetCandidate {
   double offset_s = 0.0;
   double global_rms_distance = 0.0;  // R at this offset, object units
+  double rate = 1.0;                 // the clock's rate it was found at (ClockMapping)
 };
 
 // How a camera's clock maps onto the reference clock: the one type for it,

@@ -60,6 +60,16 @@ nlohmann::json CalibrationRefinementJson(const SyncResult& r) {
   j["held_out_dlt_error_after"] = Number(c.held_out_after);
   return j;
 }
+
+// A camera's candidates, best first: each offset, R there and the rate it
+// was found at.
+nlohmann::json CandidatesJson(const CameraSync& camera) {
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const OffsetCandidate& c : camera.candidates)
+    candidates.push_back(
+        {{"offset_s", Number(c.offset_s)}, {"R", Number(c.global_rms_distance)}, {"rate", Number(c.rate)}});
+  return candidates;
+}
 }  // namespace
 
 std::vector<std::pair<double, double>> StoredCurve(const CameraSync& camera) {
@@ -95,11 +105,7 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
   j["markers_used"] = r.markers_used;
   j["determined"] = r.determined;
   j["ambiguous"] = r.ambiguous;
-  nlohmann::json candidates = nlohmann::json::array();
-  if (second)
-    for (const auto& c : second->candidates)
-      candidates.push_back({{"offset_s", Number(c.offset_s)}, {"R", Number(c.global_rms_distance)}});
-  j["candidates"] = candidates;
+  j["candidates"] = second ? CandidatesJson(*second) : nlohmann::json::array();
   nlohmann::json cams = nlohmann::json::array();
   for (const auto& c : r.cameras) {
     nlohmann::json cj = {{"name", c.name},
@@ -122,10 +128,7 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
                          {"clock_windows_left_out", c.clock_windows_left_out},
                          {"clock_scatter", Number(c.clock_scatter)},
                          {"note", c.note}};
-    nlohmann::json cc = nlohmann::json::array();
-    for (const auto& k : c.candidates)
-      cc.push_back({{"offset_s", Number(k.offset_s)}, {"R", Number(k.global_rms_distance)}});
-    cj["candidates"] = cc;
+    cj["candidates"] = CandidatesJson(c);
     nlohmann::json curve = nlohmann::json::array();
     for (const auto& [t, rr] : StoredCurve(c)) curve.push_back({Number(t), Number(rr)});
     cj["curve"] = curve;

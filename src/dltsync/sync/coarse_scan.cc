@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dltsync/core/check.h"
 #include "dltsync/core/parallel.h"
@@ -103,6 +104,116 @@ std::vector<int> LocalMinima(const std::vector<std::pair<double, double>>& curve
   std::sort(minima.begin(), minima.end(), [&](int a, int b) { return curve[a].second < curve[b].second; });
   if (minima.size() > max_minima) minima.resize(max_minima);
   return minima;
+}
+
+std::vector<std::vector<int>> FineGroups(const std::vector<int>& ids) {
+  const size_t n = ids.size(), groups = std::min<size_t>(kFineGroups, n);
+  std::vector<std::vector<int>> out(groups);
+  for (size_t i = 0; i < n; ++i) out[i * groups / n].push_back(ids[i]);
+  return out;
+}
+
+FineLook::FineLook(const SyncScene& scene, const std::vector<int>& ids, const std::vector<double>& minima_s,
+                   double step_s, double lo_s, double hi_s, double max_drift)
+    : groups_of_ids_(FineGroups(ids)),
+      minimum_s_(minima_s),
+      fine_step_s_(step_s / kFineDivisions),
+      lo_s_(lo_s),
+      hi_s_(hi_s) {
+  DLTSYNC_CHECK(step_s > 0.0 && max_drift >= 0.0) << "step " << step_s << ", drift " << max_drift;
+  if (ids.empty()) return;
+  for (const std::vector<int>& group : groups_of_ids_) {
+    double sum = 0.0;
+    for (int id : group) sum += scene.points[id].t_ref;
+    centre_time_s_ += sum;
+    group_time_s_.push_back(sum / static_cast<double>(group.size()));
+  }
+  centre_time_s_ /= static_cast<double>(ids.size());
+  double furthest_s = 0.0;
+  for (double t : group_time_s_) {
+    furthest_s = std::max(furthest_s, std::abs(t - centre_time_s_));
+    reach_.push_back(kFineDivisions / 2 +
+                     static_cast<int>(std::ceil(max_drift * std::abs(t - centre_time_s_) / fine_step_s_)));
+  }
+  if (furthest_s > 0.0 && max_drift > 0.0) {
+    drift_step_ = fine_step_s_ / furthest_s;
+    drift_steps_ = static_cast<int>(std::floor(max_drift / drift_step_ + 1e-9));
+  }
+  size_t bins = 0;
+  for (size_t m = 0; m < minimum_s_.size(); ++m)
+    for (int g = 0; g < groups(); ++g) {
+      base_.push_back(bins);
+      bins += 2 * reach_[g] + 1;
+    }
+  r2_sum_.assign(bins, 0.0);
+  r2_weight_.assign(bins, 0.0);
+}
+
+void FineLook::Add(const SyncScene& scene, int cam, double core_begin_s, double core_end_s) {
+  // Each minimum's bins for each group are its own: the pairs over the
+  // cores, each summing its points in order (the same sums on any number of
+  // cores).
+  ParallelFor(minimum_s_.size() * groups(), [&](size_t task, unsigned) {
+    const size_t m = task / groups();
+    const int g = static_cast<int>(task % groups());
+    PlanePair planes[2];
+    for (int id : groups_of_ids_[g]) {
+      const RefPoint& p = scene.points[id];
+      planes[0] = p.ref_planes;
+      for (int j = -reach_[g]; j <= reach_[g]; ++j) {
+        const double t = p.t_ref - (minimum_s_[m] + j * fine_step_s_);
+        if (t < core_begin_s || t >= core_end_s) continue;
+        if (!scene.Planes(cam, p.marker, t, &planes[1])) continue;
+        double weight;
+        const double r2 = PointR2(planes, &weight);
+        if (std::isnan(r2)) continue;
+        r2_sum_[Bin(m, g, j)] += weight * r2;
+        r2_weight_[Bin(m, g, j)] += weight;
+      }
+    }
+  });
+}
+
+std::vector<CoarseSeed> FineLook::Seeds() const {
+  std::vector<CoarseSeed> seeds;
+  const int half = kFineDivisions / 2;
+  for (size_t m = 0; m < minimum_s_.size() && groups() > 0; ++m) {
+    // (sum W r^2, sum W) on the lines through x_m + i * fine step with
+    // slope k * drift step, i in [-half, half], k in [-drift_steps, drift_steps].
+    const int lines_i = 2 * half + 1;
+    std::vector<std::pair<double, double>> sums(lines_i * (2 * drift_steps_ + 1), {0.0, 0.0});
+    double most_weight = 0.0;
+    for (int k = -drift_steps_; k <= drift_steps_; ++k)
+      for (int i = -half; i <= half; ++i) {
+        auto& [sum, weight] = sums[(k + drift_steps_) * lines_i + i + half];
+        for (int g = 0; g < groups(); ++g) {
+          const double shift = k * drift_step_ * (group_time_s_[g] - centre_time_s_) / fine_step_s_;
+          const size_t bin = Bin(m, g, i + static_cast<int>(std::lround(shift)));
+          sum += r2_sum_[bin];
+          weight += r2_weight_[bin];
+        }
+        most_weight = std::max(most_weight, weight);
+      }
+    if (!(most_weight > 0.0)) continue;
+    CoarseSeed best;
+    best.r = std::numeric_limits<double>::infinity();
+    for (int k = -drift_steps_; k <= drift_steps_; ++k)
+      for (int i = -half; i <= half; ++i) {
+        const auto& [sum, weight] = sums[(k + drift_steps_) * lines_i + i + half];
+        const double x = minimum_s_[m] + i * fine_step_s_;
+        if (weight < 0.5 * most_weight || x < lo_s_ || x > hi_s_) continue;
+        const double r = std::sqrt(sum / weight);
+        if (!(r < best.r)) continue;
+        const double eps = k * drift_step_;
+        best.r = r;
+        best.map.rate = 1.0 + eps;
+        // The local offset at T_c is x: T_c - (T_c - offset) / rate = x.
+        best.map.offset_s = x - eps * (centre_time_s_ - x);
+      }
+    if (std::isfinite(best.r)) seeds.push_back(best);
+  }
+  std::sort(seeds.begin(), seeds.end(), [](const CoarseSeed& a, const CoarseSeed& b) { return a.r < b.r; });
+  return seeds;
 }
 
 }  // namespace dltsync

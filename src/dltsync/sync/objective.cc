@@ -17,14 +17,14 @@ double PointR2(std::span<const PlanePair> planes, double* weight) {
 
 // R^2 of the reference paired with camera `cam` alone at offset o (rate 1),
 // over the points where camera `cam` has data. *count: points used.
-double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, double offset_s, int* count) {
+double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, const ClockMapping& map, int* count) {
   double sum = 0.0, weight_sum = 0.0;
   int n = 0;
   PlanePair planes[2];
   for (int id : point_ids) {
     const RefPoint& p = scene.points[id];
     planes[0] = p.ref_planes;
-    if (!scene.Planes(cam, p.marker, p.t_ref - offset_s, &planes[1])) continue;
+    if (!scene.Planes(cam, p.marker, map.ToCamera(p.t_ref), &planes[1])) continue;
     double weight;
     const double r2 = PointR2(planes, &weight);
     if (std::isnan(r2)) continue;

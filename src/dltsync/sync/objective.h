@@ -96,9 +96,9 @@ bool CoverPoint(const SyncScene& scene, const RefPoint& p, const std::vector<Clo
 // determine a point. *weight (if given): the point's weight W in R^2.
 double PointR2(std::span<const PlanePair> planes, double* weight = nullptr);
 
-// R^2 of the reference paired with camera `cam` alone at offset o (rate 1),
+// R^2 of the reference paired with camera `cam` alone at its mapping map,
 // over the points where camera `cam` has data. *count: points used.
-double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, double offset_s, int* count);
+double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, const ClockMapping& map, int* count);
 
 // sum_p W_p r_p^2 over the reference points with every camera at its mapping
 // (points that no other camera covers are skipped); *count: points used,

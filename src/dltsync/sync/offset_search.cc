@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <sstream>
 
@@ -168,37 +169,62 @@ void StaticScene(int static_markers, const SyncOptions& options, SyncResult* res
   DecideGenlock(options.tolerance_s, result);
 }
 
-// Step 1 for camera c: its coarse curve, c read whole or in parts of
-// sync_span_s (each query time counted in the one part whose core holds it).
-bool ScanCamera(const CameraSource& source, int c, double lo, double hi, const std::vector<int>& coarse_ids,
-                const SyncOptions& options, SyncLoader* loader, SyncScene* scene,
-                std::vector<std::pair<double, double>>* curve, std::string* error) {
-  CoarseScan scan(lo, hi, scene->frame_period_s[c]);
+// add(core_begin, core_end) with camera c's splines attached: c read whole
+// (the core everything), or in parts of sync_span_s (each query time then
+// counted in the one part whose core holds it).
+bool ForEachPart(const CameraSource& source, int c, const SyncOptions& options, SyncLoader* loader, SyncScene* scene,
+                 const std::function<void(double core_begin_s, double core_end_s)>& add, std::string* error) {
   std::shared_ptr<const FittedCamera> fit;
   if (loader->IsWhole(c)) {
     if (!loader->LoadFitted(c, {}, &fit, error)) return false;
     Attach(scene, c, fit);
-    scan.Add(*scene, coarse_ids, c, -kInf, kInf);
-  } else {
-    const CameraData& extent = source.Extent(c);
-    const double part = options.sync_span_s;
-    for (double begin = extent.first_time_s; begin <= extent.last_time_s; begin += part) {
-      const bool last_part = begin + part > extent.last_time_s;
-      if (!loader->LoadFitted(c, {{begin - kSplineContextS, begin + part + kSplineContextS}}, &fit, error))
-        return false;
-      Attach(scene, c, fit);
-      scan.Add(*scene, coarse_ids, c, begin == extent.first_time_s ? -kInf : begin, last_part ? kInf : begin + part);
-    }
+    add(-kInf, kInf);
+    return true;
   }
+  const CameraData& extent = source.Extent(c);
+  const double part = options.sync_span_s;
+  for (double begin = extent.first_time_s; begin <= extent.last_time_s; begin += part) {
+    const bool last_part = begin + part > extent.last_time_s;
+    if (!loader->LoadFitted(c, {{begin - kSplineContextS, begin + part + kSplineContextS}}, &fit, error)) return false;
+    Attach(scene, c, fit);
+    add(begin == extent.first_time_s ? -kInf : begin, last_part ? kInf : begin + part);
+  }
+  return true;
+}
+
+// Steps 1 and 1b for camera c: its coarse curve over [lo, hi], and the
+// seeds from the fine look at its best minima (coarse_scan.h). The fine look
+// chooses which minima the hyperbola refines, and with a free rate finds
+// their drift: where it would choose them all at rate 1 it is not needed,
+// and the seeds are the minima themselves.
+bool ScanCamera(const CameraSource& source, int c, double lo, double hi, const std::vector<int>& coarse_ids,
+                const SyncOptions& options, SyncLoader* loader, SyncScene* scene,
+                std::vector<std::pair<double, double>>* curve, std::vector<CoarseSeed>* seeds, std::string* error) {
+  const double step = scene->frame_period_s[c];
+  CoarseScan scan(lo, hi, step);
+  const auto add_coarse = [&](double begin, double end) { scan.Add(*scene, coarse_ids, c, begin, end); };
+  if (!ForEachPart(source, c, options, loader, scene, add_coarse, error)) return false;
   *curve = scan.Curve();
+  const std::vector<int> minima = LocalMinima(*curve, kFineMinima);
+  seeds->clear();
+  if (!options.free_rate && minima.size() <= static_cast<size_t>(kMaxCandidates)) {
+    for (int k : minima) seeds->push_back({ClockMapping{(*curve)[k].first}, (*curve)[k].second});
+    return true;
+  }
+  std::vector<double> minima_s;
+  for (int k : minima) minima_s.push_back((*curve)[k].first);
+  FineLook look(*scene, coarse_ids, minima_s, step, lo, hi, options.free_rate ? kFineMaxDrift : 0.0);
+  const auto add_fine = [&](double begin, double end) { look.Add(*scene, c, begin, end); };
+  if (!ForEachPart(source, c, options, loader, scene, add_fine, error)) return false;
+  *seeds = look.Seeds();
   return true;
 }
 
 // Steps 1 and 2 for camera c, paired with the reference: its allowed
-// offsets, coarse curve and candidates; *offset_s the best.
+// offsets, coarse curve and candidates; *map the best's clock.
 bool PairwiseOffset(const CameraSource& source, int c, const std::vector<int>& coarse_ids,
                     const std::vector<TimeInterval>& windows, const SyncOptions& options, SyncLoader* loader,
-                    SyncScene* scene, std::pair<double, double>* range, double* offset_s, SyncResult* result) {
+                    SyncScene* scene, std::pair<double, double>* range, ClockMapping* map, SyncResult* result) {
   CameraSync& cs = result->cameras[c];
   const CameraData& ref_extent = source.Extent(options.reference);
   std::string& error = result->message;
@@ -209,26 +235,29 @@ bool PairwiseOffset(const CameraSource& source, int c, const std::vector<int>& c
     error = os.str();
     return false;
   }
-  if (!ScanCamera(source, c, range->first, range->second, coarse_ids, options, loader, scene, &cs.curve, &error))
+  std::vector<CoarseSeed> seeds;
+  if (!ScanCamera(source, c, range->first, range->second, coarse_ids, options, loader, scene, &cs.curve, &seeds,
+                  &error))
     return false;
-  if (cs.curve.empty()) {
+  if (cs.curve.empty() || seeds.empty()) {
     error = "no marker is seen by " + cs.name + " and " + ref_extent.name + " at any allowed offset";
     return false;
   }
   // Around a candidate the slices look up to twice their widest window away.
   const double slice_margin = 2.0 * options.max_window_frames * cs.frame_period_s + kSplineContextS;
-  const AttachAround attach = [&](double at_s, std::string* e) {
-    ClockMapping at;
-    at.offset_s = at_s;
+  const AttachAround attach = [&](const ClockMapping& from, const ClockMapping& to, std::string* e) {
+    std::vector<TimeInterval> around = MappedWindows(windows, from, slice_margin);
+    const std::vector<TimeInterval> other = MappedWindows(windows, to, slice_margin);
+    for (size_t i = 0; i < around.size(); ++i)
+      around[i] = {std::min(around[i].begin_s, other[i].begin_s), std::max(around[i].end_s, other[i].end_s)};
     std::shared_ptr<const FittedCamera> fit;
-    if (!loader->LoadFitted(c, MappedWindows(windows, at, slice_margin), &fit, e)) return false;
+    if (!loader->LoadFitted(c, around, &fit, e)) return false;
     Attach(scene, c, fit);
     return true;
   };
-  if (!RankCandidates(*scene, c, cs.curve, LocalMinima(cs.curve, kMaxCandidates), coarse_ids, options, attach,
-                      &cs.candidates, &error))
-    return false;
-  *offset_s = cs.candidates.front().offset_s;
+  if (!RankCandidates(*scene, c, seeds, coarse_ids, options, attach, &cs.candidates, &error)) return false;
+  map->offset_s = cs.candidates.front().offset_s;
+  map->rate = cs.candidates.front().rate;
   if (cs.candidates.size() > 1) {
     std::ostringstream os;
     os.precision(6);
@@ -270,8 +299,9 @@ void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& 
     if (!slice.mean_r2.empty() && !std::isnan(slice.mean_r2[kSliceGridPoints / 2]))
       cs->sigma = std::sqrt(slice.mean_r2[kSliceGridPoints / 2]);
   }
-  if (cs->candidates.empty()) cs->candidates.push_back({cs->offset_s, cs->sigma});
+  if (cs->candidates.empty()) cs->candidates.push_back({cs->offset_s, cs->sigma, cs->rate});
   cs->candidates.front().offset_s = cs->offset_s;
+  cs->candidates.front().rate = cs->rate;
   (*maps)[c].offset_s = cs->offset_s;
   for (int id : slice.point_ids) {
     markers_used->insert(scene.points[id].marker);
@@ -445,7 +475,7 @@ SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts
   std::vector<std::pair<double, double>> range(nc);
   for (int c = 0; c < nc; ++c)
     if (c != ref && !PairwiseOffset(at.source(), c, coarse_ids, windows, options, at.loader(), &scene, &range[c],
-                                    &maps[c].offset_s, &result))
+                                    &maps[c], &result))
       return result;
   if (!AttachAtMappings(at.source(), maps, windows, options, at.loader(), &scene, &result.message)) return result;
   // Step 3: three or more cameras, free rates or free line times, jointly.

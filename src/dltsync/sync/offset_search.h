@@ -8,10 +8,14 @@
 // objective. Steps:
 //   1. a coarse scan of R over each camera's allowed offsets, paired with the
 //      reference (step: one frame of that camera, on a subset of frames);
-//   2. every local minimum of the scan refined by fitting the hyperbola
-//      R^2 = sigma^2 + k^2 (t - t0)^2 in a window around it, widened until R
-//      doubles at its edges; minima whose sigma is within ambiguity_ratio of
-//      the best are reported as candidates (repetitive motion);
+//      its best local minima looked at again on an eighth of that step and,
+//      with a free rate, along lines of the drift a camera's clock may have
+//      (coarse_scan.h FineLook), which ranks them free of the grid's phase;
+//   2. the best of those seeds refined by fitting the hyperbola
+//      R^2 = sigma^2 + k^2 (t - t0)^2 in a window around each, widened until
+//      R doubles at its edges (with a free rate, at the clock through groups
+//      of frames' own hyperbolas); those whose R is within ambiguity_ratio
+//      of the best are reported as candidates (repetitive motion);
 //   3. with 3 or more cameras, or a free rate, every offset (and rate) jointly
 //      by non-linear least squares over offsets and 3D points (Ceres), from
 //      the pairwise estimates;

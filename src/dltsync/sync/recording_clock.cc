@@ -109,12 +109,13 @@ std::string ClocksFromWindows(const DriftReport& d, const SyncOptions& options, 
     if (seeded[c]) {
       // The search's hyperbola was fitted at another minimum: none stands here.
       cs.sigma = cs.k = std::numeric_limits<double>::quiet_NaN();
-      cs.candidates = {{cs.offset_s, cs.sigma}};
+      cs.candidates = {{cs.offset_s, cs.sigma, cs.rate}};
       cs.note.clear();
     }
     if (!options.free_rate)
       cs.note = ConstantOffsetMisfit(FitClock(d, static_cast<int>(c), true), length_s, options.tolerance_s);
     cs.candidates.front().offset_s = cs.offset_s;
+    cs.candidates.front().rate = cs.rate;
     cs.clock_windows = clock.windows;
     cs.clock_windows_left_out = clock.left_out;
     cs.clock_scatter = clock.scatter;

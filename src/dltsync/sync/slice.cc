@@ -40,6 +40,55 @@ bool RowOf(const SyncScene& scene, const std::vector<ClockMapping>& maps, const 
   return true;
 }
 
+// With a free rate, the clock through the groups of coarse points
+// (FineGroups) of a slice at clock `at`: each group's offset o_g at at's
+// rate r (the vertex of the hyperbola through its rows of the slice) is
+// fitted by o + d * t_g, t_g the group's mean camera time; at the true clock
+// r* t + o*, o_g = o* + (r* - r) t_g, so the clock is r + d, o. `at` where
+// fewer than 2 groups pin theirs inside the slice, or where the line leaves
+// the drift the fine look allows.
+ClockMapping ClockThroughGroups(const SyncScene& scene, const Slice& slice, const ClockMapping& at,
+                                const std::vector<int>& coarse_ids) {
+  const std::vector<std::vector<int>> groups = FineGroups(coarse_ids);
+  std::vector<int> group_of(scene.points.size(), -1);
+  for (size_t g = 0; g < groups.size(); ++g)
+    for (int id : groups[g]) group_of[id] = static_cast<int>(g);
+  std::vector<std::vector<double>> sums(groups.size(), std::vector<double>(kSliceGridPoints, 0.0));
+  std::vector<double> t_ref(groups.size(), 0.0), count(groups.size(), 0.0);
+  for (size_t k = 0; k < slice.point_ids.size(); ++k) {
+    const int g = group_of[slice.point_ids[k]];
+    if (g < 0) continue;
+    for (int i = 0; i < kSliceGridPoints; ++i) sums[g][i] += slice.r2[k][i];
+    t_ref[g] += scene.points[slice.point_ids[k]].t_ref;
+    count[g] += 1.0;
+  }
+  std::vector<double> t, o;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (count[g] < 3) continue;
+    const HyperbolaFit fit = FitHyperbola(slice.grid_s, sums[g]);
+    if (!fit.ok || fit.t0_s < slice.grid_s.front() || fit.t0_s > slice.grid_s.back()) continue;
+    o.push_back(fit.t0_s);
+    t.push_back(at.ToCamera(t_ref[g] / count[g]));
+  }
+  if (t.size() < 2) return at;
+  const double n = static_cast<double>(t.size());
+  double t_mean = 0.0, o_mean = 0.0;
+  for (size_t g = 0; g < t.size(); ++g) {
+    t_mean += t[g] / n;
+    o_mean += o[g] / n;
+  }
+  double stt = 0.0, sto = 0.0;
+  for (size_t g = 0; g < t.size(); ++g) {
+    stt += (t[g] - t_mean) * (t[g] - t_mean);
+    sto += (t[g] - t_mean) * (o[g] - o_mean);
+  }
+  if (!(stt > 0.0)) return at;
+  ClockMapping clock = at;
+  clock.rate = at.rate + sto / stt;
+  clock.offset_s = o_mean - (sto / stt) * t_mean;
+  return std::abs(clock.rate - 1.0) <= kFineMaxDrift ? clock : at;
+}
+
 }  // namespace
 
 Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams,
@@ -124,43 +173,63 @@ Slice FitSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, co
   return slice;
 }
 
-bool RankCandidates(const SyncScene& scene, int cam, const std::vector<std::pair<double, double>>& curve,
-                    const std::vector<int>& minima, const std::vector<int>& coarse_ids, const SyncOptions& options,
-                    const AttachAround& attach_around, std::vector<OffsetCandidate>* candidates, std::string* error) {
+bool RankCandidates(const SyncScene& scene, int cam, const std::vector<CoarseSeed>& seeds,
+                    const std::vector<int>& coarse_ids, const SyncOptions& options, const AttachAround& attach_around,
+                    std::vector<OffsetCandidate>* candidates, std::string* error) {
   const double step = scene.frame_period_s[cam];
   const std::vector<int> pair_cams = {scene.ref, cam};
-  const std::vector<ClockMapping> maps(scene.num_cameras);
-  struct Refined {
-    double t0, sigma;
-  };
-  std::vector<Refined> refined;
-  for (int k : minima) {
-    const double at = curve[k].first;
-    if (!attach_around(at, error)) return false;
+  // The best seeds in the order of their offsets: neighbours share what
+  // attach_around reads.
+  std::vector<CoarseSeed> first(seeds.begin(), seeds.begin() + std::min<size_t>(seeds.size(), kMaxCandidates));
+  std::sort(first.begin(), first.end(),
+            [](const CoarseSeed& a, const CoarseSeed& b) { return a.map.offset_s < b.map.offset_s; });
+  const double run_s = options.sync_span_s / options.sync_windows;
+  std::vector<OffsetCandidate> refined;
+  size_t run_end = 0;
+  for (size_t s = 0; s < first.size(); ++s) {
+    const CoarseSeed& seed = first[s];
+    if (s == run_end) {
+      while (run_end < first.size() && first[run_end].map.offset_s - seed.map.offset_s <= run_s) ++run_end;
+      if (!attach_around(seed.map, first[run_end - 1].map, error)) return false;
+    }
+    std::vector<ClockMapping> maps(scene.num_cameras);
+    maps[cam] = seed.map;
     // On the coarse points: enough to rank the minima.
-    const Slice s = FitSlice(scene, maps, pair_cams, cam, at, options, coarse_ids);
-    const double t0 = s.note.empty() ? s.fit.t0_s : at;
+    Slice slice = FitSlice(scene, maps, pair_cams, cam, seed.map.offset_s, options, coarse_ids);
+    if (options.free_rate && slice.note.empty()) {
+      maps[cam] = ClockThroughGroups(scene, slice, seed.map, coarse_ids);
+      if (maps[cam].rate != seed.map.rate)
+        slice = FitSlice(scene, maps, pair_cams, cam, maps[cam].offset_s, options, coarse_ids);
+    }
+    if (slice.note.empty()) maps[cam].offset_s = slice.fit.t0_s;
     // Ranked by R measured at the refined offset, not by the fitted sigma,
     // which a poor fit (a minimum at the edge of the range) can drive to 0.
     int count = 0;
-    const double r2_at_t0 = PairR2(scene, coarse_ids, cam, t0, &count);
-    const double sigma = std::isnan(r2_at_t0) ? curve[k].second : std::min(curve[k].second, std::sqrt(r2_at_t0));
-    // The same basin reached from two grid points: keep the better one.
+    const double r2_at_t0 = PairR2(scene, coarse_ids, cam, maps[cam], &count);
+    const double r = std::isnan(r2_at_t0) ? seed.r : std::min(seed.r, std::sqrt(r2_at_t0));
+    const OffsetCandidate candidate{maps[cam].offset_s, r, maps[cam].rate};
+    // The same basin reached from two seeds: keep the better one.
     bool duplicate = false;
-    for (Refined& r : refined)
-      if (std::abs(r.t0 - t0) < step) {
+    for (OffsetCandidate& c : refined)
+      if (std::abs(c.offset_s - candidate.offset_s) < step) {
         duplicate = true;
-        if (sigma < r.sigma) r = {t0, sigma};
+        if (candidate.global_rms_distance < c.global_rms_distance) c = candidate;
         break;
       }
-    if (!duplicate) refined.push_back({t0, sigma});
+    if (!duplicate) refined.push_back(candidate);
   }
-  std::sort(refined.begin(), refined.end(), [](const Refined& a, const Refined& b) { return a.sigma < b.sigma; });
-  const double best_sigma = refined.front().sigma;
+  if (refined.empty()) {
+    *error = "no seed of the coarse scan reaches any marker";
+    return false;
+  }
+  std::sort(refined.begin(), refined.end(), [](const OffsetCandidate& a, const OffsetCandidate& b) {
+    return a.global_rms_distance < b.global_rms_distance;
+  });
+  const double best = refined.front().global_rms_distance;
   candidates->clear();
-  for (const Refined& r : refined)
-    if (&r == &refined.front() || r.sigma <= options.ambiguity_ratio * std::max(best_sigma, 1e-300))
-      candidates->push_back({r.t0, r.sigma});
+  for (const OffsetCandidate& c : refined)
+    if (&c == &refined.front() || c.global_rms_distance <= options.ambiguity_ratio * std::max(best, 1e-300))
+      candidates->push_back(c);
   return true;
 }
 

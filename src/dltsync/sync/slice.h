@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "dltsync/sync/coarse_scan.h"
 #include "dltsync/sync/hyperbola.h"
 #include "dltsync/sync/objective.h"
 #include "dltsync/sync/offset_search.h"
@@ -53,15 +54,18 @@ Slice TabulateSlice(const SyncScene& scene, const std::vector<ClockMapping>& map
 Slice FitSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, const std::vector<int>& cams, int var,
                double centre_s, const SyncOptions& options, const std::vector<int>& point_ids);
 
-// Step 2 of the offset search: each minimum of cam's coarse curve (curve,
-// minima from coarse_scan.h) refined by its hyperbola on the coarse points
-// and ranked by R measured at the refined offset; the best, and those whose
-// R is within options.ambiguity_ratio of it, are the candidates, best
-// first. attach_around(offset, error) gives cam its splines around that
-// offset before each refinement (a long recording is read in parts).
-using AttachAround = std::function<bool(double offset_s, std::string* error)>;
-bool RankCandidates(const SyncScene& scene, int cam, const std::vector<std::pair<double, double>>& curve,
-                    const std::vector<int>& minima, const std::vector<int>& coarse_ids, const SyncOptions& options,
-                    const AttachAround& attach_around, std::vector<OffsetCandidate>* candidates, std::string* error);
+// Step 2 of the offset search: each of the first kMaxCandidates seeds
+// (coarse_scan.h, lowest R first) refined by its hyperbola on the coarse
+// points, at the seed's rate, and ranked by R measured at the refined
+// offset; the best, and those whose R is within options.ambiguity_ratio of
+// it, are the candidates, best first. The seeds are taken in the order of
+// their offsets, in runs no longer than one sync window (options); before
+// each run, attach_around(from, to, error) gives cam its splines around
+// every mapping from the run's first to its last (a long recording is read
+// in parts).
+using AttachAround = std::function<bool(const ClockMapping& from, const ClockMapping& to, std::string* error)>;
+bool RankCandidates(const SyncScene& scene, int cam, const std::vector<CoarseSeed>& seeds,
+                    const std::vector<int>& coarse_ids, const SyncOptions& options, const AttachAround& attach_around,
+                    std::vector<OffsetCandidate>* candidates, std::string* error);
 
 }  // namespace dltsync
