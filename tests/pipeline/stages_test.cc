@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 
 #include "dltsync/io/html_report.h"
 #include "dltsync/io/uv_csv.h"
@@ -294,8 +295,12 @@ TEST(Synchronise, AClockThatDriftsTooFarForTheSearchIsSeededFromItsWindows) {
   ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, options, &r, &used_dlts, &error)) << error;
   EXPECT_FALSE(r.determined);
   EXPECT_NE(r.cameras[1].note.find("no constant offset fits"), std::string::npos) << r.cameras[1].note;
-  // The covering windows' line: -79xx ppm, within 1.3% of the truth.
-  EXPECT_NE(r.cameras[1].note.find("-79"), std::string::npos) << r.cameras[1].note << "; " << r.drift;
+  // The covering windows' line, each window at the time its points pinned
+  // it: within 0.1% of the truth (at their centres it was -79xx ppm, 1.3%).
+  std::smatch found;
+  const std::string note = r.cameras[1].note;
+  ASSERT_TRUE(std::regex_search(note, found, std::regex(R"(clock at ([-+0-9.]+) ppm)"))) << note;
+  EXPECT_NEAR(std::stod(found[1]), -8000.0, 8.0) << note << "; " << r.drift;
 }
 
 TEST(CheckGenlock, AShortRecordingIsNotCutIntoWindows) {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "dltsync/core/camera_source.h"
 #include "synthetic_motion.h"
 
@@ -116,6 +119,30 @@ TEST(FitClock, TheRateAndOffsetOfWindowsThatFollowAClock) {
   DriftReport few = WindowsOfAClock(1.0, 0.0, -1);
   few.windows.resize(3);
   EXPECT_FALSE(FitClock(few, 1, true).ok);
+}
+
+TEST(FitClock, EachWindowAtTheTimeItsPointsPinnedItAt) {
+  // A phone 960 ppm slow: across a 10 s window its local offset moves by
+  // 9.6 ms, and the windows' points pinned it 0.3 to 2.1 s after their
+  // centres. Read at the centres, the same offsets give another clock.
+  const double rate = 1.0 - 960e-6, offset = 0.02;
+  DriftReport report = WindowsOfAClock(rate, offset, -1);
+  for (size_t w = 0; w < report.windows.size(); ++w) {
+    CameraSync& s = report.windows[w].cameras[1];
+    s.pinned_at_s = 10.0 * w + 5.0 + 0.3 + 0.2 * w;
+    s.offset_s = s.pinned_at_s * (1.0 - 1.0 / rate) + offset / rate;
+    s.ci95_s[0] = s.offset_s - 1e-4;
+    s.ci95_s[1] = s.offset_s + 1e-4;
+  }
+  const WindowClock clock = FitClock(report, 1, true);
+  ASSERT_TRUE(clock.ok);
+  EXPECT_NEAR(clock.rate, rate, 1e-12);
+  EXPECT_NEAR(clock.offset_s, offset, 1e-10);
+  for (WindowOffsets& w : report.windows) w.cameras[1].pinned_at_s = std::numeric_limits<double>::quiet_NaN();
+  const WindowClock at_centres = FitClock(report, 1, true);
+  ASSERT_TRUE(at_centres.ok);
+  EXPECT_GT(std::abs(at_centres.offset_s - offset), 1e-4);
+  EXPECT_GT(std::abs(at_centres.rate - rate), 1e-5);
 }
 
 TEST(FitClock, ALineSteeperThanAnyCameraClockIsImplausible) {

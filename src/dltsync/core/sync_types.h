@@ -53,6 +53,12 @@ struct CameraSync : ClockMapping {
   // object units per second.
   double sigma = 0.0;
   double k = 0.0;
+  // The reference time (s) that offset_s is the local offset of, where the
+  // true clock runs at another rate than the one fitted (a drift window
+  // fitted at rate 1): the points' times weighted by how much each pins the
+  // offset, the curvature of its r^2 against it (the final hyperbola's
+  // slice). NaN where it was not measured.
+  double pinned_at_s = std::numeric_limits<double>::quiet_NaN();
   // The coarse scan of R (object units) against this camera's offset (s),
   // paired with the reference alone. Empty for the reference.
   std::vector<std::pair<double, double>> curve;

@@ -16,7 +16,12 @@ bool Pins(const WindowOffsets& w, size_t c) {
   return s.is_reference || (s.note.empty() && s.ci95_s[1] - s.ci95_s[0] <= s.frame_period_s);
 }
 
-double Centre(const WindowOffsets& w) { return 0.5 * (w.begin_s + w.end_s); }
+// The reference time camera c's offset in window w is local to: where its
+// points pinned it (CameraSync::pinned_at_s), else the window's centre.
+double WindowTime(const WindowOffsets& w, size_t c) {
+  const double pinned = w.cameras[c].pinned_at_s;
+  return std::isfinite(pinned) ? pinned : 0.5 * (w.begin_s + w.end_s);
+}
 
 // Eq. (1): the local offset that mapping m gives at reference time t.
 double LocalOffset(const ClockMapping& m, double t_s) { return t_s * (1.0 - 1.0 / m.rate) + m.offset_s / m.rate; }
@@ -34,7 +39,7 @@ double WorstMove(const SyncResult& whole, const DriftReport& report, double tole
   for (size_t c = 0; c < whole.cameras.size(); ++c) {
     if (static_cast<int>(c) == whole.reference) continue;
     const auto residual = [&](const WindowOffsets& w, double x) {
-      return x - LocalOffset(whole.cameras[c], Centre(w));
+      return x - LocalOffset(whole.cameras[c], WindowTime(w, c));
     };
     for (size_t i = 0; i < report.windows.size(); ++i)
       for (size_t j = i + 1; j < report.windows.size(); ++j) {
@@ -82,7 +87,7 @@ void SummariseWindows(const SyncResult& whole, const DriftReport& report, std::o
     for (const auto& w : report.windows)
       if (Pins(w, c)) {
         ++pinning;
-        const double r = w.cameras[c].offset_s - LocalOffset(whole.cameras[c], Centre(w));
+        const double r = w.cameras[c].offset_s - LocalOffset(whole.cameras[c], WindowTime(w, c));
         lo = std::min(lo, r), hi = std::max(hi, r);
       }
     *os << (first ? " " : "; ") << whole.cameras[c].name << ": " << pinning << " pin it";
@@ -210,7 +215,7 @@ WindowClock FitClock(const DriftReport& report, int camera, bool free_rate) {
   for (const WindowOffsets& w : report.windows)
     if (Pins(w, camera) && !w.cameras[camera].is_reference) {
       const CameraSync& s = w.cameras[camera];
-      t.push_back(Centre(w));
+      t.push_back(WindowTime(w, camera));
       y.push_back(s.offset_s);
       sigma.push_back(std::max((s.ci95_s[1] - s.ci95_s[0]) / (2 * 1.959964), 1e-9));
       period.push_back(s.frame_period_s);

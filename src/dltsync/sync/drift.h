@@ -4,8 +4,12 @@
 // The reference recording is cut into num_windows equal spans; each other
 // camera keeps the samples that its whole-recording mapping puts in the span
 // (plus two frames), and FindOffsets runs on each window alone, every rate
-// 1: a window's offset o_w is the local one at its centre T_w (reference
-// clock). A clock t_ref = rate t + offset gives
+// 1: a window's offset o_w is the local one at T_w (reference clock), the
+// time its points pin it at (CameraSync::pinned_at_s: their times weighted
+// by the curvature of their r^2; a clock 960 ppm off moves the offset by
+// 9.6 ms across a 10 s window, so the window's centre would be up to a
+// tenth of a millisecond wrong), or its centre where that is not known. A
+// clock t_ref = rate t + offset gives
 //   o_w = T_w (1 - 1 / rate) + offset / rate,                          (1)
 // constant for rate 1. The drift is what (1) at the whole answer's mapping
 // leaves: windows are compared by o_w minus (1), and only where they pin an

@@ -271,6 +271,21 @@ bool PairwiseOffset(const CameraSource& source, int c, const std::vector<int>& c
   return true;
 }
 
+// The slice's points' reference times, each weighted by the curvature of
+// its r^2 across the slice (what it adds to k^2: how much it pins the
+// vertex); NaN without a convex one.
+double PinnedAt(const SyncScene& scene, const Slice& slice) {
+  double weighted_s = 0.0, weight = 0.0;
+  for (size_t k = 0; k < slice.point_ids.size(); ++k) {
+    const auto& row = slice.r2[k];
+    const double curvature = row.front() + row.back() - 2.0 * row[kSliceGridPoints / 2];
+    if (!(curvature > 0.0)) continue;
+    weighted_s += curvature * scene.points[slice.point_ids[k]].t_ref;
+    weight += curvature;
+  }
+  return weight > 0.0 ? weighted_s / weight : kNaN;
+}
+
 // Step 4 for camera c: the hyperbola at the joint optimum (others held
 // there) and its bootstrap interval; the points it used go to the sets.
 void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& range, const SyncOptions& options,
@@ -287,6 +302,7 @@ void FinalSlice(const SyncScene& scene, int c, const std::pair<double, double>& 
     cs->offset_s = slice.fit.t0_s;
     cs->sigma = slice.fit.sigma;
     cs->k = slice.fit.k;
+    cs->pinned_at_s = PinnedAt(scene, slice);
     if (!BootstrapInterval(scene, slice, options, cs->ci95_s) && cs->note.empty())
       cs->note = "the 95% interval is wider than the fitted window: the offset is only loosely pinned";
     const double period = cs->frame_period_s;
