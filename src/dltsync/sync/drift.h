@@ -6,10 +6,11 @@
 // (plus two frames), and FindOffsets runs on each window alone, every rate
 // 1: a window's offset o_w is the local one at T_w (reference clock), the
 // time its points pin it at (CameraSync::pinned_at_s: their times weighted
-// by the curvature of their r^2; a clock 960 ppm off moves the offset by
-// 9.6 ms across a 10 s window, so the window's centre would be up to a
-// tenth of a millisecond wrong), or its centre where that is not known. A
-// clock t_ref = rate t + offset gives
+// by the curvature of their r^2), or its centre where that is not known. A
+// clock 960 ppm off moves the offset by 9.6 ms across a 10 s window; read at
+// the windows' centres, the covering windows' clock was 0.08 ms off on
+// analytic pairs (bench/results/clock_eval.md), read where they pin it
+// 0.003 ms. A clock t_ref = rate t + offset gives
 //   o_w = T_w (1 - 1 / rate) + offset / rate,                          (1)
 // constant for rate 1. The drift is what (1) at the whole answer's mapping
 // leaves: windows are compared by o_w minus (1), and only where they pin an
