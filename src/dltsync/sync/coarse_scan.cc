@@ -69,20 +69,20 @@ void CoarseScan::AddPoint(const SyncScene& scene, int id, int cam, double core_b
 
 void CoarseScan::Add(const SyncScene& scene, const std::vector<int>& ids, int cam, double core_begin_s,
                      double core_end_s) {
-  // The points in a fixed number of consecutive chunks over the cores, each
-  // summed apart and the chunks added in order: the same sums on any number
-  // of cores.
-  constexpr size_t kChunks = 16;
+  // The chunks over the cores (kChunks). Their sums' storage is kept
+  // between calls (a camera read in parts adds once a part): megabytes over
+  // a long range, which the allocator would otherwise map afresh each time.
   const size_t bins = r2_sum_.size(), per_chunk = (ids.size() + kChunks - 1) / kChunks;
-  std::vector<double> sums(kChunks * bins, 0.0), weights(kChunks * bins, 0.0);
+  chunk_sums_.assign(kChunks * bins, 0.0);
+  chunk_weights_.assign(kChunks * bins, 0.0);
   ParallelFor(kChunks, [&](size_t chunk, unsigned) {
     for (size_t i = chunk * per_chunk; i < std::min(ids.size(), (chunk + 1) * per_chunk); ++i)
-      AddPoint(scene, ids[i], cam, core_begin_s, core_end_s, &sums[chunk * bins], &weights[chunk * bins]);
+      AddPoint(scene, ids[i], cam, core_begin_s, core_end_s, &chunk_sums_[chunk * bins], &chunk_weights_[chunk * bins]);
   });
   for (size_t chunk = 0; chunk < kChunks; ++chunk)
     for (size_t k = 0; k < bins; ++k) {
-      r2_sum_[k] += sums[chunk * bins + k];
-      r2_weight_[k] += weights[chunk * bins + k];
+      r2_sum_[k] += chunk_sums_[chunk * bins + k];
+      r2_weight_[k] += chunk_weights_[chunk * bins + k];
     }
 }
 

@@ -57,10 +57,14 @@ class CoarseScan {
   // One point's R^2 and weight added into the bins r2_sum, r2_weight.
   void AddPoint(const SyncScene& scene, int id, int cam, double core_begin_s, double core_end_s, double* r2_sum,
                 double* r2_weight) const;
+  // The points in this many consecutive chunks, each summed apart and the
+  // chunks added in order: the same sums on any number of cores.
+  static constexpr size_t kChunks = 16;
   double lo_s_, hi_s_, step_s_;
   int steps_;
   std::vector<double> r2_sum_;
-  std::vector<double> r2_weight_;  // sum of the points' weights W (objective.h)
+  std::vector<double> r2_weight_;                   // sum of the points' weights W (objective.h)
+  std::vector<double> chunk_sums_, chunk_weights_;  // kChunks rows of bins, reused by each Add
 };
 
 // Indices of the curve's local minima, lowest R first, at most max_minima.

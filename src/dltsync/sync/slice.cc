@@ -173,11 +173,35 @@ Slice FitSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, co
   return slice;
 }
 
+namespace {
+
+// One seed refined by its hyperbola on the coarse points (enough to rank
+// the minima), with a free rate at the clock through its groups; R
+// measured at the refined mapping, not the fitted sigma, which a poor fit
+// (a minimum at the edge of the range) can drive to 0.
+OffsetCandidate RefineSeed(const SyncScene& scene, int cam, const CoarseSeed& seed, const std::vector<int>& coarse_ids,
+                           const SyncOptions& options) {
+  const std::vector<int> pair_cams = {scene.ref, cam};
+  std::vector<ClockMapping> maps(scene.num_cameras);
+  maps[cam] = seed.map;
+  Slice slice = FitSlice(scene, maps, pair_cams, cam, seed.map.offset_s, options, coarse_ids);
+  if (options.free_rate && slice.note.empty()) {
+    maps[cam] = ClockThroughGroups(scene, slice, seed.map, coarse_ids);
+    if (maps[cam].rate != seed.map.rate)
+      slice = FitSlice(scene, maps, pair_cams, cam, maps[cam].offset_s, options, coarse_ids);
+  }
+  if (slice.note.empty()) maps[cam].offset_s = slice.fit.t0_s;
+  int count = 0;
+  const double r2 = PairR2(scene, coarse_ids, cam, maps[cam], &count);
+  return {maps[cam].offset_s, std::isnan(r2) ? seed.r : std::min(seed.r, std::sqrt(r2)), maps[cam].rate};
+}
+
+}  // namespace
+
 bool RankCandidates(const SyncScene& scene, int cam, const std::vector<CoarseSeed>& seeds,
                     const std::vector<int>& coarse_ids, const SyncOptions& options, const AttachAround& attach_around,
                     std::vector<OffsetCandidate>* candidates, std::string* error) {
   const double step = scene.frame_period_s[cam];
-  const std::vector<int> pair_cams = {scene.ref, cam};
   // The best seeds in the order of their offsets: neighbours share what
   // attach_around reads.
   std::vector<CoarseSeed> first(seeds.begin(), seeds.begin() + std::min<size_t>(seeds.size(), kMaxCandidates));
@@ -192,22 +216,7 @@ bool RankCandidates(const SyncScene& scene, int cam, const std::vector<CoarseSee
       while (run_end < first.size() && first[run_end].map.offset_s - seed.map.offset_s <= run_s) ++run_end;
       if (!attach_around(seed.map, first[run_end - 1].map, error)) return false;
     }
-    std::vector<ClockMapping> maps(scene.num_cameras);
-    maps[cam] = seed.map;
-    // On the coarse points: enough to rank the minima.
-    Slice slice = FitSlice(scene, maps, pair_cams, cam, seed.map.offset_s, options, coarse_ids);
-    if (options.free_rate && slice.note.empty()) {
-      maps[cam] = ClockThroughGroups(scene, slice, seed.map, coarse_ids);
-      if (maps[cam].rate != seed.map.rate)
-        slice = FitSlice(scene, maps, pair_cams, cam, maps[cam].offset_s, options, coarse_ids);
-    }
-    if (slice.note.empty()) maps[cam].offset_s = slice.fit.t0_s;
-    // Ranked by R measured at the refined offset, not by the fitted sigma,
-    // which a poor fit (a minimum at the edge of the range) can drive to 0.
-    int count = 0;
-    const double r2_at_t0 = PairR2(scene, coarse_ids, cam, maps[cam], &count);
-    const double r = std::isnan(r2_at_t0) ? seed.r : std::min(seed.r, std::sqrt(r2_at_t0));
-    const OffsetCandidate candidate{maps[cam].offset_s, r, maps[cam].rate};
+    const OffsetCandidate candidate = RefineSeed(scene, cam, seed, coarse_ids, options);
     // The same basin reached from two seeds: keep the better one.
     bool duplicate = false;
     for (OffsetCandidate& c : refined)
