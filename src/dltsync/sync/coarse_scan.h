@@ -25,9 +25,9 @@ constexpr int kFineDivisions = 8;
 // consecutive frames, each of which the fine look may shift by the drift.
 constexpr int kFineGroups = 6;
 // With a free rate, the fine look allows clocks this far from the stated
-// rate: quartz drifts by tens of ppm, the worst phone seen here by -960 ppm,
-// and 29.97 frames/s stamped as 30 is 1000 ppm. Clocks further off are left
-// to the windows searched alone (recording_clock.h).
+// rate: the worst phone seen here and 29.97 frames/s stamped as 30, a tenth
+// of the bound of any camera clock (drift.h kMaxClockDrift). Clocks further
+// off are left to the windows searched alone (recording_clock.h).
 constexpr double kFineMaxDrift = 1e-3;
 
 // The points of at most max_frames reference frames, evenly spread.

@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "dltsync/sync/line_fit.h"
+
 namespace dltsync {
 namespace {
 
@@ -176,35 +178,6 @@ double T975(int dof) {
   const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z;
   return z + (z3 + z) / (4 * v) + (5 * z5 + 16 * z3 + 3 * z) / (96 * v * v) +
          (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / (384 * v * v * v);
-}
-
-struct LineFit {
-  double intercept = 0.0, slope = 0.0;  // at time t0
-  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
-  double chi2 = 0.0;
-  int dof = 0;
-};
-
-// y = intercept + slope (t - t0), weights 1 / sigma^2; slope 0 when fixed.
-LineFit FitLine(const std::vector<double>& t, const std::vector<double>& y, const std::vector<double>& sigma, double t0,
-                bool free_slope) {
-  const int n = static_cast<int>(t.size()), p = free_slope ? 2 : 1;
-  Eigen::MatrixXd a(n, p);
-  Eigen::VectorXd b(n);
-  for (int i = 0; i < n; ++i) {
-    a(i, 0) = 1.0 / sigma[i];
-    if (free_slope) a(i, 1) = (t[i] - t0) / sigma[i];
-    b(i) = y[i] / sigma[i];
-  }
-  const Eigen::MatrixXd normal_inverse = (a.transpose() * a).inverse();
-  const Eigen::VectorXd x = normal_inverse * a.transpose() * b;
-  LineFit fit;
-  fit.intercept = x(0);
-  fit.covariance.topLeftCorner(p, p) = normal_inverse;
-  if (free_slope) fit.slope = x(1);
-  fit.chi2 = (a * x - b).squaredNorm();
-  fit.dof = n - p;
-  return fit;
 }
 
 }  // namespace

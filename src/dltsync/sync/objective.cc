@@ -15,8 +15,6 @@ double PointR2(std::span<const PlanePair> planes, double* weight) {
   return sum_sq / (2.0 * total);
 }
 
-// R^2 of the reference paired with camera `cam` alone at offset o (rate 1),
-// over the points where camera `cam` has data. *count: points used.
 double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, const ClockMapping& map, int* count) {
   double sum = 0.0, weight_sum = 0.0;
   int n = 0;

@@ -6,6 +6,7 @@
 
 #include "dltsync/core/check.h"
 #include "dltsync/core/parallel.h"
+#include "dltsync/sync/line_fit.h"
 
 namespace dltsync {
 namespace {
@@ -70,22 +71,12 @@ ClockMapping ClockThroughGroups(const SyncScene& scene, const Slice& slice, cons
     o.push_back(fit.t0_s);
     t.push_back(at.ToCamera(t_ref[g] / count[g]));
   }
-  if (t.size() < 2) return at;
-  const double n = static_cast<double>(t.size());
-  double t_mean = 0.0, o_mean = 0.0;
-  for (size_t g = 0; g < t.size(); ++g) {
-    t_mean += t[g] / n;
-    o_mean += o[g] / n;
-  }
-  double stt = 0.0, sto = 0.0;
-  for (size_t g = 0; g < t.size(); ++g) {
-    stt += (t[g] - t_mean) * (t[g] - t_mean);
-    sto += (t[g] - t_mean) * (o[g] - o_mean);
-  }
-  if (!(stt > 0.0)) return at;
+  if (t.size() < 2 || t.front() == t.back()) return at;
+  // Unweighted: the groups hold about as many points each.
+  const LineFit line = FitLine(t, o, std::vector<double>(t.size(), 1.0), 0.0, true);
   ClockMapping clock = at;
-  clock.rate = at.rate + sto / stt;
-  clock.offset_s = o_mean - (sto / stt) * t_mean;
+  clock.rate = at.rate + line.slope;
+  clock.offset_s = line.intercept;
   return std::abs(clock.rate - 1.0) <= kFineMaxDrift ? clock : at;
 }
 
@@ -176,9 +167,10 @@ Slice FitSlice(const SyncScene& scene, const std::vector<ClockMapping>& maps, co
 namespace {
 
 // One seed refined by its hyperbola on the coarse points (enough to rank
-// the minima), with a free rate at the clock through its groups; R
-// measured at the refined mapping, not the fitted sigma, which a poor fit
-// (a minimum at the edge of the range) can drive to 0.
+// the minima), with a free rate at the clock through its groups. Its R is
+// measured at the mapping it gives, not the fitted sigma, which a poor fit
+// (a minimum at the edge of the range) can drive to 0; where the
+// refinement made R worse, the seed's own mapping and R there are kept.
 OffsetCandidate RefineSeed(const SyncScene& scene, int cam, const CoarseSeed& seed, const std::vector<int>& coarse_ids,
                            const SyncOptions& options) {
   const std::vector<int> pair_cams = {scene.ref, cam};
@@ -192,8 +184,10 @@ OffsetCandidate RefineSeed(const SyncScene& scene, int cam, const CoarseSeed& se
   }
   if (slice.note.empty()) maps[cam].offset_s = slice.fit.t0_s;
   int count = 0;
-  const double r2 = PairR2(scene, coarse_ids, cam, maps[cam], &count);
-  return {maps[cam].offset_s, std::isnan(r2) ? seed.r : std::min(seed.r, std::sqrt(r2)), maps[cam].rate};
+  const double r = std::sqrt(PairR2(scene, coarse_ids, cam, maps[cam], &count));
+  if (r <= seed.r) return {maps[cam].offset_s, r, maps[cam].rate};
+  const double r_seed = std::sqrt(PairR2(scene, coarse_ids, cam, seed.map, &count));
+  return {seed.map.offset_s, std::isnan(r_seed) ? seed.r : r_seed, seed.map.rate};
 }
 
 }  // namespace
