@@ -18,6 +18,7 @@
 // --height 720.
 // Run: build/bench/detect_bench [frames, default 250] [--full-frame-decimate D]
 //        [--full-frame-every N] [--search-min-white-black-diff G]
+//        [--search-min-change-grey C (0: the whole frame at every search)]
 //        [--scene textured|cluttered] [--height 1080|720]
 #include <algorithm>
 #include <chrono>
@@ -101,7 +102,8 @@ CentreErrors Shared(const std::vector<const CentreErrors*>& all) {
   return shared;
 }
 
-long DetectAll(const std::string& path, const TagTrackerOptions& options, int* full_passes) {
+// *searched_share: of the searches' frames, the share they covered.
+long DetectAll(const std::string& path, const TagTrackerOptions& options, int* full_passes, double* searched_share) {
   VideoReader reader;
   std::string error;
   if (!reader.Open(path, {}, &error)) std::abort();
@@ -111,9 +113,14 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
   const auto count = [&n](const std::vector<TrackedFrame>& done) {
     for (const TrackedFrame& t : done) n += static_cast<long>(t.detections.size());
   };
-  while (reader.Next(&f)) count(tracker.Process(f.gray, f.time_s));
+  long frame_px = 0;
+  while (reader.Next(&f)) {
+    count(tracker.Process(f.gray, f.time_s));
+    frame_px = static_cast<long>(f.gray.width) * f.gray.height;
+  }
   count(tracker.Finish());
   *full_passes = tracker.full_frame_passes();
+  *searched_share = static_cast<double>(tracker.searched_px()) / (static_cast<double>(frame_px) * *full_passes);
   return n;
 }
 // The benchmark scene (header), or false for an unknown one.
@@ -163,6 +170,7 @@ void TimeEndToEnd(const std::string& path, const TagTrackerOptions& tracked, int
   double decode_s = 1e30, detect_s = 1e30;
   long detect_n = 0;
   int detect_passes = 0;
+  double searched_share = 0.0;
   for (int rep = 0; rep < 3; ++rep) {
     decode_s = std::min(decode_s, Seconds([&] {
                           VideoReader reader;
@@ -172,11 +180,13 @@ void TimeEndToEnd(const std::string& path, const TagTrackerOptions& tracked, int
                           while (reader.Next(&f)) {
                           }
                         }));
-    detect_s = std::min(detect_s, Seconds([&] { detect_n = DetectAll(path, tracked, &detect_passes); }));
+    detect_s =
+        std::min(detect_s, Seconds([&] { detect_n = DetectAll(path, tracked, &detect_passes, &searched_share); }));
   }
   std::printf("end to end, %d frames:\n", frames);
   std::printf("  decode only: %.3f s (%.1f frames/s)\n", decode_s, frames / decode_s);
-  std::printf("  decode + tracker: %.3f s, %ld detections, %d full-frame passes\n", detect_s, detect_n, detect_passes);
+  std::printf("  decode + tracker: %.3f s, %ld detections, %d searches for new tags covering %.3f of their frames\n",
+              detect_s, detect_n, detect_passes, searched_share);
   std::printf("  ratio detect / decode = %.2f\n", detect_s / decode_s);
 }
 
@@ -247,6 +257,7 @@ int main(int argc, char** argv) {
   float full_frame_decimate = 2.0f;
   int full_frame_every = TagTrackerOptions().full_frame_interval;
   int search_flat = TagTrackerOptions().search_min_white_black_diff;
+  double search_change = TagTrackerOptions().search_min_change_grey;
   std::string background = "textured";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -256,6 +267,8 @@ int main(int argc, char** argv) {
       full_frame_every = std::atoi(argv[++i]);
     else if (arg == "--search-min-white-black-diff" && i + 1 < argc)
       search_flat = std::atoi(argv[++i]);
+    else if (arg == "--search-min-change-grey" && i + 1 < argc)
+      search_change = std::atof(argv[++i]);
     else if (arg == "--scene" && i + 1 < argc)
       background = argv[++i];
     else if (arg == "--height" && i + 1 < argc)
@@ -275,6 +288,7 @@ int main(int argc, char** argv) {
   tracked.full_frame_decimate = full_frame_decimate;
   tracked.full_frame_interval = full_frame_every;
   tracked.search_min_white_black_diff = search_flat;
+  tracked.search_min_change_grey = search_change;
   TimeEndToEnd(path, tracked, frames);
   TimeDetectionAlone(DecodeIntoMemory(path), tracked, scene);
   std::filesystem::remove(path);

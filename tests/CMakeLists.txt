@@ -24,7 +24,8 @@ dltsync_test(realdata_test SOURCES e2e/realdata_test.cc e2e/caliscope_distortion
 dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io dltsync_synth nlohmann_json::nlohmann_json)
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc core/parallel_test.cc LIBS dltsync_core)
-dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/charuco_test.cc detect/tag_tracker_test.cc
+dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/changed_area_test.cc detect/charuco_test.cc
+             detect/tag_tracker_test.cc
              detect/tag_remeasure_test.cc
              detect/plate_overlap_test.cc
              LIBS dltsync_detect dltsync_video opencv_core opencv_imgproc opencv_aruco)

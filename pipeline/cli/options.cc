@@ -232,9 +232,15 @@ void AddDigitiseOptions(CLI::App* app, DigitiseOptions* o) {
       ->check(CLI::Range(1.0, 8.0))
       ->default_str("2");
   app->add_option("--full-frame-every", o->tags.full_frame_interval,
-                  "search the whole frame every N frames for new tags")
+                  "search the frame every N frames for new tags: after the first frame, only what changed since "
+                  "it was last searched (blocks whose grey levels moved beyond a change of the whole image's "
+                  "lighting)")
       ->check(CLI::Range(1, 10000))
       ->default_val(10);
+  app->add_flag_function(
+      "--search-whole-frame", [o](std::int64_t) { o->tags.search_min_change_grey = 0.0; },
+      "search the whole of every N-th frame for new tags, not only what changed (slower; for a moving camera it "
+      "makes no difference)");
   app->add_flag_function(
       "--no-tracking", [o](std::int64_t count) { o->tags.tracking = count == 0; },
       "search the whole frame every frame (slower)");

@@ -64,8 +64,8 @@ void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage);
 
 // The digitising options detect, run and check-genlock share, one
 // definition, straight into *options: --family, --tag-centres, --fields,
-// --fps, --quad-decimate, --full-frame-every, --no-tracking,
-// --keep-overlapping-tags, --min-margin.
+// --fps, --quad-decimate, --full-frame-every, --search-whole-frame,
+// --no-tracking, --keep-overlapping-tags, --min-margin.
 void AddDigitiseOptions(CLI::App* app, DigitiseOptions* options);
 
 // --fields auto|off|tff|bff into *fields.

@@ -120,6 +120,70 @@ TEST(TagTracker, ANewTagIsFollowedBackToTheFrameItAppearedIn) {
   }
 }
 
+// The searches after the first cover what changed since each part of the
+// frame was last searched (search_min_change_grey): nothing of a still
+// scene, and around a tag put down between two searches, which the next
+// finds and follows back. With 0, the whole frame every time.
+TEST(TagTracker, SearchesWhatChangedAndFindsWhatCameIntoView) {
+  const TagFamily family("tag36h11");
+  const long frame_px = 640L * 360;
+  for (const double min_change : {4.0, 0.0}) {
+    SCOPED_TRACE("search_min_change_grey " + std::to_string(min_change));
+    TagTrackerOptions options;
+    options.search_min_change_grey = min_change;
+    TagTracker tracker(options);
+    std::vector<TrackedFrame> frames;
+    for (int f = 0; f < 30; ++f) {
+      GrayImage image(640, 360, 128);
+      DrawTag(family, 1, 40, 40, &image);
+      if (f >= 13) DrawTag(family, 9, 400, 200, &image);  // put down at frame 13
+      for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
+    }
+    for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+    ASSERT_EQ(frames.size(), 30u);
+    for (const TrackedFrame& t : frames) {
+      const bool has9 =
+          std::any_of(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 9; });
+      EXPECT_EQ(has9, t.serial >= 13) << "frame " << t.serial;
+    }
+    EXPECT_EQ(tracker.full_frame_passes(), 3);
+    if (min_change > 0) {
+      // Frame 0 whole, frame 10 nothing, frame 20 the new tag's box.
+      EXPECT_GT(tracker.searched_px(), frame_px);
+      EXPECT_LT(tracker.searched_px(), frame_px * 13 / 10);
+    } else {
+      EXPECT_GE(tracker.searched_px(), 3 * frame_px);
+    }
+  }
+}
+
+// An id at two places: a still tag tracked from the first frame, and a
+// moving one carried into view at frame 5. The search of frame 10 covers
+// only what changed, where it finds the second; with the first where its
+// track has it, that is two places: both are given and the id is not
+// tracked. The searches after it cover the whole frame, so that each sees
+// every place of the id.
+TEST(TagTracker, AnIdCarriedIntoViewBesideItsTrackedTwinIsGivenAtBothPlaces) {
+  const TagFamily family("tag36h11");
+  TagTracker tracker(TagTrackerOptions{});
+  std::vector<TrackedFrame> frames;
+  for (int f = 0; f < 40; ++f) {
+    GrayImage image(640, 360, 128);
+    DrawTag(family, 5, 40, 40, &image);
+    DrawTag(family, 1, 500, 40, &image);  // tracked throughout (with nothing tracked, every frame is searched)
+    if (f >= 5) DrawTag(family, 5, 300 + 3 * f, 200, &image);
+    for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
+  }
+  for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+  ASSERT_EQ(frames.size(), 40u);
+  for (const TrackedFrame& t : frames) {
+    const long fives =
+        std::count_if(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 5; });
+    const long want = t.serial < 10 ? 1 : t.serial % 10 == 0 ? 2 : 0;
+    EXPECT_EQ(fives, want) << "frame " << t.serial;
+  }
+}
+
 // libapriltag decimates by 1.5 or a whole number and scales quads back by
 // the factor asked for: others would put every quad in the wrong place.
 TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {

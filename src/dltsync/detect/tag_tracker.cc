@@ -16,7 +16,8 @@ TagTrackerOptions ForFields(TagTrackerOptions o) {
   return o;
 }
 
-TagTracker::TagTracker(const TagTrackerOptions& options) : options_(options), family_(options.detector.family) {
+TagTracker::TagTracker(const TagTrackerOptions& options)
+    : options_(options), family_(options.detector.family), changes_(options.search_min_change_grey) {
   // Only the detectors used are made (each has libapriltag's state; the
   // family's 73 MB decoding table is one for the process: apriltag_detector.cc).
   if (!options.tracking) {
@@ -63,6 +64,14 @@ std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayVie
   return results;
 }
 
+namespace {
+
+bool SamePlace(const TagDetection& a, const TagDetection& b) {
+  return (a.centre_px - b.centre_px).norm() < 0.5 * std::max(a.size_px, b.size_px);
+}
+
+}  // namespace
+
 std::map<int, std::vector<TagDetection>> TagTracker::PlacesOfEachId(
     const std::vector<std::vector<TagDetection>>& results, size_t searches) {
   std::map<int, std::vector<TagDetection>> places;
@@ -70,10 +79,8 @@ std::map<int, std::vector<TagDetection>> TagTracker::PlacesOfEachId(
     for (const TagDetection& d : results[i]) {
       auto& seen = places[d.id];
       // The strips overlap: a tag found in two of them is one place.
-      const bool same_place = std::any_of(seen.begin(), seen.end(), [&](const TagDetection& p) {
-        return (p.centre_px - d.centre_px).norm() < 0.5 * std::max(p.size_px, d.size_px);
-      });
-      if (!same_place) seen.push_back(d);
+      if (std::none_of(seen.begin(), seen.end(), [&](const TagDetection& p) { return SamePlace(p, d); }))
+        seen.push_back(d);
     }
   return places;
 }
@@ -209,13 +216,7 @@ void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
   }
 }
 
-std::vector<TagTracker::Region> TagTracker::WholeFrameStrips(const GrayView& image) const {
-  // One horizontal strip per worker, overlapping by 0.75 of the largest tag
-  // seen (so that each tag of that size lies whole in one), or one piece
-  // while nothing is tracked (a first frame or a photo: tags of any size).
-  const int n = tracks_.empty() ? 1 : static_cast<int>(region_detectors_.size());
-  const int rows = (image.height + n - 1) / n;
-  const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
+std::vector<TagTracker::Region> TagTracker::SearchRegions(const GrayView& image) {
   // The first frame (a photo is one) at full resolution and with the
   // detector's min_white_black_diff: small or faint tags that a later search
   // misses are found once, then tracked.
@@ -224,10 +225,42 @@ std::vector<TagTracker::Region> TagTracker::WholeFrameStrips(const GrayView& ima
                              : static_cast<float>(std::clamp(smallest_tag_px_ / options_.min_searched_tag_px, 1.0,
                                                              static_cast<double>(options_.full_frame_decimate)));
   const int flat = frame_ == 0 ? options_.detector.min_white_black_diff : options_.search_min_white_black_diff;
+  const Region whole{0, 0, image.width, image.height, decimate, flat};
+  std::vector<Region> pieces{whole};
+  if (options_.search_min_change_grey > 0) {
+    changes_.Look(image);
+    if (frame_ > 0 && !tracks_.empty() && !search_saw_repeats_) {
+      pieces.clear();
+      for (const PixelBox& b : changes_.Changed(static_cast<int>(std::ceil(largest_tag_px_))))
+        pieces.push_back({b.u0, b.v0, b.u1, b.v1, decimate, flat});
+      MergeOverlapping(&pieces, 0);
+      long changed = 0;
+      for (const Region& r : pieces) changed += r.area();
+      if (changed > kMostOfTheFrame * whole.area()) pieces = {whole};
+    }
+    for (const Region& r : pieces) changes_.MarkSearched({r.u0, r.v0, r.u1, r.v1});
+  }
+  std::vector<Region> strips;
+  for (const Region& piece : pieces) {
+    const std::vector<Region> cut = StripsOf(piece);
+    strips.insert(strips.end(), cut.begin(), cut.end());
+  }
+  return strips;
+}
+
+std::vector<TagTracker::Region> TagTracker::StripsOf(const Region& box) const {
+  // Overlapping by 0.75 of the largest tag seen (so that each tag of that
+  // size lies whole in one), or one piece while nothing is tracked (a first
+  // frame or a photo: tags of any size) or where the overlaps would make
+  // most of the strips.
+  const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
+  const int height = box.v1 - box.v0;
+  const int n = tracks_.empty() || height < 4 * overlap ? 1 : static_cast<int>(region_detectors_.size());
+  const int rows = (height + n - 1) / n;
   std::vector<Region> strips;
   for (int k = 0; k < n; ++k)
-    strips.push_back({0, std::max(0, k * rows - overlap), image.width, std::min(image.height, (k + 1) * rows + overlap),
-                      decimate, flat});
+    strips.push_back({box.u0, std::max(box.v0, box.v0 + k * rows - overlap), box.u1,
+                      std::min(box.v1, box.v0 + (k + 1) * rows + overlap), box.decimate, box.min_white_black_diff});
   return strips;
 }
 
@@ -273,7 +306,12 @@ std::vector<TagDetection> TagTracker::SeedFromSearch(const GrayView& image, doub
   std::vector<TagDetection> repeated;  // ids the search saw at two places or more
   std::vector<int> seeded_ids;         // found by it, not by their track
   std::vector<Region> seeded;
-  for (const auto& [id, places] : PlacesOfEachId(results, searches)) {
+  for (auto& [id, places] : PlacesOfEachId(results, searches)) {
+    // Where its track has it, if the search did not cover that place.
+    const auto tracked = best->find(id);
+    if (tracked != best->end() && std::none_of(places.begin(), places.end(),
+                                               [&](const TagDetection& p) { return SamePlace(p, tracked->second); }))
+      places.push_back(tracked->second);
     if (places.size() > 1) {
       // Which one a track would follow cannot be told: every place is
       // given, none is tracked (consumers leave the id out of the frame).
@@ -336,7 +374,8 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   std::vector<Region> regions;
   if (frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty()) {
     ++full_frame_passes_;
-    regions = WholeFrameStrips(image);
+    regions = SearchRegions(image);
+    for (const Region& r : regions) searched_px_ += r.area();
   }
   const size_t searches = regions.size();
   std::map<int, Eigen::Vector2d> predicted;
@@ -361,7 +400,10 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   // The search's new tags (and tracked ones their region missed) are
   // measured by a region pass of their own, in this frame.
   std::vector<TagDetection> repeated;
-  if (searches > 0) repeated = SeedFromSearch(image, time_s, results, searches, &predicted, &best, found_anew);
+  if (searches > 0) {
+    repeated = SeedFromSearch(image, time_s, results, searches, &predicted, &best, found_anew);
+    search_saw_repeats_ = !repeated.empty();
+  }
   std::vector<TagDetection> found = UpdateTracks(best, predicted, time_s);
   found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;

@@ -6,7 +6,8 @@
 // interest around the prediction, as small as the tag and the track's
 // recent prediction error allow. New and lost tags are found by a coarse search
 // (decimated, and blind to flat neighbourhoods: search_min_white_black_diff)
-// of the whole frame every full_frame_interval frames, and on any
+// every full_frame_interval frames of what changed in the frame since it was
+// last searched (search_min_change_grey), and of the whole of any
 // frame with nothing tracked (the first, a photo, after every tag was lost;
 // the first frame, a photo, at full resolution, so that small tags are found);
 // a tag found there is then measured by a region pass in the same frame. The
@@ -15,9 +16,10 @@
 // (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two). The strips
 // overlap by 0.75 of the largest tag seen so far (the first frame, searched
 // in one piece, sets it): a tag larger than any before it that stands still
-// across a strip boundary can be missed. An id that a whole-frame search
-// sees at two places or more (a sheet of identical tags, an id printed
-// twice) is given at every place, in that frame only, and not tracked: which
+// across a strip boundary can be missed. An id that a search sees at two
+// places or more, or at a place other than where its track has it in the
+// same frame (a sheet of identical tags, an id printed twice), is given at
+// every place, in that frame only, and not tracked: which
 // one a track would follow cannot be told (interface.md: consumers leave it
 // out of that frame). A tag whose plate is not wholly in view is left out of
 // that frame (detect/plate_overlap.h) unless keep_overlapping_plates.
@@ -40,6 +42,7 @@
 #include <vector>
 
 #include "dltsync/detect/apriltag_detector.h"
+#include "dltsync/detect/changed_area.h"
 #include "dltsync/detect/tag_remeasure.h"
 #include "dltsync/markers/tag_family.h"
 
@@ -72,6 +75,15 @@ struct TagTrackerOptions {
   // scale of 0.1 (a tag's black and white about 20 grey levels apart), where
   // 30 lost them from a scale of 0.15.
   int search_min_white_black_diff = 20;
+  // After the first frame, that search covers only what changed since each
+  // part of the frame was last searched (detect/changed_area.h): blocks
+  // whose mean moved by more than this many grey levels beyond the whole
+  // image's change, grown by the largest tag seen so far. The whole frame
+  // is searched while nothing is tracked, after a search that saw an id at
+  // two places (so that the next sees every place of it), and where the
+  // change covers more than kMostOfTheFrame of it. 0: the whole frame at
+  // every search.
+  double search_min_change_grey = 4.0;
   // A region is searched at decimation 2 when its tag is at least twice this
   // many pixels across (libapriltag finds the quad on the decimated image and
   // refines its edges on the full one), else at full resolution: 4x fewer
@@ -128,6 +140,9 @@ struct TrackedFrame {
 
 class TagTracker {
  public:
+  // A search of what changed covers the whole frame where the change is
+  // more than this share of it (one piece costs less than many).
+  static constexpr double kMostOfTheFrame = 0.6;
   explicit TagTracker(const TagTrackerOptions& options);
   bool ok() const;
   // Takes the next frame, at time_s; gives back, in order, the frames whose
@@ -138,6 +153,8 @@ class TagTracker {
   std::vector<TrackedFrame> Finish();
 
   int full_frame_passes() const { return full_frame_passes_; }
+  // Pixels those searches covered (their strips' overlaps counted twice).
+  long long searched_px() const { return searched_px_; }
   int roi_passes() const { return roi_passes_; }
   // Detections left out because their plate was not wholly in view.
   long long overlapping_left_out() const { return overlapping_left_out_; }
@@ -189,8 +206,12 @@ class TagTracker {
   // The tags followed into the last frame that are re-measured at their
   // predicted centres in this one, by id.
   std::map<int, TagDetection> Remeasure(const GrayView& image, const std::map<int, Eigen::Vector2d>& predicted);
-  // The whole-frame search's strips.
-  std::vector<Region> WholeFrameStrips(const GrayView& image) const;
+  // The regions of a search for new tags: the whole frame, or what changed
+  // in it (search_min_change_grey), cut into strips for the workers.
+  std::vector<Region> SearchRegions(const GrayView& image);
+  // box cut into one strip per worker (overlapping by 0.75 of the largest
+  // tag seen) where it is tall enough.
+  std::vector<Region> StripsOf(const Region& box) const;
   // Merges overlapping regions from `first` on where one box costs no more.
   static void MergeOverlapping(std::vector<Region>* regions, size_t first);
   // Into *best, each id's detection of lists[first...] nearest its
@@ -225,7 +246,10 @@ class TagTracker {
   double largest_tag_px_ = 0.0;        // of every tag found so far: the strips' overlap
   double smallest_tag_px_ = INFINITY;  // of every tag found so far: the search's decimation
   int frame_ = 0;
+  ChangedArea changes_;              // since each part of the frame was last searched
+  bool search_saw_repeats_ = false;  // the last search saw an id at two places
   int full_frame_passes_ = 0, roi_passes_ = 0;
+  long long searched_px_ = 0;
   long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0;
   std::map<int, TagPattern> patterns_;  // of every id tracked so far, for re-measuring
   std::deque<HeldFrame> held_;
