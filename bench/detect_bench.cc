@@ -32,6 +32,7 @@
 
 #include "dltsync/detect/tag_tracker.h"
 #include "dltsync/synth/renderer.h"
+#include "dltsync/video/decode_ahead.h"
 #include "dltsync/video/video_reader.h"
 #include "dltsync/video/video_writer.h"
 
@@ -108,13 +109,14 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
   std::string error;
   if (!reader.Open(path, {}, &error)) std::abort();
   TagTracker tracker(options);
+  DecodeAhead ahead(&reader);  // as `dltsync detect` reads
   DecodedFrame f;
   long n = 0;
   const auto count = [&n](const std::vector<TrackedFrame>& done) {
     for (const TrackedFrame& t : done) n += static_cast<long>(t.detections.size());
   };
   long frame_px = 0;
-  while (reader.Next(&f)) {
+  while (ahead.Next(&f)) {
     count(tracker.Process(f.gray, f.time_s));
     frame_px = static_cast<long>(f.gray.width) * f.gray.height;
   }

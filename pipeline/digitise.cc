@@ -9,6 +9,7 @@
 #include "dltsync/core/check.h"
 #include "dltsync/io/interrupt_cleanup.h"
 #include "dltsync/io/marker_positions.h"
+#include "dltsync/video/decode_ahead.h"
 #include "pipeline/overlay.h"
 
 namespace dltsync {
@@ -203,7 +204,8 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
     ready.clear();
     return true;
   };
-  while (reader.Next(&frame)) {
+  DecodeAhead ahead(&reader);
+  while (ahead.Next(&frame)) {
     if (!digitiser) {
       summary->fields = frame.field_parity >= 0;
       digitiser = std::make_unique<FrameDigitiser>(options, summary->fields, overlay != nullptr);

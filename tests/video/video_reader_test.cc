@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "dltsync/video/decode_ahead.h"
 #include "dltsync/video/video_writer.h"
 
 namespace dltsync {
@@ -70,6 +71,54 @@ TEST(VideoReader, SteadyVideoIsNotVariable) {
   EXPECT_EQ(reader.stats().timestamp_gaps, 0);
   EXPECT_FALSE(reader.stats().variable_frame_rate);
   EXPECT_NEAR(reader.stats().nominal_fps, 50.0, 1e-6);
+  fs::remove_all(dir);
+}
+
+// Decoding ahead on a thread of its own gives the same frames, times and
+// pixels in the same order, then the reader's stats; stopped early (a
+// failing sink), it ends without waiting for the rest.
+TEST(DecodeAhead, GivesWhatTheReaderGivesInOrder) {
+  const fs::path dir = fs::temp_directory_path() / "dltsync_decode_ahead";
+  fs::create_directories(dir);
+  std::vector<long long> pts;
+  for (long long k = 0; k < 40; ++k) pts.push_back(k == 20 ? 22 : k < 20 ? k : k + 2);  // a gap after frame 19
+  const std::string path = WriteWithPts(dir / "ahead.mp4", pts);
+  std::string error;
+  VideoReader direct;
+  ASSERT_TRUE(direct.Open(path, {}, &error)) << error;
+  std::vector<std::pair<double, std::vector<std::uint8_t>>> want;
+  DecodedFrame f;
+  while (direct.Next(&f)) {
+    GrayImage copy;
+    copy.Assign(f.gray);
+    want.push_back({f.time_s, copy.pixels});
+  }
+  ASSERT_EQ(want.size(), pts.size());
+  VideoReader reader;
+  ASSERT_TRUE(reader.Open(path, {}, &error)) << error;
+  {
+    DecodeAhead ahead(&reader);
+    size_t k = 0;
+    while (ahead.Next(&f)) {
+      ASSERT_LT(k, want.size());
+      EXPECT_EQ(f.index, static_cast<int>(k));
+      EXPECT_EQ(f.time_s, want[k].first);
+      GrayImage copy;
+      copy.Assign(f.gray);
+      EXPECT_EQ(copy.pixels, want[k].second) << "frame " << k;
+      ++k;
+    }
+    EXPECT_EQ(k, want.size());
+    EXPECT_FALSE(ahead.Next(&f)) << "and stays at the end";
+  }
+  EXPECT_EQ(reader.stats().frames, direct.stats().frames);
+  EXPECT_EQ(reader.stats().timestamp_gaps, 1);
+  VideoReader stopped;
+  ASSERT_TRUE(stopped.Open(path, {}, &error)) << error;
+  {
+    DecodeAhead ahead(&stopped);
+    ASSERT_TRUE(ahead.Next(&f));
+  }  // destroyed with frames still to decode
   fs::remove_all(dir);
 }
 
