@@ -204,8 +204,9 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
     ready.clear();
     return true;
   };
-  DecodeAhead ahead(&reader);
-  while (ahead.Next(&frame)) {
+  std::unique_ptr<DecodeAhead> ahead;
+  if (options.decode_ahead) ahead = std::make_unique<DecodeAhead>(&reader);
+  while (ahead ? ahead->Next(&frame) : reader.Next(&frame)) {
     if (!digitiser) {
       summary->fields = frame.field_parity >= 0;
       digitiser = std::make_unique<FrameDigitiser>(options, summary->fields, overlay != nullptr);

@@ -14,32 +14,40 @@ void ChangedArea::Look(const GrayView& image) {
   now_.assign(static_cast<size_t>(columns) * rows, {});
   const float never = std::numeric_limits<float>::quiet_NaN();
   if (searched_.empty()) searched_.assign(now_.size(), {never, never});
-  if (now_.empty()) return;
-  const cv::Mat pixels(image.height, image.width, CV_8U, const_cast<std::uint8_t*>(image.data),
-                       static_cast<size_t>(image.stride_bytes));
-  cv::Mat grey, means, squares;
-  pixels.convertTo(grey, CV_32F);
-  cv::resize(grey, means, cv::Size(columns, rows), 0, 0, cv::INTER_AREA);  // area means
-  cv::resize(grey.mul(grey), squares, cv::Size(columns, rows), 0, 0, cv::INTER_AREA);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < columns; ++c) {
-      const float m = means.at<float>(r, c);
-      now_[static_cast<size_t>(r) * columns + c] = {m, std::sqrt(std::max(0.0f, squares.at<float>(r, c) - m * m))};
+  // Each block's sum and sum of squares, row by row (in place: a float copy
+  // of a 1080p frame for OpenCV's area means cost more than the search it
+  // saved, most of it in page faults).
+  std::vector<std::uint32_t> sums(static_cast<size_t>(columns)), squares(static_cast<size_t>(columns));
+  for (int br = 0; br < rows; ++br) {
+    std::fill(sums.begin(), sums.end(), 0u);
+    std::fill(squares.begin(), squares.end(), 0u);
+    const int v0 = br * kBlockPx, v1 = std::min(image.height, v0 + kBlockPx);
+    for (int v = v0; v < v1; ++v) {
+      const std::uint8_t* row = image.data + static_cast<long>(v) * image.stride_bytes;
+      for (int u = 0; u < image.width; ++u) {
+        const std::uint32_t g = row[u];
+        sums[u / kBlockPx] += g;
+        squares[u / kBlockPx] += g * g;
+      }
     }
+    for (int c = 0; c < columns; ++c) {
+      const double n = static_cast<double>(v1 - v0) * (std::min(image.width, (c + 1) * kBlockPx) - c * kBlockPx);
+      const double mean = sums[c] / n, variance = squares[c] / n - mean * mean;
+      now_[static_cast<size_t>(br) * columns + c] = {static_cast<float>(mean),
+                                                     static_cast<float>(std::sqrt(std::max(0.0, variance)))};
+    }
+  }
 }
 
 ChangedArea::BlockRange ChangedArea::BlocksInside(const PixelBox& box) const {
-  const double bw = static_cast<double>(width_) / columns_, bh = static_cast<double>(height_) / rows_;
-  return {static_cast<int>(std::ceil(box.u0 / bw)), static_cast<int>(std::ceil(box.v0 / bh)),
-          std::min(columns_, static_cast<int>(std::floor(box.u1 / bw))),
-          std::min(rows_, static_cast<int>(std::floor(box.v1 / bh)))};
+  // Block c holds pixels [8 c, 8 c + 8), the last ones cut by the image's edge.
+  const auto last = [](int end, int extent, int blocks) { return end >= extent ? blocks : end / kBlockPx; };
+  return {(box.u0 + kBlockPx - 1) / kBlockPx, (box.v0 + kBlockPx - 1) / kBlockPx, last(box.u1, width_, columns_),
+          last(box.v1, height_, rows_)};
 }
 
 PixelBox ChangedArea::PixelsOf(const BlockRange& b) const {
-  const double bw = static_cast<double>(width_) / columns_, bh = static_cast<double>(height_) / rows_;
-  return {std::max(0, static_cast<int>(std::floor(b.c0 * bw))), std::max(0, static_cast<int>(std::floor(b.r0 * bh))),
-          std::min(width_, static_cast<int>(std::ceil(b.c1 * bw))),
-          std::min(height_, static_cast<int>(std::ceil(b.r1 * bh)))};
+  return {b.c0 * kBlockPx, b.r0 * kBlockPx, std::min(width_, b.c1 * kBlockPx), std::min(height_, b.r1 * kBlockPx)};
 }
 
 std::vector<PixelBox> ChangedArea::Changed(int grow_px) const {
