@@ -46,6 +46,7 @@ struct DigitiseOptions {
 struct DigitiseSummary {
   DecodeStats stats;
   int full_frame_passes = 0, roi_passes = 0;  // the tag tracker's
+  double searched_share = 0.0;                // of the searches' frames, the share they covered
   long long overlapping_left_out = 0;         // tags whose plate was not wholly in view (tag_tracker.h)
   long long found_looking_back = 0;           // tags found by looking back from a whole-frame search
   long long remeasured = 0;                   // tracked tags re-measured at their prediction (no region pass)

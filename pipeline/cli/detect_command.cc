@@ -99,10 +99,11 @@ int RunDetect(const DetectArgs& args) {
                 s.interlaced ? " (flagged interlaced, not split)" : "", summary.detections);
   if (!options.aruco && !options.blobs)
     std::printf(
-        " (%d full-frame and %d region passes, %lld tracked tags re-measured without one; %lld found by looking "
-        "back from a whole-frame search; %lld left out, their plate behind another or past the image's edge)",
-        summary.full_frame_passes, summary.roi_passes, summary.remeasured, summary.found_looking_back,
-        summary.overlapping_left_out);
+        " (%d searches for new tags, covering %.0f%% of their frames, and %d region passes; %lld tracked tags "
+        "re-measured without one; %lld found by looking back from a search; %lld left out, their plate behind "
+        "another or past the image's edge)",
+        summary.full_frame_passes, 100.0 * summary.searched_share, summary.roi_passes, summary.remeasured,
+        summary.found_looking_back, summary.overlapping_left_out);
   std::printf(" -> %s\n", args.out_path.c_str());
   return kExitOk;
 }

@@ -1,7 +1,8 @@
 // The tag tracker on frames drawn from tag36h11's own patterns: every tag in
 // every frame, at the centre it was drawn at, re-measured at its prediction
-// (or found by region passes) once tracked and by a whole-frame pass every
-// full_frame_interval frames.
+// (or found by region passes) once tracked and by a search for new tags
+// every full_frame_interval frames (of what changed since it was last
+// searched, after the first).
 #include "dltsync/detect/tag_tracker.h"
 
 #include <gtest/gtest.h>
@@ -22,6 +23,24 @@ constexpr int kCellPx = 5;
 
 void DrawTag(const TagFamily& family, int id, int u0, int v0, GrayImage* image) {
   testing::DrawTag(family, id, u0, v0, kCellPx, image);
+}
+
+// `frames` 640x360 mid-grey frames, each drawn by draw(f, &image) and
+// tracked at 50 frames/s: every frame the tracker gives back, in order.
+template <typename Draw>
+std::vector<TrackedFrame> TrackDrawnFrames(TagTracker* tracker, int frames, Draw draw) {
+  std::vector<TrackedFrame> tracked;
+  for (int f = 0; f < frames; ++f) {
+    GrayImage image(640, 360, 128);
+    draw(f, &image);
+    for (TrackedFrame& t : tracker->Process(image.view(), f / 50.0)) tracked.push_back(std::move(t));
+  }
+  for (TrackedFrame& t : tracker->Finish()) tracked.push_back(std::move(t));
+  return tracked;
+}
+
+long DetectionsOf(const TrackedFrame& t, int id) {
+  return std::count_if(t.detections.begin(), t.detections.end(), [&](const TagDetection& d) { return d.id == id; });
 }
 
 TEST(TagTracker, FollowsMovingTagsToTheirDrawnCentres) {
@@ -99,23 +118,16 @@ TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {
 // (search_min_white_black_diff, 20 grey levels).
 TEST(TagTracker, ANewTagIsFollowedBackToTheFrameItAppearedIn) {
   const TagFamily family("tag36h11");
-  for (const auto& [black, white] : {std::pair<unsigned char, unsigned char>{0, 255}, {113, 143}}) {
+  for (const auto& colours : {std::pair<unsigned char, unsigned char>{0, 255}, {113, 143}}) {
+    const unsigned char black = colours.first, white = colours.second;
     SCOPED_TRACE("black " + std::to_string(black) + ", white " + std::to_string(white));
     TagTracker tracker(TagTrackerOptions{});
-    std::vector<TrackedFrame> frames;
-    for (int f = 0; f < 30; ++f) {
-      GrayImage image(640, 360, 128);
-      DrawTag(family, 1, 40, 40, &image);                                                        // tracked from frame 0
-      if (f >= 3) testing::DrawTag(family, 9, 200 + 4 * f, 150, kCellPx, &image, black, white);  // from frame 3, moving
-      for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
-    }
-    for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+    const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, 30, [&](int f, GrayImage* image) {
+      DrawTag(family, 1, 40, 40, image);                                                        // tracked from frame 0
+      if (f >= 3) testing::DrawTag(family, 9, 200 + 4 * f, 150, kCellPx, image, black, white);  // from frame 3, moving
+    });
     ASSERT_EQ(frames.size(), 30u);
-    for (const TrackedFrame& t : frames) {
-      const bool has9 =
-          std::any_of(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 9; });
-      EXPECT_EQ(has9, t.serial >= 3) << "frame " << t.serial;
-    }
+    for (const TrackedFrame& t : frames) EXPECT_EQ(DetectionsOf(t, 9), t.serial >= 3 ? 1 : 0) << "frame " << t.serial;
     EXPECT_EQ(tracker.found_looking_back(), 7) << "frames 3 to 9, before the search of frame 10 found it";
   }
 }
@@ -132,20 +144,12 @@ TEST(TagTracker, SearchesWhatChangedAndFindsWhatCameIntoView) {
     TagTrackerOptions options;
     options.search_min_change_grey = min_change;
     TagTracker tracker(options);
-    std::vector<TrackedFrame> frames;
-    for (int f = 0; f < 30; ++f) {
-      GrayImage image(640, 360, 128);
-      DrawTag(family, 1, 40, 40, &image);
-      if (f >= 13) DrawTag(family, 9, 400, 200, &image);  // put down at frame 13
-      for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
-    }
-    for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+    const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, 30, [&](int f, GrayImage* image) {
+      DrawTag(family, 1, 40, 40, image);
+      if (f >= 13) DrawTag(family, 9, 400, 200, image);  // put down at frame 13
+    });
     ASSERT_EQ(frames.size(), 30u);
-    for (const TrackedFrame& t : frames) {
-      const bool has9 =
-          std::any_of(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 9; });
-      EXPECT_EQ(has9, t.serial >= 13) << "frame " << t.serial;
-    }
+    for (const TrackedFrame& t : frames) EXPECT_EQ(DetectionsOf(t, 9), t.serial >= 13 ? 1 : 0) << "frame " << t.serial;
     EXPECT_EQ(tracker.full_frame_passes(), 3);
     if (min_change > 0) {
       // Frame 0 whole, frame 10 nothing, frame 20 the new tag's box.
@@ -166,22 +170,14 @@ TEST(TagTracker, SearchesWhatChangedAndFindsWhatCameIntoView) {
 TEST(TagTracker, AnIdCarriedIntoViewBesideItsTrackedTwinIsGivenAtBothPlaces) {
   const TagFamily family("tag36h11");
   TagTracker tracker(TagTrackerOptions{});
-  std::vector<TrackedFrame> frames;
-  for (int f = 0; f < 40; ++f) {
-    GrayImage image(640, 360, 128);
-    DrawTag(family, 5, 40, 40, &image);
-    DrawTag(family, 1, 500, 40, &image);  // tracked throughout (with nothing tracked, every frame is searched)
-    if (f >= 5) DrawTag(family, 5, 300 + 3 * f, 200, &image);
-    for (TrackedFrame& t : tracker.Process(image.view(), f / 50.0)) frames.push_back(std::move(t));
-  }
-  for (TrackedFrame& t : tracker.Finish()) frames.push_back(std::move(t));
+  const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, 40, [&](int f, GrayImage* image) {
+    DrawTag(family, 5, 40, 40, image);
+    DrawTag(family, 1, 500, 40, image);  // tracked throughout (with nothing tracked, every frame is searched)
+    if (f >= 5) DrawTag(family, 5, 300 + 3 * f, 200, image);
+  });
   ASSERT_EQ(frames.size(), 40u);
-  for (const TrackedFrame& t : frames) {
-    const long fives =
-        std::count_if(t.detections.begin(), t.detections.end(), [](const TagDetection& d) { return d.id == 5; });
-    const long want = t.serial < 10 ? 1 : t.serial % 10 == 0 ? 2 : 0;
-    EXPECT_EQ(fives, want) << "frame " << t.serial;
-  }
+  for (const TrackedFrame& t : frames)
+    EXPECT_EQ(DetectionsOf(t, 5), t.serial < 10 ? 1 : t.serial % 10 == 0 ? 2 : 0) << "frame " << t.serial;
 }
 
 // libapriltag decimates by 1.5 or a whole number and scales quads back by
