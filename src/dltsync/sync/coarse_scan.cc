@@ -53,15 +53,11 @@ void CoarseScan::AddPoint(const SyncScene& scene, int id, int cam, double core_b
     k_first = std::max(0, static_cast<int>(std::floor((p.t_ref - core_end_s - lo_s_) / step_s_)) - 1);
   if (std::isfinite(core_begin_s))
     k_last = std::min(steps_, static_cast<int>(std::ceil((p.t_ref - core_begin_s - lo_s_) / step_s_)) + 1);
-  PlanePair planes[2];
-  planes[0] = p.ref_planes;
   for (int k = k_first; k <= k_last; ++k) {
     const double t = p.t_ref - Offset(k);
     if (t < core_begin_s || t >= core_end_s) continue;
-    if (!scene.Planes(cam, p.marker, t, &planes[1])) continue;
-    double weight;
-    const double r2 = PointR2(planes, &weight);
-    if (std::isnan(r2)) continue;
+    double r2, weight;
+    if (!PairedPointR2(scene, p, cam, t, &r2, &weight)) continue;
     r2_sum[k] += weight * r2;
     r2_weight[k] += weight;
   }
@@ -156,17 +152,13 @@ void FineLook::Add(const SyncScene& scene, int cam, double core_begin_s, double 
   ParallelFor(minimum_s_.size() * groups(), [&](size_t task, unsigned) {
     const size_t m = task / groups();
     const int g = static_cast<int>(task % groups());
-    PlanePair planes[2];
     for (int id : groups_of_ids_[g]) {
       const RefPoint& p = scene.points[id];
-      planes[0] = p.ref_planes;
       for (int j = -reach_[g]; j <= reach_[g]; ++j) {
         const double t = p.t_ref - (minimum_s_[m] + j * fine_step_s_);
         if (t < core_begin_s || t >= core_end_s) continue;
-        if (!scene.Planes(cam, p.marker, t, &planes[1])) continue;
-        double weight;
-        const double r2 = PointR2(planes, &weight);
-        if (std::isnan(r2)) continue;
+        double r2, weight;
+        if (!PairedPointR2(scene, p, cam, t, &r2, &weight)) continue;
         r2_sum_[Bin(m, g, j)] += weight * r2;
         r2_weight_[Bin(m, g, j)] += weight;
       }

@@ -15,17 +15,21 @@ double PointR2(std::span<const PlanePair> planes, double* weight) {
   return sum_sq / (2.0 * total);
 }
 
+bool PairedPointR2(const SyncScene& scene, const RefPoint& p, int cam, double t_cam, double* r2, double* weight) {
+  PlanePair planes[2];
+  planes[0] = p.ref_planes;
+  if (!scene.Planes(cam, p.marker, t_cam, &planes[1])) return false;
+  *r2 = PointR2(planes, weight);
+  return !std::isnan(*r2);
+}
+
 double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, const ClockMapping& map, int* count) {
   double sum = 0.0, weight_sum = 0.0;
   int n = 0;
-  PlanePair planes[2];
   for (int id : point_ids) {
     const RefPoint& p = scene.points[id];
-    planes[0] = p.ref_planes;
-    if (!scene.Planes(cam, p.marker, map.ToCamera(p.t_ref), &planes[1])) continue;
-    double weight;
-    const double r2 = PointR2(planes, &weight);
-    if (std::isnan(r2)) continue;
+    double r2, weight;
+    if (!PairedPointR2(scene, p, cam, map.ToCamera(p.t_ref), &r2, &weight)) continue;
     sum += weight * r2;
     weight_sum += weight;
     ++n;

@@ -96,6 +96,12 @@ bool CoverPoint(const SyncScene& scene, const RefPoint& p, const std::vector<Clo
 // determine a point. *weight (if given): the point's weight W in R^2.
 double PointR2(std::span<const PlanePair> planes, double* weight = nullptr);
 
+// Reference point p paired with camera `cam` at camera time t_cam: its r^2
+// and weight W (PointR2). False where the camera's spline has no plane
+// there or the planes do not determine a point. The one evaluation the
+// coarse scan, the fine look and PairR2 sum.
+bool PairedPointR2(const SyncScene& scene, const RefPoint& p, int cam, double t_cam, double* r2, double* weight);
+
 // R^2 of the reference paired with camera `cam` alone at its mapping map,
 // over the points where camera `cam` has data. *count: points used.
 double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, const ClockMapping& map, int* count);
