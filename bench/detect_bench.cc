@@ -115,14 +115,10 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
   const auto count = [&n](const std::vector<TrackedFrame>& done) {
     for (const TrackedFrame& t : done) n += static_cast<long>(t.detections.size());
   };
-  long frame_px = 0;
-  while (ahead.Next(&f)) {
-    count(tracker.Process(f.gray, f.time_s));
-    frame_px = static_cast<long>(f.gray.width) * f.gray.height;
-  }
+  while (ahead.Next(&f)) count(tracker.Process(f.gray, f.time_s));
   count(tracker.Finish());
   *full_passes = tracker.full_frame_passes();
-  *searched_share = static_cast<double>(tracker.searched_px()) / (static_cast<double>(frame_px) * *full_passes);
+  *searched_share = tracker.searched_share();
   return n;
 }
 // The benchmark scene (header), or false for an unknown one.

@@ -40,7 +40,6 @@ class FrameDigitiser {
   }
   // Takes the next frame; appends to *ready the frames now final, in order.
   void Push(const DecodedFrame& frame, std::vector<DigitisedFrame>* ready) {
-    frame_px_ = static_cast<long long>(frame.gray.width) * frame.gray.height;
     DigitisedFrame f{frame, {}, {}};
     if (keep_images_) f.image.Assign(frame.gray);
     f.frame.gray = GrayView{};
@@ -63,12 +62,7 @@ class FrameDigitiser {
     if (tags_) Hand(tags_->Finish(), ready);
   }
   int full_frame_passes() const { return tags_ ? tags_->full_frame_passes() : 0; }
-  // Of the searches' frames, the share they covered (tag_tracker.h).
-  double searched_share() const {
-    return tags_ && frame_px_ > 0 && full_frame_passes() > 0
-               ? static_cast<double>(tags_->searched_px()) / (static_cast<double>(frame_px_) * full_frame_passes())
-               : 0.0;
-  }
+  double searched_share() const { return tags_ ? tags_->searched_share() : 0.0; }
   int roi_passes() const { return tags_ ? tags_->roi_passes() : 0; }
   long long overlapping_left_out() const { return tags_ ? tags_->overlapping_left_out() : 0; }
   long long found_looking_back() const { return tags_ ? tags_->found_looking_back() : 0; }
@@ -105,7 +99,6 @@ class FrameDigitiser {
   std::deque<DigitisedFrame> waiting_;
   size_t tracked_up_to_ = 0;  // waiting_[0, tracked_up_to_) have their rows
   size_t pushed_ = 0;         // frames taken so far
-  long long frame_px_ = 0;    // of the last frame taken
   std::unique_ptr<TagTracker> tags_;
   std::unique_ptr<CharucoDetector> charuco_;
   std::unique_ptr<BlobTracker> blobs_;

@@ -138,7 +138,6 @@ TEST(TagTracker, ANewTagIsFollowedBackToTheFrameItAppearedIn) {
 // finds and follows back. With 0, the whole frame every time.
 TEST(TagTracker, SearchesWhatChangedAndFindsWhatCameIntoView) {
   const TagFamily family("tag36h11");
-  const long frame_px = 640L * 360;
   for (const double min_change : {4.0, 0.0}) {
     SCOPED_TRACE("search_min_change_grey " + std::to_string(min_change));
     TagTrackerOptions options;
@@ -153,10 +152,10 @@ TEST(TagTracker, SearchesWhatChangedAndFindsWhatCameIntoView) {
     EXPECT_EQ(tracker.full_frame_passes(), 3);
     if (min_change > 0) {
       // Frame 0 whole, frame 10 nothing, frame 20 the new tag's box.
-      EXPECT_GT(tracker.searched_px(), frame_px);
-      EXPECT_LT(tracker.searched_px(), frame_px * 13 / 10);
+      EXPECT_GT(tracker.searched_share(), 1.0 / 3);
+      EXPECT_LT(tracker.searched_share(), 1.2 / 3);
     } else {
-      EXPECT_GE(tracker.searched_px(), 3 * frame_px);
+      EXPECT_DOUBLE_EQ(tracker.searched_share(), 1.0);
     }
   }
 }

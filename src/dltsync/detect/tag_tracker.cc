@@ -240,6 +240,8 @@ std::vector<TagTracker::Region> TagTracker::SearchRegions(const GrayView& image)
     }
     for (const Region& r : pieces) changes_.MarkSearched({r.u0, r.v0, r.u1, r.v1});
   }
+  for (const Region& r : pieces) searched_px_ += r.area();
+  searches_px_ += whole.area();
   std::vector<Region> strips;
   for (const Region& piece : pieces) {
     const std::vector<Region> cut = StripsOf(piece);
@@ -307,7 +309,7 @@ std::vector<TagDetection> TagTracker::SeedFromSearch(const GrayView& image, doub
   std::vector<int> seeded_ids;         // found by it, not by their track
   std::vector<Region> seeded;
   for (auto& [id, places] : PlacesOfEachId(results, searches)) {
-    // Where its track has it, if the search did not cover that place.
+    // Where its track has it, when the search found it elsewhere only.
     const auto tracked = best->find(id);
     if (tracked != best->end() && std::none_of(places.begin(), places.end(),
                                                [&](const TagDetection& p) { return SamePlace(p, tracked->second); }))
@@ -375,7 +377,6 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   if (frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty()) {
     ++full_frame_passes_;
     regions = SearchRegions(image);
-    for (const Region& r : regions) searched_px_ += r.area();
   }
   const size_t searches = regions.size();
   std::map<int, Eigen::Vector2d> predicted;

@@ -153,8 +153,9 @@ class TagTracker {
   std::vector<TrackedFrame> Finish();
 
   int full_frame_passes() const { return full_frame_passes_; }
-  // Pixels those searches covered (their strips' overlaps counted twice).
-  long long searched_px() const { return searched_px_; }
+  // Of those searches' frames, the share they covered (1: the whole frame
+  // every time).
+  double searched_share() const { return searches_px_ > 0 ? static_cast<double>(searched_px_) / searches_px_ : 0.0; }
   int roi_passes() const { return roi_passes_; }
   // Detections left out because their plate was not wholly in view.
   long long overlapping_left_out() const { return overlapping_left_out_; }
@@ -249,7 +250,7 @@ class TagTracker {
   ChangedArea changes_;              // since each part of the frame was last searched
   bool search_saw_repeats_ = false;  // the last search saw an id at two places
   int full_frame_passes_ = 0, roi_passes_ = 0;
-  long long searched_px_ = 0;
+  long long searched_px_ = 0, searches_px_ = 0;  // the searches' pieces, and their frames
   long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0;
   std::map<int, TagPattern> patterns_;  // of every id tracked so far, for re-measuring
   std::deque<HeldFrame> held_;
