@@ -61,6 +61,23 @@ TEST(ChangedArea, WhatWasNeverSearchedHasChanged) {
   EXPECT_TRUE(changes.Changed(20).empty());
 }
 
+TEST(ChangedArea, WhatWasForgottenIsSearchedAgainUnchanged) {
+  ChangedArea changes(4.0);
+  const GrayImage wall = Clutter(640, 360);
+  changes.Look(wall.view());
+  changes.MarkSearched({0, 0, 640, 360});
+  changes.Forget({101, 51, 130, 70});  // blocks 12-16 across, 6-8 down
+  changes.Look(wall.view());
+  const std::vector<PixelBox> boxes = changes.Changed(0);
+  ASSERT_EQ(boxes.size(), 1u);
+  const PixelBox& b = boxes[0];
+  // The blocks it touches, joined with those a block away.
+  EXPECT_EQ(b.u0, 11 * ChangedArea::kBlockPx);
+  EXPECT_EQ(b.v0, 5 * ChangedArea::kBlockPx);
+  EXPECT_EQ(b.u1, 18 * ChangedArea::kBlockPx);
+  EXPECT_EQ(b.v1, 10 * ChangedArea::kBlockPx);
+}
+
 TEST(ChangedArea, ANewTagIsBoxedWhereTheLightingAndTheNoiseAreNot) {
   ChangedArea changes(4.0);
   const GrayImage wall = Clutter(640, 360);

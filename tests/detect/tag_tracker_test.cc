@@ -111,6 +111,25 @@ TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {
   EXPECT_EQ(tracker.full_frame_passes(), 2) << "found again by its region, not by waiting for a whole-frame pass";
 }
 
+// A still tag hidden for longer than max_missing_frames between two
+// searches, and back in view before the next: its place looks as it did at
+// the last search, so only because its dropped track is forgotten there
+// does the next search cover it, find it and follow it back.
+TEST(TagTracker, ATagLostBetweenSearchesIsSearchedForWhereItsTrackEnded) {
+  const TagFamily family("tag36h11");
+  TagTrackerOptions options;
+  options.max_missing_frames = 5;
+  TagTracker tracker(options);
+  const auto hidden = [](int f) { return f >= 11 && f < 18; };  // dropped at frame 17
+  const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, 40, [&](int f, GrayImage* image) {
+    DrawTag(family, 1, 40, 40, image);
+    if (!hidden(f)) DrawTag(family, 11, 300, 150, image);
+  });
+  ASSERT_EQ(frames.size(), 40u);
+  for (const TrackedFrame& t : frames) EXPECT_EQ(DetectionsOf(t, 11), hidden(t.serial) ? 0 : 1) << "frame " << t.serial;
+  EXPECT_EQ(tracker.found_looking_back(), 2) << "frames 18 and 19, before the search of frame 20 found it";
+}
+
 // A tag that comes into view between two whole-frame searches is found by
 // the next one and followed back to the frame it appeared in; a faint one
 // too (its black and white 30 grey levels apart on a mid-grey wall), though

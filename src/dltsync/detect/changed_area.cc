@@ -24,10 +24,19 @@ void ChangedArea::Look(const GrayView& image) {
     const int v0 = br * kBlockPx, v1 = std::min(image.height, v0 + kBlockPx);
     for (int v = v0; v < v1; ++v) {
       const std::uint8_t* row = image.data + static_cast<long>(v) * image.stride_bytes;
-      for (int u = 0; u < image.width; ++u) {
-        const std::uint32_t g = row[u];
-        sums[u / kBlockPx] += g;
-        squares[u / kBlockPx] += g * g;
+      // A block's 8 pixels of the row at a time (the compiler vectorises
+      // the fixed-length loop; one pixel at a time into its block's sums
+      // took 1.3 ms a 720p frame).
+      for (int c = 0; c < columns; ++c) {
+        const int u0 = c * kBlockPx, u1 = std::min(image.width, u0 + kBlockPx);
+        std::uint32_t sum = 0, square = 0;
+        if (u1 - u0 == kBlockPx) {
+          for (int k = 0; k < kBlockPx; ++k) sum += row[u0 + k], square += row[u0 + k] * row[u0 + k];
+        } else {
+          for (int u = u0; u < u1; ++u) sum += row[u], square += row[u] * row[u];
+        }
+        sums[c] += sum;
+        squares[c] += square;
       }
     }
     for (int c = 0; c < columns; ++c) {
@@ -106,6 +115,16 @@ void ChangedArea::MarkSearched(const PixelBox& box) {
       const size_t i = static_cast<size_t>(r) * columns_ + c;
       searched_[i] = now_[i];
     }
+}
+
+void ChangedArea::Forget(const PixelBox& box) {
+  if (searched_.empty()) return;
+  const float never = std::numeric_limits<float>::quiet_NaN();
+  const int c0 = std::max(0, box.u0 / kBlockPx), r0 = std::max(0, box.v0 / kBlockPx);
+  const int c1 = std::min(columns_, (box.u1 + kBlockPx - 1) / kBlockPx),
+            r1 = std::min(rows_, (box.v1 + kBlockPx - 1) / kBlockPx);
+  for (int r = r0; r < r1; ++r)
+    for (int c = c0; c < c1; ++c) searched_[static_cast<size_t>(r) * columns_ + c] = {never, never};
 }
 
 }  // namespace dltsync

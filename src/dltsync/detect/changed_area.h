@@ -55,6 +55,10 @@ class ChangedArea {
   std::vector<PixelBox> Changed(int grow_px) const;
   // The blocks wholly inside `box` were searched in the last frame looked at.
   void MarkSearched(const PixelBox& box);
+  // The blocks that `box` touches are taken as never searched, so that the
+  // next search covers them whether they change or not (where a track was
+  // dropped: the tag may be there, unchanged since a search that saw it).
+  void Forget(const PixelBox& box);
 
  private:
   struct BlockRange {

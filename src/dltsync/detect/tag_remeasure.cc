@@ -123,14 +123,20 @@ bool MeasureEdge(const GrayView& image, const Eigen::Vector2d& a, const Eigen::V
   const int stride = std::max(1, (s1 - s0 + 1 + kMaxRowsPerEdge - 1) / kMaxRowsPerEdge);
   int samples = 0;
   std::vector<Eigen::Vector2d> crossings;
+  crossings.reserve(static_cast<size_t>(std::max(0, (s1 - s0) / stride + 1)));
   for (int s = s0; s <= s1; s += stride) {
     ++samples;
     if (s < 0 || s >= limit_along) continue;
     const double guess = a[across] + (s - a[along]) * d[across] / d[along];
-    const auto pixel = [&](int x) -> int { return steep ? image.at(x, s) : image.at(s, x); };
+    // Along a row (a steep edge) or down a column: one instantiation each,
+    // not a test per pixel.
+    const auto crossing = [&](const auto& pixel, double* x) {
+      return RowCrossing(pixel, limit_across, guess, sign, search_px / cosine, half_window_px / cosine,
+                         options.min_step, x);
+    };
     double x = 0;
-    if (!RowCrossing(pixel, limit_across, guess, sign, search_px / cosine, half_window_px / cosine, options.min_step,
-                     &x))
+    if (steep ? !crossing([&](int u) -> int { return image.at(u, s); }, &x)
+              : !crossing([&](int v) -> int { return image.at(s, v); }, &x))
       continue;
     Eigen::Vector2d c;
     c[along] = s, c[across] = x;
@@ -203,6 +209,8 @@ bool CheckCells(const GrayView& image, const std::array<Eigen::Vector2d, 4>& cor
   std::vector<double> levels;
   std::vector<Eigen::Vector3d> where;  // (1, x, y) in the tag plane
   std::vector<bool> white, data;
+  const size_t cells = static_cast<size_t>(n) * n;
+  levels.reserve(cells), where.reserve(cells), white.reserve(cells), data.reserve(cells);
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c) {
       const double x = -1 + (c + 0.5) * cell, y = -1 + (r + 0.5) * cell;

@@ -87,37 +87,32 @@ std::map<int, std::vector<TagDetection>> TagTracker::PlacesOfEachId(
 
 std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
                                                   const std::map<int, Eigen::Vector2d>& predicted) {
-  std::vector<std::pair<const TrackState*, Eigen::Vector2d>> followed;  // into the last frame, and their shift
-  if (options_.remeasure_tracked)
-    for (const auto& [id, t] : tracks_)
-      if (t.missing == 0) followed.push_back({&t, predicted.at(id) - t.last.centre_px});
-  std::vector<TagDetection> found(followed.size());
-  std::vector<char> ok(followed.size(), 0);
-  ParallelFor(
-      followed.size(),
-      [&](size_t i, unsigned) {
-        const TrackState& t = *followed[i].first;
-        std::array<Eigen::Vector2d, 4> corners = t.last.corners_px;
-        for (Eigen::Vector2d& c : corners) c += followed[i].second;
-        RemeasureOptions o;
-        o.search_px = options_.remeasure_margin_px + 2.0 * t.prediction_error_px;
-        o.max_bit_errors = options_.detector.max_bits_corrected;
-        o.min_decision_margin = options_.detector.min_decision_margin;
-        const TagPattern& pattern = patterns_.at(t.last.id);
-        ok[i] = RemeasureTag(image, corners, pattern, o, &found[i]);
-        SquareRefinement refined;
-        if (ok[i] && options_.detector.refine_by_coverage &&
-            RefineSquareByEdgeCoverage(image, found[i].corners_px, pattern.width_at_border, EdgeRefineOptions{},
-                                       &refined)) {
-          found[i].corners_px = refined.corners_px;
-          found[i].centre_px = refined.centre_px;
-          found[i].coverage_refined = true;
-        }
-      },
-      static_cast<unsigned>(region_detectors_.size()));
+  // One after another on this thread: a tag takes about 15 us, less than
+  // starting a thread (core/parallel.h), and while a video decodes ahead on
+  // the other core a second thread here was slower, not faster (0.33 s
+  // against 0.19 s over 500 frames of 25 tags).
   std::map<int, TagDetection> remeasured;
-  for (size_t i = 0; i < found.size(); ++i)
-    if (ok[i]) remeasured[found[i].id] = found[i];
+  if (!options_.remeasure_tracked) return remeasured;
+  for (const auto& [id, t] : tracks_) {
+    if (t.missing != 0) continue;  // followed into the last frame only
+    std::array<Eigen::Vector2d, 4> corners = t.last.corners_px;
+    for (Eigen::Vector2d& c : corners) c += predicted.at(id) - t.last.centre_px;
+    RemeasureOptions o;
+    o.search_px = options_.remeasure_margin_px + 2.0 * t.prediction_error_px;
+    o.max_bit_errors = options_.detector.max_bits_corrected;
+    o.min_decision_margin = options_.detector.min_decision_margin;
+    const TagPattern& pattern = patterns_.at(id);
+    TagDetection found;
+    if (!RemeasureTag(image, corners, pattern, o, &found)) continue;
+    SquareRefinement refined;
+    if (options_.detector.refine_by_coverage &&
+        RefineSquareByEdgeCoverage(image, found.corners_px, pattern.width_at_border, EdgeRefineOptions{}, &refined)) {
+      found.corners_px = refined.corners_px;
+      found.centre_px = refined.centre_px;
+      found.coverage_refined = true;
+    }
+    remeasured[id] = found;
+  }
   remeasured_ += static_cast<long long>(remeasured.size());
   return remeasured;
 }
@@ -339,6 +334,17 @@ std::vector<TagDetection> TagTracker::SeedFromSearch(const GrayView& image, doub
   return repeated;
 }
 
+void TagTracker::ForgetSearched(const TagDetection& last) {
+  // A dropped track's tag may still be there, behind something that has
+  // gone, or unmeasurable for a while: the next search covers its place
+  // whether it changed or not, and the look-back follows it to where the
+  // track was lost.
+  Eigen::Vector2d lo = last.corners_px[0], hi = lo;
+  for (const Eigen::Vector2d& c : last.corners_px) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  changes_.Forget({static_cast<int>(std::floor(lo.x())), static_cast<int>(std::floor(lo.y())),
+                   static_cast<int>(std::ceil(hi.x())) + 1, static_cast<int>(std::ceil(hi.y())) + 1});
+}
+
 std::vector<TagDetection> TagTracker::UpdateTracks(const std::map<int, TagDetection>& best,
                                                    const std::map<int, Eigen::Vector2d>& predicted, double time_s) {
   std::vector<TagDetection> found;
@@ -358,6 +364,7 @@ std::vector<TagDetection> TagTracker::UpdateTracks(const std::map<int, TagDetect
       found.push_back(b->second);
       ++it;
     } else if (++t.missing > options_.max_missing_frames) {
+      ForgetSearched(t.last);
       it = tracks_.erase(it);
     } else {
       ++it;

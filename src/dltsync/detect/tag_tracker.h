@@ -77,8 +77,9 @@ struct TagTrackerOptions {
   int search_min_white_black_diff = 20;
   // After the first frame, that search covers only what changed since each
   // part of the frame was last searched (detect/changed_area.h): blocks
-  // whose mean moved by more than this many grey levels beyond the whole
-  // image's change, grown by the largest tag seen so far. The whole frame
+  // whose spread moved by more than this many grey levels, or their mean by
+  // 3 times this beyond the whole image's change, grown by the largest tag
+  // seen so far. The whole frame
   // is searched while nothing is tracked, after a search that saw an id at
   // two places (so that the next sees every place of it), and where the
   // change covers more than kMostOfTheFrame of it. 0: the whole frame at
@@ -111,10 +112,13 @@ struct TagTrackerOptions {
   // region is searched.
   bool remeasure_tracked = true;
   double remeasure_margin_px = 1.5;
-  // Frames a tag may be missing before its track is dropped (a static tag
-  // behind a passing limb is then found again where it was, not at the next
-  // full-frame search).
-  int max_missing_frames = 25;
+  // Frames a tag may be missing before its track is dropped; a region pass
+  // looks for it at its prediction meanwhile. Once dropped, its place is
+  // covered by the next search whether it changed or not, which finds it
+  // again and follows it back (the look-back). On the gym-like 720p clip
+  // (cluttered_circles.json's cam1, 500 frames): 602 region passes at 5
+  // against 878 at 25, the same 12,950 detections; at 3, 4 fewer.
+  int max_missing_frames = 5;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
   // Give tags whose plate overlaps another's or leaves the image
   // (detect/plate_overlap.h); by default they are left out of the frame's
@@ -228,9 +232,11 @@ class TagTracker {
                                            std::map<int, Eigen::Vector2d>* predicted, std::map<int, TagDetection>* best,
                                            std::vector<TagDetection>* found_anew);
   // Each track moved on to its detection in best, or counted missing (and
-  // dropped after max_missing_frames); returns the tracked detections.
+  // dropped after max_missing_frames, its place then searched again); returns the tracked detections.
   std::vector<TagDetection> UpdateTracks(const std::map<int, TagDetection>& best,
                                          const std::map<int, Eigen::Vector2d>& predicted, double time_s);
+  // The next search covers where a dropped track last saw its tag.
+  void ForgetSearched(const TagDetection& last);
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
   // found without the tags whose plate is not wholly in view (unless
