@@ -24,9 +24,9 @@ void ChangedArea::Look(const GrayView& image) {
     const int v0 = br * kBlockPx, v1 = std::min(image.height, v0 + kBlockPx);
     for (int v = v0; v < v1; ++v) {
       const std::uint8_t* row = image.data + static_cast<long>(v) * image.stride_bytes;
-      // A block's 8 pixels of the row at a time (the compiler vectorises
-      // the fixed-length loop; one pixel at a time into its block's sums
-      // took 1.3 ms a 720p frame).
+      // A block's 8 pixels of the row at a time: a fixed-length loop the
+      // compiler unrolls. One pixel at a time into its block's sums cost
+      // twice as much (2.5% of detect's samples, against 1.1%).
       for (int c = 0; c < columns; ++c) {
         const int u0 = c * kBlockPx, u1 = std::min(image.width, u0 + kBlockPx);
         std::uint32_t sum = 0, square = 0;
