@@ -381,6 +381,8 @@ std::vector<Trial> Trials(bool smoke) {
   cell(both_30 + "line times ignored", "giant_circles", rolling(0.030, 0.030, 30), "", 4);
   cell(both_30 + "given (--line-time)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time 4.1666666667e-05", 4);
   cell(both_30 + "estimated (--line-time free)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time free", 4);
+  cell(both_30 + "estimated with the calibration refined (--line-time free --refine-calibration on)", "giant_circles",
+       rolling(0.030, 0.030, 30), "--line-time free --refine-calibration on", 4);
   // Fields keep their stamps; the rows of each are read out over 15 ms.
   const auto rolling_fields = [rolling](json* s) {
     rolling(0.015, 0.0, 25)(s);

@@ -21,7 +21,10 @@ std::string RefinementNotTried(const std::vector<std::vector<ControlPointObserva
   if (!options.refine_calibration) return "not asked for (--refine-calibration on)";
   if (std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
     return "no control points: the DLTs are used as given";
-  if (!found.determined) return "the offsets are not determined";
+  // An undetermined answer is refined too where it is one minimum: a line
+  // time that took up the calibration's error is what the refinement pins
+  // down. Of several minima, it could not tell which to start from.
+  if (found.ambiguous) return "the offsets are ambiguous";
   return "";
 }
 
@@ -75,7 +78,8 @@ bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
   CalibrationRefinement refinement = RefineCalibration(cameras, dlts, control, *result, options);
   if (refinement.report.used) {
     SyncResult again = FindOffsets(cameras, refinement.dlts, search, points);
-    if (again.ok && again.determined && SameMinima(*result, again)) {
+    // Confirmed: the same minima, and no less determined than before.
+    if (again.ok && !again.ambiguous && (again.determined || !result->determined) && SameMinima(*result, again)) {
       again.calibration = refinement.report;
       *result = std::move(again);
       *dlts_used = std::move(refinement.dlts);

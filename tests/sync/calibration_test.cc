@@ -144,6 +144,45 @@ TEST(CalibrationInterval, TheLineTimesIntervalsHoldTheCalibrationsShare) {
   EXPECT_GE(offsets_covered, kTrials - 1);
 }
 
+// Both line times free with the calibration dominating, as above: the
+// answer is unambiguous but not determined (the line times' intervals are
+// mostly the calibration's share). The refinement starts from it all the
+// same, and where its checks keep it, the search from the refined DLTs
+// finds line times nearer the truth: the moving markers pin down the part
+// of the calibration's error that a line time took up (on the rendered
+// 30 frames/s pairs of accuracy.md, 4.8-9.2% off before, 0.4-4.8% after).
+TEST(CalibrationRefinement, MovesTheLineTimesThatTookUpTheCalibrationTowardsTheTruth) {
+  constexpr int kTrials = 3;
+  constexpr double kLineTimeS = 0.015 / 720;
+  SyncOptions options;
+  options.bootstrap_replicates = 50;
+  options.rate_bootstrap_replicates = 20;
+  options.line_time_s = {NAN};  // both free
+  double sum_sq_before = 0.0, sum_sq_after = 0.0;
+  int used = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const CalibratedPair p = MakePair(200 + trial, 0.15, 0.05, 3.0, kLineTimeS);
+    const CamerasInMemory source(p.cams);
+    const SyncResult found = FindOffsets(source, p.dlts, options, &p.control);
+    ASSERT_TRUE(found.ok && !found.ambiguous) << found.message;
+    const CalibrationRefinement r = RefineCalibration(source, p.dlts, p.control, found, options);
+    ASSERT_TRUE(r.report.tried);
+    if (!r.report.used) continue;
+    const SyncResult again = FindOffsets(source, r.dlts, options, &p.control);
+    ASSERT_TRUE(again.ok) << again.message;
+    for (int c = 0; c < 2; ++c) {
+      sum_sq_before += std::pow(found.cameras[c].line_time_s / kLineTimeS - 1, 2);
+      sum_sq_after += std::pow(again.cameras[c].line_time_s / kLineTimeS - 1, 2);
+      std::printf("trial %d cam%d: determined %d, line time %+.2f%% of the truth, refined %+.2f%%\n", trial, c + 1,
+                  found.determined, 100 * (found.cameras[c].line_time_s / kLineTimeS - 1),
+                  100 * (again.cameras[c].line_time_s / kLineTimeS - 1));
+    }
+    ++used;
+  }
+  ASSERT_GE(used, 2);
+  EXPECT_LT(sum_sq_after, 0.5 * sum_sq_before);
+}
+
 // The bound with the calibration free (offset_bound.h), against the two
 // estimators of that problem, on 24 control points with frozen errors of
 // 0.5 px and moving markers at 0.05 px: the search with DLTs calibrated from

@@ -339,7 +339,7 @@ bool SceneAt(const CameraSource& source, const std::vector<Dlt>& dlts, const std
 CalibrationRefinement RefineCalibration(const CameraSource& source, const std::vector<Dlt>& dlts,
                                         const std::vector<std::vector<ControlPointObservation>>& control,
                                         const SyncResult& found, const SyncOptions& options) {
-  DLTSYNC_CHECK(found.ok && found.determined) << "the refinement starts from a determined answer";
+  DLTSYNC_CHECK(found.ok && !found.ambiguous) << "the refinement starts from an unambiguous answer";
   DLTSYNC_CHECK(control.size() == dlts.size()) << control.size() << " control sets for " << dlts.size() << " DLTs";
   CalibrationRefinement out;
   out.dlts = dlts;

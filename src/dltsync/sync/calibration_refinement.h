@@ -55,7 +55,8 @@ struct CalibrationRefinement {
 };
 
 // control[c]: camera c's control-point observations (dlt/calibrate.h),
-// found: FindOffsets' answer with `dlts` (ok and determined, DLTSYNC_CHECK).
+// found: FindOffsets' answer with `dlts` (ok and not ambiguous, DLTSYNC_CHECK;
+// it may be undetermined: a line time that took up the calibration's error).
 CalibrationRefinement RefineCalibration(const CameraSource& source, const std::vector<Dlt>& dlts,
                                         const std::vector<std::vector<ControlPointObservation>>& control,
                                         const SyncResult& found, const SyncOptions& options);
