@@ -115,10 +115,13 @@ struct TagTrackerOptions {
   // Frames a tag may be missing before its track is dropped; a region pass
   // looks for it at its prediction meanwhile. Once dropped, its place is
   // covered by the next search whether it changed or not, which finds it
-  // again and follows it back (the look-back). On the gym-like 720p clip
-  // (cluttered_circles.json's cam1, 500 frames): 602 region passes at 5
-  // against 878 at 25, the same 12,950 detections; at 3, 4 fewer.
-  int max_missing_frames = 5;
+  // again and follows it back (the look-back). Tried at 5 (602 region
+  // passes against 878 on the gym-like 720p clip, the same 12,950
+  // detections, detect 3% faster), not kept: the tumble trials of the
+  // accuracy evaluation moved by -0.002 ms on average (5 of 6 further from
+  // the truth), the tags found by the look-back instead of their track's
+  // region.
+  int max_missing_frames = 25;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
   // Give tags whose plate overlaps another's or leaves the image
   // (detect/plate_overlap.h); by default they are left out of the frame's
