@@ -150,7 +150,8 @@ TEST(CalibrationInterval, TheLineTimesIntervalsHoldTheCalibrationsShare) {
 // same, and where its checks keep it, the search from the refined DLTs
 // finds line times nearer the truth: the moving markers pin down the part
 // of the calibration's error that a line time took up (on the rendered
-// 30 frames/s pairs of accuracy.md, 4.8-9.2% off before, 0.4-4.8% after).
+// 30 frames/s pairs of accuracy.md, 4.9-9.6% off before, 0.3-6.3% after,
+// the refinement kept in 3 of 4).
 TEST(CalibrationRefinement, MovesTheLineTimesThatTookUpTheCalibrationTowardsTheTruth) {
   constexpr int kTrials = 3;
   constexpr double kLineTimeS = 0.015 / 720;
