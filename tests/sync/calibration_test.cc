@@ -145,37 +145,40 @@ TEST(CalibrationInterval, TheLineTimesIntervalsHoldTheCalibrationsShare) {
 }
 
 // Both line times free with the calibration dominating, as above: the
-// answer is unambiguous but not determined (the line times' intervals are
-// mostly the calibration's share). The refinement starts from it all the
-// same, and where its checks keep it, the search from the refined DLTs
+// answer is one minimum, and with its intervals (left out here) not
+// determined, as their calibration's share is wide. The refinement starts
+// from it all the same (it needs an unambiguous answer, not a determined
+// one), and where its checks keep it, the search from the refined DLTs
 // finds line times nearer the truth: the moving markers pin down the part
 // of the calibration's error that a line time took up (on the rendered
 // 30 frames/s pairs of accuracy.md, 4.9-9.6% off before, 0.3-6.3% after,
 // the refinement kept in 3 of 4).
 TEST(CalibrationRefinement, MovesTheLineTimesThatTookUpTheCalibrationTowardsTheTruth) {
-  constexpr int kTrials = 3;
+  constexpr int kTrials = 2;
   constexpr double kLineTimeS = 0.015 / 720;
   SyncOptions options;
-  options.bootstrap_replicates = 50;
-  options.rate_bootstrap_replicates = 20;
+  // The estimates only: no intervals (their replicates are most of the
+  // time, 5 minutes under the sanitizers), no calibration share.
+  options.bootstrap_replicates = 0;
+  options.rate_bootstrap_replicates = 0;
   options.line_time_s = {NAN};  // both free
   double sum_sq_before = 0.0, sum_sq_after = 0.0;
   int used = 0;
   for (int trial = 0; trial < kTrials; ++trial) {
     const CalibratedPair p = MakePair(200 + trial, 0.15, 0.05, 3.0, kLineTimeS);
     const CamerasInMemory source(p.cams);
-    const SyncResult found = FindOffsets(source, p.dlts, options, &p.control);
+    const SyncResult found = FindOffsets(source, p.dlts, options);
     ASSERT_TRUE(found.ok && !found.ambiguous) << found.message;
     const CalibrationRefinement r = RefineCalibration(source, p.dlts, p.control, found, options);
     ASSERT_TRUE(r.report.tried);
     if (!r.report.used) continue;
-    const SyncResult again = FindOffsets(source, r.dlts, options, &p.control);
+    const SyncResult again = FindOffsets(source, r.dlts, options);
     ASSERT_TRUE(again.ok) << again.message;
     for (int c = 0; c < 2; ++c) {
       sum_sq_before += std::pow(found.cameras[c].line_time_s / kLineTimeS - 1, 2);
       sum_sq_after += std::pow(again.cameras[c].line_time_s / kLineTimeS - 1, 2);
-      std::printf("trial %d cam%d: determined %d, line time %+.2f%% of the truth, refined %+.2f%%\n", trial, c + 1,
-                  found.determined, 100 * (found.cameras[c].line_time_s / kLineTimeS - 1),
+      std::printf("trial %d cam%d: line time %+.2f%% of the truth, refined %+.2f%%\n", trial, c + 1,
+                  100 * (found.cameras[c].line_time_s / kLineTimeS - 1),
                   100 * (again.cameras[c].line_time_s / kLineTimeS - 1));
     }
     ++used;

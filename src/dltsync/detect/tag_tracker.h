@@ -117,7 +117,7 @@ struct TagTrackerOptions {
   // covered by the next search whether it changed or not, which finds it
   // again and follows it back (the look-back). Tried at 5 (602 region
   // passes against 878 on the gym-like 720p clip, the same 12,950
-  // detections, detect 3% faster), not kept: the tumble trials of the
+  // detections, detect 1.06-1.07 s against 1.10-1.14 s), not kept: the tumble trials of the
   // accuracy evaluation moved by -0.002 ms on average (5 of 6 further from
   // the truth), the tags found by the look-back instead of their track's
   // region.
