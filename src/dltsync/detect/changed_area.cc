@@ -55,6 +55,11 @@ ChangedArea::BlockRange ChangedArea::BlocksInside(const PixelBox& box) const {
           last(box.v1, height_, rows_)};
 }
 
+ChangedArea::BlockRange ChangedArea::BlocksTouching(const PixelBox& box) const {
+  return {std::max(0, box.u0 / kBlockPx), std::max(0, box.v0 / kBlockPx),
+          std::min(columns_, (box.u1 + kBlockPx - 1) / kBlockPx), std::min(rows_, (box.v1 + kBlockPx - 1) / kBlockPx)};
+}
+
 PixelBox ChangedArea::PixelsOf(const BlockRange& b) const {
   return {b.c0 * kBlockPx, b.r0 * kBlockPx, std::min(width_, b.c1 * kBlockPx), std::min(height_, b.r1 * kBlockPx)};
 }
@@ -120,11 +125,9 @@ void ChangedArea::MarkSearched(const PixelBox& box) {
 void ChangedArea::Forget(const PixelBox& box) {
   if (searched_.empty()) return;
   const float never = std::numeric_limits<float>::quiet_NaN();
-  const int c0 = std::max(0, box.u0 / kBlockPx), r0 = std::max(0, box.v0 / kBlockPx);
-  const int c1 = std::min(columns_, (box.u1 + kBlockPx - 1) / kBlockPx),
-            r1 = std::min(rows_, (box.v1 + kBlockPx - 1) / kBlockPx);
-  for (int r = r0; r < r1; ++r)
-    for (int c = c0; c < c1; ++c) searched_[static_cast<size_t>(r) * columns_ + c] = {never, never};
+  const BlockRange b = BlocksTouching(box);
+  for (int r = b.r0; r < b.r1; ++r)
+    for (int c = b.c0; c < b.c1; ++c) searched_[static_cast<size_t>(r) * columns_ + c] = {never, never};
 }
 
 }  // namespace dltsync

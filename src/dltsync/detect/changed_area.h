@@ -64,7 +64,8 @@ class ChangedArea {
   struct BlockRange {
     int c0, r0, c1, r1;  // inclusive-exclusive block columns and rows
   };
-  BlockRange BlocksInside(const PixelBox& box) const;
+  BlockRange BlocksInside(const PixelBox& box) const;    // wholly inside it
+  BlockRange BlocksTouching(const PixelBox& box) const;  // with a pixel in it
   PixelBox PixelsOf(const BlockRange& blocks) const;
 
   struct BlockStats {

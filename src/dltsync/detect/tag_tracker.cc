@@ -34,10 +34,20 @@ bool TagTracker::ok() const {
   return whole_frame_detector_ ? whole_frame_detector_->ok() : region_detectors_.front()->ok();
 }
 
+namespace {
+
+// The bounding box of a tag's quad, px.
+void QuadBounds(const TagDetection& d, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  *lo = *hi = d.corners_px[0];
+  for (const Eigen::Vector2d& c : d.corners_px) *lo = lo->cwiseMin(c), *hi = hi->cwiseMax(c);
+}
+
+}  // namespace
+
 TagTracker::Region TagTracker::RegionAround(const GrayView& image, const Eigen::Vector2d& centre,
                                             const TagDetection& last, double uncertainty_px) const {
-  Eigen::Vector2d lo = last.corners_px[0], hi = lo;
-  for (const Eigen::Vector2d& c : last.corners_px) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  Eigen::Vector2d lo, hi;
+  QuadBounds(last, &lo, &hi);
   const double size = std::max(last.size_px, 8.0);
   const double margin = options_.region_margin_px + options_.region_margin_tag_fraction * size + 2.0 * uncertainty_px;
   lo += centre - last.centre_px - Eigen::Vector2d::Constant(margin);
@@ -339,8 +349,8 @@ void TagTracker::ForgetSearched(const TagDetection& last) {
   // gone, or unmeasurable for a while: the next search covers its place
   // whether it changed or not, and the look-back follows it to where the
   // track was lost.
-  Eigen::Vector2d lo = last.corners_px[0], hi = lo;
-  for (const Eigen::Vector2d& c : last.corners_px) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  Eigen::Vector2d lo, hi;
+  QuadBounds(last, &lo, &hi);
   changes_.Forget({static_cast<int>(std::floor(lo.x())), static_cast<int>(std::floor(lo.y())),
                    static_cast<int>(std::ceil(hi.x())) + 1, static_cast<int>(std::ceil(hi.y())) + 1});
 }

@@ -79,11 +79,10 @@ struct TagTrackerOptions {
   // part of the frame was last searched (detect/changed_area.h): blocks
   // whose spread moved by more than this many grey levels, or their mean by
   // 3 times this beyond the whole image's change, grown by the largest tag
-  // seen so far. The whole frame
-  // is searched while nothing is tracked, after a search that saw an id at
-  // two places (so that the next sees every place of it), and where the
-  // change covers more than kMostOfTheFrame of it. 0: the whole frame at
-  // every search.
+  // seen so far. The whole frame is searched while nothing is tracked,
+  // after a search that saw an id at two places (so that the next sees
+  // every place of it), and where the change covers more than
+  // kMostOfTheFrame of it. 0: the whole frame at every search.
   double search_min_change_grey = 4.0;
   // A region is searched at decimation 2 when its tag is at least twice this
   // many pixels across (libapriltag finds the quad on the decimated image and
@@ -117,10 +116,10 @@ struct TagTrackerOptions {
   // covered by the next search whether it changed or not, which finds it
   // again and follows it back (the look-back). Tried at 5 (602 region
   // passes against 878 on the gym-like 720p clip, the same 12,950
-  // detections, detect 1.06-1.07 s against 1.10-1.14 s), not kept: the tumble trials of the
-  // accuracy evaluation moved by -0.002 ms on average (5 of 6 further from
-  // the truth), the tags found by the look-back instead of their track's
-  // region.
+  // detections, detect 1.06-1.07 s against 1.10-1.14 s), not kept: the
+  // tumble trials of the accuracy evaluation moved by -0.002 ms on average
+  // (5 of 6 further from the truth), the tags found by the look-back
+  // instead of their track's region.
   int max_missing_frames = 25;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
   // Give tags whose plate overlaps another's or leaves the image
@@ -235,7 +234,8 @@ class TagTracker {
                                            std::map<int, Eigen::Vector2d>* predicted, std::map<int, TagDetection>* best,
                                            std::vector<TagDetection>* found_anew);
   // Each track moved on to its detection in best, or counted missing (and
-  // dropped after max_missing_frames, its place then searched again); returns the tracked detections.
+  // dropped after max_missing_frames, its place then searched again);
+  // returns the tracked detections.
   std::vector<TagDetection> UpdateTracks(const std::map<int, TagDetection>& best,
                                          const std::map<int, Eigen::Vector2d>& predicted, double time_s);
   // The next search covers where a dropped track last saw its tag.
