@@ -609,6 +609,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenes", scenes, "the sample scenes")->capture_default_str();
   app.add_flag("--smoke", smoke, "one trial per activity and offset kind (about 3 min)");
   app.add_option("--only", only, "only the trials whose row name contains this text");
+  std::string with;
+  app.add_option("--with", with, "options added to every trial's run (a variant measured against the tables)");
   std::string tables_from;
   app.add_option("--tables-from", tables_from,
                  "write the tables from an earlier run's accuracy.csv instead of running the trials");
@@ -626,6 +628,7 @@ int main(int argc, char** argv) {
   } else {
     trials = Trials(smoke);
     std::erase_if(trials, [&](const Trial& t) { return t.cell.find(only) == std::string::npos; });
+    for (Trial& t : trials) t.run_options += " " + with;
   }
   if (trials.empty()) {
     std::fprintf(stderr, "no trial's row name contains \"%s\"\n", only.c_str());

@@ -61,7 +61,8 @@ bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
   for (size_t c = 0; c < cameras.size(); ++c) names.push_back(cameras.Extent(c).name);
   if (!CheckTriangulation(dlts, names, ScenePoint(dlts, control), error)) return false;
   *dlts_used = dlts;
-  const auto* points = control.empty() ? nullptr : &control;
+  const CalibrationUncertainty given{control, {}};
+  const CalibrationUncertainty* points = control.empty() ? nullptr : &given;
   // Where the windows give the rates' intervals, the search's bootstrap of
   // them (most of its time on a long recording) is left out.
   SyncOptions search = options;
@@ -77,7 +78,8 @@ bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
   if (!result->calibration.reason.empty()) return true;
   CalibrationRefinement refinement = RefineCalibration(cameras, dlts, control, *result, options);
   if (refinement.report.used) {
-    SyncResult again = FindOffsets(cameras, refinement.dlts, search, points);
+    const CalibrationUncertainty refined{control, refinement.covariance};
+    SyncResult again = FindOffsets(cameras, refinement.dlts, search, &refined);
     // Confirmed: the same minima, and no less determined than before.
     if (again.ok && !again.ambiguous && (again.determined || !result->determined) && SameMinima(*result, again)) {
       again.calibration = refinement.report;

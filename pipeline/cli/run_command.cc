@@ -175,9 +175,11 @@ void PrintSummary(const RunOptions& run, const RunState& s) {
   if (refinement.used)
     // Three significant digits: the refinement is kept for a change that
     // four decimals of a metre would not show.
-    std::printf("calibration refined with the timing: DLT error %.3g -> %.3g %s, held out %.3g -> %.3g %s\n",
-                refinement.dlt_error_before, refinement.dlt_error_after, s.object.units.c_str(),
-                refinement.held_out_before, refinement.held_out_after, s.object.units.c_str());
+    std::printf(
+        "calibration refined with the timing: DLT error %.3g -> %.3g %s, held out %.3g -> %.3g %s (the interval "
+        "holds the refined DLTs' covariance)\n",
+        refinement.dlt_error_before, refinement.dlt_error_after, s.object.units.c_str(), refinement.held_out_before,
+        refinement.held_out_after, s.object.units.c_str());
   else if (refinement.tried)
     std::printf("calibration not refined: %s\n", refinement.reason.c_str());
   std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used, s.sync.frames_used,

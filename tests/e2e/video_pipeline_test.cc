@@ -82,6 +82,7 @@ TEST_F(VideoPipeline, RunRecoversTheOffsetAndTheLandmarks) {
   // The interval includes the calibration's share (control points given).
   EXPECT_EQ(report["interval_includes"], nlohmann::json({"digitising noise", "calibration"}));
   EXPECT_GT(report["cameras"][1]["calibration_sigma_s"].get<double>(), 0.0);
+  EXPECT_EQ(report["calibration_share_from"], "control points");
   EXPECT_FALSE(report["calibration_refinement"]["tried"].get<bool>());
   EXPECT_EQ(report["genlock"], "not-genlocked");
   // The TRC holds the moving markers; the CSV every marker, the object's too.
@@ -194,7 +195,8 @@ TEST_F(VideoPipeline, RunInWindowsAsALongRecordingIs) {
 // --refine-calibration on: the refinement is tried and either kept (dlt.csv
 // the refined DLTs, dlt_before_refinement.csv the calibration's) or not,
 // with the reason; either way the offset stays within its interval of the
-// truth and report.json says the DLT errors before and after.
+// truth and report.json says the DLT errors before and after, and where the
+// interval's calibration share came from.
 TEST_F(VideoPipeline, RefinedCalibrationIsReportedAndKeptOnlyWhenChecked) {
   const fs::path out = dir_ / "refined";
   ASSERT_EQ(
@@ -209,6 +211,10 @@ TEST_F(VideoPipeline, RefinedCalibrationIsReportedAndKeptOnlyWhenChecked) {
   EXPECT_EQ(used, fs::exists(out / "dlt_before_refinement.csv"));
   EXPECT_GT(refinement["dlt_error_before"].get<double>(), 0.0);
   EXPECT_GT(refinement["held_out_dlt_error_before"].get<double>(), 0.0);
+  // The calibration's share of the interval: the refinement's covariance
+  // where it was kept, the control points' otherwise.
+  EXPECT_EQ(report["calibration_share_from"], used ? "refinement covariance" : "control points");
+  if (used) EXPECT_GT(refinement["detection_sigma_px"].get<double>(), 0.0);
   const double true_offset = truth["cameras"][1]["offset_s"].get<double>();
   EXPECT_LE(report["ci95_s"][0].get<double>(), true_offset);
   EXPECT_GE(report["ci95_s"][1].get<double>(), true_offset);

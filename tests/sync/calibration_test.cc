@@ -75,7 +75,8 @@ TEST(CalibrationInterval, CoversTheTruthWhenTheCalibrationDominates) {
     const CalibratedPair p = MakePair(100 + trial, 0.5, 0.05);
     const CamerasInMemory source(p.cams);
     const SyncResult without = FindOffsets(source, p.dlts, options);
-    const SyncResult with = FindOffsets(source, p.dlts, options, &p.control);
+    const CalibrationUncertainty calibration{p.control, {}};
+    const SyncResult with = FindOffsets(source, p.dlts, options, &calibration);
     ASSERT_TRUE(without.ok && with.ok) << without.message << with.message;
     ASSERT_TRUE(with.interval_includes_calibration);
     const CameraSync &a = without.cameras[1], &b = with.cameras[1];
@@ -116,7 +117,8 @@ TEST(CalibrationInterval, TheLineTimesIntervalsHoldTheCalibrationsShare) {
     const CalibratedPair p = MakePair(200 + trial, 0.15, 0.05, 3.0, kLineTimeS);
     const CamerasInMemory source(p.cams);
     const SyncResult without = FindOffsets(source, p.dlts, options);
-    const SyncResult with = FindOffsets(source, p.dlts, options, &p.control);
+    const CalibrationUncertainty calibration{p.control, {}};
+    const SyncResult with = FindOffsets(source, p.dlts, options, &calibration);
     ASSERT_TRUE(without.ok && with.ok) << without.message << with.message;
     for (int c = 0; c < 2; ++c) {
       const CameraSync &a = without.cameras[c], &b = with.cameras[c];
@@ -242,7 +244,8 @@ TEST(CalibrationRefinement, KeepsWhatLowersTheHeldOutErrorAndSaysWhy) {
   const CalibratedPair p = MakePair(7, 0.5, 0.05);
   const CamerasInMemory source(p.cams);
   SyncOptions options;
-  const SyncResult found = FindOffsets(source, p.dlts, options, &p.control);
+  const CalibrationUncertainty calibration{p.control, {}};
+  const SyncResult found = FindOffsets(source, p.dlts, options, &calibration);
   ASSERT_TRUE(found.ok && found.determined) << found.message;
   const CalibrationRefinement r = RefineCalibration(source, p.dlts, p.control, found, options);
   std::printf("held-out DLT error %.5f -> %.5f m; %s\n", r.report.held_out_before, r.report.held_out_after,
@@ -274,6 +277,51 @@ TEST(CalibrationRefinement, KeepsWhatLowersTheHeldOutErrorAndSaysWhy) {
   const CalibrationRefinement unchecked = RefineCalibration(source, p.dlts, few, found, options);
   EXPECT_FALSE(unchecked.report.used);
   EXPECT_FALSE(unchecked.report.reason.empty());
+}
+
+// The calibration's share of a refined answer (calibration_interval.h):
+// drawn from the refinement's covariance of the DLTs, far smaller than the
+// control points alone give (the moving markers pin the DLTs down), and
+// still covering the truth at about the nominal rate, where the DLTs'
+// error is most of the interval (0.5 px of frozen control-point error, 0.05
+// px of detection noise). Weighted by the smoothed residuals' own noise
+// (0.022 px here, against the detections' 0.049), the covariance was too
+// small: over 33 trials 24 covered, errors at 1.9 times the intervals'
+// sigma; weighted by the detection noise, 31 covered, 1.05 times.
+TEST(CalibrationShare, OfRefinedDltsIsTheRefinementsAndCoversTheTruth) {
+  constexpr int kTrials = 12;
+  SyncOptions options;
+  int used = 0, covered = 0;
+  double sum_sq_z = 0.0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const CalibratedPair p = MakePair(300 + trial, 0.5, 0.05);
+    const CamerasInMemory source(p.cams);
+    const CalibrationUncertainty given{p.control, {}};
+    const SyncResult found = FindOffsets(source, p.dlts, options, &given);
+    ASSERT_TRUE(found.ok && !found.ambiguous) << found.message;
+    const CalibrationRefinement r = RefineCalibration(source, p.dlts, p.control, found, options);
+    if (!r.report.used) continue;
+    ASSERT_EQ(r.covariance.rows(), 2 * kDltCoefficients);
+    const CalibrationUncertainty refined{p.control, r.covariance};
+    const SyncResult again = FindOffsets(source, r.dlts, options, &refined);
+    ASSERT_TRUE(again.ok) << again.message;
+    const CameraSync& cam = again.cameras[1];
+    EXPECT_LT(cam.calibration_sigma_s, 0.25 * found.cameras[1].calibration_sigma_s);
+    const double error = cam.offset_s - kTrueOffsetS;
+    const double half_width = error > 0 ? cam.offset_s - cam.ci95_s[0] : cam.ci95_s[1] - cam.offset_s;
+    const double z = 1.96 * error / half_width;
+    std::printf("trial %d: error %+.4f ms, calibration share %.4f ms (%.4f from the control points), z %+.2f\n", trial,
+                1e3 * error, 1e3 * cam.calibration_sigma_s, 1e3 * found.cameras[1].calibration_sigma_s, z);
+    ++used;
+    covered += std::abs(z) < 1.96;
+    sum_sq_z += z * z;
+  }
+  ASSERT_GE(used, kTrials / 2);
+  const double rms_z = std::sqrt(sum_sq_z / used);
+  std::printf("covered %d of %d, errors at %.2f times the intervals' sigma\n", covered, used, rms_z);
+  EXPECT_GE(covered, used - 2);
+  EXPECT_GT(rms_z, 0.5);
+  EXPECT_LT(rms_z, 1.5);
 }
 
 }  // namespace

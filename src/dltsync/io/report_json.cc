@@ -54,6 +54,7 @@ nlohmann::json CalibrationRefinementJson(const SyncResult& r) {
   j["survey_sigma"] = Number(c.survey_sigma);
   j["pixel_sigma_px"] = Number(c.pixel_sigma_px);
   j["control_sigma_px"] = Number(c.control_sigma_px);
+  j["detection_sigma_px"] = Number(c.detection_sigma_px);
   j["dlt_error_before"] = Number(c.dlt_error_before);
   j["dlt_error_after"] = Number(c.dlt_error_after);
   j["held_out_dlt_error_before"] = Number(c.held_out_before);
@@ -144,6 +145,10 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
   j["calibration_refinement"] = CalibrationRefinementJson(r);
   j["interval_includes"] = r.interval_includes_calibration ? nlohmann::json{"digitising noise", "calibration"}
                                                            : nlohmann::json{"digitising noise"};
+  // Where the calibration's share came from (sync/calibration_interval.h).
+  j["calibration_share_from"] = !r.interval_includes_calibration ? nlohmann::json()
+                                : r.calibration.used             ? nlohmann::json("refinement covariance")
+                                                                 : nlohmann::json("control points");
   nlohmann::json options = nlohmann::json::object();
   for (const auto& [name, value] : provenance.options) options[name] = value;
   j["provenance"] = {{"version", DLTSYNC_VERSION},

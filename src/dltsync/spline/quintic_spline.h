@@ -77,6 +77,7 @@ class QuinticSpline {
   double degrees_of_freedom() const { return degrees_of_freedom_; }
   // Root-mean-square residual of the fit at the samples (weighted), in y units.
   double rms_residual() const { return rms_residual_; }
+  int sample_count() const { return static_cast<int>(breaks_.size()); }
 
  private:
   int Interval(double t) const;

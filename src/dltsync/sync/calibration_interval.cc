@@ -52,6 +52,52 @@ bool DisplacedCalibration(const std::vector<Dlt>& dlts,
   return true;
 }
 
+// A matrix A with A A^T = covariance (positive semi-definite: the terms
+// held have zero rows), from its eigen-decomposition.
+Eigen::MatrixXd SquareRoot(const Eigen::MatrixXd& covariance) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (covariance + covariance.transpose()));
+  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
+// One replicate's DLTs: every camera's coefficients displaced jointly by a
+// draw from N(0, A A^T).
+std::vector<Dlt> DrawnCalibration(const std::vector<Dlt>& dlts, const Eigen::MatrixXd& root, std::mt19937* rng) {
+  std::normal_distribution<double> unit(0.0, 1.0);
+  Eigen::VectorXd z(root.cols());
+  for (Eigen::Index k = 0; k < z.size(); ++k) z(k) = unit(*rng);
+  const Eigen::VectorXd step = root * z;
+  std::vector<Dlt> out = dlts;
+  for (size_t c = 0; c < out.size(); ++c) {
+    const Eigen::Index at = kDltCoefficients * static_cast<Eigen::Index>(c);
+    for (int k = 0; k < 11; ++k) out[c].L[k] += step(at + k);
+    for (int k = 0; k < out[c].distortion_terms; ++k) out[c].D[k] += step(at + 11 + k);
+  }
+  return out;
+}
+
+// Every replicate's DLTs, in order from one generator; false where one
+// could not be calibrated.
+void ReplicateCalibrations(const std::vector<Dlt>& dlts, const CalibrationUncertainty& calibration,
+                           const SyncOptions& options, std::vector<std::vector<Dlt>>* replicates,
+                           std::vector<char>* calibrated) {
+  const size_t nc = dlts.size();
+  std::mt19937 rng(options.seed);
+  replicates->assign(kCalibrationReplicates, {});
+  calibrated->assign(kCalibrationReplicates, 0);
+  if (calibration.refined_covariance.rows() == static_cast<Eigen::Index>(kDltCoefficients * nc)) {
+    const Eigen::MatrixXd root = SquareRoot(calibration.refined_covariance);
+    for (int b = 0; b < kCalibrationReplicates; ++b) {
+      (*replicates)[b] = DrawnCalibration(dlts, root, &rng);
+      (*calibrated)[b] = 1;
+    }
+    return;
+  }
+  std::vector<double> noise_px(nc);
+  for (size_t c = 0; c < nc; ++c) noise_px[c] = ControlPointNoisePx(dlts[c], calibration.control[c]);
+  for (int b = 0; b < kCalibrationReplicates; ++b)
+    (*calibrated)[b] = DisplacedCalibration(dlts, calibration.control, noise_px, &rng, &(*replicates)[b]);
+}
+
 }  // namespace
 
 namespace {
@@ -113,20 +159,14 @@ void AddReplicate(const SyncScene& displaced, const std::vector<ClockMapping>& m
 
 }  // namespace
 
-std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene,
-                                                const std::vector<std::vector<ControlPointObservation>>& control,
+std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene, const CalibrationUncertainty& calibration,
                                                 const std::vector<ClockMapping>& maps, const SyncOptions& options) {
   const int nc = scene.num_cameras;
-  const std::vector<Dlt>& dlts = *scene.dlts;
-  std::vector<double> noise_px(nc);
-  for (int c = 0; c < nc; ++c) noise_px[c] = ControlPointNoisePx(dlts[c], control[c]);
-  // The displaced calibrations in order, then their solves over the cores,
-  // each into its own sums: the same replicates as one after another.
-  std::mt19937 rng(options.seed);
-  std::vector<std::vector<Dlt>> replicates(kCalibrationReplicates);
-  std::vector<char> calibrated(kCalibrationReplicates, 0);
-  for (int b = 0; b < kCalibrationReplicates; ++b)
-    calibrated[b] = DisplacedCalibration(dlts, control, noise_px, &rng, &replicates[b]);
+  // The replicates' calibrations in order, then their solves over the
+  // cores, each into its own sums: the same replicates as one after another.
+  std::vector<std::vector<Dlt>> replicates;
+  std::vector<char> calibrated;
+  ReplicateCalibrations(*scene.dlts, calibration, options, &replicates, &calibrated);
   const ShareSums zero{std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()),
                        std::vector<Eigen::Vector3d>(nc, Eigen::Vector3d::Zero()), std::vector<int>(nc, 0)};
   std::vector<ShareSums> each(kCalibrationReplicates, zero);

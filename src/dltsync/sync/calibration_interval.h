@@ -18,9 +18,16 @@
 // mapping jointly (joint_refinement.h: a line time takes up part of a
 // calibration's error, and moves the offsets with it). A camera's share is
 // the standard deviation of its replicated estimates, and each interval's
-// half-widths h become sqrt(h^2 + (1.96 sigma)^2). Units: seconds, pixels.
+// half-widths h become sqrt(h^2 + (1.96 sigma)^2).
+// DLTs that the joint refinement made (calibration_refinement.h) are pinned
+// down by the moving markers too, so the control points alone overstate
+// their error: their replicates are drawn instead from the refinement's
+// covariance of them, every camera's coefficients jointly (N(0, C) by its
+// eigen-decomposition), and solved again in the same way.
+// Units: seconds, pixels.
 #pragma once
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "dltsync/core/sync_types.h"
@@ -31,6 +38,17 @@
 namespace dltsync {
 
 constexpr int kCalibrationReplicates = 40;
+constexpr int kDltCoefficients = 16;  // L1..L11 and D1..D5, a camera in a covariance
+
+// What is known of the DLTs' error. control[c]: the control points camera
+// c's DLT was calibrated from; refined_covariance: where the DLTs were
+// refined, their covariance (kDltCoefficients rows a camera, camera after
+// camera: L1..L11 then D1..D5, zero for the terms not in use), from which
+// the replicates are then drawn; empty otherwise.
+struct CalibrationUncertainty {
+  std::vector<std::vector<ControlPointObservation>> control;
+  Eigen::MatrixXd refined_covariance;
+};
 
 // Camera c's control-point noise, px per coordinate (0: too few points).
 double ControlPointNoisePx(const Dlt& dlt, const std::vector<ControlPointObservation>& points);
@@ -38,13 +56,12 @@ double ControlPointNoisePx(const Dlt& dlt, const std::vector<ControlPointObserva
 // Per camera, the calibration's share of the standard deviations: of the
 // offset (s), the rate, and the line time (s a row); 0 for the reference's
 // offset and rate and for what is not estimated, NaN where fewer than half
-// of the replicates gave an answer. control[c]: camera c's control points;
-// maps: the mappings found; scene: the search's, with its DLTs.
+// of the replicates gave an answer. maps: the mappings found; scene: the
+// search's, with its DLTs.
 struct CalibrationShare {
   double offset_s = 0.0, rate = 0.0, line_time_s = 0.0;
 };
-std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene,
-                                                const std::vector<std::vector<ControlPointObservation>>& control,
+std::vector<CalibrationShare> CalibrationShares(const SyncScene& scene, const CalibrationUncertainty& calibration,
                                                 const std::vector<ClockMapping>& maps, const SyncOptions& options);
 
 // Every interval widened by its share: each non-reference camera's offset,

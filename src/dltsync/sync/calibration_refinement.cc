@@ -166,6 +166,29 @@ class Adjustment {
     return dof > 0.0 ? std::sqrt(sum_sq / dof) / inv_sigma_moving_ : 0.0;
   }
 
+  // The covariance of every camera's DLT coefficients at the solution,
+  // kDltCoefficients a camera (L1..L11, then D1..D5; zero rows for the
+  // terms held), the points' positions and the timing marginalised (Ceres'
+  // Covariance over the whitened Jacobian). False where it is rank
+  // deficient.
+  bool DltCovariance(Eigen::MatrixXd* covariance) {
+    std::vector<const double*> blocks;
+    for (size_t c = 0; c < L_.size(); ++c) {
+      blocks.push_back(L_[c].data());
+      blocks.push_back(D_[c].data());
+    }
+    ceres::Covariance::Options options;
+    options.algorithm_type = ceres::SPARSE_QR;
+    options.num_threads = 1;
+    ceres::Covariance estimate(options);
+    if (!estimate.Compute(blocks, &problem_)) return false;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> joint(kDltCoefficients * L_.size(),
+                                                                                 kDltCoefficients * L_.size());
+    if (!estimate.GetCovarianceMatrix(blocks, joint.data())) return false;
+    *covariance = joint;
+    return covariance->allFinite();
+  }
+
   std::vector<Dlt> Dlts() const {
     std::vector<Dlt> out = dlts_;
     for (size_t c = 0; c < out.size(); ++c) {
@@ -321,6 +344,24 @@ double FittedErrorDeflation(const std::vector<Dlt>& dlts,
   return deflation;
 }
 
+// The moving markers' detection noise, px per coordinate: the splines'
+// residuals over their degrees of freedom, sqrt(sum n rms^2 / sum (n - df))
+// over every run of every camera's tracks in the scene (0: none). Weighted
+// by it, each frame's smoothed value carries about what its detection did.
+double DetectionNoisePx(const SyncScene& scene) {
+  double sum_sq = 0.0, dof = 0.0;
+  for (const auto& camera : scene.splines)
+    for (const TrackSpline* spline : camera) {
+      if (spline == nullptr) continue;
+      for (const TrackSpline::Run& run : spline->runs())
+        for (const QuinticSpline* s : {&run.u, &run.v}) {
+          sum_sq += s->sample_count() * s->rms_residual() * s->rms_residual();
+          dof += s->sample_count() - s->degrees_of_freedom();
+        }
+    }
+  return dof > 0.0 ? std::sqrt(sum_sq / dof) : 0.0;
+}
+
 // The scene of the search at the mappings found.
 bool SceneAt(const CameraSource& source, const std::vector<Dlt>& dlts, const std::vector<ClockMapping>& maps,
              const SyncOptions& options, SyncLoader* loader, SyncScene* scene, std::string* error) {
@@ -352,25 +393,23 @@ CalibrationRefinement RefineCalibration(const CameraSource& source, const std::v
   SyncLoader loader(instants, options);
   SyncScene scene;
   if (!SceneAt(instants, dlts, maps, options, &loader, &scene, &report.reason)) return out;
+  // The control points' noise of the given calibration, over every camera,
+  // and the moving markers' detection noise.
   PixelNoise noise;
-  // The control points' noise of the given calibration, over every camera.
   double sum_sq = 0.0;
   for (size_t c = 0; c < dlts.size(); ++c) sum_sq += std::pow(ControlPointNoisePx(dlts[c], control[c]), 2);
-  noise.control_px = noise.moving_px = std::max(kMinPixelSigma, std::sqrt(sum_sq / dlts.size()));
-  std::vector<Dlt> refined;
-  {
-    // First with the moving markers at the control points' noise, then at
-    // the noise their refined residuals show.
-    Adjustment first(scene, control, dlts, maps, options, {}, noise);
-    if (!first.Solve(&report.reason)) return out;
-    noise.moving_px = std::max(kMinPixelSigma, first.MovingSigma());
-    refined = first.Dlts();
-  }
-  Adjustment adjustment(scene, control, refined, maps, options, {}, noise);
+  noise.control_px = std::max(kMinPixelSigma, std::sqrt(sum_sq / dlts.size()));
+  noise.moving_px = std::max(kMinPixelSigma, DetectionNoisePx(scene));
+  Adjustment adjustment(scene, control, dlts, maps, options, {}, noise);
   if (!adjustment.Solve(&report.reason)) return out;
-  refined = adjustment.Dlts();
+  const std::vector<Dlt> refined = adjustment.Dlts();
+  if (!adjustment.DltCovariance(&out.covariance)) {
+    report.reason = "the refined DLTs' covariance cannot be computed (too few observations pin them down)";
+    return out;
+  }
   report.pixel_sigma_px = adjustment.MovingSigma();
   report.control_sigma_px = noise.control_px;
+  report.detection_sigma_px = noise.moving_px;
   report.control_points = adjustment.control_points();
   report.image_observations = adjustment.image_observations();
   report.dlt_error_after = ComputeDltError(refined, control).rms_error;
@@ -388,7 +427,7 @@ CalibrationRefinement RefineCalibration(const CameraSource& source, const std::v
     return out;
   }
   report.used = true;
-  out.dlts = std::move(refined);
+  out.dlts = refined;
   return out;
 }
 

@@ -17,8 +17,13 @@
 // image residuals.
 // The two kinds of image position have their own noise: the control
 // points', from the given calibration's residuals (calibration_interval.h),
-// and the moving markers', from their own residuals over their degrees of
-// freedom (two solves: the first at the control points' noise).
+// and the moving markers', their detections' about their splines (each
+// run's residuals over its degrees of freedom). The splines' values are
+// smoothed, so their residuals here are smaller (0.022 px for detections at
+// 0.049 on analytic motion) but correlated over the smoothing's reach:
+// weighted by their own residuals they counted for about 4 times what the
+// detections hold, and the covariance below was that much too small
+// (calibration_test.cc, CalibrationShare).
 //
 // Gauge: the surveyed control points fix the world frame, its scale and the
 // projective ambiguity that image points alone leave (at least 6 of them,
@@ -35,9 +40,15 @@
 // truth would show (the given DLTs were fitted to those very points, so
 // their error there is low by sqrt((2n - p) / 2n), n points, p parameters);
 // otherwise the reason is recorded and the given DLTs stand.
+// What is left of the DLTs' error once refined is their covariance at the
+// solution, (J^T J)^-1 of the whitened residuals with every point's
+// position, the offsets and the rates marginalised: it holds the control
+// points' noise and survey and what the moving markers add, and is what the
+// calibration's share of the intervals draws from (calibration_interval.h).
 // Units: seconds, pixels, object units.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -52,6 +63,10 @@ namespace dltsync {
 struct CalibrationRefinement {
   CalibrationRefinementReport report;
   std::vector<Dlt> dlts;  // refined, or the given ones when not used
+  // Where used: the refined DLTs' covariance, from the refinement's
+  // Jacobian (CalibrationUncertainty::refined_covariance's layout), for
+  // the calibration's share of the intervals.
+  Eigen::MatrixXd covariance;
 };
 
 // control[c]: camera c's control-point observations (dlt/calibrate.h),

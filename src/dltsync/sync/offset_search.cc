@@ -462,7 +462,7 @@ void JudgeLineTimes(const SyncScene& scene, const SyncOptions& options, bool mea
 }  // namespace
 
 SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts, const SyncOptions& options,
-                       const std::vector<std::vector<ControlPointObservation>>* control) {
+                       const CalibrationUncertainty* calibration) {
   SyncResult result;
   if (!StartResult(stamped, dlts, options, &result)) return result;
   const int nc = static_cast<int>(stamped.size()), ref = options.reference;
@@ -505,8 +505,8 @@ SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts
   for (int c = 0; c < nc; ++c)
     if (c != ref) FinalSlice(scene, c, range[c], options, &maps, &result.cameras[c], &markers_used, &frames_used);
   const bool measured = (options.free_rate || free_line_times) && JointIntervals(scene, maps, options, &result);
-  if (control != nullptr && control->size() == dlts.size()) {
-    const std::vector<CalibrationShare> share = CalibrationShares(scene, *control, maps, options);
+  if (calibration != nullptr && calibration->control.size() == dlts.size()) {
+    const std::vector<CalibrationShare> share = CalibrationShares(scene, *calibration, maps, options);
     for (int c = 0; c < nc; ++c) {
       result.cameras[c].calibration_sigma_s = share[c].offset_s;
       result.cameras[c].calibration_rate_sigma = share[c].rate;

@@ -47,6 +47,8 @@
 
 namespace dltsync {
 
+struct CalibrationUncertainty;  // sync/calibration_interval.h
+
 struct SyncOptions {
   int reference = 0;  // index of the reference camera
   // Bound on |offset_s| of every camera, s. Infinity: every offset that
@@ -119,13 +121,13 @@ struct SyncOptions {
 
 // Camera i of source and dlts[i] belong together; names come from the
 // source. The cameras are read (core/camera_source.h) as each stage needs
-// them: a recording spooled to disk is never whole in memory. With control
-// (control[c]: the control points camera c's DLT was calibrated from), each
-// interval also includes the calibration's share of the error
-// (sync/calibration_interval.h). Never throws for bad data: result.ok =
+// them: a recording spooled to disk is never whole in memory. With
+// calibration (the control points camera c's DLT was calibrated from, and
+// the refinement's covariance where it made them), each interval also
+// includes the calibration's share of the error (sync/calibration_interval.h). Never throws for bad data: result.ok =
 // false and result.message say why.
 SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options,
-                       const std::vector<std::vector<ControlPointObservation>>* control = nullptr);
+                       const CalibrationUncertainty* calibration = nullptr);
 // The reference times the sync uses (see SyncOptions::sync_span_s).
 std::vector<TimeInterval> SyncWindows(const CameraData& reference, const SyncOptions& options);
 
