@@ -75,8 +75,10 @@ std::vector<Dlt> DrawnCalibration(const std::vector<Dlt>& dlts, const Eigen::Mat
   return out;
 }
 
-// Every replicate's DLTs, in order from one generator; false where one
-// could not be calibrated.
+// Every replicate's DLTs, in order from one generator: drawn from the
+// refinement's covariance where there is one, else recalibrated from
+// displaced control points (calibrated[b] = 0 where replicate b could not
+// be).
 void ReplicateCalibrations(const std::vector<Dlt>& dlts, const CalibrationUncertainty& calibration,
                            const SyncOptions& options, std::vector<std::vector<Dlt>>* replicates,
                            std::vector<char>* calibrated) {

@@ -403,10 +403,6 @@ CalibrationRefinement RefineCalibration(const CameraSource& source, const std::v
   Adjustment adjustment(scene, control, dlts, maps, options, {}, noise);
   if (!adjustment.Solve(&report.reason)) return out;
   const std::vector<Dlt> refined = adjustment.Dlts();
-  if (!adjustment.DltCovariance(&out.covariance)) {
-    report.reason = "the refined DLTs' covariance cannot be computed (too few observations pin them down)";
-    return out;
-  }
   report.pixel_sigma_px = adjustment.MovingSigma();
   report.control_sigma_px = noise.control_px;
   report.detection_sigma_px = noise.moving_px;
@@ -424,6 +420,10 @@ CalibrationRefinement RefineCalibration(const CameraSource& source, const std::v
   }
   if (report.dlt_error_after > kMaxDltErrorGrowth * FittedErrorDeflation(dlts, control) * report.dlt_error_before) {
     report.reason = "the refinement raises the DLT error over the control points";
+    return out;
+  }
+  if (!adjustment.DltCovariance(&out.covariance)) {
+    report.reason = "the refined DLTs' covariance cannot be computed (too few observations pin them down)";
     return out;
   }
   report.used = true;
