@@ -13,7 +13,13 @@
 #      Cli.ALineTimeEstimatedBySyncIsUsedByReconstruct, sync --line-time
 #      free,0 and reconstruct end to end), and the calibration-free bound
 #      against its estimators (CalibrationFreeBound: 24 joint refinements;
-#      the bound itself runs there in OffsetBound.*), and the long-recording
+#      the bound itself runs there in OffsetBound.*), and the refined
+#      DLTs' calibration share over 12 trials (CalibrationShare: 36 searches
+#      with their replicates and 12 refinements, past 13 minutes there; the
+#      covariance and its drawn replicates run there in
+#      CalibrationRefinement.KeepsWhatLowers... and
+#      VideoPipeline.RefinedCalibrationIsReportedAndKeptOnlyWhenChecked,
+#      where the refinement is kept), and the long-recording
 #      clocks on 40 s pairs (Synchronise.ALongRecordingsClock...,
 #      Synchronise.AClockThatDrifts...: 189 and 372 s there; FitClock.*,
 #      OffsetsInWindows.* and VideoPipeline.RunInWindowsAsALongRecordingIs,
@@ -28,5 +34,5 @@ if [ "${DLTSYNC_TESTS:-all}" = release ]; then exit 0; fi
 scripts/build-sanitized.sh
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp" \
-  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|RollingShutterSync|CalibrationFreeBound|LongRecordingsClock|AClockThatDrifts'
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E 'RenderedScenes|DistortingLens|SessionWorkflow|RollingShutterSync|CalibrationFreeBound|CalibrationShare|LongRecordingsClock|AClockThatDrifts'
 scripts/fuzz.sh replay
