@@ -176,8 +176,8 @@ void PrintSummary(const RunOptions& run, const RunState& s) {
     // Three significant digits: the refinement is kept for a change that
     // four decimals of a metre would not show.
     std::printf(
-        "calibration refined with the timing: DLT error %.3g -> %.3g %s, held out %.3g -> %.3g %s (the interval "
-        "holds the refined DLTs' covariance)\n",
+        "calibration refined with the timing: DLT error %.3g -> %.3g %s, held out %.3g -> %.3g %s (the interval's "
+        "calibration share from the refined DLTs' uncertainty)\n",
         refinement.dlt_error_before, refinement.dlt_error_after, s.object.units.c_str(), refinement.held_out_before,
         refinement.held_out_after, s.object.units.c_str());
   else if (refinement.tried)

@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 
+#include "dltsync/core/check.h"
 #include "dltsync/core/parallel.h"
 #include "dltsync/sync/joint_refinement.h"
 #include "dltsync/sync/slice.h"
@@ -86,7 +87,9 @@ void ReplicateCalibrations(const std::vector<Dlt>& dlts, const CalibrationUncert
   std::mt19937 rng(options.seed);
   replicates->assign(kCalibrationReplicates, {});
   calibrated->assign(kCalibrationReplicates, 0);
-  if (calibration.refined_covariance.rows() == static_cast<Eigen::Index>(kDltCoefficients * nc)) {
+  if (calibration.refined_covariance.size() > 0) {
+    DLTSYNC_CHECK(calibration.refined_covariance.rows() == static_cast<Eigen::Index>(kDltCoefficients * nc))
+        << calibration.refined_covariance.rows() << " covariance rows for " << nc << " cameras";
     const Eigen::MatrixXd root = SquareRoot(calibration.refined_covariance);
     for (int b = 0; b < kCalibrationReplicates; ++b) {
       (*replicates)[b] = DrawnCalibration(dlts, root, &rng);

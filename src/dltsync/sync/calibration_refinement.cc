@@ -34,7 +34,9 @@ double ScalarPart(const ceres::Jet<T, N>& x) {
 
 // The image noise, px per coordinate, of the two kinds of observation: the
 // control points' medians (set by the static tags' systematic errors) and
-// the moving markers' splines (smoothed over frames).
+// the moving markers' detections (DetectionNoisePx: their splines' values
+// are smoothed, but weighted by the detections' noise they carry what the
+// detections did).
 struct PixelNoise {
   double control_px = 1.0;
   double moving_px = 1.0;

@@ -124,7 +124,8 @@ struct SyncOptions {
 // them: a recording spooled to disk is never whole in memory. With
 // calibration (the control points camera c's DLT was calibrated from, and
 // the refinement's covariance where it made them), each interval also
-// includes the calibration's share of the error (sync/calibration_interval.h). Never throws for bad data: result.ok =
+// includes the calibration's share of the error
+// (sync/calibration_interval.h). Never throws for bad data: result.ok =
 // false and result.message say why.
 SyncResult FindOffsets(const CameraSource& source, const std::vector<Dlt>& dlts, const SyncOptions& options,
                        const CalibrationUncertainty* calibration = nullptr);
