@@ -158,7 +158,7 @@ bool VideoReader::Open(const std::string& path, const VideoReaderOptions& option
   m.time_base = stream->time_base;
   m.codec = avcodec_alloc_context3(decoder);
   avcodec_parameters_to_context(m.codec, stream->codecpar);
-  m.codec->thread_count = 2;
+  m.codec->thread_count = options.decoder_threads;
   r = avcodec_open2(m.codec, decoder, nullptr);
   if (r < 0) {
     *error = path + ": cannot open the decoder (" + AvErrorWithLog(r) + ")";

@@ -24,6 +24,15 @@ struct VideoReaderOptions {
   Fields fields = Fields::kAuto;
   // > 0: time_s = index / fps_override instead of the timestamps.
   double fps_override = 0.0;
+  // FFmpeg's decoding threads (its frame threads for H.264). One: the
+  // reader already decodes on a thread of its own (decode_ahead.h) beside
+  // the tracker, and run's videos share the cores. Measured on the gym-like
+  // scene of bench/run_speed.sh, 2 against 1, the same detections: detect
+  // 1.08 against 0.98 s at 720p (1.95 against 1.85 s at 1080p), run of the
+  // 720p pair 2.16 against 1.94 s and 155 against 142 MB, its 3 cameras
+  // 3.15 against 2.96 s. More helps only where decoding costs more than
+  // digitising each frame.
+  int decoder_threads = 1;
 };
 
 struct DecodedFrame {
