@@ -195,7 +195,7 @@ DecodedFrames DecodeIntoMemory(const std::string& path) {
   reader.Open(path, {}, &error);
   DecodedFrame f;
   while (reader.Next(&f)) {
-    decoded.images.emplace_back().Assign(f.gray);
+    decoded.images.emplace_back().Assign(f.gray.view);
     decoded.times_s.push_back(f.time_s);
   }
   return decoded;

@@ -11,6 +11,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   dltsync::DecodedFrame frame;
   long sum = 0;
   for (int i = 0; i < 30 && reader.Next(&frame); ++i)
-    sum += frame.gray.width > 0 ? frame.gray.at(frame.gray.width - 1, frame.gray.height - 1) : 0;
+    sum += frame.gray.view.width > 0 ? frame.gray.view.at(frame.gray.view.width - 1, frame.gray.view.height - 1) : 0;
   return sum < 0;
 }

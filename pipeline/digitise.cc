@@ -17,8 +17,7 @@ namespace {
 
 // A frame whose rows are final, with what the overlay draws them on.
 struct DigitisedFrame {
-  DecodedFrame frame;  // frame.gray views image when the overlay is drawn, else nothing
-  GrayImage image;
+  DecodedFrame frame;  // frame.gray is held when the overlay is drawn, else nothing
   std::vector<DetectedRow> rows;
 };
 
@@ -40,16 +39,15 @@ class FrameDigitiser {
   }
   // Takes the next frame; appends to *ready the frames now final, in order.
   void Push(const DecodedFrame& frame, std::vector<DigitisedFrame>* ready) {
-    DigitisedFrame f{frame, {}, {}};
-    if (keep_images_) f.image.Assign(frame.gray);
-    f.frame.gray = GrayView{};
+    DigitisedFrame f{frame, {}};
+    f.frame.gray = keep_images_ ? frame.gray.Kept() : SharedGray{};
     waiting_.push_back(std::move(f));
     ++pushed_;
     if (charuco_) {
-      for (const ArucoPoint& p : charuco_->Detect(frame.gray)) Add(p.name, p.uv_px, 0.0, 0, &waiting_.back());
+      for (const ArucoPoint& p : charuco_->Detect(frame.gray.view)) Add(p.name, p.uv_px, 0.0, 0, &waiting_.back());
     } else if (blobs_) {
       // The margin column holds the blob's peak contrast (grey levels).
-      for (const TrackedBlob& b : blobs_->Process(frame.gray, frame.time_s))
+      for (const TrackedBlob& b : blobs_->Process(frame.gray.view, frame.time_s))
         Add(b.name, b.blob.centre_px, b.blob.contrast, 0, &waiting_.back());
     } else {
       Hand(tags_->Process(frame.gray, frame.time_s), ready);
@@ -91,7 +89,6 @@ class FrameDigitiser {
     for (; tracked_up_to_ > 0; --tracked_up_to_) {
       ready->push_back(std::move(waiting_.front()));
       waiting_.pop_front();
-      if (keep_images_) ready->back().frame.gray = ready->back().image.view();
     }
   }
 
@@ -205,9 +202,14 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
     ready.clear();
     return true;
   };
-  std::unique_ptr<DecodeAhead> ahead;
-  if (options.decode_ahead) ahead = std::make_unique<DecodeAhead>(&reader);
-  while (ahead ? ahead->Next(&frame) : reader.Next(&frame)) {
+  // Decoded on a thread of its own, a few frames ahead (video/decode_ahead.h),
+  // also where run digitises two videos side by side: the frames ahead are
+  // the decoder's own, not copies, and the last video then has both cores.
+  // On the gym-like scene of bench/run_speed.sh, run of its 3 cameras took
+  // 2.77 s against 2.97 s without, the pair 1.95 s against 1.95-2.15 s
+  // (152-169 MB against 143 MB).
+  DecodeAhead ahead(&reader);
+  while (ahead.Next(&frame)) {
     if (!digitiser) {
       summary->fields = frame.field_parity >= 0;
       digitiser = std::make_unique<FrameDigitiser>(options, summary->fields, overlay != nullptr);

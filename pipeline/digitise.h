@@ -33,12 +33,6 @@ struct DigitiseOptions {
   // circled and named and each marker's last second of track drawn, so a
   // user can see what was digitised (written whole, or not at all).
   std::string overlay_path;
-  // Decode on a thread of its own, a few frames ahead (video/decode_ahead.h):
-  // for one video at a time. Videos digitised side by side, one a core, keep
-  // the cores busy without it, and with it they were no faster (`run` on a
-  // 1080p pair: 3.61-3.63 s against 3.42-3.62 s; on the gym-like 720p pair
-  // 2.17-2.19 against 2.16-2.17 s).
-  bool decode_ahead = true;
 
   bool IsValid(std::string* error) const;
 };

@@ -7,7 +7,7 @@
 namespace dltsync {
 
 bool OverlayWriter::Write(const DecodedFrame& frame, const std::vector<DetectedRow>& rows, std::string* error) {
-  const int w = frame.gray.width & ~1, h = frame.gray.height & ~1;
+  const int w = frame.gray.view.width & ~1, h = frame.gray.view.height & ~1;
   if (!writer_) {
     VideoWriterOptions o;
     o.width = w;
@@ -18,7 +18,7 @@ bool OverlayWriter::Write(const DecodedFrame& frame, const std::vector<DetectedR
   }
   cv::Mat image(h, w, CV_8UC1);
   for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) image.at<std::uint8_t>(v, u) = frame.gray.at(u, v);
+    for (int u = 0; u < w; ++u) image.at<std::uint8_t>(v, u) = frame.gray.view.at(u, v);
   for (const DetectedRow& d : rows) {
     const DigitisedRow& r = d.row;
     const cv::Point2f p(static_cast<float>(r.u_px), static_cast<float>(FieldRow(r.v_px, frame.field_parity)));

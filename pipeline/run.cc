@@ -83,7 +83,6 @@ bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& op
     for (size_t i = next++; i < n; i = next++) {
       DigitiseOptions o = options.DigitiseOptionsFor(i);
       o.tags.detector.threads = 1;  // one video per core instead
-      o.decode_ahead = false;
       // The rows as the CSV will hold them (RoundAsWritten).
       std::vector<DetectedRow> rounded;
       const DetectionSink sink = [&, i](const std::vector<DetectedRow>& rows, std::string* e) {

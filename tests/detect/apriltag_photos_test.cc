@@ -54,7 +54,7 @@ TEST_P(AprilTagPhotos, SameTagsAtTheSameCornersAsTheAprilTagRegressionTest) {
   options.refine_by_coverage = false;  // libapriltag's corners, as its test has them
   AprilTagDetector detector(options);
   ASSERT_TRUE(detector.ok());
-  const auto found = detector.Detect(frame.gray);
+  const auto found = detector.Detect(frame.gray.view);
   // Their test decodes the JPEG with its own decoder and grey conversion; we
   // use FFmpeg's luma. The grey levels differ slightly, so a few corners move
   // by a tenth of a pixel and a marginal tag can come and go: the convention
@@ -83,7 +83,7 @@ TEST_P(AprilTagPhotos, SameTagsAtTheSameCornersAsTheAprilTagRegressionTest) {
   // so it refines few; those it does move by a fraction of a pixel.
   options.refine_by_coverage = true;
   AprilTagDetector refining(options);
-  const auto refined = refining.Detect(frame.gray);
+  const auto refined = refining.Detect(frame.gray.view);
   ASSERT_EQ(refined.size(), found.size());
   int moved = 0;
   double worst_shift = 0.0;

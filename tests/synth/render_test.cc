@@ -126,7 +126,7 @@ TEST(Render, VideoDecodesToTheRightFramesAndTimestamps) {
   while (fields.Next(&f)) {
     EXPECT_NEAR(f.time_s, n * 0.5 * 1001.0 / 60000.0, 1e-6) << n;
     EXPECT_EQ(f.field_parity, n % 2);  // top field first
-    EXPECT_EQ(f.gray.height, 180);
+    EXPECT_EQ(f.gray.view.height, 180);
     ++n;
   }
   EXPECT_EQ(n, 12);
@@ -169,8 +169,8 @@ TEST(Render, FfV1OutputIsBitIdenticalAcrossRuns) {
     std::vector<std::uint8_t> bytes;
     DecodedFrame f;
     while (r.Next(&f))
-      for (int v = 0; v < f.gray.height; ++v)
-        for (int u = 0; u < f.gray.width; ++u) bytes.push_back(f.gray.at(u, v));
+      for (int v = 0; v < f.gray.view.height; ++v)
+        for (int u = 0; u < f.gray.view.width; ++u) bytes.push_back(f.gray.view.at(u, v));
     return bytes;
   };
   const auto first = read_all(RenderTo(scene, 0, dir / "1.mkv", 4));

@@ -74,6 +74,43 @@ TEST(VideoReader, SteadyVideoIsNotVariable) {
   fs::remove_all(dir);
 }
 
+// A frame holds the decoder's buffer (DecodedFrame::gray.owner), not a
+// copy: frames kept past the end of the stream, and past the reader, still
+// hold what they held when decoded, although the decoder went on into
+// other buffers (40 frames, each unlike the one before).
+TEST(VideoReader, FramesHeldStayAsDecodedAsTheDecodingGoesOn) {
+  const fs::path dir = fs::temp_directory_path() / "dltsync_reader_held";
+  fs::create_directories(dir);
+  std::vector<long long> pts;
+  for (long long k = 0; k < 40; ++k) pts.push_back(k);
+  const std::string path = WriteWithPts(dir / "held.mp4", pts);
+  std::string error;
+  std::vector<std::vector<std::uint8_t>> as_decoded;
+  std::vector<DecodedFrame> held;
+  {
+    VideoReader reader;
+    ASSERT_TRUE(reader.Open(path, {}, &error)) << error;
+    DecodedFrame f;
+    while (reader.Next(&f)) {
+      ASSERT_NE(f.gray.owner, nullptr);
+      GrayImage copy;
+      copy.Assign(f.gray.view);
+      as_decoded.push_back(copy.pixels);
+      held.push_back(f);
+    }
+  }
+  ASSERT_EQ(held.size(), pts.size());
+  for (size_t k = 0; k < held.size(); ++k) {
+    GrayImage now;
+    now.Assign(held[k].gray.view);
+    EXPECT_EQ(now.pixels, as_decoded[k]) << "frame " << k;
+    if (k > 0) {
+      EXPECT_NE(as_decoded[k], as_decoded[k - 1]) << "frame " << k;
+    }
+  }
+  fs::remove_all(dir);
+}
+
 // Decoding ahead on a thread of its own gives the same frames, times and
 // pixels in the same order, then the reader's stats; stopped early (a
 // failing sink), it ends without waiting for the rest.
@@ -90,7 +127,7 @@ TEST(DecodeAhead, GivesWhatTheReaderGivesInOrder) {
   DecodedFrame f;
   while (direct.Next(&f)) {
     GrayImage copy;
-    copy.Assign(f.gray);
+    copy.Assign(f.gray.view);
     want.push_back({f.time_s, copy.pixels});
   }
   ASSERT_EQ(want.size(), pts.size());
@@ -104,7 +141,7 @@ TEST(DecodeAhead, GivesWhatTheReaderGivesInOrder) {
       EXPECT_EQ(f.index, static_cast<int>(k));
       EXPECT_EQ(f.time_s, want[k].first);
       GrayImage copy;
-      copy.Assign(f.gray);
+      copy.Assign(f.gray.view);
       EXPECT_EQ(copy.pixels, want[k].second) << "frame " << k;
       ++k;
     }

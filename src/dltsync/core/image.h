@@ -1,10 +1,13 @@
 // Plain 8-bit gray images: a non-owning view (width, height, stride, buffer)
-// that wraps a decoder's luma plane or a cv::Mat without copying, and an
-// owning buffer for the renderer. Row r starts at data + r * stride_bytes.
+// that wraps a decoder's luma plane or a cv::Mat without copying, an
+// owning buffer for the renderer, and a view that shares the ownership of
+// its pixels (a decoded frame kept without a copy). Row r starts at
+// data + r * stride_bytes.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace dltsync {
@@ -34,6 +37,25 @@ struct GrayImage {
     for (int r = 0; r < v.height; ++r)
       std::copy_n(v.data + static_cast<long>(r) * v.stride_bytes, v.width,
                   pixels.begin() + static_cast<long>(r) * v.width);
+  }
+};
+
+// A view and, where its source gives one, a share in the ownership of its
+// pixels (a decoder's reference to its frame): while any copy of it lives,
+// view stays valid and unchanged. Without an owner it is a plain view, valid
+// as long as its source.
+struct SharedGray {
+  GrayView view;
+  std::shared_ptr<const void> owner;
+
+  SharedGray() = default;
+  SharedGray(const GrayView& v, std::shared_ptr<const void> o = nullptr) : view(v), owner(std::move(o)) {}
+  // This, where it owns its pixels; else a copy of them that does.
+  SharedGray Kept() const {
+    if (owner) return *this;
+    auto copy = std::make_shared<GrayImage>();
+    copy->Assign(view);
+    return {copy->view(), copy};
   }
 };
 

@@ -146,15 +146,14 @@ std::vector<TagDetection> TagTracker::WhollyInView(std::vector<TagDetection> fou
   return kept;
 }
 
-std::vector<TrackedFrame> TagTracker::Process(const GrayView& image, double time_s) {
+std::vector<TrackedFrame> TagTracker::Process(const SharedGray& image, double time_s) {
   if (!options_.tracking) {
     ++full_frame_passes_;
-    return {{frame_++, WhollyInView(whole_frame_detector_->Detect(image), image)}};
+    return {{frame_++, WhollyInView(whole_frame_detector_->Detect(image.view), image.view)}};
   }
   std::vector<TagDetection> found_anew;
-  HeldFrame now{frame_, time_s, std::move(spare_), Track(image, time_s, &found_anew)};
+  HeldFrame now{frame_, time_s, image.Kept(), Track(image.view, time_s, &found_anew)};
   LookBack(std::move(found_anew), time_s);
-  now.image.Assign(image);
   held_.push_back(std::move(now));
   ++frame_;
   return Release(false);
@@ -167,8 +166,7 @@ std::vector<TrackedFrame> TagTracker::Release(bool finishing) {
   const size_t keep = finishing ? 0 : static_cast<size_t>(std::max(1, options_.full_frame_interval));
   while (held_.size() > keep) {
     HeldFrame& f = held_.front();
-    released.push_back({f.serial, WhollyInView(std::move(f.detections), f.image.view())});
-    spare_ = std::move(f.image);
+    released.push_back({f.serial, WhollyInView(std::move(f.detections), f.image.view)});
     held_.pop_front();
   }
   return released;
@@ -191,7 +189,7 @@ void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
                                                      [&](const TagDetection& d) { return d.id == t.last.id; });
                                 }),
                  traces.end());
-    const GrayView view = held->image.view();
+    const GrayView view = held->image.view;
     std::vector<Region> regions;
     std::vector<Eigen::Vector2d> predicted;
     for (const Trace& t : traces) {

@@ -31,8 +31,10 @@
 // region by region, from its detection, until a frame where it is not
 // found. So a frame's detections are final only once the next whole-frame
 // search has looked back over it: Process gives each frame back
-// full_frame_interval frames late (with copies of those frames held: 9 MB at
-// 720p, 21 MB at 1080p for the default 10), and Finish gives the rest.
+// full_frame_interval frames late, with those frames held (the decoder's
+// frames themselves where they are shared, else copies: for the default
+// 10, 14 MB of YUV 4:2:0 at 720p, 31 MB at 1080p), and Finish gives the
+// rest.
 #pragma once
 
 #include <cmath>
@@ -153,8 +155,9 @@ class TagTracker {
   bool ok() const;
   // Takes the next frame, at time_s; gives back, in order, the frames whose
   // detections are now final (see "Looking back"; each frame at once
-  // without tracking).
-  std::vector<TrackedFrame> Process(const GrayView& image, double time_s);
+  // without tracking). The frame is held by its owner where it has one,
+  // else copied.
+  std::vector<TrackedFrame> Process(const SharedGray& image, double time_s);
   // The frames still held, at the end of the video.
   std::vector<TrackedFrame> Finish();
 
@@ -190,7 +193,7 @@ class TagTracker {
   struct HeldFrame {
     int serial = 0;
     double time_s = 0.0;
-    GrayImage image;
+    SharedGray image;
     std::vector<TagDetection> detections;
   };
   // The current frame's detections (tracked and newly found); *found_anew:
@@ -263,7 +266,6 @@ class TagTracker {
   long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0;
   std::map<int, TagPattern> patterns_;  // of every id tracked so far, for re-measuring
   std::deque<HeldFrame> held_;
-  GrayImage spare_;  // a released frame's buffer, for the next copy
 };
 
 }  // namespace dltsync

@@ -14,26 +14,20 @@ DecodeAhead::~DecodeAhead() {
 }
 
 void DecodeAhead::Decode() {
-  DecodedFrame decoded;
   for (;;) {
-    GrayImage buffer;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait(lock, [&] { return stop_ || ready_.size() < kFramesAhead; });
       if (stop_) return;
-      if (!free_.empty()) buffer = std::move(free_.front()), free_.pop_front();
     }
+    DecodedFrame decoded;
     const bool more = reader_->Next(&decoded);
-    if (more) buffer.Assign(decoded.gray);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!more) {
+      if (more)
+        ready_.push_back(std::move(decoded));
+      else
         ended_ = true;
-      } else {
-        Ahead a{decoded, std::move(buffer)};
-        a.frame.gray = a.image.view();
-        ready_.push_back(std::move(a));
-      }
     }
     changed_.notify_all();
     if (!more) return;
@@ -42,16 +36,12 @@ void DecodeAhead::Decode() {
 
 bool DecodeAhead::Next(DecodedFrame* frame) {
   std::unique_lock<std::mutex> lock(mutex_);
-  if (!given_.image.pixels.empty()) free_.push_back(std::move(given_.image));
-  given_ = Ahead{};
   changed_.wait(lock, [&] { return !ready_.empty() || ended_; });
   if (ready_.empty()) return false;
-  given_ = std::move(ready_.front());
+  *frame = std::move(ready_.front());
   ready_.pop_front();
   lock.unlock();
   changed_.notify_all();
-  given_.frame.gray = given_.image.view();  // the image moved with it; its pixels did not
-  *frame = given_.frame;
   return true;
 }
 

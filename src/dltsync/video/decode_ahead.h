@@ -5,9 +5,9 @@
 // FFmpeg's frame threads decode only the packets they are given, and the
 // caller gives the next one only when it asks for the next frame: while the
 // tracker worked on a frame, decoding stood still. On the gym-like 720p
-// scene `dltsync detect` used 1.2 of the 2 cores. Each frame is copied out
-// of the decoder's buffer (0.9 MB at 720p; the buffers are reused), so that
-// the decoder can go on.
+// scene `dltsync detect` used 1.2 of the 2 cores. Each frame ahead holds a
+// reference to the decoder's buffer (DecodedFrame::gray), not a copy, so
+// that the decoder can go on into others.
 #pragma once
 
 #include <condition_variable>
@@ -30,22 +30,16 @@ class DecodeAhead {
   DecodeAhead(const DecodeAhead&) = delete;
   DecodeAhead& operator=(const DecodeAhead&) = delete;
 
-  // As VideoReader::Next; frame->gray is valid until the next call.
+  // As VideoReader::Next.
   bool Next(DecodedFrame* frame);
 
  private:
-  struct Ahead {
-    DecodedFrame frame;  // its gray views image
-    GrayImage image;
-  };
   void Decode();
 
   VideoReader* reader_;
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<Ahead> ready_;     // decoded, not yet given
-  std::deque<GrayImage> free_;  // buffers to reuse
-  Ahead given_;                 // the frame last given, held until the next call
+  std::deque<DecodedFrame> ready_;  // decoded, not yet given
   bool ended_ = false, stop_ = false;
   std::thread thread_;
 };

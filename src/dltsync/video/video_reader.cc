@@ -13,6 +13,8 @@ extern "C" {
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <new>
 #include <vector>
 
 namespace dltsync {
@@ -49,7 +51,6 @@ struct VideoReader::Impl {
   AVFrame* frame = nullptr;
   AVPacket* packet = nullptr;
   SwsContext* sws = nullptr;
-  std::vector<uint8_t> converted;
   int stream_index = -1;
   AVRational time_base{1, 1};
   VideoReaderOptions options;
@@ -105,15 +106,22 @@ struct VideoReader::Impl {
     }
   }
 
-  GrayView Gray() {
-    if (HasLumaPlane(frame->format)) return {frame->width, frame->height, frame->linesize[0], frame->data[0]};
+  // The frame's gray, sharing the ownership of its pixels: a new reference
+  // to the decoder's frame (the decoder writes into other buffers while it
+  // lives), or a conversion of its own.
+  SharedGray Gray() {
+    if (HasLumaPlane(frame->format)) {
+      const std::shared_ptr<AVFrame> kept(av_frame_clone(frame), [](AVFrame* f) { av_frame_free(&f); });
+      if (!kept) throw std::bad_alloc();
+      return {{kept->width, kept->height, kept->linesize[0], kept->data[0]}, kept};
+    }
     sws = sws_getCachedContext(sws, frame->width, frame->height, static_cast<AVPixelFormat>(frame->format),
                                frame->width, frame->height, AV_PIX_FMT_GRAY8, SWS_BILINEAR, nullptr, nullptr, nullptr);
-    converted.resize(static_cast<size_t>(frame->width) * frame->height);
-    uint8_t* dst[4] = {converted.data(), nullptr, nullptr, nullptr};
+    const auto converted = std::make_shared<GrayImage>(frame->width, frame->height);
+    uint8_t* dst[4] = {converted->pixels.data(), nullptr, nullptr, nullptr};
     int dst_stride[4] = {frame->width, 0, 0, 0};
     sws_scale(sws, frame->data, frame->linesize, 0, frame->height, dst, dst_stride);
-    return {frame->width, frame->height, frame->width, converted.data()};
+    return {converted->view(), converted};
   }
 };
 
@@ -224,7 +232,7 @@ bool VideoReader::Next(DecodedFrame* out) {
     m.last_pts = pts;
     time_s = (pts - m.first_pts) * av_q2d(m.time_base);
   }
-  const GrayView gray = m.Gray();
+  const SharedGray gray = m.Gray();
   const bool flagged = m.frame->interlaced_frame || m.stats.interlaced;
   bool split = false, top_first = true;
   switch (m.options.fields) {
@@ -251,7 +259,8 @@ bool VideoReader::Next(DecodedFrame* out) {
   m.stats.interlaced = true;
   const double frame_s = m.stats.nominal_fps > 0.0 ? 1.0 / m.stats.nominal_fps : 0.0;
   const auto field = [&](int parity) {
-    return GrayView{gray.width, gray.height / 2, gray.stride_bytes * 2, gray.data + parity * gray.stride_bytes};
+    const GrayView& v = gray.view;
+    return SharedGray{{v.width, v.height / 2, v.stride_bytes * 2, v.data + parity * v.stride_bytes}, gray.owner};
   };
   const int first = top_first ? 0 : 1;
   *out = {m.out_index++, time_s, field(first), first};

@@ -3,11 +3,10 @@
 // time_s = (pts - pts of the first frame) * time_base (interface.md), from
 // each frame's best-effort timestamp, never index / nominal fps unless the
 // caller overrides a broken container with fps_override. The gray view is
-// the decoder's own luma plane when its format has one (no copy), otherwise a
-// swscale conversion. Interlaced streams can be split into fields: each field
-// is a sample at its own instant (the second field half a frame later), its
-// view every other row of the frame (stride doubled, no copy); row j of a
-// field is full-frame row 2 j + parity. Frames are produced as they are
+// the decoder's own luma plane when its format has one (no copy: the frame
+// shares the decoder's reference to it), otherwise a swscale conversion. Interlaced streams can be split into fields:
+// each field is a sample at its own instant (the second field half a frame later), its view every other row of the
+// frame (stride doubled, no copy); row j of a field is full-frame row 2 j + parity. Frames are produced as they are
 // decoded: memory does not grow with the length of the video.
 #pragma once
 
@@ -38,7 +37,9 @@ struct VideoReaderOptions {
 struct DecodedFrame {
   int index = 0;  // 0-based decoded frame (or field) index
   double time_s = 0.0;
-  GrayView gray;          // valid until the next call to Next
+  // Valid, and unchanged, while gray.owner (a reference to the decoder's
+  // frame, or to its conversion to gray) lives: held without a copy.
+  SharedGray gray;
   int field_parity = -1;  // -1 progressive; else the field's first full-frame row (0 or 1)
 };
 
