@@ -130,6 +130,30 @@ TEST(TagTracker, ATagLostBetweenSearchesIsSearchedForWhereItsTrackEnded) {
   EXPECT_EQ(tracker.found_looking_back(), 2) << "frames 18 and 19, before the search of frame 20 found it";
 }
 
+// A still tag hidden for 5 frames: its region is searched while it has been
+// missing for at most region_every_frame_missing (4) frames, then only on
+// the next search's frame (20), which finds it and follows it back through
+// the frames its region was not searched in (16 to 19). With a region every
+// frame it is found at once, and none looking back.
+TEST(TagTracker, ATagMissingForLongerIsLookedForAtTheSearchesAndFollowedBack) {
+  const TagFamily family("tag36h11");
+  for (const int every_frame_missing : {4, 100}) {
+    SCOPED_TRACE("region_every_frame_missing " + std::to_string(every_frame_missing));
+    TagTrackerOptions options;
+    options.region_every_frame_missing = every_frame_missing;
+    TagTracker tracker(options);
+    const auto hidden = [](int f) { return f >= 11 && f < 16; };
+    const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, 30, [&](int f, GrayImage* image) {
+      DrawTag(family, 1, 40, 40, image);
+      if (!hidden(f)) DrawTag(family, 11, 300, 150, image);
+    });
+    ASSERT_EQ(frames.size(), 30u);
+    for (const TrackedFrame& t : frames)
+      EXPECT_EQ(DetectionsOf(t, 11), hidden(t.serial) ? 0 : 1) << "frame " << t.serial;
+    EXPECT_EQ(tracker.found_looking_back(), every_frame_missing == 4 ? 4 : 0);
+  }
+}
+
 // A tag that comes into view between two whole-frame searches is found by
 // the next one and followed back to the frame it appeared in; a faint one
 // too (its black and white 30 grey levels apart on a mid-grey wall), though

@@ -389,7 +389,8 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   // its prediction, overlapping regions merged (fewer calls). The strips and
   // regions are shared out between the workers.
   std::vector<Region> regions;
-  if (frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty()) {
+  const bool search_frame = frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty();
+  if (search_frame) {
     ++full_frame_passes_;
     regions = SearchRegions(image);
   }
@@ -398,7 +399,7 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   for (const auto& [id, t] : tracks_) predicted[id] = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
   const std::map<int, TagDetection> remeasured = Remeasure(image, predicted);
   for (const auto& [id, t] : tracks_) {
-    if (remeasured.count(id)) continue;
+    if (remeasured.count(id) || (t.missing > options_.region_every_frame_missing && !search_frame)) continue;
     const double uncertainty =
         std::min(t.prediction_error_px * (1 + t.missing), options_.max_uncertainty_tags * t.last.size_px);
     const Region r = RegionAround(image, predicted[id], t.last, uncertainty);
@@ -420,6 +421,11 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
     repeated = SeedFromSearch(image, time_s, results, searches, &predicted, &best, found_anew);
     search_saw_repeats_ = !repeated.empty();
   }
+  // A track found again after frames its region was not searched in looks
+  // back through them, as a tag found anew does.
+  for (const auto& [id, d] : best)
+    if (const auto t = tracks_.find(id); t != tracks_.end() && t->second.missing > options_.region_every_frame_missing)
+      found_anew->push_back(d);
   std::vector<TagDetection> found = UpdateTracks(best, predicted, time_s);
   found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;

@@ -4,7 +4,9 @@
 // bits checked against its id (detect/tag_remeasure.h), without a search;
 // where that fails, or the tag was missed, libapriltag searches a region of
 // interest around the prediction, as small as the tag and the track's
-// recent prediction error allow. New and lost tags are found by a coarse search
+// recent prediction error allow (for a tag missed in more than
+// region_every_frame_missing frames, only in the frames of a whole-frame
+// search). New and lost tags are found by a coarse search
 // (decimated, and blind to flat neighbourhoods: search_min_white_black_diff)
 // every full_frame_interval frames of what changed in the frame since it was
 // last searched (search_min_change_grey), and of the whole of any
@@ -123,6 +125,20 @@ struct TagTrackerOptions {
   // (5 of 6 further from the truth), the tags found by the look-back
   // instead of their track's region.
   int max_missing_frames = 25;
+  // A missing tag's region is searched on every frame while it has been
+  // missing for at most this many frames; after that only on the frames of
+  // a whole-frame search (every full_frame_interval), and a tag found again
+  // there is followed back through the frames it was not looked for in
+  // (the look-back). On the gym-like 720p clip 593 regions a video were
+  // searched for missing tags (88% of the regions' pixels) and found 62 of
+  // them, 56 within 4 frames; at 4, 616 region passes against 878, the
+  // same detections but one more (80 moved), run of the pair 1.75 s against
+  // 1.95 s. The cost: the tumble trials of the accuracy evaluation moved
+  // by -1.2 us on average (5 of 6 further from the truth, 14.6 -> 15.8 us
+  // mean |error|; the smoke evaluation 16.1 -> 16.25 us), as when tracks
+  // were ended after 5 missed frames; at 10 they moved both ways (15.2 us)
+  // but run took 1.95 s.
+  int region_every_frame_missing = 4;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
   // Give tags whose plate overlaps another's or leaves the image
   // (detect/plate_overlap.h); by default they are left out of the frame's
