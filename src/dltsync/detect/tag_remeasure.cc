@@ -27,16 +27,25 @@ bool Bilinear(const GrayView& image, const Eigen::Vector2d& p, double* value) {
 }
 
 // The zeroth and first moments, over [lo, hi], of w linear between its
-// samples w[i] at i (i in [0, n)).
+// samples w[i] at i (i in [0, n)). A whole segment [i, i + 1] adds
+// (w_i + w_i+1) / 2 and w_i (i / 2 + 1 / 6) + w_i+1 (i / 2 + 1 / 3); the
+// two cut at lo and hi are integrated over their parts.
 void Moments(const double* w, int n, double lo, double hi, double* m0, double* m1) {
-  *m0 = *m1 = 0;
+  double s0 = 0, s1 = 0;  // in registers: w may alias *m0 and *m1
   for (int i = std::max(0, static_cast<int>(std::floor(lo))); i + 1 < n && i < hi; ++i) {
+    if (i >= lo && i + 1 <= hi) {
+      s0 += 0.5 * (w[i] + w[i + 1]);
+      s1 += w[i] * (0.5 * i + 1.0 / 6) + w[i + 1] * (0.5 * i + 1.0 / 3);
+      continue;
+    }
     const double u = std::max(lo, static_cast<double>(i)), v = std::min(hi, i + 1.0);
     if (u >= v) continue;
     const double beta = w[i + 1] - w[i], alpha = w[i] - beta * i;  // w(x) = alpha + beta x
-    *m0 += alpha * (v - u) + beta * (v * v - u * u) / 2;
-    *m1 += alpha * (v * v - u * u) / 2 + beta * (v * v * v - u * u * u) / 3;
+    s0 += alpha * (v - u) + beta * (v * v - u * u) / 2;
+    s1 += alpha * (v * v - u * u) / 2 + beta * (v * v * v - u * u * u) / 3;
   }
+  *m0 = s0;
+  *m1 = s1;
 }
 
 // The edge's crossing of one pixel row (or column), from the pixels
