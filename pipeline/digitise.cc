@@ -173,6 +173,10 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
               const std::function<void(int)>& progress, DigitiseSummary* summary, std::string* error) {
   *summary = DigitiseSummary{};
   if (!options.IsValid(error)) return false;
+  // libapriltag's table is built while the video opens.
+  const std::future<std::shared_ptr<const void>> table = options.aruco || options.blobs
+                                                             ? std::future<std::shared_ptr<const void>>()
+                                                             : BuildFamilyTableAhead(options.tags.detector);
   VideoReader reader;
   if (!reader.Open(media, options.video, error)) return false;
   std::unique_ptr<FrameDigitiser> digitiser;  // made at the first frame, which says if they are fields

@@ -244,17 +244,23 @@ TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {
 // Detectors of one family share its decoding table (apriltag_detector.cc):
 // the one made first may go first, the others still decode, a tag with two
 // bits flipped too, and one made afterwards uses the same table.
-TEST(AprilTagDetector, DetectorsShareTheFamilysTableWhateverOrderTheyGo) {
+// Tag 4 of tag36h11 with two of its data cells inverted (the cell at row 2,
+// columns 3 and 5): found only where 2 bits are corrected.
+GrayImage TagWithTwoBitsWrong() {
   const TagFamily family("tag36h11");
   GrayImage image(640, 360, 128);
   DrawTag(family, 4, 300, 100, &image);
-  // Two of the tag's data cells inverted (the cell at row 2, columns 3 and 5).
   for (int cell : {3, 5})
     for (int y = 0; y < kCellPx; ++y)
       for (int x = 0; x < kCellPx; ++x) {
         std::uint8_t& p = image.pixels[(100 + 3 * kCellPx + y) * image.width + 300 + (cell + 1) * kCellPx + x];
         p = 255 - p;
       }
+  return image;
+}
+
+TEST(AprilTagDetector, DetectorsShareTheFamilysTableWhateverOrderTheyGo) {
+  const GrayImage image = TagWithTwoBitsWrong();
   AprilTagOptions options;
   auto first = std::make_unique<AprilTagDetector>(options);
   const AprilTagDetector second(options);
@@ -265,6 +271,26 @@ TEST(AprilTagDetector, DetectorsShareTheFamilysTableWhateverOrderTheyGo) {
   EXPECT_EQ(found[0].hamming, 2);
   const AprilTagDetector third(options);
   ASSERT_EQ(third.Detect(image.view()).size(), 1u);
+}
+
+// A table built ahead (while a video opens) is the one the detectors made
+// meanwhile and after use: with 2 bits corrected, as asked; and it outlives
+// them while the build's value holds it.
+TEST(AprilTagDetector, ATableBuiltAheadServesTheDetectorsMadeMeanwhile) {
+  const GrayImage image = TagWithTwoBitsWrong();
+  AprilTagOptions options;
+  std::future<std::shared_ptr<const void>> ahead = BuildFamilyTableAhead(options);
+  auto meanwhile = std::make_unique<AprilTagDetector>(options);
+  const std::shared_ptr<const void> table = ahead.get();
+  ASSERT_NE(table, nullptr);
+  std::vector<TagDetection> found = meanwhile->Detect(image.view());
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].hamming, 2);
+  meanwhile.reset();
+  const AprilTagDetector after(options);
+  found = after.Detect(image.view());
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].id, 4);
 }
 
 // Fields of interlaced video are half as tall: the frames' decimation of 2

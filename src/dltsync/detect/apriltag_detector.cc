@@ -80,6 +80,12 @@ std::shared_ptr<const SharedFamily> FamilyTable(const std::string& name, int bit
 
 }  // namespace
 
+std::future<std::shared_ptr<const void>> BuildFamilyTableAhead(const AprilTagOptions& options) {
+  return std::async(std::launch::async, [family = options.family, bits = options.max_bits_corrected] {
+    return std::shared_ptr<const void>(FamilyTable(family, bits));
+  });
+}
+
 struct AprilTagDetector::Impl {
   AprilTagOptions options;
   std::shared_ptr<const SharedFamily> table;

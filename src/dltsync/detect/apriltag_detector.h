@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,14 @@ struct TagDetection {
 // The factor libapriltag decimates by when asked for d >= 1: 1.5, or the
 // whole number at or below d (1 below 1.5).
 float SupportedDecimation(float d);
+
+// Starts building the decoding table of options.family at
+// options.max_bits_corrected (82 ms and 36 MB for tag36h11 at 2 bits) on a
+// thread of its own, so that it is built while a video opens: a detector
+// made before it is done waits for the rest instead of building it again.
+// The table is kept while the future's value (or any detector) holds it;
+// the future's destructor waits for the build.
+std::future<std::shared_ptr<const void>> BuildFamilyTableAhead(const AprilTagOptions& options);
 
 class AprilTagDetector {
  public:
