@@ -179,6 +179,14 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
                                                              : BuildFamilyTableAhead(options.tags.detector);
   VideoReader reader;
   if (!reader.Open(media, options.video, error)) return false;
+  // The tracker's searches in one piece, on its own thread: the decoding
+  // thread takes the other core (and run digitises two videos side by
+  // side). So detect and run find the same tags, on any machine. Shared out
+  // over 2 workers instead (strips), detect took 0.86-0.91 s against
+  // 0.83-0.87 s on the gym-like 720p clip, 1.63-1.65 s against 1.55-1.61 s
+  // at 1080p.
+  DigitiseOptions one_thread = options;
+  one_thread.tags.detector.threads = 1;
   std::unique_ptr<FrameDigitiser> digitiser;  // made at the first frame, which says if they are fields
   // The overlay goes to a temporary, renamed only if the digitising succeeds.
   const std::string overlay_temp = options.overlay_path + ".partial.mp4";
@@ -216,7 +224,7 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   while (ahead.Next(&frame)) {
     if (!digitiser) {
       summary->fields = frame.field_parity >= 0;
-      digitiser = std::make_unique<FrameDigitiser>(options, summary->fields, overlay != nullptr);
+      digitiser = std::make_unique<FrameDigitiser>(one_thread, summary->fields, overlay != nullptr);
     }
     digitiser->Push(frame, &ready);
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);
