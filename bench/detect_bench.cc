@@ -283,6 +283,7 @@ int main(int argc, char** argv) {
   std::printf("the %s scene:\n", background.c_str());
   if (!RenderToFile(scene, frames, path)) return 1;
   TagTrackerOptions tracked;
+  tracked.detector.threads = 1;  // as Digitise makes it: the decoding thread takes the other core
   tracked.full_frame_decimate = full_frame_decimate;
   tracked.full_frame_interval = full_frame_every;
   tracked.search_min_white_black_diff = search_flat;
