@@ -21,6 +21,16 @@ struct DigitisedFrame {
   std::vector<DetectedRow> rows;
 };
 
+// The tracker's searches in one piece, on its own thread: the decoding
+// thread takes the other core (and run digitises two videos side by side).
+// So detect and run find the same tags, on any machine. Shared out over 2
+// workers instead (strips), detect took 0.86-0.91 s against 0.83-0.87 s on
+// the gym-like 720p clip, 1.63-1.65 s against 1.55-1.61 s at 1080p.
+TagTrackerOptions OnOneThread(TagTrackerOptions options) {
+  options.detector.threads = 1;
+  return options;
+}
+
 // Each frame's markers, of the one kind asked for, in full-frame rows. One
 // detector per kind (libapriltag's decoding tables alone take 73 MB for
 // tag36h11). The tag tracker gives its frames back late (it looks back from
@@ -35,7 +45,7 @@ class FrameDigitiser {
     else if (options.blobs)
       blobs_ = std::make_unique<BlobTracker>(*options.blobs);
     else
-      tags_ = std::make_unique<TagTracker>(fields ? ForFields(options.tags) : options.tags);
+      tags_ = std::make_unique<TagTracker>(OnOneThread(fields ? ForFields(options.tags) : options.tags));
   }
   // Takes the next frame; appends to *ready the frames now final, in order.
   void Push(const DecodedFrame& frame, std::vector<DigitisedFrame>* ready) {
@@ -179,14 +189,6 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
                                                              : BuildFamilyTableAhead(options.tags.detector);
   VideoReader reader;
   if (!reader.Open(media, options.video, error)) return false;
-  // The tracker's searches in one piece, on its own thread: the decoding
-  // thread takes the other core (and run digitises two videos side by
-  // side). So detect and run find the same tags, on any machine. Shared out
-  // over 2 workers instead (strips), detect took 0.86-0.91 s against
-  // 0.83-0.87 s on the gym-like 720p clip, 1.63-1.65 s against 1.55-1.61 s
-  // at 1080p.
-  DigitiseOptions one_thread = options;
-  one_thread.tags.detector.threads = 1;
   std::unique_ptr<FrameDigitiser> digitiser;  // made at the first frame, which says if they are fields
   // The overlay goes to a temporary, renamed only if the digitising succeeds.
   const std::string overlay_temp = options.overlay_path + ".partial.mp4";
@@ -224,7 +226,7 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   while (ahead.Next(&frame)) {
     if (!digitiser) {
       summary->fields = frame.field_parity >= 0;
-      digitiser = std::make_unique<FrameDigitiser>(one_thread, summary->fields, overlay != nullptr);
+      digitiser = std::make_unique<FrameDigitiser>(options, summary->fields, overlay != nullptr);
     }
     digitiser->Push(frame, &ready);
     if (progress && frame.index % 10 == 0) progress(frame.index + 1);

@@ -241,9 +241,6 @@ TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {
   EXPECT_LT((found[0].centre_px - Eigen::Vector2d(300 + 25 - 0.5, 100 + 25 - 0.5)).norm(), 0.25);
 }
 
-// Detectors of one family share its decoding table (apriltag_detector.cc):
-// the one made first may go first, the others still decode, a tag with two
-// bits flipped too, and one made afterwards uses the same table.
 // Tag 4 of tag36h11 with two of its data cells inverted (the cell at row 2,
 // columns 3 and 5): found only where 2 bits are corrected.
 GrayImage TagWithTwoBitsWrong() {
@@ -259,6 +256,9 @@ GrayImage TagWithTwoBitsWrong() {
   return image;
 }
 
+// Detectors of one family share its decoding table (apriltag_detector.cc):
+// the one made first may go first, the others still decode, a tag with two
+// bits flipped too, and one made afterwards uses the same table.
 TEST(AprilTagDetector, DetectorsShareTheFamilysTableWhateverOrderTheyGo) {
   const GrayImage image = TagWithTwoBitsWrong();
   AprilTagOptions options;
@@ -273,9 +273,10 @@ TEST(AprilTagDetector, DetectorsShareTheFamilysTableWhateverOrderTheyGo) {
   ASSERT_EQ(third.Detect(image.view()).size(), 1u);
 }
 
-// A table built ahead (while a video opens) is the one the detectors made
-// meanwhile and after use: with 2 bits corrected, as asked; and it outlives
-// them while the build's value holds it.
+// A table built ahead (while a video opens) gives a value, and a detector
+// made while it is being built decodes with 2 bits corrected, as asked;
+// once that detector is gone, the table the value holds still serves the
+// next.
 TEST(AprilTagDetector, ATableBuiltAheadServesTheDetectorsMadeMeanwhile) {
   const GrayImage image = TagWithTwoBitsWrong();
   AprilTagOptions options;

@@ -399,7 +399,7 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   for (const auto& [id, t] : tracks_) predicted[id] = t.last.centre_px + t.velocity_px_per_s * (time_s - t.time_s);
   const std::map<int, TagDetection> remeasured = Remeasure(image, predicted);
   for (const auto& [id, t] : tracks_) {
-    if (remeasured.count(id) || (t.missing > options_.region_every_frame_missing && !search_frame)) continue;
+    if (remeasured.count(id) || (LeftToTheSearches(t) && !search_frame)) continue;
     const double uncertainty =
         std::min(t.prediction_error_px * (1 + t.missing), options_.max_uncertainty_tags * t.last.size_px);
     const Region r = RegionAround(image, predicted[id], t.last, uncertainty);
@@ -424,8 +424,7 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   // A track found again after frames its region was not searched in looks
   // back through them, as a tag found anew does.
   for (const auto& [id, d] : best)
-    if (const auto t = tracks_.find(id); t != tracks_.end() && t->second.missing > options_.region_every_frame_missing)
-      found_anew->push_back(d);
+    if (const auto t = tracks_.find(id); t != tracks_.end() && LeftToTheSearches(t->second)) found_anew->push_back(d);
   std::vector<TagDetection> found = UpdateTracks(best, predicted, time_s);
   found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;

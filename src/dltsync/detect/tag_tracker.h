@@ -205,6 +205,9 @@ class TagTracker {
     double prediction_error_px = 0.0;
     int missing = 0;
   };
+  // Missing for longer than region_every_frame_missing: its region is
+  // searched only on the frames of a whole-frame search.
+  bool LeftToTheSearches(const TrackState& t) const { return t.missing > options_.region_every_frame_missing; }
   // A frame held until no search can look back to it.
   struct HeldFrame {
     int serial = 0;

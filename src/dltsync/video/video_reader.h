@@ -4,10 +4,12 @@
 // each frame's best-effort timestamp, never index / nominal fps unless the
 // caller overrides a broken container with fps_override. The gray view is
 // the decoder's own luma plane when its format has one (no copy: the frame
-// shares the decoder's reference to it), otherwise a swscale conversion. Interlaced streams can be split into fields:
-// each field is a sample at its own instant (the second field half a frame later), its view every other row of the
-// frame (stride doubled, no copy); row j of a field is full-frame row 2 j + parity. Frames are produced as they are
-// decoded: memory does not grow with the length of the video.
+// shares the decoder's reference to it), otherwise a swscale conversion.
+// Interlaced streams can be split into fields: each field is a sample at
+// its own instant (the second field half a frame later), its view every
+// other row of the frame (stride doubled, no copy); row j of a field is
+// full-frame row 2 j + parity. Frames are produced as they are decoded:
+// memory does not grow with the length of the video.
 #pragma once
 
 #include <memory>
