@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "dltsync/detect/tag_homography.h"
+
 namespace dltsync {
 namespace {
 
@@ -42,9 +44,7 @@ double PatternMismatch(const TagDetection& tag, const TagFamily& family, const G
   int total = 0, at_border = 0;
   const std::vector<unsigned char> cells = family.Pattern(tag.id, &total, &at_border);
   const double s = static_cast<double>(total) / at_border;
-  const std::vector<cv::Point2f> unit = {{-1, 1}, {1, 1}, {1, -1}, {-1, -1}};
-  const cv::Mat to_image = cv::getPerspectiveTransform(unit, AsPolygon(tag.corners_px));
-  const cv::Mat to_tag = to_image.inv();
+  const Eigen::Matrix3d to_image = TagToImage(tag.corners_px), to_tag = to_image.inverse();
   const auto sample = [&](double u, double v) -> double {
     const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
     return iu >= 0 && iv >= 0 && iu < image.width && iv < image.height ? image.at(iu, iv) : NAN;
@@ -54,12 +54,12 @@ double PatternMismatch(const TagDetection& tag, const TagFamily& family, const G
   int n_black = 0, n_white = 0;
   for (int r = 0; r < total; ++r)
     for (int c = 0; c < total; ++c) {
-      std::vector<cv::Point2f> at, px;
-      at.emplace_back(static_cast<float>((c + 0.5) * 2 * s / total - s),
-                      static_cast<float>((r + 0.5) * 2 * s / total - s));
-      cv::perspectiveTransform(at, px, to_image);
-      const double value = sample(px[0].x, px[0].y);
-      if (std::isnan(value) || cv::pointPolygonTest(polygon, px[0], false) >= 0) continue;
+      const Eigen::Vector2d px = MapPoint(to_image, (c + 0.5) * 2 * s / total - s, (r + 0.5) * 2 * s / total - s);
+      const double value = sample(px.x(), px.y());
+      if (std::isnan(value) ||
+          cv::pointPolygonTest(polygon, cv::Point2f(static_cast<float>(px.x()), static_cast<float>(px.y())), false) >=
+              0)
+        continue;
       if (cells[r * total + c] < 128)
         black += value, ++n_black;
       else
@@ -75,9 +75,8 @@ double PatternMismatch(const TagDetection& tag, const TagFamily& family, const G
     for (int u = box.x; u <= box.x + box.width; ++u) {
       const cv::Point2f p(static_cast<float>(u), static_cast<float>(v));
       if (cv::pointPolygonTest(polygon, p, false) < 0 || std::isnan(sample(u, v))) continue;
-      std::vector<cv::Point2f> in = {p}, out;
-      cv::perspectiveTransform(in, out, to_tag);
-      const double cx = (out[0].x + s) / (2 * s) * total, cy = (out[0].y + s) / (2 * s) * total;
+      const Eigen::Vector2d in_tag = MapPoint(to_tag, u, v);
+      const double cx = (in_tag.x() + s) / (2 * s) * total, cy = (in_tag.y() + s) / (2 * s) * total;
       const double fx = cx - std::floor(cx), fy = cy - std::floor(cy);
       if (cx < 0 || cy < 0 || cx >= total || cy >= total || std::min({fx, 1 - fx, fy, 1 - fy}) < 0.2) continue;
       const double predicted = cells[static_cast<int>(cy) * total + static_cast<int>(cx)] < 128 ? black : white;
@@ -92,13 +91,10 @@ double PatternMismatch(const TagDetection& tag, const TagFamily& family, const G
 std::array<Eigen::Vector2d, 4> PlateCorners(const TagDetection& tag, double plate_scale) {
   // libapriltag's corner order: (-1, 1), (1, 1), (1, -1), (-1, -1) in the
   // tag's plane; the order does not matter as long as it is the same here.
-  const std::vector<cv::Point2f> unit = {{-1, 1}, {1, 1}, {1, -1}, {-1, -1}};
-  const cv::Mat h = cv::getPerspectiveTransform(unit, AsPolygon(tag.corners_px));
-  std::vector<cv::Point2f> scaled, mapped;
-  for (const cv::Point2f& p : unit) scaled.push_back(p * static_cast<float>(plate_scale));
-  cv::perspectiveTransform(scaled, mapped, h);
+  const Eigen::Matrix3d h = TagToImage(tag.corners_px);
+  const double unit[4][2] = {{-1, 1}, {1, 1}, {1, -1}, {-1, -1}};
   std::array<Eigen::Vector2d, 4> plate;
-  for (int k = 0; k < 4; ++k) plate[k] = Eigen::Vector2d(mapped[k].x, mapped[k].y);
+  for (int k = 0; k < 4; ++k) plate[k] = MapPoint(h, plate_scale * unit[k][0], plate_scale * unit[k][1]);
   return plate;
 }
 

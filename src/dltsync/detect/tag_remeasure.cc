@@ -3,9 +3,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 
 #include "dltsync/detect/image_line.h"
+#include "dltsync/detect/tag_homography.h"
 
 namespace dltsync {
 namespace {
@@ -208,11 +208,7 @@ struct CellCheck {
 // The bit check of the header, over the black-bordered square's cells.
 bool CheckCells(const GrayView& image, const std::array<Eigen::Vector2d, 4>& corners, const TagPattern& pattern,
                 CellCheck* check) {
-  const std::vector<cv::Point2f> unit = {{-1, 1}, {1, 1}, {1, -1}, {-1, -1}};
-  std::vector<cv::Point2f> image_corners;
-  for (const Eigen::Vector2d& c : corners)
-    image_corners.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
-  const cv::Matx33d h(cv::getPerspectiveTransform(unit, image_corners));
+  const Eigen::Matrix3d h = TagToImage(corners);
   const int n = pattern.width_at_border, first = (pattern.total_width - n) / 2;
   const double cell = 2.0 / n;
   std::vector<double> levels;
@@ -223,9 +219,8 @@ bool CheckCells(const GrayView& image, const std::array<Eigen::Vector2d, 4>& cor
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c) {
       const double x = -1 + (c + 0.5) * cell, y = -1 + (r + 0.5) * cell;
-      const cv::Vec3d q = h * cv::Vec3d(x, y, 1);
       double value = 0;
-      if (!Bilinear(image, Eigen::Vector2d(q[0] / q[2], q[1] / q[2]), &value)) return false;
+      if (!Bilinear(image, MapPoint(h, x, y), &value)) return false;
       levels.push_back(value);
       where.emplace_back(1, x, y);
       white.push_back(pattern.cells[static_cast<size_t>(first + r) * pattern.total_width + first + c] >= 128);
