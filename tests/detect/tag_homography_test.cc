@@ -1,5 +1,5 @@
-// The closed-form tag-to-image homography against a linear solve of the
-// same four correspondences (OpenCV's getPerspectiveTransform, in doubles).
+// The closed-form tag-to-image homography against a linear solve (the 8x8
+// system of the same four correspondences, by OpenCV's cv::solve).
 #include "dltsync/detect/tag_homography.h"
 
 #include <gtest/gtest.h>

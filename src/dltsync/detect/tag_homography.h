@@ -1,9 +1,11 @@
 // The homography from a square tag's own plane to the image, from its four
 // corners: H (x, y, 1)^T ~ (u, v, 1)^T, with the plane's corners
-// (-1, 1), (1, 1), (1, -1), (-1, -1) (libapriltag's order, x right and y up
-// the tag) going to corners[0..3], in pixels. Closed form (the projective
-// map of the unit square onto a quadrilateral, Heckbert 1989), composed with
-// (x, y) -> ((x + 1) / 2, (1 - y) / 2): no linear solve, in doubles. For the
+// (-1, 1), (1, 1), (1, -1), (-1, -1) going to corners[0..3], in pixels
+// (libapriltag's order: corner 0 is the tag's bottom-left, x runs along its
+// rows and y down them). Closed form (the projective map of the unit square
+// onto a quadrilateral, Heckbert 1989), composed with
+// (x, y) -> ((x + 1) / 2, (1 - y) / 2): no linear solve, in doubles; not
+// finite for a degenerate quadrilateral (three corners on a line). For the
 // re-measure's bit check and the plates' outlines (tag_remeasure.h,
 // plate_overlap.h), each evaluated for every tag of every frame.
 #pragma once
