@@ -3,7 +3,8 @@
 // 11-, 12- and 16-parameter DLTs (dlt/calibrate.h) fitted to
 //   - points whose images fill the frame (random pixels, at random depths
 //     about the camera's look-at distance, back-projected through the lens):
-//     the model's own error over the whole image, at held-out points;
+//     the model's own error over the whole image, at held-out points; the
+//     same over the frame's central half only;
 //   - the calibration object's points in view, as a calibration from the
 //     object would be: the error at held-out points whose images lie inside
 //     the object points' image box, and in the frame's central half (where
@@ -100,6 +101,8 @@ int Main(int argc, char** argv) {
     const Box centre{cam.width / 4.0, cam.height / 4.0, cam.width * 0.75, cam.height * 0.75};
     Report("the whole frame", PointsFillingTheImage(cam, 2000, frame, &random),
            {{"held out", PointsFillingTheImage(cam, 2000, frame, &random)}});
+    Report("the frame's central half", PointsFillingTheImage(cam, 2000, centre, &random),
+           {{"held out", PointsFillingTheImage(cam, 2000, centre, &random)}});
     std::vector<ControlPointObservation> object;
     Box object_box;
     const nlohmann::json object_json = ObjectJson(scene);
