@@ -63,7 +63,9 @@ struct TagTrackerOptions {
   // quads much smaller (on a cluttered 720p scene at decimation 2, the 19 px
   // body tags: 788 body-tag detections on cam1 and 911 on cam2, against
   // 846 and 1063 at decimation 1 and 866 and 1068 for a full-resolution
-  // search of every frame).
+  // search of every frame). At 10 instead of 12, tags of 15-18 px are
+  // searched at 1.5: detect 5% faster on the gym-like 720p clip, but 4% of
+  // cluttered_circles cam2's body-tag detections lost (detect_speed.md).
   float full_frame_decimate = 2.0f;
   double min_searched_tag_px = 12.0;
   // That search (after the first frame) leaves out the pixels whose
