@@ -36,7 +36,6 @@ struct Box {
   void Add(const Eigen::Vector2d& p) {
     u0 = std::min(u0, p.x()), v0 = std::min(v0, p.y()), u1 = std::max(u1, p.x()), v1 = std::max(v1, p.y());
   }
-  bool Holds(const Eigen::Vector2d& p) const { return p.x() >= u0 && p.x() <= u1 && p.y() >= v0 && p.y() <= v1; }
 };
 
 // n points whose exact images are spread over the frame (or over `within`).

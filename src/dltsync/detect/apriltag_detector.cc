@@ -43,7 +43,7 @@ float SupportedDecimation(float d) {
 namespace {
 
 // A family with its decoding table (libapriltag's quick-decode hash of every
-// code within max_bits_corrected bits: 73 MB of heap for tag36h11 at 2 bits,
+// code within max_bits_corrected bits: 36.5 MB of heap for tag36h11 at 2 bits,
 // and about half of a one-photo detect's run time to build), built once and
 // shared by every detector of the process that uses the family at that
 // correction: the table is read only while decoding, so detectors on other

@@ -74,7 +74,7 @@ struct TagDetection {
 float SupportedDecimation(float d);
 
 // Starts building the decoding table of options.family at
-// options.max_bits_corrected (82 ms and 36 MB for tag36h11 at 2 bits) on a
+// options.max_bits_corrected (80-90 ms and 36.5 MB for tag36h11 at 2 bits) on a
 // thread of its own, so that it is built while a video opens: a detector
 // made before it is done waits for the rest instead of building it again.
 // The table is kept while the future's value (or any detector) holds it;
