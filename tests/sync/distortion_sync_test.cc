@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <random>
 
 #include "dltsync/core/camera_source.h"
 #include "dltsync/dlt/calibrate.h"
+#include "dltsync/sync/calibration_interval.h"
+#include "dltsync/sync/calibration_refinement.h"
 #include "dltsync/sync/offset_search.h"
 #include "synthetic_motion.h"
 
@@ -32,8 +36,9 @@ std::vector<SynthCamera> LensCameras(double k1, double k2) {
   return cameras;
 }
 
-// Control points filling both views: a lattice around the bar.
-Dlt Calibrate(const SynthCamera& camera, int parameters, std::uint32_t seed) {
+// Control points filling both views: a lattice around the bar, seen with
+// 0.2 px of noise.
+std::vector<ControlPointObservation> ControlLattice(const SynthCamera& camera, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 0.2);
   std::vector<ControlPointObservation> obs;
@@ -43,13 +48,31 @@ Dlt Calibrate(const SynthCamera& camera, int parameters, std::uint32_t seed) {
         const Eigen::Vector3d x(-5.4 + 1.8 * i, -3.0 + 2.0 * j, -1.0 + 1.2 * k);
         Eigen::Vector2d uv;
         if (!camera.Project(x, &uv) || uv.x() < 0 || uv.y() < 0 || uv.x() > 1279 || uv.y() > 719) continue;
-        obs.push_back({"p" + std::to_string(obs.size()), x, uv + Eigen::Vector2d(noise(rng), noise(rng))});
+        obs.push_back({"p" + std::to_string(i * 24 + j * 6 + k), x, uv + Eigen::Vector2d(noise(rng), noise(rng))});
       }
+  return obs;
+}
+
+Dlt Calibrate(const std::vector<ControlPointObservation>& obs, int parameters) {
   CalibrateOptions options;
   options.parameters = parameters;
   const DltCalibration cal = CalibrateDlt(obs, options);
   EXPECT_TRUE(cal.ok()) << cal.message;
   return cal.dlt;
+}
+
+// The giant-circle landmarks through camera c's lens, cam2 `offset_s` late.
+CameraData LensCamera(const std::vector<SynthCamera>& cameras, size_t c, double offset_s, std::uint32_t seed) {
+  Sampling s{.offset_s = c == 1 ? offset_s : 0.0, .noise_px = 0.3, .seed = seed};
+  const SynthCamera& camera = cameras[c];
+  return SampleCamera(
+      "cam" + std::to_string(c + 1),
+      [&camera](const Eigen::Vector3d& x) {
+        Eigen::Vector2d uv;
+        camera.Project(x, &uv);
+        return uv;
+      },
+      [](int m, double t) { return GiantCircleLandmark(m, t, false); }, s);
 }
 
 // The absolute offset error, s, over a few seeds (mean).
@@ -62,17 +85,8 @@ double MeanOffsetError(double k1, double k2, int parameters) {
     std::vector<Dlt> dlts;
     std::vector<CameraData> data;
     for (size_t c = 0; c < 2; ++c) {
-      dlts.push_back(Calibrate(cameras[c], parameters, 100 * seed + c));
-      Sampling s{.offset_s = c == 1 ? truth : 0.0, .noise_px = 0.3, .seed = static_cast<std::uint32_t>(seed + 10 * c)};
-      const SynthCamera& camera = cameras[c];
-      data.push_back(SampleCamera(
-          "cam" + std::to_string(c + 1),
-          [&camera](const Eigen::Vector3d& x) {
-            Eigen::Vector2d uv;
-            camera.Project(x, &uv);
-            return uv;
-          },
-          [](int m, double t) { return GiantCircleLandmark(m, t, false); }, s));
+      dlts.push_back(Calibrate(ControlLattice(cameras[c], 100 * seed + c), parameters));
+      data.push_back(LensCamera(cameras, c, truth, seed + 10 * c));
     }
     const SyncResult r = FindOffsets(CamerasInMemory(data), dlts, {});
     EXPECT_TRUE(r.ok) << r.message;
@@ -93,6 +107,52 @@ TEST(SyncWithDistortion, SixteenParameterDltFindsTheOffsetAsWellAsWithoutDistort
   EXPECT_LT(with16, 1.0 / 50 / 50) << "under 1/50 of a frame";
   EXPECT_LT(with16, 1.5 * without + 5e-6);
   EXPECT_GT(with11, 3 * with16) << "the 11-parameter DLT leaves the lens in the offset";
+}
+
+}  // namespace
+}  // namespace dltsync
+
+namespace dltsync {
+namespace {
+
+// The joint refinement (sync/calibration_refinement.h) of 16-parameter DLTs:
+// kept, with a covariance, and an interval from it that covers the truth
+// and is of the size of the noise's. The distortion terms' scales (px^-2 to
+// px^-6) once made the covariance's rank test fail, so the refinement was
+// never kept through a lens; and decomposed unscaled, the covariance's
+// draws gave intervals of seconds.
+TEST(SyncWithDistortion, RefinedSixteenParameterDltsKeepAnIntervalOfTheNoisesSize) {
+  const double truth = 0.37 / 50;
+  const std::vector<SynthCamera> cameras = LensCameras(-0.22, 0.05);
+  std::vector<std::vector<ControlPointObservation>> control;
+  std::vector<Dlt> dlts;
+  std::vector<CameraData> data;
+  for (size_t c = 0; c < 2; ++c) {
+    control.push_back(ControlLattice(cameras[c], 500 + c));
+    dlts.push_back(Calibrate(control[c], 16));
+    data.push_back(LensCamera(cameras, c, truth, 50 + c));
+  }
+  const CamerasInMemory source(data);
+  SyncOptions options;
+  const CalibrationUncertainty given{control, {}};
+  const SyncResult found = FindOffsets(source, dlts, options, &given);
+  ASSERT_TRUE(found.ok && found.determined) << found.message;
+  const CalibrationRefinement r = RefineCalibration(source, dlts, control, found, options);
+  ASSERT_TRUE(r.report.used) << r.report.reason;
+  ASSERT_EQ(r.covariance.rows(), 2 * kDltCoefficients);
+  const CalibrationUncertainty refined{control, r.covariance};
+  const SyncResult again = FindOffsets(source, r.dlts, options, &refined);
+  ASSERT_TRUE(again.ok && again.determined) << again.message;
+  const CameraSync& before = found.cameras[1];
+  const CameraSync& after = again.cameras[1];
+  std::printf("error %+.4f ms [%+.4f, %+.4f] unrefined, %+.4f ms [%+.4f, %+.4f] refined; calibration share %.4f ms\n",
+              1e3 * (before.offset_s - truth), 1e3 * (before.ci95_s[0] - truth), 1e3 * (before.ci95_s[1] - truth),
+              1e3 * (after.offset_s - truth), 1e3 * (after.ci95_s[0] - truth), 1e3 * (after.ci95_s[1] - truth),
+              1e3 * after.calibration_sigma_s);
+  EXPECT_LE(after.ci95_s[0], truth);
+  EXPECT_GE(after.ci95_s[1], truth);
+  // No wider than the unrefined interval, which the control points' noise sets.
+  EXPECT_LT(after.ci95_s[1] - after.ci95_s[0], before.ci95_s[1] - before.ci95_s[0]);
 }
 
 }  // namespace

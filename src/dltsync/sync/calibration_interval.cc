@@ -54,10 +54,20 @@ bool DisplacedCalibration(const std::vector<Dlt>& dlts,
 }
 
 // A matrix A with A A^T = covariance (positive semi-definite: the terms
-// held have zero rows), from its eigen-decomposition.
+// held have zero rows), from the eigen-decomposition of the correlation
+// matrix S^-1 C S^-1, S the standard deviations: A = S V sqrt(Lambda). The
+// coefficients' variances span some 36 orders of magnitude (L4 in px, D3 in
+// px^-6), and decomposed as they stand, the rounding of the largest swamped
+// the smallest: the draws moved D3 by 1e10 times its deviation, and the
+// offsets' intervals came out seconds wide.
 Eigen::MatrixXd SquareRoot(const Eigen::MatrixXd& covariance) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (covariance + covariance.transpose()));
-  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  const Eigen::MatrixXd symmetric = 0.5 * (covariance + covariance.transpose());
+  Eigen::VectorXd scale = symmetric.diagonal().cwiseMax(0.0).cwiseSqrt();
+  for (Eigen::Index k = 0; k < scale.size(); ++k)
+    if (scale(k) == 0.0) scale(k) = 1.0;
+  const Eigen::MatrixXd correlation = scale.cwiseInverse().asDiagonal() * symmetric * scale.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(correlation);
+  return scale.asDiagonal() * eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
 }
 
 // One replicate's DLTs: every camera's coefficients displaced jointly by a

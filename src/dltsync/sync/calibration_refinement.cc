@@ -42,13 +42,25 @@ struct PixelNoise {
   double moving_px = 1.0;
 };
 
+// The distortion terms are unknowns here in units of kDistortionScalePx
+// (D1 of r^2 per (1000 px)^2, ..., D4 and D5 per 1000 px), so that their
+// Jacobian's columns are of the size of the others': in px^-6, D3's column
+// stood some 1e17 times D1's, and the covariance's rank test (sparse QR,
+// whose tolerance is relative to the largest column) took the columns of
+// D2..D5 for zero.
+constexpr double kDistortionScalePx = 1000.0;
+constexpr std::array<int, 5> kDistortionPowers = {2, 4, 6, 1, 1};  // of px per term (dlt_types.h)
+double DistortionScale(int term) { return std::pow(kDistortionScalePx, kDistortionPowers[term]); }
+
 // Projection minus undistorted observation, in the ideal image, whitened.
+// D_scaled: the distortion terms in units of kDistortionScalePx.
 template <typename T>
-void IdealImageResidual(const T* L, const T* D, int terms, const T& u_obs, const T& v_obs, const T* x, double inv_sigma,
-                        T* residual) {
+void IdealImageResidual(const T* L, const T* D_scaled, int terms, const T& u_obs, const T& v_obs, const T* x,
+                        double inv_sigma, T* residual) {
   T u = u_obs, v = v_obs;
   if (terms > 0) {
-    T du, dv;
+    T D[5], du, dv;
+    for (int k = 0; k < 5; ++k) D[k] = D_scaled[k] / DistortionScale(k);
     DltDistortionCorrection(L, D, terms, u_obs, v_obs, &du, &dv);
     u += du;
     v += dv;
@@ -122,7 +134,7 @@ class Adjustment {
     ppm_.resize(nc);
     for (int c = 0; c < nc; ++c) {
       std::copy(dlts[c].L.begin(), dlts[c].L.end(), L_[c].begin());
-      std::copy(dlts[c].D.begin(), dlts[c].D.end(), D_[c].begin());
+      for (int k = 0; k < 5; ++k) D_[c][k] = dlts[c].D[k] * DistortionScale(k);
       offset_[c] = maps[c].offset_s;
       ppm_[c] = (maps[c].rate - 1.0) * 1e6;
     }
@@ -171,8 +183,8 @@ class Adjustment {
   // The covariance of every camera's DLT coefficients at the solution,
   // kDltCoefficients a camera (L1..L11, then D1..D5; zero rows for the
   // terms held), the points' positions and the timing marginalised (Ceres'
-  // Covariance over the whitened Jacobian). False where it is rank
-  // deficient.
+  // Covariance over the whitened Jacobian), in the DLTs' own units. False
+  // where it is rank deficient.
   bool DltCovariance(Eigen::MatrixXd* covariance) {
     std::vector<const double*> blocks;
     for (size_t c = 0; c < L_.size(); ++c) {
@@ -188,6 +200,12 @@ class Adjustment {
                                                                                  kDltCoefficients * L_.size());
     if (!estimate.GetCovarianceMatrix(blocks, joint.data())) return false;
     *covariance = joint;
+    for (size_t c = 0; c < L_.size(); ++c)
+      for (int k = 0; k < 5; ++k) {
+        const Eigen::Index at = kDltCoefficients * static_cast<Eigen::Index>(c) + 11 + k;
+        covariance->row(at) /= DistortionScale(k);
+        covariance->col(at) /= DistortionScale(k);
+      }
     return covariance->allFinite();
   }
 
@@ -195,7 +213,7 @@ class Adjustment {
     std::vector<Dlt> out = dlts_;
     for (size_t c = 0; c < out.size(); ++c) {
       std::copy(L_[c].begin(), L_[c].end(), out[c].L.begin());
-      std::copy(D_[c].begin(), D_[c].end(), out[c].D.begin());
+      for (int k = 0; k < 5; ++k) out[c].D[k] = D_[c][k] / DistortionScale(k);
     }
     return out;
   }
