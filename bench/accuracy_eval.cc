@@ -348,7 +348,9 @@ std::vector<Trial> Trials(bool smoke) {
          c["fps"] = 25;
          c["scan"] = "tff";
        }));
-  cell("lens distortion (k1 -0.22, k2 0.05), DLT 16 (--model auto)", "action_cam", nullptr, "--model auto");
+  cell("lens distortion (k1 -0.22, k2 0.05), DLT 16 (--model auto)", "action_cam", nullptr, "--model auto", 4);
+  cell("lens distortion (k1 -0.22, k2 0.05), DLT 16, calibration not refined (--refine-calibration off)", "action_cam",
+       nullptr, "--model auto --refine-calibration off", 4);
   cell("lens distortion (k1 -0.22, k2 0.05), DLT 11", "action_cam", nullptr, "--model 11");
   cell("the same scene without distortion, DLT 11", "action_cam", each_camera([](json& c) {
          c["k1"] = 0.0;
@@ -547,7 +549,8 @@ std::string MarkdownOf(const std::vector<Trial>& trials, const std::vector<Outco
         "(`src/dltsync/sync/offset_bound.h`); the bound with the calibration free is that of the problem `run` solves: "
         "every camera's DLT unknown as well, fixed by the control points (at the error their detections' medians show "
         "against the truth) and by the moving markers themselves. `run` calibrates from the control points alone "
-        "unless `--refine-calibration on`, so it stands above that bound by what the moving markers could add. "
+        "unless a DLT has distortion terms (`--refine-calibration auto`, the default) or `--refine-calibration on` "
+        "is given, so there it stands above that bound by what the moving markers could add. "
         "In the rows whose line times are estimated (`--line-time free`), those line times are unknowns of both "
         "bounds. Every trial is a row of `accuracy.csv`.\n\n";
   const auto table = [&](const std::string& which, const std::string& title, const std::string& first_column) {
@@ -570,7 +573,8 @@ std::string MarkdownOf(const std::vector<Trial>& trials, const std::vector<Outco
   table("whole", "Offsets of a whole number of fields (2, -3, 5)", "activity");
   table("half", "Offsets of a whole number and a half (0.5, -1.5, 2.5 fields = 10, -30, 50 ms)", "activity");
   table("conditions",
-        "Conditions (giant circles or the wide-angle scene; offsets 0.3 and -1.7 fields, the rolling shutters' also "
+        "Conditions (giant circles or the wide-angle scene; offsets 0.3 and -1.7 fields, the rolling shutters' and the "
+        "lens' also "
         "1.1 and -0.6)",
         "condition");
   LineTimeTable(trials, outcomes, &md);

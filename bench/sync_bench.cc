@@ -108,7 +108,7 @@ void BM_SynchroniseWithControlPoints(benchmark::State& state) {
   }
   SyncOptions options;
   options.max_offset_s = 1.0;
-  options.refine_calibration = state.range(0) == 1;
+  options.refine_calibration = state.range(0) == 1 ? SyncOptions::Refinement::kOn : SyncOptions::Refinement::kOff;
   const CamerasInMemory source(cams);
   SyncResult result;
   for (auto _ : state) {

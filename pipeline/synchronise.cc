@@ -16,9 +16,14 @@ namespace dltsync {
 namespace {
 
 // Why the refinement is not tried, or "" when it is.
-std::string RefinementNotTried(const std::vector<std::vector<ControlPointObservation>>& control,
+std::string RefinementNotTried(const std::vector<Dlt>& dlts,
+                               const std::vector<std::vector<ControlPointObservation>>& control,
                                const SyncOptions& options, const SyncResult& found) {
-  if (!options.refine_calibration) return "not asked for (--refine-calibration on)";
+  using Refinement = SyncOptions::Refinement;
+  if (options.refine_calibration == Refinement::kOff) return "not asked for (--refine-calibration off)";
+  if (options.refine_calibration == Refinement::kAuto &&
+      std::all_of(dlts.begin(), dlts.end(), [](const Dlt& d) { return d.distortion_terms == 0; }))
+    return "not needed: no DLT has distortion terms (--refine-calibration on refines 11-parameter DLTs too)";
   if (std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
     return "no control points: the DLTs are used as given";
   // An undetermined answer is refined too where it is one minimum: a line
@@ -74,7 +79,7 @@ bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
     *error = result->message;
     return false;
   }
-  result->calibration.reason = RefinementNotTried(control, options, *result);
+  result->calibration.reason = RefinementNotTried(dlts, control, options, *result);
   if (!result->calibration.reason.empty()) return true;
   CalibrationRefinement refinement = RefineCalibration(cameras, dlts, control, *result, options);
   if (refinement.report.used) {

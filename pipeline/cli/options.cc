@@ -181,12 +181,18 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
       ->check(kPositive)
       ->default_val(60);
   app->add_option_function<std::string>(
-         "--refine-calibration", [o](const std::string& word) { o->refine_calibration = word == "on"; },
+         "--refine-calibration",
+         [o](const std::string& word) {
+           o->refine_calibration = word == "on"    ? SyncOptions::Refinement::kOn
+                                   : word == "off" ? SyncOptions::Refinement::kOff
+                                                   : SyncOptions::Refinement::kAuto;
+         },
          "on: with control points, refine every DLT jointly with the timing from the moving markers (kept only when "
-         "it lowers the held-out DLT error; experimental, see the README); off: the DLTs as calibrated")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->type_name("on|off")
-      ->default_str("off");
+         "it lowers the held-out DLT error; see the README); auto: only where a DLT has distortion terms (12 or 16 "
+         "parameters); off: the DLTs as calibrated")
+      ->check(CLI::IsMember({"on", "off", "auto"}))
+      ->type_name("auto|on|off")
+      ->default_str("auto");
   app->add_option("--survey-sigma", o->survey_sigma,
                   "the control points' survey uncertainty, object units (weights them in the refinement)")
       ->check(kPositive)

@@ -429,9 +429,11 @@ INSTANTIATE_TEST_SUITE_P(Scenes, RenderedScenes, ::testing::Values("vault", "tum
 
 // A wide-angle lens with strong barrel distortion (action_cam.json: k1 -0.22,
 // k2 0.05 at 800 px focal length, about 17 px at the image edges): run
-// --model auto picks the 16-parameter DLT, which finds the offset and the
+// --model auto picks the 16-parameter DLT, refined with the timing by
+// default (--refine-calibration auto), which finds the offset and the
 // landmarks as well as the same scene without distortion does with 11
-// parameters; the 11-parameter DLT leaves a systematic error of centimetres.
+// parameters, unrefined; the 11-parameter DLT leaves a systematic error of
+// centimetres.
 TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
   nlohmann::json scene = Json(kSamples / "action_cam.json");
   nlohmann::json undistorted = scene;
@@ -443,6 +445,7 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
     const char* model;
     double offset_error_s = 0.0, landmark_rms = 0.0;
     long dlt_lines = 0;
+    bool refined = false;
   };
   std::vector<Case> cases = {{"distorted, --model 11", kSamples / "action_cam.json", "11"},
                              {"distorted, --model auto", kSamples / "action_cam.json", "auto"},
@@ -467,14 +470,17 @@ TEST_F(VideoPipeline, DistortingLensNeedsTheSixteenParameterDlt) {
     EXPECT_GT(n, 250) << c.name;
     std::ifstream dlt(out / "dlt.csv");
     c.dlt_lines = std::count(std::istreambuf_iterator<char>(dlt), std::istreambuf_iterator<char>(), '\n');
-    c.offset_error_s =
-        Json(out / "report.json")["offset_s"].get<double>() - truth["cameras"][1]["offset_s"].get<double>();
+    const auto report = Json(out / "report.json");
+    c.offset_error_s = report["offset_s"].get<double>() - truth["cameras"][1]["offset_s"].get<double>();
+    c.refined = report["calibration_refinement"]["used"].get<bool>();
     std::printf("%s: %ld-line DLT, offset error %+.4f ms, landmark RMS %.2f mm over %d points\n", c.name, c.dlt_lines,
                 c.offset_error_s * 1e3, c.landmark_rms * 1e3, n);
   }
   const Case &with11 = cases[0], &with_auto = cases[1], &reference = cases[2];
   EXPECT_EQ(with_auto.dlt_lines, 16);
   EXPECT_EQ(reference.dlt_lines, 11) << "no distortion: the held-out error prefers 11 parameters";
+  EXPECT_TRUE(with_auto.refined) << "auto refines DLTs with distortion terms";
+  EXPECT_FALSE(with11.refined || reference.refined) << "and not 11-parameter ones";
   const double frame_s = 0.02;
   EXPECT_LT(std::abs(with_auto.offset_error_s), frame_s / 100);
   EXPECT_LT(std::abs(with_auto.offset_error_s), 2 * std::abs(reference.offset_error_s) + 0.05e-3);

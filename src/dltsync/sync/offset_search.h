@@ -104,10 +104,17 @@ struct SyncOptions {
   int sync_windows = 6;
   // The calibration refined jointly with the timing where control points
   // are given (sync/calibration_refinement.h); survey_sigma: the control
-  // points' survey uncertainty, object units (0.5 mm in metres). Off by
+  // points' survey uncertainty, object units (0.5 mm in metres). kAuto, the
+  // default, refines where some camera's DLT has distortion terms: the
+  // control points fit those terms where they are, out to the frame's
+  // corners, and where the moving markers are, the model can leave an error
+  // of the detections' size that only the markers show (the rendered
+  // wide-angle lens: +0.028 and +0.025 ms from the control points alone,
+  // +0.0002 and +0.005 refined). With 11 parameters it is not tried by
   // default: on the rendered evaluation it raised the held-out DLT error in
   // most trials (the moving tags' own biases pull the DLTs).
-  bool refine_calibration = false;
+  enum class Refinement { kOff, kOn, kAuto };
+  Refinement refine_calibration = Refinement::kAuto;
   double survey_sigma = 0.0005;
   // When given (with the options of `splines`), the splines of every camera
   // read whole are taken from it and kept in it, so that a later stage (the
