@@ -74,6 +74,9 @@ struct Outcome {
   // none estimated).
   double line_time_error_pct = NAN;
   int line_time_covered = -1;
+  // The calibration-free bound on the estimated line times, % of the true
+  // one (the largest over the cameras).
+  double line_time_bound_pct = NAN;
   double seconds = 0.0;
 };
 
@@ -234,7 +237,15 @@ void NoiseAndBound(const json& truth, const fs::path& dir, const fs::path& run, 
     return;
   for (int c = 0; c < nc; ++c) dlts[c].distortion_terms = fitted[c].distortion_terms;
   const dltsync::OffsetBound free = dltsync::OffsetCramerRaoBound(dlts, sigma, 0, list, unknowns);
-  if (free.determined) out->bound_free_s = free.offset_sd_s[1];
+  if (!free.determined) return;
+  out->bound_free_s = free.offset_sd_s[1];
+  for (int c = 0; c < nc && c < static_cast<int>(line_time_free.size()); ++c) {
+    const double true_s = truth["cameras"][c].value("line_time_s", 0.0);
+    if (line_time_free[c] && true_s > 0.0)
+      out->line_time_bound_pct = std::isnan(out->line_time_bound_pct)
+                                     ? 100.0 * free.line_time_sd_s[c] / true_s
+                                     : std::max(out->line_time_bound_pct, 100.0 * free.line_time_sd_s[c] / true_s);
+  }
 }
 
 // The estimated line times against the rendered ones (truth.json).
@@ -462,9 +473,9 @@ bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector
   while (std::getline(in, line)) {
     const auto f = SplitCsv(line);
     // 21 fields before the bound with the calibration free was added, 22
-    // before the line times' errors.
-    if (f.size() != 21 && f.size() != 22 && f.size() != 24) return false;
-    const size_t free = f.size() >= 22 ? 1 : 0, line = f.size() == 24 ? 2 : 0;
+    // before the line times' errors, 24 before their bound.
+    if (f.size() != 21 && f.size() != 22 && f.size() != 24 && f.size() != 25) return false;
+    const size_t free = f.size() >= 22 ? 1 : 0, line = f.size() == 25 ? 3 : f.size() == 24 ? 2 : 0;
     Trial t{f[0], f[1], f[2], std::stoi(f[3]), std::stod(f[5]), nullptr, ""};
     Outcome o;
     o.cameras = std::stoi(f[4]);
@@ -474,6 +485,7 @@ bool ReadTrials(const std::string& path, std::vector<Trial>* trials, std::vector
     o.rms_distance_m = std::stod(f[15]), o.landmark_rms_m = std::stod(f[16]), o.pixel_noise_px = std::stod(f[17]);
     o.bound_s = std::stod(f[18]), o.bound_free_s = free ? std::stod(f[19]) : NAN;
     if (line) o.line_time_error_pct = std::stod(f[20]), o.line_time_covered = std::stoi(f[21]);
+    if (line == 3) o.line_time_bound_pct = std::stod(f[22]);
     o.seconds = std::stod(f[19 + free + line]), o.failure = f[20 + free + line], o.ran = o.failure.empty();
     trials->push_back(t);
     outcomes->push_back(o);
@@ -488,18 +500,19 @@ std::string CsvOf(const std::vector<Trial>& trials, const std::vector<Outcome>& 
   std::ostringstream csv;
   csv << "table,cell,scene,seed,cameras,true_offset_fields,true_offset_s,offset_s,error_s,ci95_low_s,ci95_high_s,"
          "determined,calibration_points,dlt_error_m,fields,rms_distance_m,landmark_rms_m,pixel_noise_px,bound_s,"
-         "bound_free_s,line_time_error_pct,line_time_covered,seconds,failure\n";
+         "bound_free_s,line_time_error_pct,line_time_covered,line_time_bound_pct,seconds,failure\n";
   for (size_t i = 0; i < trials.size(); ++i) {
     const Trial& t = trials[i];
     const Outcome& o = outcomes[i];
     char buf[1024];
-    std::snprintf(
-        buf, sizeof buf,
-        "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.7f,%.3f,%d,%.1f,\"%s\"\n",
-        t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames, o.true_offset_s,
-        o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0, o.calibration_points, o.dlt_error_m,
-        o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px, o.bound_s, o.bound_free_s,
-        o.line_time_error_pct, o.line_time_covered, o.seconds, o.failure.c_str());
+    std::snprintf(buf, sizeof buf,
+                  "%s,\"%s\",%s,%d,%d,%.2f,%.7f,%.7f,%.7f,%.7f,%.7f,%d,%d,%.6f,%d,%.7f,%.6f,%.4f,%.7f,%.7f,%.3f,%d,%."
+                  "3f,%.1f,\"%s\"\n",
+                  t.table.c_str(), t.cell.c_str(), t.scene.c_str(), t.seed, o.cameras, t.offset_frames, o.true_offset_s,
+                  o.offset_s, o.error_s, o.ci_low_s, o.ci_high_s, o.determined ? 1 : 0, o.calibration_points,
+                  o.dlt_error_m, o.fields, o.rms_distance_m, o.landmark_rms_m, o.pixel_noise_px, o.bound_s,
+                  o.bound_free_s, o.line_time_error_pct, o.line_time_covered, o.line_time_bound_pct, o.seconds,
+                  o.failure.c_str());
     csv << buf;
   }
 
@@ -514,20 +527,24 @@ void LineTimeTable(const std::vector<Trial>& trials, const std::vector<Outcome>&
       cells.push_back(trials[i].cell);
   if (cells.empty()) return;
   *md << "## Line times estimated (--line-time free)\n\nThe largest error of a trial's estimated line times, in % of "
-         "the true one, and whether their 95% intervals cover the truth.\n\n"
-         "| condition | trials | mean error (%) | max error (%) | within 5% | intervals cover |\n"
-         "|---|---|---|---|---|---|\n";
+         "the true one, whether their 95% intervals cover the truth, and the largest of their Cramer-Rao bounds with "
+         "the calibration free (the problem's: `OffsetBound::line_time_sd_s`), in % of the true one.\n\n"
+         "| condition | trials | mean error (%) | max error (%) | within 5% | intervals cover | mean bound, "
+         "calibration free (%) | mean error / that bound |\n"
+         "|---|---|---|---|---|---|---|---|\n";
   for (const std::string& c : cells) {
     int n = 0, within = 0, covered = 0;
-    double sum = 0.0, worst = 0.0;
+    double sum = 0.0, worst = 0.0, bound = 0.0, ratio = 0.0;
     for (size_t i = 0; i < trials.size(); ++i) {
       const Outcome& o = outcomes[i];
       if (trials[i].cell != c || o.line_time_covered < 0) continue;
       ++n, sum += o.line_time_error_pct, worst = std::max(worst, o.line_time_error_pct);
       within += o.line_time_error_pct <= 5.0, covered += o.line_time_covered;
+      bound += o.line_time_bound_pct, ratio += o.line_time_error_pct / o.line_time_bound_pct;
     }
     *md << "| " << c << " | " << n << " | " << Num(sum / n, "%.2f") << " | " << Num(worst, "%.2f") << " | " << within
-        << "/" << n << " | " << covered << "/" << n << " |\n";
+        << "/" << n << " | " << covered << "/" << n << " | " << Num(bound / n, "%.2f") << " | "
+        << Num(ratio / n, "%.1f") << " |\n";
   }
   *md << "\n";
 }

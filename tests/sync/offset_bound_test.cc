@@ -77,6 +77,18 @@ TEST(OffsetBound, EveryFreeLineTimeWidensTheBoundTheReferencesToo) {
   std::printf("offset bound %.4f ms; with the reference's line time free %.4f, the other's %.4f, both %.4f\n",
               known.offset_sd_s[1] * 1e3, reference.offset_sd_s[1] * 1e3, other.offset_sd_s[1] * 1e3,
               both.offset_sd_s[1] * 1e3);
+  // The line times' own bounds: 0 where known; each free one's finite, and
+  // wider with the other free as well.
+  EXPECT_EQ(known.line_time_sd_s, std::vector<double>(2, 0.0));
+  EXPECT_EQ(reference.line_time_sd_s[1], 0.0);
+  EXPECT_EQ(other.line_time_sd_s[0], 0.0);
+  EXPECT_GT(reference.line_time_sd_s[0], 0.0);
+  EXPECT_GT(other.line_time_sd_s[1], 0.0);
+  EXPECT_GE(both.line_time_sd_s[0], reference.line_time_sd_s[0]);
+  EXPECT_GE(both.line_time_sd_s[1], other.line_time_sd_s[1]);
+  std::printf("line-time bounds (us a row): the reference's alone free %.4f, the other's %.4f; both %.4f and %.4f\n",
+              1e6 * reference.line_time_sd_s[0], 1e6 * other.line_time_sd_s[1], 1e6 * both.line_time_sd_s[0],
+              1e6 * both.line_time_sd_s[1]);
 }
 
 // With the calibration free the bound grows; with control points far more

@@ -300,6 +300,8 @@ OffsetBound OffsetCramerRaoBound(const std::vector<Dlt>& dlts, const std::vector
   for (int a = 0; a < n; ++a)
     if (!(std::sqrt(covariance(a, a)) < last - first)) return bound;
   for (int a = 0; a < n; ++a) bound.offset_sd_s[unknowns[a]] = std::sqrt(covariance(a, a));
+  bound.line_time_sd_s.assign(nc, 0.0);
+  for (int a = n; a < m; ++a) bound.line_time_sd_s[unknowns[a] - nc] = std::sqrt(covariance(a, a));
   bound.determined = true;
   return bound;
 }

@@ -59,6 +59,9 @@ struct OffsetBound {
   // information): the bound is then infinite.
   bool determined = false;
   std::vector<double> offset_sd_s;  // per camera; 0 for the reference
+  // Per camera, the bound on its line time where it is free
+  // (BoundUnknowns::line_time_free), s a row; 0 where it is known.
+  std::vector<double> line_time_sd_s;
 };
 
 // The calibration as unknowns (header): per camera, the control points it
