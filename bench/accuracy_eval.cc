@@ -390,12 +390,14 @@ std::vector<Trial> Trials(bool smoke) {
   cell(one_15 + "line time ignored", "giant_circles", rolling(0.015, 0.0, 50), "", 4);
   cell(one_15 + "given (--line-time)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time 2.0833333333e-05,0", 4);
   cell(one_15 + "estimated (--line-time free,0)", "giant_circles", rolling(0.015, 0.0, 50), "--line-time free,0", 4);
+  cell(one_15 + "estimated, calibration not refined (--line-time free,0 --refine-calibration off)", "giant_circles",
+       rolling(0.015, 0.0, 50), "--line-time free,0 --refine-calibration off", 4);
   const std::string both_30 = "rolling shutter: both read out over 30 ms, 30 frames/s; ";
   cell(both_30 + "line times ignored", "giant_circles", rolling(0.030, 0.030, 30), "", 4);
   cell(both_30 + "given (--line-time)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time 4.1666666667e-05", 4);
   cell(both_30 + "estimated (--line-time free)", "giant_circles", rolling(0.030, 0.030, 30), "--line-time free", 4);
-  cell(both_30 + "estimated with the calibration refined (--line-time free --refine-calibration on)", "giant_circles",
-       rolling(0.030, 0.030, 30), "--line-time free --refine-calibration on", 4);
+  cell(both_30 + "estimated, calibration not refined (--line-time free --refine-calibration off)", "giant_circles",
+       rolling(0.030, 0.030, 30), "--line-time free --refine-calibration off", 4);
   // Fields keep their stamps; the rows of each are read out over 15 ms.
   const auto rolling_fields = [rolling](json* s) {
     rolling(0.015, 0.0, 25)(s);

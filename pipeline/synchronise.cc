@@ -21,9 +21,10 @@ std::string RefinementNotTried(const std::vector<Dlt>& dlts,
                                const SyncOptions& options, const SyncResult& found) {
   using Refinement = SyncOptions::Refinement;
   if (options.refine_calibration == Refinement::kOff) return "not asked for (--refine-calibration off)";
-  if (options.refine_calibration == Refinement::kAuto &&
+  if (options.refine_calibration == Refinement::kAuto && !options.AnyLineTimeFree() &&
       std::all_of(dlts.begin(), dlts.end(), [](const Dlt& d) { return d.distortion_terms == 0; }))
-    return "not needed: no DLT has distortion terms (--refine-calibration on refines 11-parameter DLTs too)";
+    return "not needed: no DLT has distortion terms and no line time is free (--refine-calibration on refines "
+           "these too)";
   if (std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
     return "no control points: the DLTs are used as given";
   // An undetermined answer is refined too where it is one minimum: a line

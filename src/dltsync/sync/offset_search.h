@@ -105,14 +105,19 @@ struct SyncOptions {
   // The calibration refined jointly with the timing where control points
   // are given (sync/calibration_refinement.h); survey_sigma: the control
   // points' survey uncertainty, object units (0.5 mm in metres). kAuto, the
-  // default, refines where some camera's DLT has distortion terms: the
-  // control points fit those terms where they are, out to the frame's
-  // corners, and where the moving markers are, the model can leave an error
-  // of the detections' size that only the markers show (the rendered
-  // wide-angle lens: +0.028 and +0.025 ms from the control points alone,
-  // +0.0002 and +0.005 refined). With 11 parameters it is not tried by
-  // default: on the rendered evaluation it raised the held-out DLT error in
-  // most trials (the moving tags' own biases pull the DLTs).
+  // default, refines where the calibration's error has somewhere to hide
+  // that the control points cannot see. Where some camera's DLT has
+  // distortion terms: the control points fit them where they are, out to
+  // the frame's corners, and where the moving markers are, the model can
+  // leave an error of the detections' size that only the markers show (the
+  // rendered wide-angle lens: 0.032 ms mean error from the control points
+  // alone, 0.010 refined, over 4 trials). Where a line time is free: a DLT
+  // error that changes with the row looks like a line time (rendered
+  // rolling shutters, 4 trials each: one camera's free 0.055 to 0.042 ms,
+  // interlaced 0.122 to 0.098; both free, 3 of 4 undetermined to 1 of 4).
+  // Otherwise it is not tried by default: on the rendered evaluation it
+  // raised the held-out DLT error in most trials (the moving tags' own
+  // biases pull the DLTs).
   enum class Refinement { kOff, kOn, kAuto };
   Refinement refine_calibration = Refinement::kAuto;
   double survey_sigma = 0.0005;
