@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <regex>
 
@@ -162,6 +163,43 @@ TEST(Synchronise, FindsTheOffsetAndChecksItsInputs) {
   bad.tolerance_s = -1;
   EXPECT_FALSE(Synchronise(CamerasInMemory(cams), dlts, {}, bad, &result, &used_dlts, &error));
   EXPECT_NE(error.find("tolerance_s"), std::string::npos) << error;
+}
+
+// --refine-calibration auto (the default) tries the joint refinement only
+// where the calibration's error has somewhere to hide: distortion terms or
+// a free line time (offset_search.h); on and off do as they say.
+TEST(Synchronise, AutoRefinesTheCalibrationWhereItHasDistortionTermsOrAFreeLineTime) {
+  const auto truth = testing::GymCameras(2);
+  const auto cams = Pair(0.0123, truth, 4.0);
+  std::mt19937 rng(3);
+  std::vector<std::vector<ControlPointObservation>> control;
+  std::vector<Dlt> dlts11, dlts12;
+  for (const Dlt& dlt : truth) {
+    control.push_back(testing::ObservedControlFrame(dlt, 0.3, &rng));
+    dlts11.push_back(CalibrateDlt(control.back()).dlt);
+    CalibrateOptions twelve;
+    twelve.parameters = 12;
+    dlts12.push_back(CalibrateDlt(control.back(), twelve).dlt);
+  }
+  const auto tried = [&](const std::vector<Dlt>& dlts, const SyncOptions& options) {
+    SyncResult result;
+    std::vector<Dlt> used;
+    std::string error;
+    EXPECT_TRUE(Synchronise(CamerasInMemory(cams), dlts, control, options, &result, &used, &error)) << error;
+    std::printf("%d-parameter DLTs: %s\n", dlts[0].parameter_count(),
+                result.calibration.tried ? "refinement tried" : result.calibration.reason.c_str());
+    return result.calibration.tried;
+  };
+  SyncOptions options;
+  EXPECT_FALSE(tried(dlts11, options));
+  EXPECT_TRUE(tried(dlts12, options));
+  SyncOptions line_time_free = options;
+  line_time_free.line_time_s = {0.0, std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_TRUE(tried(dlts11, line_time_free));
+  options.refine_calibration = SyncOptions::Refinement::kOn;
+  EXPECT_TRUE(tried(dlts11, options));
+  options.refine_calibration = SyncOptions::Refinement::kOff;
+  EXPECT_FALSE(tried(dlts12, options));
 }
 
 TEST(CheckGenlock, GenlockedCamerasPassAndTheDriftIsLookedAt) {
