@@ -37,10 +37,11 @@ std::vector<SynthCamera> LensCameras(double k1, double k2) {
 }
 
 // Control points filling both views: a lattice around the bar, seen with
-// 0.2 px of noise.
-std::vector<ControlPointObservation> ControlLattice(const SynthCamera& camera, std::uint32_t seed) {
+// noise_px of noise per coordinate.
+std::vector<ControlPointObservation> ControlLattice(const SynthCamera& camera, std::uint32_t seed,
+                                                    double noise_px = 0.2) {
   std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, 0.2);
+  std::normal_distribution<double> noise(0.0, noise_px);
   std::vector<ControlPointObservation> obs;
   for (int i = 0; i < 7; ++i)
     for (int j = 0; j < 4; ++j)
@@ -62,8 +63,9 @@ Dlt Calibrate(const std::vector<ControlPointObservation>& obs, int parameters) {
 }
 
 // The giant-circle landmarks through camera c's lens, cam2 `offset_s` late.
-CameraData LensCamera(const std::vector<SynthCamera>& cameras, size_t c, double offset_s, std::uint32_t seed) {
-  Sampling s{.offset_s = c == 1 ? offset_s : 0.0, .noise_px = 0.3, .seed = seed};
+CameraData LensCamera(const std::vector<SynthCamera>& cameras, size_t c, double offset_s, std::uint32_t seed,
+                      double noise_px = 0.3, double duration_s = 10.0) {
+  Sampling s{.duration_s = duration_s, .offset_s = c == 1 ? offset_s : 0.0, .noise_px = noise_px, .seed = seed};
   const SynthCamera& camera = cameras[c];
   return SampleCamera(
       "cam" + std::to_string(c + 1),
@@ -120,7 +122,10 @@ namespace {
 // and is of the size of the noise's. The distortion terms' scales (px^-2 to
 // px^-6) once made the covariance's rank test fail, so the refinement was
 // never kept through a lens; and decomposed unscaled, the covariance's
-// draws gave intervals of seconds.
+// draws gave intervals of seconds. The control points' image error (0.5 px)
+// is ten times the moving markers' (0.05 px), as with static tags' frozen
+// biases against tracked ones: the markers then pin the DLTs down, and the
+// refinement lowers the held-out DLT error clearly enough to be kept.
 TEST(SyncWithDistortion, RefinedSixteenParameterDltsKeepAnIntervalOfTheNoisesSize) {
   const double truth = 0.37 / 50;
   const std::vector<SynthCamera> cameras = LensCameras(-0.22, 0.05);
@@ -128,9 +133,9 @@ TEST(SyncWithDistortion, RefinedSixteenParameterDltsKeepAnIntervalOfTheNoisesSiz
   std::vector<Dlt> dlts;
   std::vector<CameraData> data;
   for (size_t c = 0; c < 2; ++c) {
-    control.push_back(ControlLattice(cameras[c], 500 + c));
+    control.push_back(ControlLattice(cameras[c], 500 + c, 0.5));
     dlts.push_back(Calibrate(control[c], 16));
-    data.push_back(LensCamera(cameras, c, truth, 50 + c));
+    data.push_back(LensCamera(cameras, c, truth, 50 + c, 0.05, 4.0));
   }
   const CamerasInMemory source(data);
   SyncOptions options;
@@ -138,6 +143,7 @@ TEST(SyncWithDistortion, RefinedSixteenParameterDltsKeepAnIntervalOfTheNoisesSiz
   const SyncResult found = FindOffsets(source, dlts, options, &given);
   ASSERT_TRUE(found.ok && found.determined) << found.message;
   const CalibrationRefinement r = RefineCalibration(source, dlts, control, found, options);
+  std::printf("held-out DLT error %.5f -> %.5f m\n", r.report.held_out_before, r.report.held_out_after);
   ASSERT_TRUE(r.report.used) << r.report.reason;
   ASSERT_EQ(r.covariance.rows(), 2 * kDltCoefficients);
   const CalibrationUncertainty refined{control, r.covariance};
