@@ -241,10 +241,9 @@ void NoiseAndBound(const json& truth, const fs::path& dir, const fs::path& run, 
   out->bound_free_s = free.offset_sd_s[1];
   for (int c = 0; c < nc && c < static_cast<int>(line_time_free.size()); ++c) {
     const double true_s = truth["cameras"][c].value("line_time_s", 0.0);
+    // fmax leaves out the NaN of "none yet".
     if (line_time_free[c] && true_s > 0.0)
-      out->line_time_bound_pct = std::isnan(out->line_time_bound_pct)
-                                     ? 100.0 * free.line_time_sd_s[c] / true_s
-                                     : std::max(out->line_time_bound_pct, 100.0 * free.line_time_sd_s[c] / true_s);
+      out->line_time_bound_pct = std::fmax(out->line_time_bound_pct, 100.0 * free.line_time_sd_s[c] / true_s);
   }
 }
 
@@ -568,8 +567,9 @@ std::string MarkdownOf(const std::vector<Trial>& trials, const std::vector<Outco
         "(`src/dltsync/sync/offset_bound.h`); the bound with the calibration free is that of the problem `run` solves: "
         "every camera's DLT unknown as well, fixed by the control points (at the error their detections' medians show "
         "against the truth) and by the moving markers themselves. `run` calibrates from the control points alone "
-        "unless a DLT has distortion terms (`--refine-calibration auto`, the default) or `--refine-calibration on` "
-        "is given, so there it stands above that bound by what the moving markers could add. "
+        "unless a DLT has distortion terms or a line time is free (`--refine-calibration auto`, the default) or "
+        "`--refine-calibration on` is given, so there it stands above that bound by what the moving markers could "
+        "add. "
         "In the rows whose line times are estimated (`--line-time free`), those line times are unknowns of both "
         "bounds. Every trial is a row of `accuracy.csv`.\n\n";
   const auto table = [&](const std::string& which, const std::string& title, const std::string& first_column) {
@@ -593,8 +593,7 @@ std::string MarkdownOf(const std::vector<Trial>& trials, const std::vector<Outco
   table("half", "Offsets of a whole number and a half (0.5, -1.5, 2.5 fields = 10, -30, 50 ms)", "activity");
   table("conditions",
         "Conditions (giant circles or the wide-angle scene; offsets 0.3 and -1.7 fields, the rolling shutters' and the "
-        "lens' also "
-        "1.1 and -0.6)",
+        "lens' also 1.1 and -0.6)",
         "condition");
   LineTimeTable(trials, outcomes, &md);
   md << "## Every trial\n\n| table | cell | seed | true offset (ms) | error (ms) | 95% interval covers | "

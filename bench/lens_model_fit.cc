@@ -38,6 +38,11 @@ struct Box {
   }
 };
 
+// Whether the camera sees x, and where (within the frame).
+bool SeenInFrame(const SynthCamera& cam, const Eigen::Vector3d& x, Eigen::Vector2d* uv) {
+  return cam.Project(x, uv) && uv->x() >= 0 && uv->y() >= 0 && uv->x() <= cam.width - 1 && uv->y() <= cam.height - 1;
+}
+
 // n points whose exact images are spread over the frame (or over `within`).
 std::vector<ControlPointObservation> PointsFillingTheImage(const SynthCamera& cam, int n, const Box& within,
                                                            std::mt19937* random) {
@@ -49,8 +54,7 @@ std::vector<ControlPointObservation> PointsFillingTheImage(const SynthCamera& ca
     const Eigen::Vector2d xy = cam.Undistort(Eigen::Vector2d(u(*random), v(*random)));
     const Eigen::Vector3d x = cam.position + world_from_cam * (distance * depth(*random) * xy.homogeneous());
     Eigen::Vector2d uv;
-    if (cam.Project(x, &uv) && uv.x() >= 0 && uv.y() >= 0 && uv.x() <= cam.width - 1 && uv.y() <= cam.height - 1)
-      points.push_back({"p", x, uv});
+    if (SeenInFrame(cam, x, &uv)) points.push_back({"p", x, uv});
   }
   return points;
 }
@@ -108,8 +112,7 @@ int Main(int argc, char** argv) {
     for (const auto& p : object_json["points"]) {
       const Eigen::Vector3d x(p["xyz"][0].get<double>(), p["xyz"][1].get<double>(), p["xyz"][2].get<double>());
       Eigen::Vector2d uv;
-      if (!cam.Project(x, &uv) || uv.x() < 0 || uv.y() < 0 || uv.x() > cam.width - 1 || uv.y() > cam.height - 1)
-        continue;
+      if (!SeenInFrame(cam, x, &uv)) continue;
       object.push_back({p["name"].get<std::string>(), x, uv});
       object_box.Add(uv);
     }

@@ -32,7 +32,7 @@ TagTrackerOptions OnOneThread(TagTrackerOptions options) {
 }
 
 // Each frame's markers, of the one kind asked for, in full-frame rows. One
-// detector per kind (libapriltag's decoding tables alone take 36 MB for
+// detector per kind (libapriltag's decoding tables alone take 36.5 MB for
 // tag36h11). The tag tracker gives its frames back late (it looks back from
 // each whole-frame search, tag_tracker.h): the frames wait here meanwhile.
 class FrameDigitiser {

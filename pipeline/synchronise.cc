@@ -20,13 +20,13 @@ std::string RefinementNotTried(const std::vector<Dlt>& dlts,
                                const std::vector<std::vector<ControlPointObservation>>& control,
                                const SyncOptions& options, const SyncResult& found) {
   using Refinement = SyncOptions::Refinement;
-  if (options.refine_calibration == Refinement::kOff) return "not asked for (--refine-calibration off)";
+  if (options.refine_calibration == Refinement::kOff) return "turned off (--refine-calibration off)";
+  if (std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
+    return "no control points: the DLTs are used as given";
   if (options.refine_calibration == Refinement::kAuto && !options.AnyLineTimeFree() &&
       std::all_of(dlts.begin(), dlts.end(), [](const Dlt& d) { return d.distortion_terms == 0; }))
     return "not needed: no DLT has distortion terms and no line time is free (--refine-calibration on refines "
            "these too)";
-  if (std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
-    return "no control points: the DLTs are used as given";
   // An undetermined answer is refined too where it is one minimum: a line
   // time that took up the calibration's error is what the refinement pins
   // down. Of several minima, it could not tell which to start from.

@@ -19,7 +19,7 @@ TagTrackerOptions ForFields(TagTrackerOptions o) {
 TagTracker::TagTracker(const TagTrackerOptions& options)
     : options_(options), family_(options.detector.family), changes_(options.search_min_change_grey) {
   // Only the detectors used are made (each has libapriltag's state; the
-  // family's 36 MB decoding table is one for the process: apriltag_detector.cc).
+  // family's 36.5 MB decoding table is one for the process: apriltag_detector.cc).
   if (!options.tracking) {
     whole_frame_detector_ = std::make_unique<AprilTagDetector>(options.detector);
     return;

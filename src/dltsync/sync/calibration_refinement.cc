@@ -48,9 +48,10 @@ struct PixelNoise {
 // stood some 1e17 times D1's, and the covariance's rank test (sparse QR,
 // whose tolerance is relative to the largest column) took the columns of
 // D2..D5 for zero.
+// kDistortionScale[k]: kDistortionScalePx to the power of px in term k's
+// unit (px^-2, px^-4, px^-6, px^-1, px^-1: dlt_types.h).
 constexpr double kDistortionScalePx = 1000.0;
-constexpr std::array<int, 5> kDistortionPowers = {2, 4, 6, 1, 1};  // of px per term (dlt_types.h)
-double DistortionScale(int term) { return std::pow(kDistortionScalePx, kDistortionPowers[term]); }
+constexpr std::array<double, 5> kDistortionScale = {1e6, 1e12, 1e18, 1e3, 1e3};
 
 // Projection minus undistorted observation, in the ideal image, whitened.
 // D_scaled: the distortion terms in units of kDistortionScalePx.
@@ -60,7 +61,7 @@ void IdealImageResidual(const T* L, const T* D_scaled, int terms, const T& u_obs
   T u = u_obs, v = v_obs;
   if (terms > 0) {
     T D[5], du, dv;
-    for (int k = 0; k < 5; ++k) D[k] = D_scaled[k] / DistortionScale(k);
+    for (int k = 0; k < 5; ++k) D[k] = D_scaled[k] / kDistortionScale[k];
     DltDistortionCorrection(L, D, terms, u_obs, v_obs, &du, &dv);
     u += du;
     v += dv;
@@ -134,7 +135,7 @@ class Adjustment {
     ppm_.resize(nc);
     for (int c = 0; c < nc; ++c) {
       std::copy(dlts[c].L.begin(), dlts[c].L.end(), L_[c].begin());
-      for (int k = 0; k < 5; ++k) D_[c][k] = dlts[c].D[k] * DistortionScale(k);
+      for (int k = 0; k < 5; ++k) D_[c][k] = dlts[c].D[k] * kDistortionScale[k];
       offset_[c] = maps[c].offset_s;
       ppm_[c] = (maps[c].rate - 1.0) * 1e6;
     }
@@ -203,8 +204,8 @@ class Adjustment {
     for (size_t c = 0; c < L_.size(); ++c)
       for (int k = 0; k < 5; ++k) {
         const Eigen::Index at = kDltCoefficients * static_cast<Eigen::Index>(c) + 11 + k;
-        covariance->row(at) /= DistortionScale(k);
-        covariance->col(at) /= DistortionScale(k);
+        covariance->row(at) /= kDistortionScale[k];
+        covariance->col(at) /= kDistortionScale[k];
       }
     return covariance->allFinite();
   }
@@ -213,7 +214,7 @@ class Adjustment {
     std::vector<Dlt> out = dlts_;
     for (size_t c = 0; c < out.size(); ++c) {
       std::copy(L_[c].begin(), L_[c].end(), out[c].L.begin());
-      for (int k = 0; k < 5; ++k) out[c].D[k] = D_[c][k] / DistortionScale(k);
+      for (int k = 0; k < 5; ++k) out[c].D[k] = D_[c][k] / kDistortionScale[k];
     }
     return out;
   }

@@ -60,7 +60,8 @@ struct OffsetBound {
   bool determined = false;
   std::vector<double> offset_sd_s;  // per camera; 0 for the reference
   // Per camera, the bound on its line time where it is free
-  // (BoundUnknowns::line_time_free), s a row; 0 where it is known.
+  // (BoundUnknowns::line_time_free), s a row; 0 where it is known; empty
+  // when not determined.
   std::vector<double> line_time_sd_s;
 };
 
