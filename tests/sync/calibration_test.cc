@@ -53,6 +53,21 @@ CalibratedPair MakePair(std::uint32_t seed, double control_px, double moving_px,
   return p;
 }
 
+// How far DLTs project the moving markers from where the true cameras do,
+// px RMS over both cameras and 4 s of the motion.
+double ProjectionErrorPx(const std::vector<Dlt>& dlts, const std::vector<Dlt>& truth) {
+  double sum_sq = 0.0;
+  int n = 0;
+  for (size_t c = 0; c < 2; ++c)
+    for (int m = 0; m < testing::kNumLandmarks; ++m)
+      for (double t = 0.0; t < 4.0; t += 0.1) {
+        const Eigen::Vector3d x = testing::GiantCircleLandmark(m, t, false);
+        sum_sq += (dlts[c].Project(x) - truth[c].Project(x)).squaredNorm();
+        ++n;
+      }
+  return std::sqrt(sum_sq / n);
+}
+
 TEST(ControlPointNoise, IsTheResidualsOverTheirDegreesOfFreedom) {
   const CalibratedPair p = MakePair(3, 0.4, 0.05);
   // 24 points, 48 coordinates, 11 coefficients: the estimate is within 25%.
@@ -248,8 +263,8 @@ TEST(CalibrationRefinement, KeepsWhatLowersTheHeldOutErrorAndSaysWhy) {
   const SyncResult found = FindOffsets(source, p.dlts, options, &calibration);
   ASSERT_TRUE(found.ok && found.determined) << found.message;
   const CalibrationRefinement r = RefineCalibration(source, p.dlts, p.control, found, options);
-  std::printf("held-out DLT error %.5f -> %.5f m; %s\n", r.report.held_out_before, r.report.held_out_after,
-              r.report.reason.c_str());
+  std::printf("held-out DLT error %.5f -> %.5f m (%+.1f standard errors); %s\n", r.report.held_out_before,
+              r.report.held_out_after, r.report.held_out_change_sd, r.report.reason.c_str());
   ASSERT_TRUE(r.report.tried);
   ASSERT_TRUE(r.report.used) << r.report.reason;
   EXPECT_LT(r.report.held_out_after, r.report.held_out_before);
@@ -258,25 +273,72 @@ TEST(CalibrationRefinement, KeepsWhatLowersTheHeldOutErrorAndSaysWhy) {
   // The moving markers' noise: 0.05 px per coordinate, smoothed by the splines.
   EXPECT_GT(r.report.pixel_sigma_px, 0.005);
   EXPECT_LT(r.report.pixel_sigma_px, 0.06);
-  const auto projection_error = [&](const std::vector<Dlt>& dlts) {
-    double sum_sq = 0.0;
-    int n = 0;
-    for (size_t c = 0; c < 2; ++c)
-      for (int m = 0; m < testing::kNumLandmarks; ++m)
-        for (double t = 0.0; t < 4.0; t += 0.1) {
-          const Eigen::Vector3d x = testing::GiantCircleLandmark(m, t, false);
-          sum_sq += (dlts[c].Project(x) - p.truth[c].Project(x)).squaredNorm();
-          ++n;
-        }
-    return std::sqrt(sum_sq / n);
-  };
-  EXPECT_LT(projection_error(r.dlts), projection_error(p.dlts));
+  EXPECT_LT(ProjectionErrorPx(r.dlts, p.truth), ProjectionErrorPx(p.dlts, p.truth));
   // A camera without control points: the refinement cannot be checked.
   std::vector<std::vector<ControlPointObservation>> few = p.control;
   few[1].resize(8);
   const CalibrationRefinement unchecked = RefineCalibration(source, p.dlts, few, found, options);
   EXPECT_FALSE(unchecked.report.used);
   EXPECT_FALSE(unchecked.report.reason.empty());
+}
+
+// The held-out check (2 folds of the 24 control points) pairs each
+// held-out point's error refined and not. Its power is small: a held-out
+// point is reconstructed from its own images, whose error both share. Over
+// 12 seeds at 0.05, 0.15 and 0.5 px on the control points (0.05 px on the
+// moving markers), the refinement brought the DLTs closer to the truth in
+// 10 and the offsets closer in most, while the held-out RMS rose in 3 (by
+// at most 2.0 standard errors of the paired change). Refusing whatever
+// raised it left the offsets' RMS error at 0.011, 0.028 and 0.091 ms;
+// refusing only a rise beyond 2 standard errors, at 0.008, 0.009 and 0.008.
+// Here seed 402 at 0.15 px: the held-out error rises by 0.65 standard
+// errors (3.36 -> 3.41 mm) and the refinement is kept, its DLTs and offset
+// nearer the truth (+0.088 -> +0.007 ms). Where cam2's moving markers carry
+// an error of their own that the control points do not (its detector
+// stretching their rows by 0.6% about row 360: a DLT takes it up as another
+// focal length), the refinement follows them away from the control points;
+// with those at 0.05 px the held-out error rises by 3.0 standard errors
+// (1.12 -> 1.55 mm), and the refinement is refused. (It would have
+// mended the offset, which the stretch biases: the check guards the
+// calibration, and with it the 3D positions.)
+TEST(CalibrationRefinement, RefusesOnlyWhatRaisesTheHeldOutErrorBeyondItsNoise) {
+  SyncOptions options;
+  options.bootstrap_replicates = 0;
+  struct Refined {
+    double given_error_s, refined_error_s;
+    CalibrationRefinement refinement;
+  };
+  const auto refine = [&](double stretch, CalibratedPair* p) {
+    for (Track& track : p->cams[1].tracks)
+      for (TrackSample& s : track.samples) s.v_px = 360.0 + stretch * (s.v_px - 360.0);
+    const CamerasInMemory source(p->cams);
+    const SyncResult found = FindOffsets(source, p->dlts, options);
+    EXPECT_TRUE(found.ok && !found.ambiguous) << found.message;
+    Refined out{found.cameras[1].offset_s - kTrueOffsetS, NAN,
+                RefineCalibration(source, p->dlts, p->control, found, options)};
+    const CalibrationRefinementReport& r = out.refinement.report;
+    EXPECT_TRUE(r.tried);
+    if (r.used)
+      out.refined_error_s = FindOffsets(source, out.refinement.dlts, options).cameras[1].offset_s - kTrueOffsetS;
+    std::printf(
+        "rows stretched by %.4f: held-out DLT error %.5f -> %.5f m (%+.2f standard errors), offset error "
+        "%+.4f -> %+.4f ms; %s\n",
+        stretch, r.held_out_before, r.held_out_after, r.held_out_change_sd, 1e3 * out.given_error_s,
+        1e3 * out.refined_error_s, r.reason.c_str());
+    return out;
+  };
+  CalibratedPair clean = MakePair(402, 0.15, 0.05);
+  const Refined kept = refine(1.0, &clean);
+  ASSERT_TRUE(kept.refinement.report.used) << kept.refinement.report.reason;
+  EXPECT_GT(kept.refinement.report.held_out_after, kept.refinement.report.held_out_before);
+  EXPECT_LT(kept.refinement.report.held_out_change_sd, 2.0);
+  EXPECT_LT(ProjectionErrorPx(kept.refinement.dlts, clean.truth), 0.8 * ProjectionErrorPx(clean.dlts, clean.truth));
+  EXPECT_LT(std::abs(kept.refined_error_s), 0.2 * std::abs(kept.given_error_s));
+  CalibratedPair stretched = MakePair(402, 0.05, 0.05);
+  const Refined refused = refine(1.006, &stretched);
+  EXPECT_FALSE(refused.refinement.report.used);
+  EXPECT_EQ(refused.refinement.report.reason, "the refinement raises the held-out DLT error beyond its noise");
+  EXPECT_GT(refused.refinement.report.held_out_change_sd, 2.0);
 }
 
 // The calibration's share of a refined answer (calibration_interval.h):

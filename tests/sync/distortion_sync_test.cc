@@ -125,7 +125,7 @@ namespace {
 // draws gave intervals of seconds. The control points' image error (0.5 px)
 // is ten times the moving markers' (0.05 px), as with static tags' frozen
 // biases against tracked ones: the markers then pin the DLTs down, and the
-// refinement lowers the held-out DLT error clearly enough to be kept.
+// refinement is kept.
 TEST(SyncWithDistortion, RefinedSixteenParameterDltsKeepAnIntervalOfTheNoisesSize) {
   const double truth = 0.37 / 50;
   const std::vector<SynthCamera> cameras = LensCameras(-0.22, 0.05);

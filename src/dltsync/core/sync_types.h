@@ -95,6 +95,9 @@ struct CalibrationRefinementReport {
   double control_sigma_px = 0.0;    // the control points' (from the given calibration's residuals)
   double dlt_error_before = 0.0, dlt_error_after = 0.0;  // control points reconstructed, RMS
   double held_out_before = 0.0, held_out_after = 0.0;    // the same for points left out of the fit
+  // The held-out squared errors' paired change, refined minus given, over
+  // its standard error (calibration_refinement.h): positive, worse.
+  double held_out_change_sd = 0.0;
 };
 
 struct SyncResult {

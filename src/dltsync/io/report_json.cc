@@ -59,6 +59,7 @@ nlohmann::json CalibrationRefinementJson(const SyncResult& r) {
   j["dlt_error_after"] = Number(c.dlt_error_after);
   j["held_out_dlt_error_before"] = Number(c.held_out_before);
   j["held_out_dlt_error_after"] = Number(c.held_out_after);
+  j["held_out_dlt_error_change_sd"] = Number(c.held_out_change_sd);
   return j;
 }
 

@@ -23,7 +23,9 @@ namespace {
 // itself each); with a continuous second derivative they converge in 30.
 constexpr double kRobustWhitened = 3.0;
 constexpr int kHeldOutFoldsBA = 2;
-constexpr double kMaxDltErrorGrowth = 1.1;
+// The held-out check refuses a refinement whose held-out squared errors
+// rose by more than this many standard errors of their paired change.
+constexpr double kMaxHeldOutWorseningSd = 2.0;
 constexpr double kMinPixelSigma = 1e-3;
 
 inline double ScalarPart(double x) { return x; }
@@ -311,18 +313,44 @@ std::vector<std::vector<ControlPointObservation>> OnlyNamed(
   return out;
 }
 
-// The held-out DLT error, RMS over kHeldOutFoldsBA folds of the control
+// The held-out DLT errors of the linear and the refined DLTs over the same
+// points, and their paired difference: d_j = e_refined,j^2 - e_linear,j^2
+// for every held-out point j, its mean over its standard error (positive:
+// the refinement worse). A held-out point is reconstructed from its own
+// images, whose error both share; pairing takes that out of the
+// difference, which the two RMS alone would leave in.
+struct HeldOutComparison {
+  double linear = 0.0, refined = 0.0;  // RMS, object units
+  double change_sd = 0.0;              // mean d over its standard error
+};
+
+// Adds the points of `a` and `b` that both reconstructed: their squared
+// errors' difference to *differences, and each RMS's sum to *sum_a, *sum_b.
+void AddPaired(const DltErrorReport& a, const DltErrorReport& b, std::vector<double>* differences, double* sum_a,
+               double* sum_b) {
+  std::map<std::string, double> linear(a.error_per_point.begin(), a.error_per_point.end());
+  for (const auto& [name, e] : b.error_per_point) {
+    const auto it = linear.find(name);
+    if (it == linear.end()) continue;
+    differences->push_back(e * e - it->second * it->second);
+    *sum_a += it->second * it->second;
+    *sum_b += e * e;
+  }
+}
+
+// The held-out comparison over kHeldOutFoldsBA folds of the control
 // points: each fold reconstructed from DLTs made without it, linearly
-// calibrated (*linear) and refined (*refined). False when a fold leaves a
-// camera too few points to calibrate.
+// calibrated and refined. False when a fold leaves a camera too few points
+// to calibrate, or fewer than 3 points were reconstructed.
 bool HeldOutErrors(const SyncScene& scene, const std::vector<std::vector<ControlPointObservation>>& control,
                    const std::vector<Dlt>& dlts, const std::vector<Dlt>& refined, const std::vector<ClockMapping>& maps,
-                   const SyncOptions& options, const PixelNoise& noise, double* linear, double* refined_error) {
+                   const SyncOptions& options, const PixelNoise& noise, HeldOutComparison* out) {
   std::set<std::string> names;
   for (const auto& camera : control)
     for (const ControlPointObservation& o : camera) names.insert(o.name);
   double sum_linear = 0.0, sum_refined = 0.0;
-  int n_linear = 0, n_refined = 0, index = 0;
+  std::vector<double> differences;
+  int index = 0;
   std::vector<std::set<std::string>> folds(kHeldOutFoldsBA);
   for (const std::string& name : names) folds[index++ % kHeldOutFoldsBA].insert(name);
   for (const std::set<std::string>& fold : folds) {
@@ -338,31 +366,19 @@ bool HeldOutErrors(const SyncScene& scene, const std::vector<std::vector<Control
     Adjustment adjustment(scene, control, refined, maps, options, fold, noise);
     std::string why;
     if (!adjustment.Solve(&why)) return false;
-    const DltErrorReport a = ComputeDltError(linear_dlts, held), b = ComputeDltError(adjustment.Dlts(), held);
-    sum_linear += a.rms_error * a.rms_error * a.points_used;
-    n_linear += a.points_used;
-    sum_refined += b.rms_error * b.rms_error * b.points_used;
-    n_refined += b.points_used;
+    AddPaired(ComputeDltError(linear_dlts, held), ComputeDltError(adjustment.Dlts(), held), &differences, &sum_linear,
+              &sum_refined);
   }
-  if (n_linear == 0 || n_refined == 0) return false;
-  *linear = std::sqrt(sum_linear / n_linear);
-  *refined_error = std::sqrt(sum_refined / n_refined);
+  const double n = differences.size();
+  if (n < 3) return false;
+  out->linear = std::sqrt(sum_linear / n);
+  out->refined = std::sqrt(sum_refined / n);
+  const double mean = (sum_refined - sum_linear) / n;
+  double sum_sq = 0.0;
+  for (double d : differences) sum_sq += (d - mean) * (d - mean);
+  const double standard_error = std::sqrt(sum_sq / (n - 1) / n);
+  out->change_sd = standard_error > 0.0 ? mean / standard_error : 0.0;
   return true;
-}
-
-// How much lower the given calibration's DLT error over its own control
-// points is than that of DLTs at the truth: fitted to those very points, it
-// leaves residuals low by sqrt((2n - p) / 2n) for n points and p parameters
-// (least squares' degrees of freedom); the camera with the fewest points per
-// parameter sets it.
-double FittedErrorDeflation(const std::vector<Dlt>& dlts,
-                            const std::vector<std::vector<ControlPointObservation>>& control) {
-  double deflation = 1.0;
-  for (size_t c = 0; c < dlts.size(); ++c) {
-    const double coordinates = 2.0 * control[c].size(), p = dlts[c].parameter_count();
-    if (coordinates > p) deflation = std::max(deflation, std::sqrt(coordinates / (coordinates - p)));
-  }
-  return deflation;
 }
 
 // The moving markers' detection noise, px per coordinate: the splines'
@@ -430,17 +446,16 @@ CalibrationRefinement RefineCalibration(const CameraSource& source, const std::v
   report.control_points = adjustment.control_points();
   report.image_observations = adjustment.image_observations();
   report.dlt_error_after = ComputeDltError(refined, control).rms_error;
-  if (!HeldOutErrors(scene, control, dlts, refined, maps, options, noise, &report.held_out_before,
-                     &report.held_out_after)) {
+  HeldOutComparison held_out;
+  if (!HeldOutErrors(scene, control, dlts, refined, maps, options, noise, &held_out)) {
     report.reason = "too few control points to hold half of them out: the refinement cannot be checked";
     return out;
   }
-  if (report.held_out_after >= report.held_out_before) {
-    report.reason = "the refinement does not lower the held-out DLT error";
-    return out;
-  }
-  if (report.dlt_error_after > kMaxDltErrorGrowth * FittedErrorDeflation(dlts, control) * report.dlt_error_before) {
-    report.reason = "the refinement raises the DLT error over the control points";
+  report.held_out_before = held_out.linear;
+  report.held_out_after = held_out.refined;
+  report.held_out_change_sd = held_out.change_sd;
+  if (held_out.change_sd > kMaxHeldOutWorseningSd) {
+    report.reason = "the refinement raises the held-out DLT error beyond its noise";
     return out;
   }
   if (!adjustment.DltCovariance(&out.covariance)) {

@@ -33,13 +33,20 @@
 // which fixes each DLT's scale. The moving markers' and control points'
 // positions are eliminated by the Schur complement.
 //
-// The refinement is kept only when it converges, lowers the control
-// points' held-out DLT error (2 folds of them: each fold's points
-// reconstructed from DLTs refined and calibrated without them) and the DLT
-// error over all of them grows by no more than 10% beyond what DLTs at the
-// truth would show (the given DLTs were fitted to those very points, so
-// their error there is low by sqrt((2n - p) / 2n), n points, p parameters);
-// otherwise the reason is recorded and the given DLTs stand.
+// The refinement is kept only when it converges and does not raise the
+// control points' held-out DLT error beyond its noise; otherwise the reason
+// is recorded and the given DLTs stand. Held out: 2 folds of the points,
+// each reconstructed from DLTs calibrated and refined without it; for every
+// held-out point j, d_j = e_refined,j^2 - e_calibrated,j^2, and the
+// refinement is refused when the mean of d is over 2 of its standard
+// errors. A held-out point is reconstructed from its own images, whose
+// error both share, so the check has little power: a refinement that
+// brings the DLTs closer to the truth raises the held-out RMS in about a
+// quarter of trials (calibration_test.cc), and requiring that it fall
+// refused those. The DLT error over all the control points is not a check:
+// the given DLTs were fitted to those very points, and it rises most where
+// they had fitted the points' errors most (by up to 28% on trials where the
+// refinement took the DLTs' projection error from 0.24 to 0.15 px).
 // What is left of the DLTs' error once refined is their covariance at the
 // solution, (J^T J)^-1 of the whitened residuals with every point's
 // position, the offsets and the rates marginalised: it holds the control
