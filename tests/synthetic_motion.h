@@ -85,7 +85,9 @@ inline std::vector<ControlPointObservation> ObservedControlFrame(const Dlt& trut
   std::normal_distribution<double> noise(0.0, noise_px);
   std::vector<ControlPointObservation> observed;
   for (const Eigen::Vector3d& point : ControlFrame()) {
-    const Eigen::Vector2d uv = truth.Project(point) + Eigen::Vector2d(noise(*rng), noise(*rng));
+    // v's error drawn first (in a call's arguments the order is the compiler's).
+    const double dv = noise(*rng), du = noise(*rng);
+    const Eigen::Vector2d uv = truth.Project(point) + Eigen::Vector2d(du, dv);
     observed.push_back({"cp" + std::to_string(observed.size()), point, uv});
   }
   return observed;

@@ -28,7 +28,10 @@ std::vector<ControlPointObservation> Observe(const Dlt& dlt, const std::vector<E
   std::vector<ControlPointObservation> obs;
   for (size_t i = 0; i < pts.size(); ++i) {
     Eigen::Vector2d uv = dlt.Project(pts[i]);
-    if (noise_px > 0) uv += Eigen::Vector2d(noise(rng), noise(rng));
+    if (noise_px > 0) {
+      const double dv = noise(rng), du = noise(rng);  // in this order on every compiler
+      uv += Eigen::Vector2d(du, dv);
+    }
     obs.push_back({"tag" + std::to_string(i), pts[i], uv});
   }
   return obs;

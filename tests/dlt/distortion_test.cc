@@ -53,7 +53,8 @@ std::vector<ControlPointObservation> Observe(const SynthCamera& camera, double n
     if (!camera.Project(points[i], &uv) || uv.x() < 0 || uv.y() < 0 || uv.x() > camera.width - 1 ||
         uv.y() > camera.height - 1)
       continue;
-    obs.push_back({"p" + std::to_string(i), points[i], uv + Eigen::Vector2d(noise(rng), noise(rng))});
+    const double dv = noise(rng), du = noise(rng);  // in this order on every compiler
+    obs.push_back({"p" + std::to_string(i), points[i], uv + Eigen::Vector2d(du, dv)});
   }
   return obs;
 }

@@ -54,7 +54,8 @@ TEST(SynthCamera, ProjectedTruthEqualsTheDltProjection) {
   for (const SynthCamera& cam : scene.cameras) {
     const Dlt dlt = cam.TrueDlt();
     for (int i = 0; i < 100; ++i) {
-      const Eigen::Vector3d p(x(rng), x(rng) * 0.3, z(rng));
+      const double pz = z(rng), py = x(rng) * 0.3, px = x(rng);  // in this order on every compiler
+      const Eigen::Vector3d p(px, py, pz);
       Eigen::Vector2d uv;
       ASSERT_TRUE(cam.Project(p, &uv));
       EXPECT_LT((uv - dlt.Project(p)).norm(), 1e-9);
