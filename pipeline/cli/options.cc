@@ -187,9 +187,9 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
                                    : word == "off" ? SyncOptions::Refinement::kOff
                                                    : SyncOptions::Refinement::kAuto;
          },
-         "on: with control points, refine every DLT jointly with the timing from the moving markers (kept only when "
-         "it lowers the held-out DLT error; see the README); auto: only where a DLT has distortion terms (12 or 16 "
-         "parameters) or a line time is free; off: the DLTs as calibrated")
+         "on: with control points, refine every DLT jointly with the timing from the moving markers (kept unless it "
+         "raises the held-out DLT error beyond that check's noise; see the README); auto: only where a DLT has "
+         "distortion terms (12 or 16 parameters) or a line time is free; off: the DLTs as calibrated")
       ->check(CLI::IsMember({"on", "off", "auto"}))
       ->type_name("auto|on|off")
       ->default_str("auto");
