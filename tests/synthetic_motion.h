@@ -12,6 +12,7 @@
 
 #include "dltsync/core/digitised.h"
 #include "dltsync/core/dlt_types.h"
+#include "dltsync/core/random_draws.h"
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/sync/offset_bound.h"
 #include "dltsync/synth/scene.h"
@@ -85,9 +86,7 @@ inline std::vector<ControlPointObservation> ObservedControlFrame(const Dlt& trut
   std::normal_distribution<double> noise(0.0, noise_px);
   std::vector<ControlPointObservation> observed;
   for (const Eigen::Vector3d& point : ControlFrame()) {
-    // v's error drawn first (in a call's arguments the order is the compiler's).
-    const double dv = noise(*rng), du = noise(*rng);
-    const Eigen::Vector2d uv = truth.Project(point) + Eigen::Vector2d(du, dv);
+    const Eigen::Vector2d uv = truth.Project(point) + DrawVector2(noise, *rng);
     observed.push_back({"cp" + std::to_string(observed.size()), point, uv});
   }
   return observed;

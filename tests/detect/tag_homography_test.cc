@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "dltsync/core/random_draws.h"
+
 namespace dltsync {
 namespace {
 
@@ -17,10 +19,8 @@ TEST(TagHomography, MapsThePlanesCornersToTheTagsAndAgreesWithALinearSolve) {
   for (int trial = 0; trial < 50; ++trial) {
     // A 40 px square near (300, 200), its corners moved: a tag in perspective.
     std::array<Eigen::Vector2d, 4> corners;
-    for (int k = 0; k < 4; ++k) {
-      const double dv = jitter(random), du = jitter(random);  // in this order on every compiler
-      corners[k] = Eigen::Vector2d(300 + 20 * unit[k][0] + du, 200 - 20 * unit[k][1] + dv);
-    }
+    for (int k = 0; k < 4; ++k)
+      corners[k] = Eigen::Vector2d(300 + 20 * unit[k][0], 200 - 20 * unit[k][1]) + DrawVector2(jitter, random);
     const Eigen::Matrix3d h = TagToImage(corners);
     for (int k = 0; k < 4; ++k) EXPECT_LT((MapPoint(h, unit[k][0], unit[k][1]) - corners[k]).norm(), 1e-9);
     cv::Point2d from[4], to[4];

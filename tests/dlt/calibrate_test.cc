@@ -5,6 +5,7 @@
 #include <fstream>
 #include <random>
 
+#include "dltsync/core/random_draws.h"
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/io/text_table.h"
 #include "synthetic_motion.h"
@@ -28,10 +29,7 @@ std::vector<ControlPointObservation> Observe(const Dlt& dlt, const std::vector<E
   std::vector<ControlPointObservation> obs;
   for (size_t i = 0; i < pts.size(); ++i) {
     Eigen::Vector2d uv = dlt.Project(pts[i]);
-    if (noise_px > 0) {
-      const double dv = noise(rng), du = noise(rng);  // in this order on every compiler
-      uv += Eigen::Vector2d(du, dv);
-    }
+    if (noise_px > 0) uv += DrawVector2(noise, rng);
     obs.push_back({"tag" + std::to_string(i), pts[i], uv});
   }
   return obs;

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "dltsync/core/random_draws.h"
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/dlt/reconstruct.h"
 #include "dltsync/io/dlt_csv.h"
@@ -53,8 +54,7 @@ std::vector<ControlPointObservation> Observe(const SynthCamera& camera, double n
     if (!camera.Project(points[i], &uv) || uv.x() < 0 || uv.y() < 0 || uv.x() > camera.width - 1 ||
         uv.y() > camera.height - 1)
       continue;
-    const double dv = noise(rng), du = noise(rng);  // in this order on every compiler
-    obs.push_back({"p" + std::to_string(i), points[i], uv + Eigen::Vector2d(du, dv)});
+    obs.push_back({"p" + std::to_string(i), points[i], uv + DrawVector2(noise, rng)});
   }
   return obs;
 }

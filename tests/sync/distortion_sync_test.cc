@@ -9,6 +9,7 @@
 #include <random>
 
 #include "dltsync/core/camera_source.h"
+#include "dltsync/core/random_draws.h"
 #include "dltsync/dlt/calibrate.h"
 #include "dltsync/sync/calibration_interval.h"
 #include "dltsync/sync/calibration_refinement.h"
@@ -49,10 +50,7 @@ std::vector<ControlPointObservation> ControlLattice(const SynthCamera& camera, s
         const Eigen::Vector3d x(-5.4 + 1.8 * i, -3.0 + 2.0 * j, -1.0 + 1.2 * k);
         Eigen::Vector2d uv;
         if (!camera.Project(x, &uv) || uv.x() < 0 || uv.y() < 0 || uv.x() > 1279 || uv.y() > 719) continue;
-        // v's error drawn first: in a call's arguments the order is the
-        // compiler's, and GCC's and clang's builds drew different lattices.
-        const double dv = noise(rng), du = noise(rng);
-        obs.push_back({"p" + std::to_string(i * 24 + j * 6 + k), x, uv + Eigen::Vector2d(du, dv)});
+        obs.push_back({"p" + std::to_string(i * 24 + j * 6 + k), x, uv + DrawVector2(noise, rng)});
       }
   return obs;
 }

@@ -7,6 +7,7 @@
 
 #include "dltsync/core/check.h"
 #include "dltsync/core/parallel.h"
+#include "dltsync/core/random_draws.h"
 #include "dltsync/sync/joint_refinement.h"
 #include "dltsync/sync/slice.h"
 
@@ -42,12 +43,7 @@ bool DisplacedCalibration(const std::vector<Dlt>& dlts,
   for (size_t c = 0; c < dlts.size(); ++c) {
     std::normal_distribution<double> noise(0.0, noise_px[c]);
     std::vector<ControlPointObservation> displaced = control[c];
-    for (ControlPointObservation& o : displaced) {
-      // One draw after the other, v's first: in a call's arguments their
-      // order would be the compiler's (GCC and clang differ).
-      const double dv = noise(*rng), du = noise(*rng);
-      o.uv_px += Eigen::Vector2d(du, dv);
-    }
+    for (ControlPointObservation& o : displaced) o.uv_px += DrawVector2(noise, *rng);
     CalibrateOptions options;
     options.parameters = dlts[c].parameter_count();
     if (options.parameters > 11) options.start = dlts[c];
