@@ -20,7 +20,10 @@
 // autocorrelation (lags k until rho_k < 0.05), the factor by which
 // correlation divides the number of independent samples.
 //
-// Writes OUT/pose2sim.md (the table) and prints it.
+// Writes OUT/pose2sim.md (the table) and prints it. With --with, every sync
+// also takes those options (bench/results/pose2sim_refined.md: --with
+// "--refine-calibration on", the DLTs refined with themselves as the prior,
+// copied from OUT/pose2sim.md of such a run).
 // Run: build/bench/pose2sim_eval --out bench/results   (about a minute)
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -221,11 +224,12 @@ double CaseBound(const Case& k, const std::vector<Rows>& cams, const std::vector
 }
 
 // dltsync sync on one case, weighted or not; false when it did not run.
-bool SyncCase(const fs::path& dir, Case* k, int weighted) {
+bool SyncCase(const fs::path& dir, const std::string& with, Case* k, int weighted) {
   const std::string out = (dir / (weighted ? "weighted.json" : "unweighted.json")).string();
   const std::string cmd = std::string(DLTSYNC_BINARY) + " sync --dlt " + (dir / "dlt.csv").string() + " --uv " +
                           (dir / "ref.csv").string() + " --uv " + (dir / "other.csv").string() + " --out " + out +
-                          (weighted ? "" : " --weight-column none") + " > " + (dir / "log.txt").string() + " 2>&1";
+                          (weighted ? "" : " --weight-column none") + " " + with + " > " + (dir / "log.txt").string() +
+                          " 2>&1";
   if (std::system(cmd.c_str()) != 0) return false;
   std::ifstream in(out);
   const auto report = nlohmann::json::parse(in);
@@ -288,6 +292,8 @@ int main(int argc, char** argv) {
   std::string data = std::string(DLTSYNC_SOURCE_DIR) + "/tests/data/realdata/pose2sim/S00_BalancingTrial";
   app.add_option("--out", out_dir, "folder for pose2sim.md");
   app.add_option("--data", data, "the trial's folder");
+  std::string with;
+  app.add_option("--with", with, "more options for every dltsync sync (e.g. \"--refine-calibration on\")");
   CLI11_PARSE(app, argc, argv);
   std::string error;
   std::vector<Rows> cams(kCameras);
@@ -314,7 +320,7 @@ int main(int argc, char** argv) {
         WriteShifted(cams[b], shift, dir / "other.csv");
         std::ofstream(dir / "dlt.csv") << dltsync::FormatDltCsv({dlts[a], dlts[b]});
         for (int weighted = 0; weighted < 2; ++weighted)
-          if (!SyncCase(dir, &k, weighted)) std::fprintf(stderr, "%s: sync failed (log.txt)\n", dir.c_str());
+          if (!SyncCase(dir, with, &k, weighted)) std::fprintf(stderr, "%s: sync failed (log.txt)\n", dir.c_str());
         k.bound_s = CaseBound(k, cams, dlts, truth, noise.sigma);
         k.robust_bound_s = CaseBound(k, cams, dlts, truth, noise.robust);
         k.correlated_bound_s = k.bound_s * std::sqrt(0.5 * (noise.tau[a] + noise.tau[b]));
@@ -324,7 +330,8 @@ int main(int argc, char** argv) {
       }
   const std::string md =
       "# The Pose2Sim balancing trial, shifted: 18 cases\n\nMade by `build/bench/pose2sim_eval --out " + out_dir +
-      "` (bench/pose2sim_eval.cc says how).\n\n" + Table(cases, noise);
+      (with.empty() ? "" : " --with \"" + with + "\"") + "` (bench/pose2sim_eval.cc says how).\n\n" +
+      Table(cases, noise);
   std::printf("%s", md.c_str());
   if (!dltsync::WriteFileAtomically((fs::path(out_dir) / "pose2sim.md").string(), md, &error)) {
     std::fprintf(stderr, "pose2sim_eval: %s\n", error.c_str());

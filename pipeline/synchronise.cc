@@ -21,8 +21,13 @@ std::string RefinementNotTried(const std::vector<Dlt>& dlts,
                                const SyncOptions& options, const SyncResult& found) {
   using Refinement = SyncOptions::Refinement;
   if (options.refine_calibration == Refinement::kOff) return "turned off (--refine-calibration off)";
-  if (std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
-    return "no control points: the DLTs are used as given";
+  // From the given DLTs alone it is tried only when asked for: on the
+  // caliscope webcams (a board moving slowly at 6 frames/s) it moved the
+  // offsets away from their capture timestamps, beyond the intervals.
+  if (options.refine_calibration == Refinement::kAuto &&
+      std::all_of(control.begin(), control.end(), [](const auto& c) { return c.empty(); }))
+    return "no control points: the DLTs are used as given (--refine-calibration on refines them, the given DLTs "
+           "as the prior)";
   if (options.refine_calibration == Refinement::kAuto && !options.AnyLineTimeFree() &&
       std::all_of(dlts.begin(), dlts.end(), [](const Dlt& d) { return d.distortion_terms == 0; }))
     return "not needed: no DLT has distortion terms and no line time is free (--refine-calibration on refines "
@@ -84,17 +89,24 @@ bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
   if (!result->calibration.reason.empty()) return true;
   CalibrationRefinement refinement = RefineCalibration(cameras, dlts, control, *result, options);
   if (refinement.report.used) {
-    const CalibrationUncertainty refined{control, refinement.covariance};
+    // Without control points, the share comes from the covariance alone.
+    const CalibrationUncertainty refined{
+        control.empty() ? std::vector<std::vector<ControlPointObservation>>(cameras.size()) : control,
+        refinement.covariance};
     SyncResult again = FindOffsets(cameras, refinement.dlts, search, &refined);
-    // Confirmed: the same minima, and no less determined than before.
-    if (again.ok && !again.ambiguous && (again.determined || !result->determined) && SameMinima(*result, again)) {
+    // Taken where it is no less determined than the first answer. Its
+    // minimum may be another than the first's: the refined DLTs, checked on
+    // held-out data, then prefer it (the Pose2Sim trial's cameras 3 and 4:
+    // +83.9 ms from the given DLTs, +50.4 refined, truth +50.0).
+    if (again.ok && !again.ambiguous && (again.determined || !result->determined)) {
+      refinement.report.moved_minimum = !SameMinima(*result, again);
       again.calibration = refinement.report;
       *result = std::move(again);
       *dlts_used = std::move(refinement.dlts);
       return true;
     }
     refinement.report.used = false;
-    refinement.report.reason = "the search from the refined DLTs does not confirm the first answer";
+    refinement.report.reason = "the search from the refined DLTs is ambiguous or less determined than the first";
   }
   result->calibration = refinement.report;
   return true;

@@ -187,9 +187,11 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
                                    : word == "off" ? SyncOptions::Refinement::kOff
                                                    : SyncOptions::Refinement::kAuto;
          },
-         "on: with control points, refine every DLT jointly with the timing from the moving markers (kept unless it "
-         "raises the held-out DLT error beyond that check's noise; see the README); auto: only where a DLT has "
-         "distortion terms (12 or 16 parameters) or a line time is free; off: the DLTs as calibrated")
+         "on: refine every DLT jointly with the timing from the moving markers, the world frame held by the control "
+         "points or, without them, by the given DLTs (--dlt-prior-px); kept unless it raises the held-out error "
+         "(of the control points, else of the moving markers) beyond that check's noise; see the README; auto: "
+         "only where a DLT has distortion terms (12 or 16 parameters) or a line time is free; off: the DLTs as "
+         "given")
       ->check(CLI::IsMember({"on", "off", "auto"}))
       ->type_name("auto|on|off")
       ->default_str("auto");
@@ -197,6 +199,11 @@ void AddSyncOptions(CLI::App* app, SyncOptions* o) {
                   "the control points' survey uncertainty, object units (weights them in the refinement)")
       ->check(kPositive)
       ->default_val(0.0005);
+  app->add_option("--dlt-prior-px", o->dlt_prior_px,
+                  "without control points, how far the refinement may move the given DLTs' images of the moving "
+                  "markers' places, px per coordinate (their prior)")
+      ->check(kPositive)
+      ->default_val(1.0);
 }
 
 void AddDltModelOption(CLI::App* app, int* parameters) {

@@ -386,5 +386,53 @@ TEST(CalibrationShare, OfRefinedDltsIsTheRefinementsAndCoversTheTruth) {
   EXPECT_LT(rms_z, 1.5);
 }
 
+// Given the DLTs alone (no control points), the given DLTs hold the world
+// frame and the moving markers refine the rest: on pairs calibrated from
+// control points at 0.5 px, where the calibration sets the offset's error,
+// the refined offsets come out several times closer to the truth, every
+// refinement is kept (its held-out moving markers reproject better), and
+// the intervals, which then hold the refinement's covariance, cover it.
+// The prior's weight hardly matters: 0.3 and 3 px give offsets within 5 us
+// of each other.
+TEST(CalibrationRefinement, FromTheGivenDltsAloneMovesTheOffsetsTowardsTheTruth) {
+  SyncOptions options;
+  options.bootstrap_replicates = 0;
+  constexpr int kTrials = 4;
+  double sum_sq_given = 0.0, sum_sq_refined = 0.0;
+  int covered = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const CalibratedPair p = MakePair(200 + trial, 0.5, 0.05);
+    const CamerasInMemory source(p.cams);
+    const SyncResult given = FindOffsets(source, p.dlts, options);
+    ASSERT_TRUE(given.ok) << given.message;
+    sum_sq_given += std::pow(given.cameras[1].offset_s - kTrueOffsetS, 2);
+    const CalibrationRefinement refinement = RefineCalibration(source, p.dlts, {}, given, options);
+    ASSERT_TRUE(refinement.report.used) << refinement.report.reason;
+    EXPECT_LT(refinement.report.held_out_after, refinement.report.held_out_before);
+    EXPECT_EQ(refinement.report.control_points, 0);
+    EXPECT_EQ(refinement.report.prior_sigma_px, options.dlt_prior_px);
+    const CalibrationUncertainty share{std::vector<std::vector<ControlPointObservation>>(2), refinement.covariance};
+    const SyncResult refined = FindOffsets(source, refinement.dlts, options, &share);
+    ASSERT_TRUE(refined.ok) << refined.message;
+    EXPECT_TRUE(refined.interval_includes_calibration);
+    const CameraSync& cam = refined.cameras[1];
+    sum_sq_refined += std::pow(cam.offset_s - kTrueOffsetS, 2);
+    covered += cam.ci95_s[0] <= kTrueOffsetS && kTrueOffsetS <= cam.ci95_s[1];
+    if (trial == 0) {
+      SyncOptions loose = options, tight = options;
+      loose.dlt_prior_px = 3.0;
+      tight.dlt_prior_px = 0.3;
+      const SyncResult a = FindOffsets(source, RefineCalibration(source, p.dlts, {}, given, loose).dlts, options);
+      const SyncResult b = FindOffsets(source, RefineCalibration(source, p.dlts, {}, given, tight).dlts, options);
+      EXPECT_NEAR(a.cameras[1].offset_s, b.cameras[1].offset_s, 5e-6);
+    }
+  }
+  const double given_rms = std::sqrt(sum_sq_given / kTrials), refined_rms = std::sqrt(sum_sq_refined / kTrials);
+  std::printf("offset RMS error %.4f ms with the given DLTs, %.4f ms refined from them alone; covered %d of %d\n",
+              1e3 * given_rms, 1e3 * refined_rms, covered, kTrials);
+  EXPECT_LT(refined_rms, given_rms / 4.0);
+  EXPECT_EQ(covered, kTrials);
+}
+
 }  // namespace
 }  // namespace dltsync

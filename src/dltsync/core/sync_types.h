@@ -84,20 +84,26 @@ struct CameraSync : ClockMapping {
 // What the joint refinement of the calibration with the timing did
 // (sync/calibration_refinement.h). Errors in object units.
 struct CalibrationRefinementReport {
-  bool tried = false;               // control points were given and every offset was determined
+  bool tried = false;               // asked for, and every offset was determined
   bool used = false;                // the result comes from the refined DLTs
   std::string reason;               // why it was not tried or not used; empty when used
   int control_points = 0;           // with a survey, seen by some camera
   int image_observations = 0;       // image positions fitted (control points and moving markers)
-  double survey_sigma = 0.0;        // the control points' stated survey uncertainty
+  double survey_sigma = 0.0;        // the control points' stated survey uncertainty (0: none given)
+  double prior_sigma_px = 0.0;      // without control points: the given DLTs' prior (0: control points)
   double pixel_sigma_px = 0.0;      // the moving markers' image noise the residuals show, per coordinate
   double detection_sigma_px = 0.0;  // their detections' noise about the splines, which weights them
   double control_sigma_px = 0.0;    // the control points' (from the given calibration's residuals)
   double dlt_error_before = 0.0, dlt_error_after = 0.0;  // control points reconstructed, RMS
-  double held_out_before = 0.0, held_out_after = 0.0;    // the same for points left out of the fit
+  // The same for points left out of the fit; without control points, the
+  // moving markers' reprojection error there, px RMS a point.
+  double held_out_before = 0.0, held_out_after = 0.0;
   // The held-out squared errors' paired change, refined minus given, over
   // its standard error (calibration_refinement.h): positive, worse.
   double held_out_change_sd = 0.0;
+  // The search from the refined DLTs settled on another minimum than the
+  // given DLTs' (some offset more than half a frame away).
+  bool moved_minimum = false;
 };
 
 struct SyncResult {

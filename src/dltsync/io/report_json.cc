@@ -51,7 +51,9 @@ nlohmann::json CalibrationRefinementJson(const SyncResult& r) {
   if (!c.tried) return j;
   j["control_points"] = c.control_points;
   j["image_observations"] = c.image_observations;
+  j["world_frame"] = c.prior_sigma_px > 0.0 ? "given DLTs" : "control points";
   j["survey_sigma"] = Number(c.survey_sigma);
+  j["dlt_prior_px"] = Number(c.prior_sigma_px);
   j["pixel_sigma_px"] = Number(c.pixel_sigma_px);
   j["control_sigma_px"] = Number(c.control_sigma_px);
   j["detection_sigma_px"] = Number(c.detection_sigma_px);
@@ -60,6 +62,7 @@ nlohmann::json CalibrationRefinementJson(const SyncResult& r) {
   j["held_out_dlt_error_before"] = Number(c.held_out_before);
   j["held_out_dlt_error_after"] = Number(c.held_out_after);
   j["held_out_dlt_error_change_sd"] = Number(c.held_out_change_sd);
+  j["moved_minimum"] = c.moved_minimum;
   return j;
 }
 

@@ -33,8 +33,22 @@
 // which fixes each DLT's scale. The moving markers' and control points'
 // positions are eliminated by the Schur complement.
 //
+// Without control points (DLTs given alone), the given DLTs are the prior
+// that holds the frame: anchors, 100 of the moving markers' reference points
+// spread through the recording, triangulated at the answer found and held
+// there, stand in for the control points, with each camera's image of them
+// through its given DLT as their observation, weighted by
+// SyncOptions::dlt_prior_px instead of sigma_control, and no survey term:
+//   anchor k in camera c:          (P_c(X_k) - U_c(P_given,c(X_k))) / dlt_prior_px
+// The moving markers then fix what the image points can (the cameras'
+// relative geometry, the timing) and the anchors the rest (the projective
+// frame). On analytic pairs calibrated from control points at 0.5 px
+// (calibration_test.cc), the offsets' RMS error fell from 0.13 ms to
+// 0.007, as with the control points themselves; priors of 0.3, 1 and 3 px
+// gave offsets within 4 us of each other.
+//
 // The refinement is kept only when it converges and does not raise the
-// control points' held-out DLT error beyond its noise; otherwise the reason
+// held-out error beyond its noise; otherwise the reason
 // is recorded and the given DLTs stand. Held out: 2 folds of the points,
 // each reconstructed from DLTs calibrated and refined without it; for every
 // held-out point j, d_j = e_refined,j^2 - e_calibrated,j^2, and the
@@ -43,7 +57,14 @@
 // error both share, so the check has little power: a refinement that
 // brings the DLTs closer to the truth raises the held-out RMS in about a
 // quarter of trials (calibration_test.cc), and requiring that it fall
-// refused those. The DLT error over all the control points is not a check:
+// refused those. Without control points, the moving markers are held out
+// instead, in blocks of 0.25 s (the splines' smoothing correlates
+// neighbouring frames), alternately in 2 folds: each fold's points
+// triangulated and reprojected with the given DLTs at the clocks found, and
+// with DLTs and clocks refined from the other fold; a block's mean squared
+// reprojection error is a unit of the paired change. That check sees
+// overfitting, not a bias the moving markers share across the recording.
+// The DLT error over all the control points is not a check:
 // the given DLTs were fitted to those very points, and it rises most where
 // they had fitted the points' errors most (by up to 28% on trials where the
 // refinement took the DLTs' projection error from 0.24 to 0.15 px).
@@ -76,7 +97,8 @@ struct CalibrationRefinement {
   Eigen::MatrixXd covariance;
 };
 
-// control[c]: camera c's control-point observations (dlt/calibrate.h),
+// control[c]: camera c's control-point observations (dlt/calibrate.h;
+// empty, or empty for every camera: the given DLTs are the prior),
 // found: FindOffsets' answer with `dlts` (ok and not ambiguous, DLTSYNC_CHECK;
 // it may be undetermined: a line time that took up the calibration's error).
 CalibrationRefinement RefineCalibration(const CameraSource& source, const std::vector<Dlt>& dlts,

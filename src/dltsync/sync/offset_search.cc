@@ -36,6 +36,8 @@ bool SyncOptions::IsValid(std::string* error) const {
     os << "sync_span_s must be > 0 and sync_windows >= 1";
   else if (!(survey_sigma > 0.0 && std::isfinite(survey_sigma)))
     os << "survey_sigma must be a finite number > 0";
+  else if (!(dlt_prior_px > 0.0 && std::isfinite(dlt_prior_px)))
+    os << "dlt_prior_px must be a finite number > 0";
   else if (coarse_max_frames < 3)
     os << "coarse_max_frames must be >= 3";
   else if (max_window_frames < 1)

@@ -117,10 +117,17 @@ struct SyncOptions {
   // interlaced 0.122 to 0.098; both free, 3 of 4 undetermined to 1 of 4).
   // Otherwise it is not tried by default: on the rendered evaluation it
   // raised the held-out DLT error in most trials (the moving tags' own
-  // biases pull the DLTs).
+  // biases pull the DLTs). Nor without control points (the given DLTs then
+  // the prior, dlt_prior_px): it mends the Pose2Sim trial (mean error 14.2
+  // to 7.7 ms) but moves the caliscope webcams' offsets away from their
+  // timestamps (README).
   enum class Refinement { kOff, kOn, kAuto };
   Refinement refine_calibration = Refinement::kAuto;
   double survey_sigma = 0.0005;
+  // Without control points the given DLTs hold the world frame: their
+  // images of points where the moving markers are, trusted to within this
+  // many px per coordinate (calibration_refinement.h).
+  double dlt_prior_px = 1.0;
   // When given (with the options of `splines`), the splines of every camera
   // read whole are taken from it and kept in it, so that a later stage (the
   // reconstruction) does not fit them again. Not owned; may be null.
