@@ -3,13 +3,15 @@
 // sync/offset_search.h), and check-genlock's look for drift along the
 // recording (sync/drift.h).
 //
-// With control points (and SyncOptions::refine_calibration), a determined
-// answer is followed by the calibration refined jointly with the timing
-// (sync/calibration_refinement.h) and the search again from the refined
-// DLTs; its answer stands, with the calibration's share added to the
-// intervals, unless it is not determined or moves an offset by more than
-// half a frame (a different minimum): then the first answer stands, and
-// the report says why.
+// Where SyncOptions::refine_calibration asks for it, a determined answer is
+// followed by the calibration refined jointly with the timing
+// (sync/calibration_refinement.h: the control points, or without them the
+// given DLTs, hold the world frame; auto does not try it without them) and
+// the search again from the refined DLTs. Its answer stands, with the
+// calibration's share added to the intervals, unless it is ambiguous or
+// less determined than the first; it may settle on another minimum than the
+// first (CalibrationRefinementReport::moved_minimum). Otherwise the first
+// answer stands, and the report says why.
 #pragma once
 
 #include <string>
@@ -28,7 +30,8 @@ namespace dltsync {
 // it, and on a recording longer than the sync span every clock comes from
 // windows that cover it (sync/recording_clock.h); the commands warn when
 // the offset moves.
-// control[c]: camera c's control-point observations (none: no refinement).
+// control[c]: camera c's control-point observations (none: the given DLTs
+// are the refinement's prior).
 // *dlts_used: the DLTs the result comes from. False with the search's
 // message when it could not run.
 bool Synchronise(const CameraSource& cameras, const std::vector<Dlt>& dlts,

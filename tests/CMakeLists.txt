@@ -20,7 +20,7 @@ dltsync_test(sync_test SOURCES sync/stages_test.cc sync/offset_search_test.cc sy
 dltsync_test(dlt_test SOURCES dlt/calibrate_test.cc dlt/distortion_test.cc dlt/camera_geometry_test.cc
              dlt/from_opencv_camera_test.cc LIBS dltsync_dlt dltsync_io dltsync_synth opencv_core opencv_calib3d)
 dltsync_test(realdata_test SOURCES e2e/realdata_test.cc e2e/caliscope_distortion_test.cc
-             LIBS dltsync_sync dltsync_io opencv_core opencv_calib3d nlohmann_json::nlohmann_json)
+             LIBS dltsync_sync dltsync_io dltsync_pipeline opencv_core opencv_calib3d nlohmann_json::nlohmann_json)
 dltsync_test(cli_test SOURCES e2e/cli_test.cc LIBS dltsync_io dltsync_synth nlohmann_json::nlohmann_json)
 add_dependencies(cli_test dltsync)
 dltsync_test(core_test SOURCES core/digitised_test.cc core/parallel_test.cc LIBS dltsync_core)

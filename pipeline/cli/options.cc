@@ -139,6 +139,27 @@ std::string LineTimeSummaryLine(const CameraSync& c) {
   return buf;
 }
 
+std::string RefinementSummaryLine(const CalibrationRefinementReport& r, const std::string& units) {
+  if (!r.tried) return "";
+  if (!r.used) return "calibration not refined: " + r.reason;
+  char buf[384];
+  // Three significant digits: the refinement is kept for a change that
+  // four decimals of a metre would not show.
+  if (r.prior_sigma_px > 0.0)
+    std::snprintf(buf, sizeof buf,
+                  "calibration refined with the timing, the given DLTs as the prior (%.3g px): held-out moving "
+                  "markers reprojected %.3g -> %.3g px (the interval's calibration share from the refined DLTs' "
+                  "uncertainty)",
+                  r.prior_sigma_px, r.held_out_before, r.held_out_after);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "calibration refined with the timing: DLT error %.3g -> %.3g %s, held out %.3g -> %.3g %s (the "
+                  "interval's calibration share from the refined DLTs' uncertainty)",
+                  r.dlt_error_before, r.dlt_error_after, units.c_str(), r.held_out_before, r.held_out_after,
+                  units.c_str());
+  return buf;
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
 }

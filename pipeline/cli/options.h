@@ -42,6 +42,12 @@ std::string CameraSummaryLine(const CameraSync& camera, const std::string& perio
 // time that was given.
 std::string LineTimeSummaryLine(const CameraSync& camera);
 
+// The joint refinement of the calibration as run and sync print it: kept
+// (its errors before and after: the control points' DLT error in `units`,
+// or, from the given DLTs alone, the moving markers' held-out reprojection
+// error in px), or why not; "" where it was not tried.
+std::string RefinementSummaryLine(const CalibrationRefinementReport& refinement, const std::string& units);
+
 // Number checks whose messages read well ("must be above 0, found -1"),
 // where CLI11's own print the largest double as the range's end.
 extern const CLI::Validator kPositive;

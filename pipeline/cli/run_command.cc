@@ -171,17 +171,8 @@ void PrintSummary(const RunOptions& run, const RunState& s) {
     std::printf(" px; DLT error %.4f %s over %d points\n", s.calibration.dlt_error.rms_error, s.object.units.c_str(),
                 s.calibration.dlt_error.points_used);
   }
-  const CalibrationRefinementReport& refinement = s.sync.calibration;
-  if (refinement.used)
-    // Three significant digits: the refinement is kept for a change that
-    // four decimals of a metre would not show.
-    std::printf(
-        "calibration refined with the timing: DLT error %.3g -> %.3g %s, held out %.3g -> %.3g %s (the interval's "
-        "calibration share from the refined DLTs' uncertainty)\n",
-        refinement.dlt_error_before, refinement.dlt_error_after, s.object.units.c_str(), refinement.held_out_before,
-        refinement.held_out_after, s.object.units.c_str());
-  else if (refinement.tried)
-    std::printf("calibration not refined: %s\n", refinement.reason.c_str());
+  const std::string refinement = RefinementSummaryLine(s.sync.calibration, s.object.units);
+  if (!refinement.empty()) std::printf("%s\n", refinement.c_str());
   std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used, s.sync.frames_used,
               s.sync.global_rms_distance, s.object.units.c_str());
 }

@@ -46,6 +46,8 @@ void PrintSummary(const SyncResult& r, bool free_rate) {
     if (c.line_time_estimated) std::printf("%s\n", LineTimeSummaryLine(c).c_str());
   std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
               r.frames_used);
+  const std::string refinement = RefinementSummaryLine(r.calibration, "object units");
+  if (!refinement.empty()) std::printf("%s\n", refinement.c_str());
   std::printf("genlock: %s (%s)\n", ToString(r.genlock), r.reason.c_str());
 }
 

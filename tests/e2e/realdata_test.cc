@@ -11,6 +11,7 @@
 #include "dltsync/io/dlt_csv.h"
 #include "dltsync/io/uv_csv.h"
 #include "dltsync/sync/offset_search.h"
+#include "pipeline/synchronise.h"
 
 namespace dltsync {
 namespace {
@@ -97,6 +98,47 @@ TEST_P(Pose2SimShift, IntervalCoversTheKnownOffset) {
 }
 
 INSTANTIATE_TEST_SUITE_P(DroppedFrames, Pose2SimShift, ::testing::Values(0, 7, 20));
+
+// Pose2Sim's cameras 3 and 4, cam4's first 3 frames dropped (truth +50 ms):
+// with the given DLTs the search settles 2 frames off (+83.9 ms, its
+// interval not covering the truth); the DLTs refined with themselves as the
+// prior (--refine-calibration on, no control points) move it to another
+// minimum, within 5 ms of the truth, and the interval then covers it.
+TEST(Pose2SimRefined, TheGivenDltsAsThePriorMoveTheOffsetToTheTruthsMinimum) {
+  Session s = Load(kData + "pose2sim/S00_BalancingTrial");
+  constexpr int kDropped = 3;
+  std::vector<DigitisedRow> shifted;
+  for (DigitisedRow row : s.rows[3]) {
+    if (row.frame < kDropped) continue;
+    row.frame -= kDropped;
+    row.time_s -= kDropped / 60.0;
+    row.weight = 1.0;
+    shifted.push_back(row);
+  }
+  std::vector<DigitisedRow> reference = s.rows[2];
+  for (DigitisedRow& row : reference) row.weight = 1.0;
+  const std::vector<CameraData> data = Build({reference, shifted});
+  const CamerasInMemory cameras(data);
+  const std::vector<Dlt> dlts = {s.dlts[2], s.dlts[3]};
+  const double truth = kDropped / 60.0;
+  SyncOptions options;
+  SyncResult given, refined;
+  std::vector<Dlt> used;
+  std::string error;
+  options.refine_calibration = SyncOptions::Refinement::kOff;
+  ASSERT_TRUE(Synchronise(cameras, dlts, {}, options, &given, &used, &error)) << error;
+  EXPECT_GT(std::abs(given.cameras[1].offset_s - truth), 1.5 / 60) << "the given DLTs' answer, frames off";
+  options.refine_calibration = SyncOptions::Refinement::kOn;
+  ASSERT_TRUE(Synchronise(cameras, dlts, {}, options, &refined, &used, &error)) << error;
+  ASSERT_TRUE(refined.calibration.used) << refined.calibration.reason;
+  EXPECT_TRUE(refined.calibration.moved_minimum);
+  EXPECT_LT(refined.calibration.held_out_after, refined.calibration.held_out_before);
+  const CameraSync& c = refined.cameras[1];
+  EXPECT_NEAR(c.offset_s, truth, 0.005);
+  EXPECT_LE(c.ci95_s[0], truth);
+  EXPECT_GE(c.ci95_s[1], truth);
+  EXPECT_TRUE(refined.interval_includes_calibration);
+}
 
 }  // namespace
 }  // namespace dltsync
