@@ -181,7 +181,11 @@ class Adjustment {
     ceres::Solver::Options solver;
     // With the points alone unknown, there is nothing to eliminate them into.
     solver.linear_solver_type = points_only_ ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_SCHUR;
-    solver.max_num_iterations = 100;
+    // The rendered trials converge in about 30 iterations. On real
+    // keypoints (OpenPose's, 10-20 px of noise and many outliers under the
+    // robust loss) Gauss-Newton's steps shrink linearly, by about 0.8 an
+    // iteration: the Pose2Sim trial's cameras 2 and 3 took some 110.
+    solver.max_num_iterations = 200;
     // The points alone, each from its own images, are settled well within
     // the noise at Ceres' default tolerances; at these, the triangulations
     // of the held-out check went on for 100 iterations.

@@ -119,7 +119,7 @@ struct SyncOptions {
   // raised the held-out DLT error in most trials (the moving tags' own
   // biases pull the DLTs). Nor without control points (the given DLTs then
   // the prior, dlt_prior_px): it mends the Pose2Sim trial (mean error 14.2
-  // to 7.7 ms) but moves the caliscope webcams' offsets away from their
+  // to 7.5 ms) but moves the caliscope webcams' offsets away from their
   // timestamps (README).
   enum class Refinement { kOff, kOn, kAuto };
   Refinement refine_calibration = Refinement::kAuto;
