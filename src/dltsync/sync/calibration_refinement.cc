@@ -251,7 +251,8 @@ class Adjustment {
   }
 
   // Per reference point of the scene, the sum of its moving markers'
-  // squared image residuals, px^2 (NaN for a point not in the adjustment).
+  // squared image residuals, px^2, weighted as in the fit (NaN for a point
+  // not in the adjustment).
   std::vector<double> PointErrorsPx() {
     ceres::Problem::EvaluateOptions eval;
     eval.residual_blocks = moving_blocks_;
@@ -465,8 +466,9 @@ bool HeldOutControlErrors(const SyncScene& scene, const std::vector<std::vector<
   return paired.Compare(out);
 }
 
-// Each reference point's moving markers reprojected, px^2 summed (NaN where
-// not covered): the points triangulated at these DLTs and clocks.
+// Each reference point's moving markers reprojected, px^2 summed, weighted
+// as in the fit (NaN where not covered): the points triangulated at these
+// DLTs and clocks.
 std::vector<double> ReprojectionErrorsPx(const SyncScene& scene, const std::vector<Dlt>& dlts,
                                          const std::vector<ClockMapping>& maps, const SyncOptions& options,
                                          const std::vector<bool>& points, const PixelNoise& noise) {
@@ -494,8 +496,11 @@ bool HeldOutMovingErrors(const SyncScene& scene, const std::vector<std::vector<C
   PairedErrors paired;
   for (int fold = 0; fold < kHeldOutFoldsBA; ++fold) {
     std::vector<bool> kept(n), held(n);
-    for (size_t id = 0; id < n; ++id)
-      held[id] = !(kept[id] = (block[id] % kHeldOutFoldsBA + kHeldOutFoldsBA) % kHeldOutFoldsBA != fold);
+    for (size_t id = 0; id < n; ++id) {
+      const int block_fold = (block[id] % kHeldOutFoldsBA + kHeldOutFoldsBA) % kHeldOutFoldsBA;
+      held[id] = block_fold == fold;
+      kept[id] = !held[id];
+    }
     Adjustment adjustment(scene, anchors, WorldFrame::kAnchored, dlts, maps, options, {{}, kept}, noise);
     if (!adjustment.Solve(why)) {
       *why = "on half of the movement, held out in turn, " + *why;
@@ -515,7 +520,9 @@ bool HeldOutMovingErrors(const SyncScene& scene, const std::vector<std::vector<C
     for (const auto& [b, sum] : sums) paired.Add(sum[0], sum[1], static_cast<int>(sum[2]));
   }
   if (paired.Compare(out)) return true;
-  *why = "too short a movement to hold half of it out: the refinement cannot be checked";
+  *why =
+      "too little of the movement could be held out (fewer than 3 blocks of 0.25 s measured): the refinement "
+      "cannot be checked";
   return false;
 }
 
