@@ -45,7 +45,11 @@
 // frame). On analytic pairs calibrated from control points at 0.5 px
 // (calibration_test.cc), the offsets' RMS error fell from 0.13 ms to
 // 0.007, as with the control points themselves; priors of 0.3, 1 and 3 px
-// gave offsets within 4 us of each other.
+// gave offsets within 4 us of each other. But on rendered trials whose
+// calibration is already good it pulls the offsets away (the smoke
+// evaluation's mean error 16 -> 54 us), and from the true DLTs too (giant
+// circles +7 -> +88 us): there the moving markers' own errors, not the
+// calibration's, move it, the more so the looser the prior.
 //
 // The refinement is kept only when it converges and does not raise the
 // held-out error beyond its noise; otherwise the reason
