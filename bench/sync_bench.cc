@@ -121,6 +121,31 @@ void BM_SynchroniseWithControlPoints(benchmark::State& state) {
 }
 BENCHMARK(BM_SynchroniseWithControlPoints)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// The same pair given its calibrated DLTs alone (`sync --dlt`): Arg 0 as
+// given; Arg 1 with --refine-calibration on, the given DLTs the prior
+// (anchors in place of control points, the moving markers held out in
+// blocks for the check; calibration_refinement.h).
+void BM_SynchroniseFromGivenDlts(benchmark::State& state) {
+  std::vector<Dlt> truth;
+  const auto cams = TwoCameras(&truth);
+  std::mt19937 rng(5);
+  std::vector<Dlt> dlts;
+  for (const Dlt& dlt : truth) dlts.push_back(CalibrateDlt(testing::ObservedControlFrame(dlt, 0.3, &rng)).dlt);
+  SyncOptions options;
+  options.max_offset_s = 1.0;
+  options.refine_calibration = state.range(0) == 1 ? SyncOptions::Refinement::kOn : SyncOptions::Refinement::kOff;
+  const CamerasInMemory source(cams);
+  SyncResult result;
+  for (auto _ : state) {
+    std::vector<Dlt> used;
+    std::string error;
+    if (!Synchronise(source, dlts, {}, options, &result, &used, &error)) state.SkipWithError(error.c_str());
+  }
+  state.counters["refined"] = result.calibration.used;
+  state.SetLabel(result.calibration.reason);
+}
+BENCHMARK(BM_SynchroniseFromGivenDlts)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace dltsync
 
