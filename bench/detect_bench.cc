@@ -109,7 +109,7 @@ long DetectAll(const std::string& path, const TagTrackerOptions& options, int* f
   std::string error;
   if (!reader.Open(path, {}, &error)) std::abort();
   TagTracker tracker(options);
-  DecodeAhead ahead(&reader);  // as `dltsync detect` reads
+  DecodeAhead ahead(&reader, options.FramesToDecodeAhead());  // as `dltsync detect` reads
   DecodedFrame f;
   long n = 0;
   const auto count = [&n](const std::vector<TrackedFrame>& done) {

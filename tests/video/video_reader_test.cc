@@ -134,7 +134,7 @@ TEST(DecodeAhead, GivesWhatTheReaderGivesInOrder) {
   VideoReader reader;
   ASSERT_TRUE(reader.Open(path, {}, &error)) << error;
   {
-    DecodeAhead ahead(&reader);
+    DecodeAhead ahead(&reader, 4);
     size_t k = 0;
     while (ahead.Next(&f)) {
       ASSERT_LT(k, want.size());
@@ -153,7 +153,7 @@ TEST(DecodeAhead, GivesWhatTheReaderGivesInOrder) {
   VideoReader stopped;
   ASSERT_TRUE(stopped.Open(path, {}, &error)) << error;
   {
-    DecodeAhead ahead(&stopped);
+    DecodeAhead ahead(&stopped, 1);
     ASSERT_TRUE(ahead.Next(&f));
   }  // destroyed with frames still to decode
   fs::remove_all(dir);

@@ -39,6 +39,7 @@
 // rest.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -146,6 +147,12 @@ struct TagTrackerOptions {
   // (detect/plate_overlap.h); by default they are left out of the frame's
   // detections, though still followed.
   bool keep_overlapping_plates = false;
+
+  // How many frames a video should be decoded ahead of the tracker
+  // (video/decode_ahead.h): a search interval and 6 more, so that decoding
+  // goes on through a search (the tracker's work comes in bursts, one every
+  // full_frame_interval frames).
+  size_t FramesToDecodeAhead() const { return static_cast<size_t>(std::max(full_frame_interval, 1)) + 6; }
 };
 
 // The options for images that are fields of interlaced video (half the

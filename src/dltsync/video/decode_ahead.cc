@@ -1,8 +1,11 @@
 #include "dltsync/video/decode_ahead.h"
 
+#include <algorithm>
+
 namespace dltsync {
 
-DecodeAhead::DecodeAhead(VideoReader* reader) : reader_(reader), thread_([this] { Decode(); }) {}
+DecodeAhead::DecodeAhead(VideoReader* reader, size_t frames_ahead)
+    : reader_(reader), frames_ahead_(std::max<size_t>(frames_ahead, 1)), thread_([this] { Decode(); }) {}
 
 DecodeAhead::~DecodeAhead() {
   {
@@ -17,7 +20,7 @@ void DecodeAhead::Decode() {
   for (;;) {
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [&] { return stop_ || ready_.size() < kFramesAhead; });
+      changed_.wait(lock, [&] { return stop_ || ready_.size() < frames_ahead_; });
       if (stop_) return;
     }
     DecodedFrame decoded;
