@@ -216,14 +216,14 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
     ready.clear();
     return true;
   };
-  // Decoded on a thread of its own, one search interval and a few frames
-  // ahead (video/decode_ahead.h says why), also where run digitises two
-  // videos side by side: the frames ahead are the decoder's own, not
-  // copies, and the last video then has both cores. On the gym-like scene
-  // of bench/run_speed.sh, run of its 3 cameras took 2.77 s against 2.97 s
+  // Decoded on a thread of its own, ahead of the digitising
+  // (DigitiseOptions::frames_ahead), also where run digitises two videos
+  // side by side: the frames ahead are the decoder's own, not copies, and
+  // the last video then has both cores. On the gym-like scene of
+  // bench/run_speed.sh, run of its 3 cameras took 2.77 s against 2.97 s
   // without (4 frames ahead), the pair 1.95 s against 1.95-2.15 s (152-169
   // MB against 143 MB).
-  DecodeAhead ahead(&reader, options.tags.FramesToDecodeAhead());
+  DecodeAhead ahead(&reader, options.frames_ahead > 0 ? options.frames_ahead : options.tags.FramesToDecodeAhead());
   while (ahead.Next(&frame)) {
     if (!digitiser) {
       summary->fields = frame.field_parity >= 0;

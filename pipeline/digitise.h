@@ -33,9 +33,19 @@ struct DigitiseOptions {
   // circled and named and each marker's last second of track drawn, so a
   // user can see what was digitised (written whole, or not at all).
   std::string overlay_path;
+  // Frames decoded ahead of the digitising (video/decode_ahead.h); 0: what
+  // the tag tracker's searches need (TagTrackerOptions::FramesToDecodeAhead),
+  // for a video digitised alone (detect). run digitises its videos side by
+  // side, one a core, and asks for kFramesAheadSideBySide: there the other
+  // video's work fills the cores, and 16 ahead only added memory and time
+  // (bench/run_speed.sh: the 720p pair 165 -> 199 MB, the 1080p pair
+  // 257 -> 316 MB and 2.80 -> 3.00 s, the gym-like 1080p pair 2.78 -> 2.99 s).
+  size_t frames_ahead = 0;
 
   bool IsValid(std::string* error) const;
 };
+
+constexpr size_t kFramesAheadSideBySide = 4;
 
 struct DigitiseSummary {
   DecodeStats stats;

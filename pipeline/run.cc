@@ -81,7 +81,8 @@ bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& op
   std::atomic<size_t> next{0};
   const auto work = [&] {
     for (size_t i = next++; i < n; i = next++) {
-      const DigitiseOptions& o = options.DigitiseOptionsFor(i);
+      DigitiseOptions o = options.DigitiseOptionsFor(i);
+      o.frames_ahead = kFramesAheadSideBySide;
       // The rows as the CSV will hold them (RoundAsWritten).
       std::vector<DetectedRow> rounded;
       const DetectionSink sink = [&, i](const std::vector<DetectedRow>& rows, std::string* e) {

@@ -16,6 +16,7 @@
 // 0.83 s with 4 or 8 frames ahead and 0.75-0.76 s with 12, 16 or 20
 // (decoding alone 0.49 s), the CSV the same; at 1080p 1.53 s against 1.38-
 // 1.40 s with 16 (decoding 1.02 s). Peak memory 120 -> 136 MB at 720p.
+// run, digitising its videos side by side, keeps 4 (pipeline/digitise.h).
 #pragma once
 
 #include <condition_variable>
