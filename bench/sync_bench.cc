@@ -96,6 +96,23 @@ BENCHMARK(BM_FindOffsets)->Arg(0)->Arg(400)->Unit(benchmark::kMillisecond);
 // replicates, and the drift windows); Arg 1: with --refine-calibration on
 // (the joint refinement of the DLTs with the timing, then the search again
 // from the refined DLTs where it is kept).
+// Synchronise on the pair with `dlts` (and `control`, which may be empty),
+// the refinement on where state.range(0) is 1.
+void MeasureSynchronise(benchmark::State& state, const std::vector<Dlt>& dlts,
+                        const std::vector<std::vector<ControlPointObservation>>& control, const CameraSource& source) {
+  SyncOptions options;
+  options.max_offset_s = 1.0;
+  options.refine_calibration = state.range(0) == 1 ? SyncOptions::Refinement::kOn : SyncOptions::Refinement::kOff;
+  SyncResult result;
+  for (auto _ : state) {
+    std::vector<Dlt> used;
+    std::string error;
+    if (!Synchronise(source, dlts, control, options, &result, &used, &error)) state.SkipWithError(error.c_str());
+  }
+  state.counters["refined"] = result.calibration.used;
+  state.SetLabel(result.calibration.reason);
+}
+
 void BM_SynchroniseWithControlPoints(benchmark::State& state) {
   std::vector<Dlt> truth;
   const auto cams = TwoCameras(&truth);
@@ -106,18 +123,7 @@ void BM_SynchroniseWithControlPoints(benchmark::State& state) {
     control.push_back(testing::ObservedControlFrame(dlt, 0.3, &rng));
     dlts.push_back(CalibrateDlt(control.back()).dlt);
   }
-  SyncOptions options;
-  options.max_offset_s = 1.0;
-  options.refine_calibration = state.range(0) == 1 ? SyncOptions::Refinement::kOn : SyncOptions::Refinement::kOff;
-  const CamerasInMemory source(cams);
-  SyncResult result;
-  for (auto _ : state) {
-    std::vector<Dlt> used;
-    std::string error;
-    if (!Synchronise(source, dlts, control, options, &result, &used, &error)) state.SkipWithError(error.c_str());
-  }
-  state.counters["refined"] = result.calibration.used;
-  state.SetLabel(result.calibration.reason);
+  MeasureSynchronise(state, dlts, control, CamerasInMemory(cams));
 }
 BENCHMARK(BM_SynchroniseWithControlPoints)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
@@ -131,18 +137,7 @@ void BM_SynchroniseFromGivenDlts(benchmark::State& state) {
   std::mt19937 rng(5);
   std::vector<Dlt> dlts;
   for (const Dlt& dlt : truth) dlts.push_back(CalibrateDlt(testing::ObservedControlFrame(dlt, 0.3, &rng)).dlt);
-  SyncOptions options;
-  options.max_offset_s = 1.0;
-  options.refine_calibration = state.range(0) == 1 ? SyncOptions::Refinement::kOn : SyncOptions::Refinement::kOff;
-  const CamerasInMemory source(cams);
-  SyncResult result;
-  for (auto _ : state) {
-    std::vector<Dlt> used;
-    std::string error;
-    if (!Synchronise(source, dlts, {}, options, &result, &used, &error)) state.SkipWithError(error.c_str());
-  }
-  state.counters["refined"] = result.calibration.used;
-  state.SetLabel(result.calibration.reason);
+  MeasureSynchronise(state, dlts, {}, CamerasInMemory(cams));
 }
 BENCHMARK(BM_SynchroniseFromGivenDlts)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
