@@ -182,6 +182,40 @@ TEST_F(Cli, Pose2SimCalibTomlIsReadAsTheDlts) {
   EXPECT_NE(two.err.find("Calib.toml: holds 4 cameras but 2 cameras were given"), std::string::npos) << two.err;
 }
 
+// The DLTs given alone: auto leaves them as given and says why; on refines
+// them with themselves as the prior, says so on stdout (the held-out moving
+// markers' reprojection, px) and in report.json (world_frame, dlt_prior_px).
+TEST_F(Cli, GivenDltsAreRefinedWithThemselvesAsThePriorOnlyWhenAskedFor) {
+  const std::string trial = std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/pose2sim/S00_BalancingTrial/";
+  // The trial's first two cameras: their columns of its DLT file.
+  std::ifstream four(trial + "dlt.csv");
+  std::string line, two;
+  while (std::getline(four, line)) two += line.substr(0, line.find(',', line.find(',') + 1)) + "\n";
+  Write("dlt2.csv", two);
+  const std::string sync =
+      "sync --dlt " + P("dlt2.csv") + " --uv " + trial + "cam1_uv.csv --uv " + trial + "cam2_uv.csv --out ";
+  const CommandRun as_given = Dltsync(sync + P("auto.json"), dir_);
+  ASSERT_EQ(as_given.status, 0) << as_given.err;
+  const CommandRun refined = Dltsync(sync + P("on.json") + " --refine-calibration on --dlt-prior-px 2", dir_);
+  ASSERT_EQ(refined.status, 0) << refined.err;
+  std::ifstream a(P("auto.json")), b(P("on.json"));
+  const auto given = nlohmann::json::parse(a)["calibration_refinement"];
+  const auto on = nlohmann::json::parse(b)["calibration_refinement"];
+  EXPECT_FALSE(given["tried"].get<bool>());
+  EXPECT_NE(given["reason"].get<std::string>().find("no control points"), std::string::npos) << given;
+  ASSERT_TRUE(on["tried"].get<bool>());
+  ASSERT_TRUE(on["used"].get<bool>()) << on;
+  EXPECT_EQ(on["world_frame"], "given DLTs");
+  EXPECT_EQ(on["dlt_prior_px"].get<double>(), 2.0);
+  EXPECT_EQ(on["control_points"].get<int>(), 0);
+  EXPECT_GT(on["held_out_dlt_error_before"].get<double>(), 0.0) << "the moving markers' reprojection, px";
+  EXPECT_LE(on["held_out_dlt_error_change_sd"].get<double>(), 2.0) << "kept: within the check's noise";
+  EXPECT_NE(refined.out.find("the given DLTs as the prior (2 px): held-out moving markers reprojected"),
+            std::string::npos)
+      << refined.out;
+  EXPECT_EQ(as_given.out.find("calibration"), std::string::npos) << as_given.out;
+}
+
 // Our digitised CSVs out to DLTdv8's xypts layout and back: the same rows,
 // to the 4 decimals both files keep; Argus's needs the images' height.
 TEST_F(Cli, ExportedXyptsImportBack) {
