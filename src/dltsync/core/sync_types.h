@@ -125,7 +125,7 @@ struct SyncResult {
   // intervals and the tolerance.
   std::string drift;
   bool offset_moves = false;
-  bool interval_includes_calibration = false;  // control points were given (calibration_sigma_s)
+  bool interval_includes_calibration = false;  // control points given, or DLTs refined (calibration_sigma_s)
   CalibrationRefinementReport calibration;
 };
 

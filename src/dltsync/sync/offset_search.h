@@ -102,8 +102,9 @@ struct SyncOptions {
   // whole.
   double sync_span_s = 60.0;
   int sync_windows = 6;
-  // The calibration refined jointly with the timing where control points
-  // are given (sync/calibration_refinement.h); survey_sigma: the control
+  // The calibration refined jointly with the timing, the world frame held
+  // by the control points or, without them, by the given DLTs
+  // (sync/calibration_refinement.h); survey_sigma: the control
   // points' survey uncertainty, object units (0.5 mm in metres). kAuto, the
   // default, refines where the calibration's error has somewhere to hide
   // that the control points cannot see. Where some camera's DLT has
