@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 #include "dltsync/detect/image_line.h"
 #include "dltsync/detect/tag_homography.h"
@@ -29,21 +30,25 @@ bool Bilinear(const GrayView& image, const Eigen::Vector2d& p, double* value) {
 // The zeroth and first moments, over [lo, hi], of w linear between its
 // samples w[i] at i (i in [0, n)). A whole segment [i, i + 1] adds
 // (w_i + w_i+1) / 2 and w_i (i / 2 + 1 / 6) + w_i+1 (i / 2 + 1 / 3); the
-// two cut at lo and hi are integrated over their parts.
+// two cut at lo and hi are integrated over their parts. The segments are
+// added in their order, the cut ones first and last: a loop over the whole
+// ones without a test in it (this runs twice for every crossing measured).
 void Moments(const double* w, int n, double lo, double hi, double* m0, double* m1) {
   double s0 = 0, s1 = 0;  // in registers: w may alias *m0 and *m1
-  for (int i = std::max(0, static_cast<int>(std::floor(lo))); i + 1 < n && i < hi; ++i) {
-    if (i >= lo && i + 1 <= hi) {
-      s0 += 0.5 * (w[i] + w[i + 1]);
-      s1 += w[i] * (0.5 * i + 1.0 / 6) + w[i + 1] * (0.5 * i + 1.0 / 3);
-      continue;
-    }
+  const auto add_part = [&](int i) {
     const double u = std::max(lo, static_cast<double>(i)), v = std::min(hi, i + 1.0);
-    if (u >= v) continue;
+    if (u >= v) return;
     const double beta = w[i + 1] - w[i], alpha = w[i] - beta * i;  // w(x) = alpha + beta x
     s0 += alpha * (v - u) + beta * (v * v - u * u) / 2;
     s1 += alpha * (v * v - u * u) / 2 + beta * (v * v * v - u * u * u) / 3;
+  };
+  int i = std::max(0, static_cast<int>(std::floor(lo)));
+  if (i + 1 < n && i < hi && i < lo) add_part(i++);
+  for (; i + 1 < n && i + 1 <= hi; ++i) {
+    s0 += 0.5 * (w[i] + w[i + 1]);
+    s1 += w[i] * (0.5 * i + 1.0 / 6) + w[i + 1] * (0.5 * i + 1.0 / 3);
   }
+  if (i + 1 < n && i < hi) add_part(i);
   *m0 = s0;
   *m1 = s1;
 }
@@ -94,7 +99,7 @@ bool RowCrossing(const Pixel& pixel, int limit, double guess, int sign, double s
 }
 
 // Total least squares line through the points; *rms: their distances'.
-ImageLine FitLine(const std::vector<Eigen::Vector2d>& points, double* rms) {
+ImageLine FitLine(std::span<const Eigen::Vector2d> points, double* rms) {
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2d& p : points) mean += p;
   mean /= static_cast<double>(points.size());
@@ -131,8 +136,10 @@ bool MeasureEdge(const GrayView& image, const Eigen::Vector2d& a, const Eigen::V
             s1 = static_cast<int>(std::floor(hi - 0.15 * (hi - lo)));
   const int stride = std::max(1, (s1 - s0 + 1 + kMaxRowsPerEdge - 1) / kMaxRowsPerEdge);
   int samples = 0;
-  std::vector<Eigen::Vector2d> crossings;
-  crossings.reserve(static_cast<size_t>(std::max(0, (s1 - s0) / stride + 1)));
+  // At most kMaxRowsPerEdge of them (the stride's), on the stack: this runs
+  // for every edge of every tracked tag in every frame.
+  std::array<Eigen::Vector2d, kMaxRowsPerEdge> crossings;
+  size_t found = 0;
   for (int s = s0; s <= s1; s += stride) {
     ++samples;
     if (s < 0 || s >= limit_along) continue;
@@ -147,22 +154,23 @@ bool MeasureEdge(const GrayView& image, const Eigen::Vector2d& a, const Eigen::V
     if (steep ? !crossing([&](int u) -> int { return image.at(u, s); }, &x)
               : !crossing([&](int v) -> int { return image.at(s, v); }, &x))
       continue;
-    Eigen::Vector2d c;
+    Eigen::Vector2d& c = crossings[found++];
     c[along] = s, c[across] = x;
-    crossings.push_back(c);
   }
   const size_t needed = std::max<size_t>(options.min_samples_per_edge, (2 * samples + 2) / 3);
   if (samples < options.min_samples_per_edge) return false;
-  if (crossings.size() < needed) return false;
+  if (found < needed) return false;
   double rms = 0;
-  *line = FitLine(crossings, &rms);
+  *line = FitLine({crossings.data(), found}, &rms);
   // One trim: an occluded stretch or a neighbouring step.
   const Eigen::Vector2d normal(-line->direction.y(), line->direction.x());
-  std::vector<Eigen::Vector2d> kept;
-  for (const Eigen::Vector2d& c : crossings)
-    if (std::abs((c - line->point).dot(normal)) <= std::max(0.5, 2.5 * rms)) kept.push_back(c);
-  if (kept.size() < needed) return false;
-  *line = FitLine(kept, &rms);
+  std::array<Eigen::Vector2d, kMaxRowsPerEdge> kept;
+  size_t kept_count = 0;
+  for (size_t i = 0; i < found; ++i)
+    if (std::abs((crossings[i] - line->point).dot(normal)) <= std::max(0.5, 2.5 * rms))
+      kept[kept_count++] = crossings[i];
+  if (kept_count < needed) return false;
+  *line = FitLine({kept.data(), kept_count}, &rms);
   return rms <= options.max_edge_rms_px;
 }
 
@@ -211,40 +219,41 @@ bool CheckCells(const GrayView& image, const std::array<Eigen::Vector2d, 4>& cor
   const Eigen::Matrix3d h = TagToImage(corners);
   const int n = pattern.width_at_border, first = (pattern.total_width - n) / 2;
   const double cell = 2.0 / n;
-  std::vector<double> levels;
-  std::vector<Eigen::Vector3d> where;  // (1, x, y) in the tag plane
-  std::vector<bool> white, data;
-  const size_t cells = static_cast<size_t>(n) * n;
-  levels.reserve(cells), where.reserve(cells), white.reserve(cells), data.reserve(cells);
+  struct Cell {
+    double level;
+    Eigen::Vector3d where;  // (1, x, y) in the tag plane
+    bool white, data;
+  };
+  std::vector<Cell> cells;  // one allocation: this runs for every tracked tag in every frame
+  cells.reserve(static_cast<size_t>(n) * n);
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c) {
       const double x = -1 + (c + 0.5) * cell, y = -1 + (r + 0.5) * cell;
       double value = 0;
       if (!Bilinear(image, MapPoint(h, x, y), &value)) return false;
-      levels.push_back(value);
-      where.emplace_back(1, x, y);
-      white.push_back(pattern.cells[static_cast<size_t>(first + r) * pattern.total_width + first + c] >= 128);
-      data.push_back(r > 0 && c > 0 && r < n - 1 && c < n - 1);
+      cells.push_back({value, Eigen::Vector3d(1, x, y),
+                       pattern.cells[static_cast<size_t>(first + r) * pattern.total_width + first + c] >= 128,
+                       r > 0 && c > 0 && r < n - 1 && c < n - 1});
     }
   // White and black planes, a + b x + c y, each from its own cells.
   const auto plane = [&](bool of_white) {
     Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < levels.size(); ++i)
-      if (white[i] == of_white) normal += where[i] * where[i].transpose(), rhs += levels[i] * where[i];
+    for (const Cell& k : cells)
+      if (k.white == of_white) normal += k.where * k.where.transpose(), rhs += k.level * k.where;
     return Eigen::Vector3d(normal.ldlt().solve(rhs));
   };
   const Eigen::Vector3d white_plane = plane(true), black_plane = plane(false);
   double white_margin = 0, black_margin = 0;
   int white_bits = 0, black_bits = 0;
   check->errors = check->data_errors = 0;
-  for (size_t i = 0; i < levels.size(); ++i) {
-    const double above = levels[i] - 0.5 * (white_plane + black_plane).dot(where[i]);
-    const bool wrong = (above > 0) != white[i];
+  for (const Cell& k : cells) {
+    const double above = k.level - 0.5 * (white_plane + black_plane).dot(k.where);
+    const bool wrong = (above > 0) != k.white;
     check->errors += wrong;
-    if (!data[i]) continue;
+    if (!k.data) continue;
     check->data_errors += wrong;
-    if (white[i])
+    if (k.white)
       white_margin += above, ++white_bits;
     else
       black_margin -= above, ++black_bits;

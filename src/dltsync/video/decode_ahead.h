@@ -6,8 +6,8 @@
 // caller gives the next one only when it asks for the next frame: while the
 // tracker worked on a frame, decoding stood still. On the gym-like 720p
 // scene `dltsync detect` used 1.2 of the 2 cores. Each frame ahead holds a
-// reference to the decoder's buffer (DecodedFrame::gray), not a copy, so
-// that the decoder can go on into others.
+// reference to the decoder's luma buffer (DecodedFrame::gray), not a copy,
+// so that the decoder can go on into others.
 //
 // How far ahead: the tracker's work is uneven, a search for new tags every
 // full_frame_interval frames and little between them, so the decoder must

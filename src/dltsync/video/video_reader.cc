@@ -107,10 +107,24 @@ struct VideoReader::Impl {
   }
 
   // The frame's gray, sharing the ownership of its pixels: a new reference
-  // to the decoder's frame (the decoder writes into other buffers while it
-  // lives), or a conversion of its own.
+  // to the buffer of the decoder's luma plane (the decoder writes into
+  // other buffers while it lives), or to the whole frame where that plane
+  // has no buffer of its own, or a conversion of its own.
   SharedGray Gray() {
     if (HasLumaPlane(frame->format)) {
+      // The chroma planes' buffers (FFmpeg's default: a pool a plane) go
+      // back to the decoder at once: held, they grew its pools by the frames
+      // held ahead and by the tracker. On the gym-like 720p clip the decoder
+      // allocated 81 buffers against 129 (2.7 thousand fewer page faults),
+      // and detect took 0.722-0.729 s against 0.739-0.750 s.
+      const AVBufferRef* b = frame->buf[0];
+      const uint8_t* end = frame->data[0] + static_cast<long>(frame->linesize[0]) * (frame->height - 1) + frame->width;
+      if (b && frame->linesize[0] > 0 && frame->data[0] >= b->data && end <= b->data + b->size) {
+        const std::shared_ptr<AVBufferRef> kept(av_buffer_ref(frame->buf[0]),
+                                                [](AVBufferRef* r) { av_buffer_unref(&r); });
+        if (!kept) throw std::bad_alloc();
+        return {{frame->width, frame->height, frame->linesize[0], frame->data[0]}, kept};
+      }
       const std::shared_ptr<AVFrame> kept(av_frame_clone(frame), [](AVFrame* f) { av_frame_free(&f); });
       if (!kept) throw std::bad_alloc();
       return {{kept->width, kept->height, kept->linesize[0], kept->data[0]}, kept};

@@ -40,7 +40,7 @@ struct DecodedFrame {
   int index = 0;  // 0-based decoded frame (or field) index
   double time_s = 0.0;
   // Valid, and unchanged, while gray.owner (a reference to the decoder's
-  // frame, or to its conversion to gray) lives: held without a copy.
+  // luma plane, or to its conversion to gray) lives: held without a copy.
   SharedGray gray;
   int field_parity = -1;  // -1 progressive; else the field's first full-frame row (0 or 1)
 };
