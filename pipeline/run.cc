@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "pipeline/inputs.h"
@@ -94,14 +96,28 @@ bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& op
           videos[i], o, sink, [&, i](int f) { done[i] = f; }, &(*summaries)[i], &errors[i]);
     }
   };
+  // The progress every 200 ms, until the last worker ends: it wakes the
+  // wait, so that digitising does not end on the next tick (a sleep of
+  // 200 ms between looks had run of the gym-like 720p pair take 1.73 s where
+  // it had finished in 1.53).
+  std::mutex mutex;
+  std::condition_variable ended;
+  unsigned running = 0;
+  const auto worker = [&] {
+    work();
+    const std::lock_guard<std::mutex> lock(mutex);
+    --running;
+    ended.notify_all();
+  };
   std::vector<std::thread> pool;
-  const unsigned threads = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
-  for (unsigned t = 0; t < threads; ++t) pool.emplace_back(work);
-  while (progress && next.load() < n + threads) {
+  running = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
+  for (unsigned t = 0, threads = running; t < threads; ++t) pool.emplace_back(worker);
+  for (bool all_ended = false; progress && !all_ended;) {
     std::vector<int> frames(n);
     for (size_t i = 0; i < n; ++i) frames[i] = done[i].load();
     progress(frames);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::unique_lock<std::mutex> lock(mutex);
+    all_ended = ended.wait_for(lock, std::chrono::milliseconds(200), [&] { return running == 0; });
   }
   for (auto& t : pool) t.join();
   for (size_t i = 0; i < n; ++i) {
