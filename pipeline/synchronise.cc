@@ -89,10 +89,8 @@ bool SynchroniseWhole(const CameraSource& cameras, const std::vector<Dlt>& dlts,
   if (!result->calibration.reason.empty()) return true;
   CalibrationRefinement refinement = RefineCalibration(cameras, dlts, control, *result, options);
   if (refinement.report.used) {
-    // Without control points, the share comes from the covariance alone.
-    const CalibrationUncertainty refined{
-        control.empty() ? std::vector<std::vector<ControlPointObservation>>(cameras.size()) : control,
-        refinement.covariance};
+    // The share comes from the refinement's covariance, with control points or without.
+    const CalibrationUncertainty refined{control, refinement.covariance};
     SyncResult again = FindOffsets(cameras, refinement.dlts, search, &refined);
     // Taken where it is no less determined than the first answer. Its
     // minimum may be another than the first's: the refined DLTs, checked on

@@ -44,10 +44,18 @@ constexpr int kDltCoefficients = 16;  // L1..L11 and D1..D5, a camera in a covar
 // c's DLT was calibrated from; refined_covariance: where the DLTs were
 // refined, their covariance (kDltCoefficients rows a camera, camera after
 // camera: L1..L11 then D1..D5, zero for the terms not in use), from which
-// the replicates are then drawn; empty otherwise.
+// the replicates are then drawn; empty otherwise. Either one describes the
+// error: DLTs refined from the given ones alone have a covariance and no
+// control points.
 struct CalibrationUncertainty {
   std::vector<std::vector<ControlPointObservation>> control;
   Eigen::MatrixXd refined_covariance;
+  // Whether this describes the DLTs of `cameras` cameras.
+  bool Describes(size_t cameras) const {
+    return refined_covariance.size() > 0
+               ? refined_covariance.rows() == static_cast<Eigen::Index>(kDltCoefficients * cameras)
+               : control.size() == cameras;
+  }
 };
 
 // Camera c's control-point noise, px per coordinate (0: too few points).

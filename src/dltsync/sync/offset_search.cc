@@ -507,7 +507,7 @@ SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts
   for (int c = 0; c < nc; ++c)
     if (c != ref) FinalSlice(scene, c, range[c], options, &maps, &result.cameras[c], &markers_used, &frames_used);
   const bool measured = (options.free_rate || free_line_times) && JointIntervals(scene, maps, options, &result);
-  if (calibration != nullptr && calibration->control.size() == dlts.size()) {
+  if (calibration != nullptr && calibration->Describes(dlts.size())) {
     const std::vector<CalibrationShare> share = CalibrationShares(scene, *calibration, maps, options);
     for (int c = 0; c < nc; ++c) {
       result.cameras[c].calibration_sigma_s = share[c].offset_s;
