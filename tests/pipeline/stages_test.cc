@@ -242,6 +242,34 @@ TEST(CheckGenlock, ADriftingClockIsNotAConstantOffset) {
   EXPECT_NEAR(whole.cameras[1].rate, 1.001, 2e-5);
 }
 
+// cam1's rows read out over 15 ms (720 rows), given as global: the offset
+// found is off by the line time x the markers' row, so it moves where the
+// movement rises through the image (1.5 m over the 10 s here), and the
+// windows see it. The warning names the line time as well as the rate;
+// given the line time, one offset fits.
+TEST(Synchronise, ARollingShutterLeftOutIsNamedWhereTheOffsetMoves) {
+  const auto dlts = testing::GymCameras(2);
+  const auto motion = [](int m, double t) {
+    return Eigen::Vector3d(testing::GiantCircleLandmark(m, t, false) + Eigen::Vector3d(0, 0, 0.15 * t));
+  };
+  const double line_time_s = 0.015 / 720;
+  const std::vector<CameraData> cams = {
+      testing::SampleCamera("cam1", dlts[0], motion, {.noise_px = 0.3, .seed = 1, .line_time_s = line_time_s}),
+      testing::SampleCamera("cam2", dlts[1], motion, {.noise_px = 0.3, .seed = 2})};
+  SyncResult r;
+  std::string error;
+  std::vector<Dlt> used_dlts;
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, {}, &r, &used_dlts, &error)) << error;
+  EXPECT_TRUE(r.offset_moves) << r.drift;
+  EXPECT_NE(r.drift.find("--rate free"), std::string::npos) << r.drift;
+  EXPECT_NE(r.drift.find("--line-time free"), std::string::npos) << r.drift;
+  SyncOptions given;
+  given.line_time_s = {line_time_s, 0.0};
+  ASSERT_TRUE(Synchronise(CamerasInMemory(cams), dlts, {}, given, &r, &used_dlts, &error)) << error;
+  EXPECT_FALSE(r.offset_moves) << r.drift;
+  EXPECT_EQ(r.drift.find("--line-time"), std::string::npos) << r.drift;
+}
+
 // 40 s of giant circles, cam2's clock at rate and offset_s.
 std::vector<CameraData> LongPair(const std::vector<Dlt>& dlts, double rate, double offset_s, std::uint32_t seed) {
   const auto motion = [](int m, double t) { return testing::GiantCircleLandmark(m, t, false); };

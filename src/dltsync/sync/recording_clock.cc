@@ -172,6 +172,12 @@ void LookForDrift(const CameraSource& cameras, const std::vector<Dlt>& dlts, con
   result->drift = d.summary;
   result->offset_moves = d.moves;
   if (d.moves && !options.free_rate) result->drift += "; if a clock runs at another rate, try --rate free";
+  // A rolling shutter left out moves the offset with where the markers are
+  // in the image: on the rendered trials with cam1's rows read out over
+  // 15 ms and no line time given, the windows' offsets moved by 2.3 ms.
+  if (d.moves && options.line_time_s.empty())
+    result->drift +=
+        "; if a camera's shutter rolls, give its line time (--line-time) or estimate it (--line-time free)";
 }
 
 }  // namespace dltsync
