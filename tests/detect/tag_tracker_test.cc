@@ -222,40 +222,6 @@ TEST(TagTracker, AnIdCarriedIntoViewBesideItsTrackedTwinIsGivenAtBothPlaces) {
     EXPECT_EQ(DetectionsOf(t, 5), t.serial < 10 ? 1 : t.serial % 10 == 0 ? 2 : 0) << "frame " << t.serial;
 }
 
-// A photo of a sheet of one id at 12 places among other tags: searched in
-// one piece on libapriltag's thread pool, whose threads give their
-// detections in whatever order they finish. The rows are the same, in the
-// same order (by id, then place), on 1, 2 or 4 threads.
-TEST(TagTracker, AOnePieceSearchGivesTheSameRowsInTheSameOrderOnAnyNumberOfThreads) {
-  const TagFamily family("tag36h11");
-  GrayImage photo(640, 360, 128);
-  for (int k = 0; k < 12; ++k) DrawTag(family, 4, 20 + (k % 6) * 100, 20 + (k / 6) * 90, &photo);
-  for (int k = 0; k < 6; ++k) DrawTag(family, 10 + k, 20 + k * 100, 230, &photo);
-  std::vector<std::vector<TagDetection>> rows;
-  for (const int threads : {1, 2, 4}) {
-    TagTrackerOptions options;
-    options.one_piece_threads = threads;
-    TagTracker tracker(options);
-    const std::vector<TrackedFrame> frames =
-        TrackDrawnFrames(&tracker, 1, [&](int, GrayImage* image) { *image = photo; });
-    ASSERT_EQ(frames.size(), 1u);
-    rows.push_back(frames[0].detections);
-  }
-  ASSERT_EQ(rows[0].size(), 18u);
-  EXPECT_EQ(DetectionsOf({0, rows[0]}, 4), 12);
-  for (size_t i = 1; i < rows[0].size(); ++i) {
-    const TagDetection &a = rows[0][i - 1], &b = rows[0][i];
-    EXPECT_TRUE(a.id < b.id || (a.id == b.id && a.centre_px.y() <= b.centre_px.y())) << "row " << i;
-  }
-  for (size_t t = 1; t < rows.size(); ++t) {
-    ASSERT_EQ(rows[t].size(), rows[0].size());
-    for (size_t i = 0; i < rows[0].size(); ++i) {
-      EXPECT_EQ(rows[t][i].id, rows[0][i].id);
-      EXPECT_EQ(rows[t][i].centre_px, rows[0][i].centre_px) << "row " << i;
-    }
-  }
-}
-
 // libapriltag decimates by 1.5 or a whole number and scales quads back by
 // the factor asked for: others would put every quad in the wrong place.
 TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {

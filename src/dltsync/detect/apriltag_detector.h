@@ -54,7 +54,12 @@ struct AprilTagOptions {
   // Detections whose decision margin (a quality measure, higher is better)
   // is below this are dropped. 0 keeps all.
   double min_decision_margin = 15.0;
-  int threads = 2;
+  // libapriltag's own thread pool (nthreads) for a detection; 1: none.
+  // More is not safe with libapriltag 3.3: detectors of 2 threads crashed
+  // in about 1 test run in 300, a segfault in a pool worker (the race of
+  // its issue #70). The tag tracker shares its strips and regions out over
+  // detectors of one thread each instead (tag_tracker.h).
+  int threads = 1;
 
   bool IsValid(std::string* error) const;
 };

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 #include "dltsync/core/parallel.h"
 #include "dltsync/detect/edge_refine.h"
@@ -21,17 +20,19 @@ TagTracker::TagTracker(const TagTrackerOptions& options)
     : options_(options), family_(options.detector.family), changes_(options.search_min_change_grey) {
   // Only the detectors used are made (each has libapriltag's state; the
   // family's 36.5 MB decoding table is one for the process: apriltag_detector.cc).
-  AprilTagOptions pooled = options.detector;
-  pooled.threads = std::max(1, options.one_piece_threads);
-  whole_frame_detector_ = std::make_unique<AprilTagDetector>(pooled);
-  if (!options.tracking) return;
+  if (!options.tracking) {
+    whole_frame_detector_ = std::make_unique<AprilTagDetector>(options.detector);
+    return;
+  }
   AprilTagOptions single = options.detector;
   single.threads = 1;
   for (int i = 0; i < std::max(1, options.detector.threads); ++i)
     region_detectors_.push_back(std::make_unique<AprilTagDetector>(single));
 }
 
-bool TagTracker::ok() const { return whole_frame_detector_->ok(); }
+bool TagTracker::ok() const {
+  return whole_frame_detector_ ? whole_frame_detector_->ok() : region_detectors_.front()->ok();
+}
 
 namespace {
 
@@ -71,11 +72,6 @@ std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayVie
       },
       static_cast<unsigned>(region_detectors_.size()));
   return results;
-}
-
-std::vector<TagDetection> TagTracker::SearchInOnePiece(const GrayView& image, const Region& r) const {
-  return whole_frame_detector_->DetectInRegion(image, r.u0, r.v0, r.u1 - r.u0, r.v1 - r.v0, r.decimate,
-                                               r.min_white_black_diff);
 }
 
 namespace {
@@ -139,11 +135,8 @@ void TagTracker::Seed(const TagDetection& d, double time_s) {
 }
 
 std::vector<TagDetection> TagTracker::WhollyInView(std::vector<TagDetection> found, const GrayView& image) {
-  // By id, an id at two places or more by place: the same order whatever
-  // order libapriltag's threads found them in.
-  std::sort(found.begin(), found.end(), [](const TagDetection& a, const TagDetection& b) {
-    return std::tuple(a.id, a.centre_px.y(), a.centre_px.x()) < std::tuple(b.id, b.centre_px.y(), b.centre_px.x());
-  });
+  std::stable_sort(found.begin(), found.end(),
+                   [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
   if (options_.keep_overlapping_plates) return found;
   const std::vector<bool> flagged = PlatesNotWhollyInView(found, family_, image);
   std::vector<TagDetection> kept;
@@ -414,10 +407,7 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   }
   MergeOverlapping(&regions, searches);
   roi_passes_ += static_cast<int>(regions.size() - searches);
-  // Nothing tracked: the search is one piece, and there are no regions.
-  const std::vector<std::vector<TagDetection>> results =
-      search_frame && tracks_.empty() ? std::vector<std::vector<TagDetection>>{SearchInOnePiece(image, regions.front())}
-                                      : DetectInRegions(image, regions);
+  const std::vector<std::vector<TagDetection>> results = DetectInRegions(image, regions);
   // A tag may show in another's region too: keep each id's detection nearest
   // its own prediction; a re-measured one is as accurate, and where its
   // track predicted it.

@@ -15,8 +15,7 @@
 // a tag found there is then measured by a region pass in the same frame. The
 // search is cut into one strip per core and shared out with the regions, so
 // it scales with the cores where libapriltag's own thread pool does not
-// (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two); a search
-// in one piece (nothing tracked) is left to that pool (one_piece_threads). The strips
+// (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two). The strips
 // overlap by 0.75 of the largest tag seen so far (the first frame, searched
 // in one piece, sets it): a tag larger than any before it that stands still
 // across a strip boundary can be missed. An id that a search sees at two
@@ -143,17 +142,9 @@ struct TagTrackerOptions {
   // but run took 1.95 s.
   int region_every_frame_missing = 4;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
-  // A search of a frame with nothing tracked (the first, a photo) is one
-  // piece, not cut into strips: a tag of any size may lie anywhere in it.
-  // libapriltag's own thread pool shares it out instead, over this many
-  // threads, as it does every frame without tracking. The first frame's
-  // search at full resolution is what the tracker waits on while the video
-  // decodes ahead and the other core would stand idle: on the gym-like 720p
-  // clip, detect 0.737-0.742 s with it on one thread against 0.713-0.721 s
-  // on two (decoding alone 0.49 s), the same detections. The detections do
-  // not depend on it; the order libapriltag gives them in does, so a
-  // frame's rows are sorted by id and then place.
-  int one_piece_threads = 2;
+  // (The first frame's search, in one piece, on libapriltag's own thread
+  // pool was tried: detect of the gym-like 720p clip 0.75 -> 0.72 s, but
+  // that pool is not safe: AprilTagOptions::threads.)
   // Give tags whose plate overlaps another's or leaves the image
   // (detect/plate_overlap.h); by default they are left out of the frame's
   // detections, though still followed.
@@ -246,8 +237,6 @@ class TagTracker {
   // searched.
   Region RegionAround(const GrayView& image, const Eigen::Vector2d& centre, const TagDetection& last,
                       double uncertainty_px) const;
-  // Detections in r, on libapriltag's thread pool (whole_frame_detector_).
-  std::vector<TagDetection> SearchInOnePiece(const GrayView& image, const Region& r) const;
   // Detections in each region, shared out between the region detectors.
   std::vector<std::vector<TagDetection>> DetectInRegions(const GrayView& image, const std::vector<Region>& regions);
   // The distinct places of each id in the first `searches` results (the
@@ -292,11 +281,9 @@ class TagTracker {
 
   TagTrackerOptions options_;
   TagFamily family_;  // for the plates' patterns (plate_overlap.h)
-  // On libapriltag's thread pool (one_piece_threads): every frame when
-  // tracking == false, else the searches in one piece.
+  // tracking == false: every frame whole, on libapriltag's thread pool.
   std::unique_ptr<AprilTagDetector> whole_frame_detector_;
-  // With tracking, one single-threaded detector per worker (detector.threads),
-  // for strips and regions.
+  // Otherwise one single-threaded detector per worker, for strips and regions.
   std::vector<std::unique_ptr<AprilTagDetector>> region_detectors_;
   std::map<int, TrackState> tracks_;
   double largest_tag_px_ = 0.0;        // of every tag found so far: the strips' overlap
