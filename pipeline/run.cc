@@ -100,9 +100,10 @@ bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& op
   // wait, so that digitising does not end on the next tick (a sleep of
   // 200 ms between looks had run of the gym-like 720p pair take 1.73 s where
   // it had finished in 1.53).
+  const unsigned threads = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
   std::mutex mutex;
   std::condition_variable ended;
-  unsigned running = 0;
+  unsigned running = threads;
   const auto worker = [&] {
     work();
     const std::lock_guard<std::mutex> lock(mutex);
@@ -110,8 +111,7 @@ bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& op
     ended.notify_all();
   };
   std::vector<std::thread> pool;
-  running = std::max(1u, std::min<unsigned>(2, std::thread::hardware_concurrency()));
-  for (unsigned t = 0, threads = running; t < threads; ++t) pool.emplace_back(worker);
+  for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (bool all_ended = false; progress && !all_ended;) {
     std::vector<int> frames(n);
     for (size_t i = 0; i < n; ++i) frames[i] = done[i].load();

@@ -58,7 +58,9 @@ struct AprilTagOptions {
   // More is not safe with libapriltag 3.3: detectors of 2 threads crashed
   // in about 1 test run in 300, a segfault in a pool worker (the race of
   // its issue #70). The tag tracker shares its strips and regions out over
-  // detectors of one thread each instead (tag_tracker.h).
+  // detectors of one thread each instead (tag_tracker.h); the first frame's
+  // search on this pool, tried, had made detect of the gym-like 720p clip
+  // 0.03 s faster.
   int threads = 1;
 
   bool IsValid(std::string* error) const;

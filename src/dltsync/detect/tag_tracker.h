@@ -13,9 +13,11 @@
 // frame with nothing tracked (the first, a photo, after every tag was lost;
 // the first frame, a photo, at full resolution, so that small tags are found);
 // a tag found there is then measured by a region pass in the same frame. The
-// search is cut into one strip per core and shared out with the regions, so
-// it scales with the cores where libapriltag's own thread pool does not
-// (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on two). The strips
+// search is cut into one strip per worker (detector.threads: Digitise uses
+// one, the video decoding on the other core) and shared out with the
+// regions, each worker a single-threaded detector: libapriltag's own thread
+// pool scaled less (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on
+// two) and is not safe (AprilTagOptions::threads). The strips
 // overlap by 0.75 of the largest tag seen so far (the first frame, searched
 // in one piece, sets it): a tag larger than any before it that stands still
 // across a strip boundary can be missed. An id that a search sees at two
@@ -142,9 +144,6 @@ struct TagTrackerOptions {
   // but run took 1.95 s.
   int region_every_frame_missing = 4;
   bool tracking = true;  // false: a full-frame pass (at detector.quad_decimate) every frame
-  // (The first frame's search, in one piece, on libapriltag's own thread
-  // pool was tried: detect of the gym-like 720p clip 0.75 -> 0.72 s, but
-  // that pool is not safe: AprilTagOptions::threads.)
   // Give tags whose plate overlaps another's or leaves the image
   // (detect/plate_overlap.h); by default they are left out of the frame's
   // detections, though still followed.
@@ -281,7 +280,7 @@ class TagTracker {
 
   TagTrackerOptions options_;
   TagFamily family_;  // for the plates' patterns (plate_overlap.h)
-  // tracking == false: every frame whole, on libapriltag's thread pool.
+  // tracking == false: every frame whole (libapriltag's nthreads: detector.threads).
   std::unique_ptr<AprilTagDetector> whole_frame_detector_;
   // Otherwise one single-threaded detector per worker, for strips and regions.
   std::vector<std::unique_ptr<AprilTagDetector>> region_detectors_;

@@ -50,12 +50,9 @@ constexpr int kDltCoefficients = 16;  // L1..L11 and D1..D5, a camera in a covar
 struct CalibrationUncertainty {
   std::vector<std::vector<ControlPointObservation>> control;
   Eigen::MatrixXd refined_covariance;
-  // Whether this describes the DLTs of `cameras` cameras.
-  bool Describes(size_t cameras) const {
-    return refined_covariance.size() > 0
-               ? refined_covariance.rows() == static_cast<Eigen::Index>(kDltCoefficients * cameras)
-               : control.size() == cameras;
-  }
+  // Whether there is anything to draw the DLTs' error from, for `cameras`
+  // cameras (a covariance of the wrong size fails the replicates' check).
+  bool Describes(size_t cameras) const { return refined_covariance.size() > 0 || control.size() == cameras; }
 };
 
 // Camera c's control-point noise, px per coordinate (0: too few points).

@@ -118,10 +118,10 @@ struct VideoReader::Impl {
       // allocated 81 buffers against 129 (2.7 thousand fewer page faults),
       // and detect took 0.722-0.729 s against 0.739-0.750 s.
       const AVBufferRef* b = frame->buf[0];
-      const uint8_t* end = frame->data[0] + static_cast<long>(frame->linesize[0]) * (frame->height - 1) + frame->width;
-      if (b && frame->linesize[0] > 0 && frame->data[0] >= b->data && end <= b->data + b->size) {
-        const std::shared_ptr<AVBufferRef> kept(av_buffer_ref(frame->buf[0]),
-                                                [](AVBufferRef* r) { av_buffer_unref(&r); });
+      if (b && frame->linesize[0] > 0 && frame->data[0] >= b->data &&
+          frame->data[0] - b->data + static_cast<long>(frame->linesize[0]) * (frame->height - 1) + frame->width <=
+              static_cast<long>(b->size)) {
+        const std::shared_ptr<AVBufferRef> kept(av_buffer_ref(b), [](AVBufferRef* r) { av_buffer_unref(&r); });
         if (!kept) throw std::bad_alloc();
         return {{frame->width, frame->height, frame->linesize[0], frame->data[0]}, kept};
       }
