@@ -23,9 +23,12 @@ struct DigitisedFrame {
 
 // The tracker's searches in one piece, on its own thread: the decoding
 // thread takes the other core (and run digitises two videos side by side).
-// So detect and run find the same tags, on any machine. Shared out over 2
-// workers instead (strips), detect took 0.86-0.91 s against 0.83-0.87 s on
-// the gym-like 720p clip, 1.63-1.65 s against 1.55-1.61 s at 1080p.
+// So detect and run find the same tags, on any machine. (A frame with
+// nothing tracked is searched in the same pieces on any machine, shared out
+// over TagTrackerOptions::first_search_workers: the decoder waits for it.)
+// Shared out over 2 workers instead (strips), detect took 0.86-0.91 s
+// against 0.83-0.87 s on the gym-like 720p clip, 1.63-1.65 s against
+// 1.55-1.61 s at 1080p.
 TagTrackerOptions OnOneThread(TagTrackerOptions options) {
   options.detector.threads = 1;
   return options;

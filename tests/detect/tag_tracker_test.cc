@@ -224,6 +224,48 @@ TEST(TagTracker, AnIdCarriedIntoViewBesideItsTrackedTwinIsGivenAtBothPlaces) {
 
 // libapriltag decimates by 1.5 or a whole number and scales quads back by
 // the factor asked for: others would put every quad in the wrong place.
+// A frame with nothing tracked is searched in pieces (two strips and the
+// whole frame coarsely: first_search_overlap_px): tags of every size are
+// found, wherever they lie against the pieces' edges, as in one piece. On a
+// 1280x720 frame the strips are rows 0-456 and 264-720.
+TEST(TagTracker, TheFirstSearchInPiecesFindsTagsOfEverySizeAsInOnePiece) {
+  const TagFamily family("tag36h11");
+  struct Drawn {
+    int id, u0, v0, cell_px;
+  };
+  const std::vector<Drawn> drawn = {{0, 40, 448, 2},     // 20 px, across the top strip's last row
+                                    {1, 120, 256, 2},    // 20 px, across the bottom strip's first row
+                                    {2, 220, 335, 5},    // 50 px, across the middle
+                                    {3, 340, 270, 18},   // 180 px, across the middle, whole in the top strip
+                                    {4, 600, 160, 40},   // 400 px, in neither strip whole: the coarse search's
+                                    {5, 1100, 40, 3},    // 30 px, far from every edge
+                                    {6, 1100, 350, 2}};  // 20 px, across the middle: the strips' overlap's
+  GrayImage image(1280, 720, 128);
+  for (const Drawn& d : drawn) testing::DrawTag(family, d.id, d.u0, d.v0, d.cell_px, &image);
+  std::vector<TagDetection> found[2];
+  for (const int workers : {1, 2}) {
+    TagTrackerOptions options;
+    options.first_search_workers = workers;  // 1: in one piece
+    TagTracker tracker(options);
+    ASSERT_TRUE(tracker.ok());
+    for (const TrackedFrame& t : tracker.Process(image.view(), 0.0)) found[workers - 1] = t.detections;
+    for (const TrackedFrame& t : tracker.Finish()) found[workers - 1] = t.detections;
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    SCOPED_TRACE(pass == 0 ? "in one piece" : "in pieces");
+    ASSERT_EQ(found[pass].size(), drawn.size());
+    for (size_t i = 0; i < drawn.size(); ++i) {
+      const Drawn& d = drawn[i];
+      const double half = 5.0 * d.cell_px;  // tag36h11: 10 cells across, its white border included
+      EXPECT_EQ(found[pass][i].id, d.id);
+      EXPECT_LT((found[pass][i].centre_px - Eigen::Vector2d(d.u0 + half - 0.5, d.v0 + half - 0.5)).norm(), 0.25)
+          << "tag " << d.id;
+    }
+  }
+  for (size_t i = 0; i < drawn.size(); ++i)
+    EXPECT_LT((found[0][i].centre_px - found[1][i].centre_px).norm(), 0.05) << "tag " << drawn[i].id;
+}
+
 TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {
   EXPECT_EQ(SupportedDecimation(1.0f), 1.0f);
   EXPECT_EQ(SupportedDecimation(1.4f), 1.0f);

@@ -507,7 +507,9 @@ void ExpectEveryTagOfThePhoto(const std::string& base) {
       },
       nullptr, &summary, &error))
       << error;
-  // 46 of the 47: one tag of the second photo is not found.
+  // 46 of the 47, and in the second photo one they do not list (a cube's
+  // face left of the one at (56, 347), seen by the first frame's top strip:
+  // TagTrackerOptions::first_search_workers); one of theirs is not found.
   EXPECT_LE(rows.size(), expected.size());
   EXPECT_GE(rows.size() + 1, expected.size());
   std::vector<double> distance;

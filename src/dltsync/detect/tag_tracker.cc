@@ -26,7 +26,7 @@ TagTracker::TagTracker(const TagTrackerOptions& options)
   }
   AprilTagOptions single = options.detector;
   single.threads = 1;
-  for (int i = 0; i < std::max(1, options.detector.threads); ++i)
+  for (int i = 0; i < std::max({1, options_.detector.threads, options_.first_search_workers}); ++i)
     region_detectors_.push_back(std::make_unique<AprilTagDetector>(single));
 }
 
@@ -70,7 +70,7 @@ std::vector<std::vector<TagDetection>> TagTracker::DetectInRegions(const GrayVie
         results[i] = region_detectors_[worker]->DetectInRegion(image, r.u0, r.v0, r.u1 - r.u0, r.v1 - r.v0, r.decimate,
                                                                r.min_white_black_diff);
       },
-      static_cast<unsigned>(region_detectors_.size()));
+      workers_);
   return results;
 }
 
@@ -247,7 +247,7 @@ std::vector<TagTracker::Region> TagTracker::SearchRegions(const GrayView& image)
   searches_px_ += whole.area();
   std::vector<Region> strips;
   for (const Region& piece : pieces) {
-    const std::vector<Region> cut = StripsOf(piece);
+    const std::vector<Region> cut = tracks_.empty() ? FirstSearchPieces(piece) : StripsOf(piece);
     strips.insert(strips.end(), cut.begin(), cut.end());
   }
   return strips;
@@ -255,18 +255,36 @@ std::vector<TagTracker::Region> TagTracker::SearchRegions(const GrayView& image)
 
 std::vector<TagTracker::Region> TagTracker::StripsOf(const Region& box) const {
   // Overlapping by 0.75 of the largest tag seen (so that each tag of that
-  // size lies whole in one), or one piece while nothing is tracked (a first
-  // frame or a photo: tags of any size) or where the overlaps would make
+  // size lies whole in one), or one piece where the overlaps would make
   // most of the strips.
   const int overlap = static_cast<int>(std::ceil(std::max(32.0, 0.75 * largest_tag_px_)));
   const int height = box.v1 - box.v0;
-  const int n = tracks_.empty() || height < 4 * overlap ? 1 : static_cast<int>(region_detectors_.size());
+  const int n = height < 4 * overlap ? 1 : std::max(1, options_.detector.threads);
   const int rows = (height + n - 1) / n;
   std::vector<Region> strips;
   for (int k = 0; k < n; ++k)
     strips.push_back({box.u0, std::max(box.v0, box.v0 + k * rows - overlap), box.u1,
                       std::min(box.v1, box.v0 + (k + 1) * rows + overlap), box.decimate, box.min_white_black_diff});
   return strips;
+}
+
+std::vector<TagTracker::Region> TagTracker::FirstSearchPieces(const Region& box) const {
+  // The strips start on a row where libapriltag's threshold tiles (4
+  // decimated rows) fall as in the whole box at decimation 1, 1.5 or 2
+  // (every 24 rows), so that a tag inside a strip is found as in one piece.
+  constexpr int kTileAlignedRows = 24;
+  const int overlap = (options_.first_search_overlap_px + kTileAlignedRows - 1) / kTileAlignedRows * kTileAlignedRows;
+  const float coarse = std::floor(static_cast<float>(overlap / (2 * options_.min_searched_tag_px)));
+  const int height = box.v1 - box.v0;
+  if (options_.first_search_workers < 2 || overlap <= 0 || coarse <= box.decimate || height < 4 * overlap) return {box};
+  const int middle = box.v0 + (height / 2) / kTileAlignedRows * kTileAlignedRows;
+  Region top = box, bottom = box, whole = box;
+  top.v1 = middle + overlap;
+  bottom.v0 = middle - overlap;
+  whole.decimate = coarse;
+  // The strips first: a tag both find keeps the strip's full-resolution quad
+  // (PlacesOfEachId keeps the first), from which its region is searched.
+  return {top, bottom, whole};
 }
 
 void TagTracker::MergeOverlapping(std::vector<Region>* regions, size_t first) {
@@ -389,6 +407,7 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   // its prediction, overlapping regions merged (fewer calls). The strips and
   // regions are shared out between the workers.
   std::vector<Region> regions;
+  workers_ = static_cast<unsigned>(tracks_.empty() ? region_detectors_.size() : std::max(1, options_.detector.threads));
   const bool search_frame = frame_ % std::max(1, options_.full_frame_interval) == 0 || tracks_.empty();
   if (search_frame) {
     ++full_frame_passes_;

@@ -18,9 +18,11 @@
 // regions, each worker a single-threaded detector: libapriltag's own thread
 // pool scaled less (1080p at decimation 2: 22.6 ms on one thread, 19.9 ms on
 // two) and is not safe (AprilTagOptions::threads). The strips
-// overlap by 0.75 of the largest tag seen so far (the first frame, searched
-// in one piece, sets it): a tag larger than any before it that stands still
-// across a strip boundary can be missed. An id that a search sees at two
+// overlap by 0.75 of the largest tag seen so far: a tag larger than any
+// before it that stands still across a strip boundary can be missed. A
+// frame with nothing tracked has no such size yet; its search is cut so
+// that tags of any size are found (first_search_overlap_px) and shared out
+// over first_search_workers. An id that a search sees at two
 // places or more, or at a place other than where its track has it in the
 // same frame (a sheet of identical tags, an id printed twice), is given at
 // every place, in that frame only, and not tracked: which
@@ -58,6 +60,19 @@ struct TagTrackerOptions {
   AprilTagOptions detector;
   // The whole frame is searched for new tags every this many frames.
   int full_frame_interval = 10;
+  // The search of a frame with nothing tracked (the first, a photo, after
+  // every tag was lost) is shared out over this many workers, whatever
+  // detector.threads: the decoder has nothing to do meanwhile (the frames it
+  // decodes ahead wait for this one). Its pieces do not depend on the
+  // workers, so every machine finds the same tags: two strips at the
+  // search's decimation, each reaching first_search_overlap_px past the
+  // middle row (a tag up to about twice that tall lies whole in one), and
+  // the whole frame at the decimation that leaves a tag of half that size
+  // min_searched_tag_px across (the larger tags). On the gym-like 720p clip
+  // the first frame's search took about 60 ms in one piece, while the
+  // decoder stood idle.
+  int first_search_workers = 2;
+  int first_search_overlap_px = 96;
   // Decimation of that search: it only finds tags, the region pass then
   // measures them. Less where the smallest tag found so far (the first
   // frame is searched at full resolution) would be under
@@ -236,7 +251,8 @@ class TagTracker {
   // searched.
   Region RegionAround(const GrayView& image, const Eigen::Vector2d& centre, const TagDetection& last,
                       double uncertainty_px) const;
-  // Detections in each region, shared out between the region detectors.
+  // Detections in each region, shared out between the region detectors
+  // (workers_ of them).
   std::vector<std::vector<TagDetection>> DetectInRegions(const GrayView& image, const std::vector<Region>& regions);
   // The distinct places of each id in the first `searches` results (the
   // whole-frame strips).
@@ -251,6 +267,9 @@ class TagTracker {
   // box cut into one strip per worker (overlapping by 0.75 of the largest
   // tag seen) where it is tall enough.
   std::vector<Region> StripsOf(const Region& box) const;
+  // box (a frame with nothing tracked) cut into pieces that find tags of any
+  // size (first_search_overlap_px), where it is tall enough.
+  std::vector<Region> FirstSearchPieces(const Region& box) const;
   // Merges overlapping regions from `first` on where one box costs no more.
   static void MergeOverlapping(std::vector<Region>* regions, size_t first);
   // Into *best, each id's detection of lists[first...] nearest its
@@ -282,8 +301,10 @@ class TagTracker {
   TagFamily family_;  // for the plates' patterns (plate_overlap.h)
   // tracking == false: every frame whole (libapriltag's nthreads: detector.threads).
   std::unique_ptr<AprilTagDetector> whole_frame_detector_;
-  // Otherwise one single-threaded detector per worker, for strips and regions.
+  // Otherwise one single-threaded detector per worker, for strips and
+  // regions: detector.threads of them, or first_search_workers if more.
   std::vector<std::unique_ptr<AprilTagDetector>> region_detectors_;
+  unsigned workers_ = 1;  // of them, for the frame being tracked
   std::map<int, TrackState> tracks_;
   double largest_tag_px_ = 0.0;        // of every tag found so far: the strips' overlap
   double smallest_tag_px_ = INFINITY;  // of every tag found so far: the search's decimation
