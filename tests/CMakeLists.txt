@@ -38,7 +38,10 @@ dltsync_test(session_workflow_test SOURCES e2e/session_workflow_test.cc LIBS nlo
 add_dependencies(session_workflow_test dltsync)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Workflow.SummaryPatterns COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/workflow/summarise_test.py)
-dltsync_test(video_test SOURCES video/video_reader_test.cc LIBS dltsync_video)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TEST_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+dltsync_test(video_test SOURCES video/video_reader_test.cc video/frame_pool_test.cc
+             LIBS dltsync_video PkgConfig::TEST_LIBAV)
 dltsync_test(io_test SOURCES io/report_json_test.cc io/c3d_test.cc io/interop_test.cc io/atomic_file_test.cc io/spool_test.cc LIBS dltsync_io)
 dltsync_test(bad_input_test SOURCES e2e/bad_input_test.cc)
 add_dependencies(bad_input_test dltsync)

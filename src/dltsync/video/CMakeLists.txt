@@ -1,5 +1,5 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
-add_library(dltsync_video decode_ahead.cc video_writer.cc video_reader.cc)
+add_library(dltsync_video decode_ahead.cc frame_pool.cc video_writer.cc video_reader.cc)
 target_link_libraries(dltsync_video PUBLIC dltsync_core PRIVATE PkgConfig::LIBAV)
 dltsync_publish_headers(dltsync_video dltsync/video)

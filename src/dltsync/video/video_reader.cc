@@ -1,6 +1,7 @@
 #include "dltsync/video/video_reader.h"
 
 #include "dltsync/video/av_error.h"
+#include "dltsync/video/frame_pool.h"
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -48,6 +49,7 @@ bool HasLumaPlane(int format) {
 struct VideoReader::Impl {
   AVFormatContext* format = nullptr;
   AVCodecContext* codec = nullptr;
+  FramePool frame_pool;  // codec's frames' buffers (outlives codec: freed in ~Impl's body)
   AVFrame* frame = nullptr;
   AVPacket* packet = nullptr;
   SwsContext* sws = nullptr;
@@ -181,6 +183,7 @@ bool VideoReader::Open(const std::string& path, const VideoReaderOptions& option
   m.codec = avcodec_alloc_context3(decoder);
   avcodec_parameters_to_context(m.codec, stream->codecpar);
   m.codec->thread_count = options.decoder_threads;
+  m.frame_pool.Attach(m.codec);
   r = avcodec_open2(m.codec, decoder, nullptr);
   if (r < 0) {
     *error = path + ": cannot open the decoder (" + AvErrorWithLog(r) + ")";
