@@ -85,6 +85,7 @@ bool DigitiseVideos(const std::vector<std::string>& videos, const RunOptions& op
     for (size_t i = next++; i < n; i = next++) {
       DigitiseOptions o = options.DigitiseOptionsFor(i);
       o.frames_ahead = kFramesAheadSideBySide;
+      o.tags.first_search_workers = 1;  // the other video fills the other core
       // The rows as the CSV will hold them (RoundAsWritten).
       std::vector<DetectedRow> rounded;
       const DetectionSink sink = [&, i](const std::vector<DetectedRow>& rows, std::string* e) {

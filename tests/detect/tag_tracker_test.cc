@@ -242,17 +242,19 @@ TEST(TagTracker, TheFirstSearchInPiecesFindsTagsOfEverySizeAsInOnePiece) {
                                     {6, 1100, 350, 2}};  // 20 px, across the middle: the strips' overlap's
   GrayImage image(1280, 720, 128);
   for (const Drawn& d : drawn) testing::DrawTag(family, d.id, d.u0, d.v0, d.cell_px, &image);
-  std::vector<TagDetection> found[2];
-  for (const int workers : {1, 2}) {
+  // In one piece; in pieces on 2 workers (detect) and on 1 (run).
+  std::vector<TagDetection> found[3];
+  for (int pass = 0; pass < 3; ++pass) {
     TagTrackerOptions options;
-    options.first_search_workers = workers;  // 1: in one piece
+    if (pass == 0) options.first_search_overlap_px = 0;
+    options.first_search_workers = pass == 2 ? 1 : 2;
     TagTracker tracker(options);
     ASSERT_TRUE(tracker.ok());
-    for (const TrackedFrame& t : tracker.Process(image.view(), 0.0)) found[workers - 1] = t.detections;
-    for (const TrackedFrame& t : tracker.Finish()) found[workers - 1] = t.detections;
+    for (const TrackedFrame& t : tracker.Process(image.view(), 0.0)) found[pass] = t.detections;
+    for (const TrackedFrame& t : tracker.Finish()) found[pass] = t.detections;
   }
-  for (int pass = 0; pass < 2; ++pass) {
-    SCOPED_TRACE(pass == 0 ? "in one piece" : "in pieces");
+  for (int pass = 0; pass < 3; ++pass) {
+    SCOPED_TRACE(pass == 0 ? "in one piece" : pass == 1 ? "in pieces on 2 workers" : "in pieces on 1");
     ASSERT_EQ(found[pass].size(), drawn.size());
     for (size_t i = 0; i < drawn.size(); ++i) {
       const Drawn& d = drawn[i];
@@ -262,8 +264,10 @@ TEST(TagTracker, TheFirstSearchInPiecesFindsTagsOfEverySizeAsInOnePiece) {
           << "tag " << d.id;
     }
   }
-  for (size_t i = 0; i < drawn.size(); ++i)
+  for (size_t i = 0; i < drawn.size(); ++i) {
     EXPECT_LT((found[0][i].centre_px - found[1][i].centre_px).norm(), 0.05) << "tag " << drawn[i].id;
+    EXPECT_EQ(found[1][i].centre_px, found[2][i].centre_px) << "tag " << drawn[i].id;
+  }
 }
 
 TEST(AprilTagDetector, DecimatesOnlyByFactorsLibapriltagSupports) {

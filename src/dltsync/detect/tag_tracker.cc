@@ -276,7 +276,7 @@ std::vector<TagTracker::Region> TagTracker::FirstSearchPieces(const Region& box)
   const int overlap = (options_.first_search_overlap_px + kTileAlignedRows - 1) / kTileAlignedRows * kTileAlignedRows;
   const float coarse = std::floor(static_cast<float>(overlap / (2 * options_.min_searched_tag_px)));
   const int height = box.v1 - box.v0;
-  if (options_.first_search_workers < 2 || overlap <= 0 || coarse <= box.decimate || height < 4 * overlap) return {box};
+  if (overlap <= 0 || coarse <= box.decimate || height < 4 * overlap) return {box};
   const int middle = box.v0 + (height / 2) / kTileAlignedRows * kTileAlignedRows;
   Region top = box, bottom = box, whole = box;
   top.v1 = middle + overlap;

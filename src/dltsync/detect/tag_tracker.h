@@ -61,18 +61,20 @@ struct TagTrackerOptions {
   // The whole frame is searched for new tags every this many frames.
   int full_frame_interval = 10;
   // The search of a frame with nothing tracked (the first, a photo, after
-  // every tag was lost) is shared out over this many workers, whatever
-  // detector.threads: the decoder has nothing to do meanwhile (the frames it
-  // decodes ahead wait for this one). Its pieces do not depend on the
-  // workers, so every machine finds the same tags: two strips at the
-  // search's decimation, each reaching first_search_overlap_px past the
-  // middle row (a tag up to about twice that tall lies whole in one), and
-  // the whole frame at the decimation that leaves a tag of half that size
-  // min_searched_tag_px across (the larger tags). On the gym-like 720p clip
-  // the first frame's search took about 60 ms in one piece, while the
-  // decoder stood idle.
-  int first_search_workers = 2;
+  // every tag was lost) is cut into pieces that find tags of any size: two
+  // strips at the search's decimation, each reaching first_search_overlap_px
+  // past the middle row (a tag up to about twice that tall lies whole in
+  // one), and the whole frame at the decimation that leaves a tag of half
+  // that size min_searched_tag_px across (the larger tags); 0: one piece.
+  // The pieces are shared out over first_search_workers, whatever
+  // detector.threads: in detect the decoder has nothing to do meanwhile (the
+  // frames it decodes ahead wait for this one); run, digitising two videos
+  // side by side, sets 1. The pieces do not depend on the workers, so
+  // detect and run, on any machine, find the same tags. On the gym-like
+  // 720p clip the first frame's search took about 60 ms in one piece, while
+  // the decoder stood idle.
   int first_search_overlap_px = 96;
+  int first_search_workers = 2;
   // Decimation of that search: it only finds tags, the region pass then
   // measures them. Less where the smallest tag found so far (the first
   // frame is searched at full resolution) would be under
