@@ -173,8 +173,9 @@ void PrintSummary(const RunOptions& run, const RunState& s) {
   }
   const std::string refinement = RefinementSummaryLine(s.sync.calibration, s.object.units);
   if (!refinement.empty()) std::printf("%s\n", refinement.c_str());
-  std::printf("used %d moving markers over %d reference frames; R = %.4g %s\n", s.sync.markers_used, s.sync.frames_used,
-              s.sync.global_rms_distance, s.object.units.c_str());
+  std::printf("used %d moving markers over %d reference frames; R = %.4g %s (the detections' noise alone: %.4g)\n",
+              s.sync.markers_used, s.sync.frames_used, s.sync.global_rms_distance, s.object.units.c_str(),
+              s.sync.noise_rms_distance);
 }
 
 int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
@@ -210,6 +211,7 @@ int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
         {"the 3D points are reconstructed at the best candidate offset, which the motion does not pin "
          "down: they may be wrong"});
   if (state->sync.offset_moves) result->Warn({"a constant offset may not fit: " + state->sync.drift});
+  if (!state->sync.residual_note.empty()) result->Warn({state->sync.residual_note});
   std::printf("%zu 3D points; results in %s\n", points.points().size(), args.out_dir.c_str());
   return kExitOk;
 }

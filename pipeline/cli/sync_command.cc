@@ -44,8 +44,8 @@ void PrintSummary(const SyncResult& r, bool free_rate) {
   }
   for (const CameraSync& c : r.cameras)
     if (c.line_time_estimated) std::printf("%s\n", LineTimeSummaryLine(c).c_str());
-  std::printf("R = %.4g over %d markers and %d reference frames\n", r.global_rms_distance, r.markers_used,
-              r.frames_used);
+  std::printf("R = %.4g over %d markers and %d reference frames (the detections' noise alone: %.4g)\n",
+              r.global_rms_distance, r.markers_used, r.frames_used, r.noise_rms_distance);
   const std::string refinement = RefinementSummaryLine(r.calibration, "object units");
   if (!refinement.empty()) std::printf("%s\n", refinement.c_str());
   std::printf("genlock: %s (%s)\n", ToString(r.genlock), r.reason.c_str());
@@ -104,6 +104,7 @@ int RunSync(const SyncArgs& args) {
     return Fail(cmd, error, kExitFailed);
   PrintSummary(result, args.sync.free_rate);
   if (result.offset_moves) PrintWarnings({"a constant offset may not fit: " + result.drift});
+  if (!result.residual_note.empty()) PrintWarnings({result.residual_note});
   return kExitOk;
 }
 

@@ -15,6 +15,7 @@
 #include "dltsync/core/camera_source.h"
 #include "dltsync/sync/offset_bound.h"
 #include "dltsync/sync/offset_search.h"
+#include "dltsync/sync/residual_noise.h"
 #include "dltsync/sync/trajectories.h"
 #include "synthetic_motion.h"
 
@@ -187,6 +188,23 @@ TEST(RollingShutterSync, BothCamerasRolling15MsAt50Fps) {
 // times the body's mean row (hundreds of bounds).
 TEST(RollingShutterSync, OneCameraRolling30MsAt30FpsTheOtherGlobal) {
   ExpectBiasedWhenIgnoredAndAtTheBoundWhenKnown(30, {0.030, 0.0}, 100.0);
+}
+
+// A rolling shutter left out leaves R far above what the detections' noise
+// alone would (sync/residual_noise.h), and the warning names it; with the
+// line times given, R is the noise's and nothing is said.
+TEST(RollingShutterSync, ALineTimeLeftOutLeavesFarMoreThanTheNoise) {
+  const Trial ignored = RunTrial(30, {0.030, 0.0}, 0.0123, 7, LineTimes::kIgnored);
+  const Trial given = RunTrial(30, {0.030, 0.0}, 0.0123, 7, LineTimes::kGiven);
+  ASSERT_TRUE(ignored.result.ok && given.result.ok);
+  const double ratio_ignored = ignored.result.global_rms_distance / ignored.result.noise_rms_distance;
+  const double ratio_given = given.result.global_rms_distance / given.result.noise_rms_distance;
+  std::printf("R over the noise's: %.2f with the line times ignored, %.2f given\n", ratio_ignored, ratio_given);
+  EXPECT_GT(ratio_ignored, kUnexplainedResidualFactor);
+  EXPECT_NE(ignored.result.residual_note.find("rolling shutter"), std::string::npos) << ignored.result.residual_note;
+  EXPECT_GT(ratio_given, 0.5);
+  EXPECT_LT(ratio_given, 2.0);
+  EXPECT_TRUE(given.result.residual_note.empty()) << given.result.residual_note;
 }
 
 // Genlocked rolling-shutter cameras start every frame together: with their

@@ -112,7 +112,13 @@ struct SyncResult {
   std::vector<CameraSync> cameras;   // in input order
   int reference = 0;                 // index into cameras
   double global_rms_distance = 0.0;  // R at the joint optimum, object units
-  int frames_used = 0;               // reference frames that gave points
+  // What the detections' noise alone would leave of R there
+  // (sync/residual_noise.h), object units; NaN where not measured.
+  double noise_rms_distance = std::numeric_limits<double>::quiet_NaN();
+  // Where R is far above that (kUnexplainedResidualFactor): a warning that
+  // names what the model may leave out; empty otherwise.
+  std::string residual_note;
+  int frames_used = 0;  // reference frames that gave points
   int markers_used = 0;
   GenlockVerdict genlock = GenlockVerdict::kUndetermined;
   std::string reason;  // the verdict in a sentence a user understands

@@ -103,6 +103,8 @@ nlohmann::json ReportJson(const SyncResult& r, const Provenance& provenance) {
     j["k"] = Number(second->k);
   }
   j["global_rms_distance"] = Number(r.global_rms_distance);
+  j["noise_rms_distance"] = Number(r.noise_rms_distance);
+  j["residual_note"] = r.residual_note;
   j["genlock"] = ToString(r.genlock);
   j["reason"] = r.reason;
   j["tolerance_s"] = r.tolerance_s;

@@ -14,6 +14,7 @@
 #include "dltsync/core/rolling_shutter.h"
 #include "dltsync/sync/calibration_interval.h"
 #include "dltsync/sync/camera_loader.h"
+#include "dltsync/sync/residual_noise.h"
 
 namespace dltsync {
 namespace {
@@ -541,24 +542,6 @@ std::vector<std::vector<ControlPointObservation>> GivenDltAnchors(const SyncScen
       anchors[c].push_back({"anchor " + std::to_string(id), x, dlts[c].Project(x)});
   }
   return anchors;
-}
-
-// The moving markers' detection noise, px per coordinate: the splines'
-// residuals over their degrees of freedom, sqrt(sum n rms^2 / sum (n - df))
-// over every run of every camera's tracks in the scene (0: none). Weighted
-// by it, each frame's smoothed value carries about what its detection did.
-double DetectionNoisePx(const SyncScene& scene) {
-  double sum_sq = 0.0, dof = 0.0;
-  for (const auto& camera : scene.splines)
-    for (const TrackSpline* spline : camera) {
-      if (spline == nullptr) continue;
-      for (const TrackSpline::Run& run : spline->runs())
-        for (const QuinticSpline* s : {&run.u, &run.v}) {
-          sum_sq += s->sample_count() * s->rms_residual() * s->rms_residual();
-          dof += s->sample_count() - s->degrees_of_freedom();
-        }
-    }
-  return dof > 0.0 ? std::sqrt(sum_sq / dof) : 0.0;
 }
 
 // The scene of the search at the mappings found.

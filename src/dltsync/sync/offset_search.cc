@@ -16,6 +16,7 @@
 #include "dltsync/sync/genlock.h"
 #include "dltsync/sync/joint_refinement.h"
 #include "dltsync/sync/objective.h"
+#include "dltsync/sync/residual_noise.h"
 #include "dltsync/sync/slice.h"
 
 namespace dltsync {
@@ -532,6 +533,8 @@ SyncResult FindOffsets(const CameraSource& stamped, const std::vector<Dlt>& dlts
   double weight_sum = 0.0;
   const double sum = GlobalR2Sum(scene, maps, &count, &weight_sum);
   result.global_rms_distance = count > 0 ? std::sqrt(sum / weight_sum) : kNaN;
+  result.noise_rms_distance = NoiseRmsDistance(scene, maps);
+  result.residual_note = UnexplainedResidualNote(result.global_rms_distance, result.noise_rms_distance);
   DecideGenlock(options.tolerance_s, &result);
   return result;
 }
