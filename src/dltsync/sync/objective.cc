@@ -38,6 +38,15 @@ double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam
   return n > 0 ? sum / weight_sum : kNaN;
 }
 
+void PlanesAt(const SyncScene& scene, const RefPoint& p, const std::vector<ClockMapping>& maps,
+              std::vector<PlanePair>* planes) {
+  planes->assign(1, p.ref_planes);
+  for (int c = 0; c < scene.num_cameras; ++c) {
+    PlanePair pp;
+    if (c != scene.ref && scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes->push_back(pp);
+  }
+}
+
 // R^2 summed over the reference points with every camera at its mapping
 // (points that no other camera covers are skipped); *count: points used.
 double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps, int* count, double* weight_sum) {
@@ -46,11 +55,7 @@ double GlobalR2Sum(const SyncScene& scene, const std::vector<ClockMapping>& maps
   *weight_sum = 0.0;
   std::vector<PlanePair> planes;
   for (const RefPoint& p : scene.points) {
-    planes.assign(1, p.ref_planes);
-    for (int c = 0; c < scene.num_cameras; ++c) {
-      PlanePair pp;
-      if (c != scene.ref && scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
-    }
+    PlanesAt(scene, p, maps, &planes);
     if (planes.size() < 2) continue;
     double weight;
     const double r2 = PointR2(planes, &weight);

@@ -106,6 +106,11 @@ bool PairedPointR2(const SyncScene& scene, const RefPoint& p, int cam, double t_
 // over the points where camera `cam` has data. *count: points used.
 double PairR2(const SyncScene& scene, const std::vector<int>& point_ids, int cam, const ClockMapping& map, int* count);
 
+// Reference point p's planes: the reference's, then every other camera's
+// that its spline has at its mapping (maps[c]) of p's instant.
+void PlanesAt(const SyncScene& scene, const RefPoint& p, const std::vector<ClockMapping>& maps,
+              std::vector<PlanePair>* planes);
+
 // sum_p W_p r_p^2 over the reference points with every camera at its mapping
 // (points that no other camera covers are skipped); *count: points used,
 // *weight_sum: their sum_p W_p (R^2 is the ratio).

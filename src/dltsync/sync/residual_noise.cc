@@ -105,11 +105,7 @@ double NoiseRmsDistance(const SyncScene& scene, const std::vector<ClockMapping>&
   std::vector<PlanePair> planes;
   for (const RefPoint& p : scene.points) {
     // The point where the planes meet, as GlobalR2Sum has it.
-    planes.assign(1, p.ref_planes);
-    for (int c = 0; c < scene.num_cameras; ++c) {
-      PlanePair pp;
-      if (c != scene.ref && scene.Planes(c, p.marker, maps[c].ToCamera(p.t_ref), &pp)) planes.push_back(pp);
-    }
+    PlanesAt(scene, p, maps, &planes);
     Eigen::Vector3d x;
     double sum_sq;
     if (planes.size() < 2 || !SolvePlanes(planes, &x, &sum_sq)) continue;
