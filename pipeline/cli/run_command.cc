@@ -173,9 +173,9 @@ void PrintSummary(const RunOptions& run, const RunState& s) {
   }
   const std::string refinement = RefinementSummaryLine(s.sync.calibration, s.object.units);
   if (!refinement.empty()) std::printf("%s\n", refinement.c_str());
-  std::printf("used %d moving markers over %d reference frames; R = %.4g %s (the detections' noise alone: %.4g)\n",
+  std::printf("used %d moving markers over %d reference frames; R = %.4g %s (the detections' noise alone: %.4g %s)\n",
               s.sync.markers_used, s.sync.frames_used, s.sync.global_rms_distance, s.object.units.c_str(),
-              s.sync.noise_rms_distance);
+              s.sync.noise_rms_distance, s.object.units.c_str());
 }
 
 int RunRunSteps(const RunArgs& args, RunState* state, RunStatus* result) {
