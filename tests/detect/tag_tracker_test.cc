@@ -12,6 +12,7 @@
 #include <string>
 #include <utility>
 
+#include "dltsync/core/check.h"
 #include "dltsync/core/image.h"
 #include "dltsync/markers/tag_family.h"
 #include "drawn_tag.h"
@@ -220,6 +221,20 @@ TEST(TagTracker, AnIdCarriedIntoViewBesideItsTrackedTwinIsGivenAtBothPlaces) {
   ASSERT_EQ(frames.size(), 40u);
   for (const TrackedFrame& t : frames)
     EXPECT_EQ(DetectionsOf(t, 5), t.serial < 10 ? 1 : t.serial % 10 == 0 ? 2 : 0) << "frame " << t.serial;
+}
+
+// The searches' decimations divide by min_searched_tag_px: 0 would ask
+// libapriltag for an infinite decimation, so the tracker refuses it (and a
+// negative overlap) when made, as a programming error.
+TEST(TagTracker, RefusesOptionsThatWouldDivideTheSearchByZero) {
+  TagTrackerOptions options;
+  options.min_searched_tag_px = 0.0;
+  EXPECT_THROW(TagTracker{options}, CheckError);
+  options.min_searched_tag_px = 12.0;
+  options.first_search_overlap_px = -1;
+  EXPECT_THROW(TagTracker{options}, CheckError);
+  options.first_search_overlap_px = 0;  // one piece
+  EXPECT_NO_THROW(TagTracker{options});
 }
 
 // libapriltag decimates by 1.5 or a whole number and scales quads back by

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dltsync/core/check.h"
 #include "dltsync/core/parallel.h"
 #include "dltsync/detect/edge_refine.h"
 #include "dltsync/detect/plate_overlap.h"
@@ -18,6 +19,9 @@ TagTrackerOptions ForFields(TagTrackerOptions o) {
 
 TagTracker::TagTracker(const TagTrackerOptions& options)
     : options_(options), family_(options.detector.family), changes_(options.search_min_change_grey) {
+  // Both divide a size: the searches' decimations (FirstSearchPieces, Track).
+  DLTSYNC_CHECK(options.min_searched_tag_px > 0) << "min_searched_tag_px " << options.min_searched_tag_px;
+  DLTSYNC_CHECK(options.first_search_overlap_px >= 0) << "first_search_overlap_px " << options.first_search_overlap_px;
   // Only the detectors used are made (each has libapriltag's state; the
   // family's 36.5 MB decoding table is one for the process: apriltag_detector.cc).
   if (!options.tracking) {

@@ -86,7 +86,7 @@ struct TagTrackerOptions {
   // searched at 1.5: detect 5% faster on the gym-like 720p clip, but 4% of
   // cluttered_circles cam2's body-tag detections lost (detect_speed.md).
   float full_frame_decimate = 2.0f;
-  double min_searched_tag_px = 12.0;
+  double min_searched_tag_px = 12.0;  // > 0 (the constructor checks it)
   // That search (after the first frame) leaves out the pixels whose
   // neighbourhood spans fewer grey levels than this
   // (AprilTagOptions::min_white_black_diff; the first frame and every region
