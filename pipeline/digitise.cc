@@ -36,8 +36,10 @@ TagTrackerOptions OnOneThread(TagTrackerOptions options) {
 
 // Each frame's markers, of the one kind asked for, in full-frame rows. One
 // detector per kind (libapriltag's decoding tables alone take 36.5 MB for
-// tag36h11). The tag tracker gives its frames back late (it looks back from
-// each whole-frame search, tag_tracker.h): the frames wait here meanwhile.
+// tag36h11). The trackers give their frames back late (the tag tracker
+// looks back from each whole-frame search, tag_tracker.h; the blob tracker
+// holds a track's first step until its next match confirms it,
+// blob_tracker.h): the frames wait here meanwhile.
 class FrameDigitiser {
  public:
   // fields: the images are fields of interlaced video (half height);
@@ -58,19 +60,18 @@ class FrameDigitiser {
     ++pushed_;
     if (charuco_) {
       for (const ArucoPoint& p : charuco_->Detect(frame.gray.view)) Add(p.name, p.uv_px, 0.0, 0, &waiting_.back());
+      tracked_up_to_ = waiting_.size();
+      HandTracked<TrackedFrame>({}, ready);
     } else if (blobs_) {
-      // The margin column holds the blob's peak contrast (grey levels).
-      for (const TrackedBlob& b : blobs_->Process(frame.gray.view, frame.time_s))
-        Add(b.name, b.blob.centre_px, b.blob.contrast, 0, &waiting_.back());
+      HandTracked(blobs_->Process(frame.gray.view, frame.time_s), ready);
     } else {
-      Hand(tags_->Process(frame.gray, frame.time_s), ready);
-      return;
+      HandTracked(tags_->Process(frame.gray, frame.time_s), ready);
     }
-    Hand({}, ready);
   }
   // At the end of the video: every frame still waiting.
   void Finish(std::vector<DigitisedFrame>* ready) {
-    if (tags_) Hand(tags_->Finish(), ready);
+    if (tags_) HandTracked(tags_->Finish(), ready);
+    if (blobs_) HandTracked(blobs_->Finish(), ready);
   }
   int full_frame_passes() const { return tags_ ? tags_->full_frame_passes() : 0; }
   double searched_share() const { return tags_ ? tags_->searched_share() : 0.0; }
@@ -87,17 +88,23 @@ class FrameDigitiser {
          margin,
          hamming});
   }
-  // The tracker's frames (in order, each the oldest waiting) with their
-  // rows; without a tracker, the frame just taken.
-  void Hand(const std::vector<TrackedFrame>& tracked, std::vector<DigitisedFrame>* ready) {
-    if (!tags_) tracked_up_to_ = waiting_.size();
-    for (const TrackedFrame& t : tracked) {
-      // The tracker gives the frames back in the order they were taken.
+  static void AddRows(const TrackedFrame& t, DigitisedFrame* f) {
+    for (const TagDetection& d : t.detections)
+      Add("tag" + std::to_string(d.id), d.centre_px, d.decision_margin, d.hamming, f);
+  }
+  // The margin column holds the blob's peak contrast (grey levels).
+  static void AddRows(const BlobFrame& t, DigitisedFrame* f) {
+    for (const TrackedBlob& b : t.blobs) Add(b.name, b.blob.centre_px, b.blob.contrast, 0, f);
+  }
+  // A tracker's frames (in order, each the oldest waiting) with their rows;
+  // then every frame that has its rows goes on.
+  template <typename Tracked>
+  void HandTracked(const std::vector<Tracked>& tracked, std::vector<DigitisedFrame>* ready) {
+    for (const Tracked& t : tracked) {
+      // The trackers give the frames back in the order they were taken.
       DLTSYNC_CHECK(tracked_up_to_ < waiting_.size() &&
                     t.serial == static_cast<int>(pushed_ - waiting_.size() + tracked_up_to_));
-      DigitisedFrame& f = waiting_[tracked_up_to_++];
-      for (const TagDetection& d : t.detections)
-        Add("tag" + std::to_string(d.id), d.centre_px, d.decision_margin, d.hamming, &f);
+      AddRows(t, &waiting_[tracked_up_to_++]);
     }
     for (; tracked_up_to_ > 0; --tracked_up_to_) {
       ready->push_back(std::move(waiting_.front()));

@@ -183,21 +183,30 @@ void TrackAndCheck(bool with_names) {
   BlobTracker tracker(options);
   std::map<std::string, std::map<int, int>> votes;  // track name -> landmark -> frames
   int observations = 0;
+  int given_back = 0;
+  // Each frame comes back late (first steps confirmed by the next frame).
+  const auto vote = [&](const std::vector<BlobFrame>& frames) {
+    for (const BlobFrame& f : frames) {
+      EXPECT_EQ(f.serial, given_back++);
+      const auto truth = renderer.Truth(renderer.Samples(f.serial)[0]);
+      for (const TrackedBlob& t : f.blobs) {
+        int nearest = -1;
+        double best = 1.0;
+        for (int i = 0; i < kNumLandmarks; ++i)
+          if ((t.blob.centre_px - truth.uv_px[i]).norm() < best)
+            best = (t.blob.centre_px - truth.uv_px[i]).norm(), nearest = i;
+        ++votes[t.name][nearest];
+        ++observations;
+      }
+    }
+  };
   for (int k = 0; k < renderer.num_frames(); ++k) {
     GrayImage image;
     renderer.RenderFrame(k, &image);
-    const RenderSample s = renderer.Samples(k)[0];
-    const auto truth = renderer.Truth(s);
-    for (const TrackedBlob& t : tracker.Process(image.view(), s.time_s)) {
-      int nearest = -1;
-      double best = 1.0;
-      for (int i = 0; i < kNumLandmarks; ++i)
-        if ((t.blob.centre_px - truth.uv_px[i]).norm() < best)
-          best = (t.blob.centre_px - truth.uv_px[i]).norm(), nearest = i;
-      ++votes[t.name][nearest];
-      ++observations;
-    }
+    vote(tracker.Process(image.view(), renderer.Samples(k)[0].time_s));
   }
+  vote(tracker.Finish());
+  EXPECT_EQ(given_back, renderer.num_frames());
   int consistent = 0;
   for (const auto& [name, by_landmark] : votes) {
     int top = -2, top_n = 0;
@@ -217,6 +226,59 @@ void TrackAndCheck(bool with_names) {
   EXPECT_GT(static_cast<double>(consistent) / observations, 0.99);
   EXPECT_LE(static_cast<int>(votes.size()), with_names ? kNumLandmarks : 2 * kNumLandmarks);
   EXPECT_GT(observations, 40 * 10);
+}
+
+// Bright discs of radius 5 px on a dark ground, at the given centres.
+GrayImage Discs(const std::vector<Eigen::Vector2d>& centres) {
+  GrayImage image(400, 200, 30);
+  for (const Eigen::Vector2d& c : centres)
+    for (int v = static_cast<int>(c.y()) - 7; v <= static_cast<int>(c.y()) + 7; ++v)
+      for (int u = static_cast<int>(c.x()) - 7; u <= static_cast<int>(c.x()) + 7; ++u)
+        if ((Eigen::Vector2d(u, v) - c).norm() < 5.0) image.pixels[v * 400 + u] = 220;
+  return image;
+}
+
+// Marker a (named at (100, 100)) moves 30 px a frame and is hidden in
+// frame 1, when an unnamed marker comes into view 12 px from a's last
+// position and then moves down, not on from there. With no velocity yet, a
+// takes that blob for its first step; no later frame confirms the step (a
+// ends), so the observation is dropped, not written under a's name. Marker
+// c, hidden in frame 2 only, has its first step confirmed when it comes
+// back in frame 3. Every frame comes back once, in order.
+TEST(BlobTracker, AFirstStepNoLaterFrameConfirmsIsDropped) {
+  BlobTrackerOptions options;
+  options.names = {{"a", Eigen::Vector2d(100, 100)}, {"c", Eigen::Vector2d(300, 60)}};
+  BlobTracker tracker(options);
+  const auto a = [](int k) { return Eigen::Vector2d(100 + 30 * k, 100); };
+  const auto b = [](int k) { return Eigen::Vector2d(112, 100 + 12 * (k - 1)); };  // from frame 1
+  const auto c = [](int k) { return Eigen::Vector2d(300 + 4 * k, 60); };
+  std::vector<BlobFrame> frames;
+  for (int k = 0; k < 10; ++k) {
+    std::vector<Eigen::Vector2d> centres;
+    if (k != 1) centres.push_back(a(k));
+    if (k >= 1) centres.push_back(b(k));
+    if (k != 2) centres.push_back(c(k));
+    const GrayImage image = Discs(centres);
+    for (BlobFrame& f : tracker.Process(image.view(), 0.02 * k)) frames.push_back(std::move(f));
+  }
+  for (BlobFrame& f : tracker.Finish()) frames.push_back(std::move(f));
+  ASSERT_EQ(frames.size(), 10u);
+  int a_rows = 0, c_rows = 0;
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(frames[k].serial, k);
+    for (const TrackedBlob& t : frames[k].blobs) {
+      if (t.name == "a") {
+        ++a_rows;
+        EXPECT_LT((t.blob.centre_px - a(k)).norm(), 0.5) << "frame " << k;
+      }
+      if (t.name == "c") {
+        ++c_rows;
+        EXPECT_LT((t.blob.centre_px - c(k)).norm(), 0.5) << "frame " << k;
+      }
+    }
+  }
+  EXPECT_EQ(a_rows, 1);  // frame 0 only: a is lost with its first step
+  EXPECT_EQ(c_rows, 9);  // every frame but 2
 }
 
 TEST(BlobTracker, KeepsEachLandmarkUnderOneName) { TrackAndCheck(false); }

@@ -14,13 +14,52 @@ Eigen::Vector2d BlobTracker::Track::Predict(double t) const {
 
 BlobTracker::BlobTracker(const BlobTrackerOptions& options) : options_(options) {}
 
-std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time_s) {
+std::vector<BlobFrame> BlobTracker::Process(const GrayView& image, double time_s) {
+  held_.push_back({serial_++, Match(image, time_s)});
+  // A first step is confirmed by its track's next match (this frame's, its
+  // gate grown with the frames missed), refuted when the track ended first.
+  for (HeldFrame& f : held_)
+    std::erase_if(f.rows, [&](HeldRow& h) {
+      if (!h.first_step) return false;
+      const auto track =
+          std::find_if(tracks_.begin(), tracks_.end(), [&](const Track& t) { return t.id == h.track_id; });
+      if (track == tracks_.end()) return true;
+      if (track->missing == 0 && track->last_t == time_s && track->observations > 2) h.first_step = false;
+      return false;
+    });
+  std::vector<BlobFrame> out;
+  while (!held_.empty() && std::none_of(held_.front().rows.begin(), held_.front().rows.end(),
+                                        [](const HeldRow& h) { return h.first_step; })) {
+    out.push_back(Release(&held_.front()));
+    held_.pop_front();
+  }
+  return out;
+}
+
+std::vector<BlobFrame> BlobTracker::Finish() {
+  // First steps still unconfirmed at the end are dropped.
+  std::vector<BlobFrame> out;
+  for (HeldFrame& f : held_) {
+    std::erase_if(f.rows, [](const HeldRow& h) { return h.first_step; });
+    out.push_back(Release(&f));
+  }
+  held_.clear();
+  return out;
+}
+
+BlobFrame BlobTracker::Release(HeldFrame* f) {
+  BlobFrame frame{f->serial, {}};
+  for (HeldRow& h : f->rows) frame.blobs.push_back(std::move(h.row));
+  return frame;
+}
+
+std::vector<BlobTracker::HeldRow> BlobTracker::Match(const GrayView& image, double time_s) {
   std::vector<Blob> blobs = DetectBlobs(image, options_.blobs);
   // Top to bottom, then left to right: the order new names are given in.
   std::sort(blobs.begin(), blobs.end(), [](const Blob& a, const Blob& b) {
     return a.centre_px.y() != b.centre_px.y() ? a.centre_px.y() < b.centre_px.y() : a.centre_px.x() < b.centre_px.x();
   });
-  std::vector<TrackedBlob> out;
+  std::vector<HeldRow> out;
   const double big = std::numeric_limits<double>::max() / 4;
   // A blob much larger than the frame's median is taken for markers merged
   // in the image: it starts no track (its identity is not known).
@@ -34,7 +73,8 @@ std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time
   const auto merged_at_birth = [&](const Blob& b) { return b.area_px > options_.max_area_ratio * median_area; };
   if (first_frame_ && !options_.names.empty()) {
     // The first-frame positions are the first frame's predictions.
-    for (const NamedStart& n : options_.names) tracks_.push_back({n.name, n.uv_px, n.uv_px, time_s, time_s, 0, 0, 0.0});
+    for (const NamedStart& n : options_.names)
+      tracks_.push_back({next_id_++, n.name, n.uv_px, n.uv_px, time_s, time_s, 0, 0, 0.0});
   }
   std::vector<int> assigned_blob(tracks_.size(), -1);
   if (!tracks_.empty() && !blobs.empty()) {
@@ -80,7 +120,7 @@ std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time
     t.mean_area = (t.mean_area * t.observations + b.area_px) / (t.observations + 1);
     ++t.observations;
     t.missing = 0;
-    out.push_back({t.name, b});
+    out.push_back({t.id, t.observations == 2, {t.name, b}});
   }
   // Tracks missing too long end; unclaimed blobs start tracks (unless the
   // names come from first-frame positions).
@@ -88,7 +128,8 @@ std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time
   if (options_.names.empty())
     for (size_t j = 0; j < blobs.size(); ++j) {
       if (blob_taken[j] || merged_at_birth(blobs[j])) continue;
-      Track t{"blob" + std::to_string(next_number_++),
+      Track t{next_id_++,
+              "blob" + std::to_string(next_number_++),
               blobs[j].centre_px,
               blobs[j].centre_px,
               time_s,
@@ -97,7 +138,7 @@ std::vector<TrackedBlob> BlobTracker::Process(const GrayView& image, double time
               0,
               blobs[j].area_px};
       tracks_.push_back(t);
-      out.push_back({t.name, blobs[j]});
+      out.push_back({t.id, false, {t.name, blobs[j]}});
     }
   first_frame_ = false;
   return out;

@@ -16,9 +16,16 @@
 // blob that large against the frame's median starts no track either.
 // A track that has missed frames takes a blob back only when the next
 // nearest is reacquire_distance_ratio times farther; a track missing for
-// more than max_missing_frames ends. So an identity is kept through short
-// occlusions and never guessed: where it cannot be told, a track ends and a
-// new name begins.
+// more than max_missing_frames ends. A track's first step (its second
+// observation, taken within first_gate_px, with no velocity to predict by)
+// stands only once the track's next match confirms it: a blob within the
+// gate of the constant-velocity prediction it gives, in the next frame or
+// after frames missed. If the track ends first, the step was another
+// marker's blob (a fast marker hidden as another comes into view beside
+// it) and that observation is dropped. So the frames are given back late
+// (Process: at most max_missing_frames + 2 frames), the rest by Finish. An
+// identity is kept through short occlusions and never guessed: where it
+// cannot be told, a track ends and a new name begins.
 // Names: from first-frame positions (name and image position in the first frame,
 // matched to the first frame's blobs within gate_px; blobs matching no name
 // are not followed), or, without one, "blob1", "blob2", ... in order of
@@ -27,6 +34,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -56,14 +64,24 @@ struct TrackedBlob {
   Blob blob;
 };
 
+// One frame's named blobs; serial counts the frames given to Process from 0.
+struct BlobFrame {
+  int serial = 0;
+  std::vector<TrackedBlob> blobs;
+};
+
 class BlobTracker {
  public:
   explicit BlobTracker(const BlobTrackerOptions& options);
-  // The named blobs of the next frame, at time_s.
-  std::vector<TrackedBlob> Process(const GrayView& image, double time_s);
+  // Takes the next frame, at time_s; gives back, in order, the frames whose
+  // first steps are all confirmed or dropped.
+  std::vector<BlobFrame> Process(const GrayView& image, double time_s);
+  // At the end: the frames still held, their unconfirmed first steps dropped.
+  std::vector<BlobFrame> Finish();
 
  private:
   struct Track {
+    int id = 0;  // for the frame held back
     std::string name;
     Eigen::Vector2d last, previous;
     double last_t = 0.0, previous_t = 0.0;
@@ -71,10 +89,25 @@ class BlobTracker {
     double mean_area = 0.0;
     Eigen::Vector2d Predict(double t) const;
   };
+  // A row of a frame held back, by its track; first_step: the track's
+  // second observation, not yet confirmed.
+  struct HeldRow {
+    int track_id = 0;
+    bool first_step = false;
+    TrackedBlob row;
+  };
+  struct HeldFrame {
+    int serial = 0;
+    std::vector<HeldRow> rows;
+  };
+  // Matches the frame's blobs to the tracks; the rows of the frame.
+  std::vector<HeldRow> Match(const GrayView& image, double time_s);
+  static BlobFrame Release(HeldFrame* f);
   BlobTrackerOptions options_;
   std::vector<Track> tracks_;
   bool first_frame_ = true;
-  int next_number_ = 1;
+  int next_number_ = 1, next_id_ = 0, serial_ = 0;
+  std::deque<HeldFrame> held_;  // in order, the oldest first
 };
 
 }  // namespace dltsync
