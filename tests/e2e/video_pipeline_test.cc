@@ -214,9 +214,7 @@ TEST_F(VideoPipeline, RefinedCalibrationIsReportedAndKeptOnlyWhenChecked) {
   // The calibration's share of the interval: the refinement's covariance
   // where it was kept, the control points' otherwise.
   EXPECT_EQ(report["calibration_share_from"], used ? "refinement covariance" : "control points");
-  if (used) {
-    EXPECT_GT(refinement["detection_sigma_px"].get<double>(), 0.0);
-  }
+  if (used) EXPECT_GT(refinement["detection_sigma_px"].get<double>(), 0.0);
   const double true_offset = truth["cameras"][1]["offset_s"].get<double>();
   EXPECT_LE(report["ci95_s"][0].get<double>(), true_offset);
   EXPECT_GE(report["ci95_s"][1].get<double>(), true_offset);
@@ -583,11 +581,7 @@ TEST_F(VideoPipeline, BlobMarkersAreDigitisedAndNamed) {
               std::sqrt(sum_sq / (2 * rows)));
   EXPECT_EQ(rows_per_marker.size(), names["markers"].size());
   EXPECT_LT(std::sqrt(sum_sq / (2 * rows)), 0.1);  // per coordinate
-  // Most frames, not all: the head and right shoulder pass behind the body
-  // in frame 14 and are not taken back (36 frames each of 50), and the left
-  // ankle, hidden in frame 1 as the right toe comes into view 13 px from it,
-  // cannot be told from it and ends there (blob_tracker.h): 465 rows of 600.
-  EXPECT_GT(rows, static_cast<int>(0.75 * frames * names["markers"].size()));
+  EXPECT_GT(rows, static_cast<int>(0.8 * frames * names["markers"].size()));
 
   // First-frame positions that name a marker twice, and --blob-names without --blobs.
   std::ofstream(dir_ / "twice.json") << R"({"markers": [{"name": "a", "uv": [1, 2]}, {"name": "a", "uv": [3, 4]}]})";

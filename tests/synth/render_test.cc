@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <filesystem>
@@ -209,36 +208,6 @@ TEST(Render, DetectedTagCentresMatchTheTruth) {
   ASSERT_GE(matched, 3);  // the right-side plates hide the left ones in this view
   std::printf("%d plates of about 24 px: centre RMS %.4f px\n", matched, std::sqrt(sum_sq / matched));
   EXPECT_LT(std::sqrt(sum_sq / matched), 0.15);
-}
-
-// A pixel's samples (renderer.h): n^2 of them, at n^2 distinct columns and
-// n^2 distinct rows, (k + 1/2) / n^2 each, so that an edge along either axis
-// is drawn to 1 / n^2 of a pixel (a regular grid: 1 / n), and spread over
-// the pixel about as well as a grid (nearest neighbours on the torus at
-// least 0.7 / n apart, against 1 / n). One sample alone is the pixel's centre.
-TEST(Render, PixelSamplesFallInDistinctRowsAndColumns) {
-  ASSERT_EQ(PixelLattice(1).size(), 1u);
-  EXPECT_EQ(PixelLattice(1)[0], Eigen::Vector2d(0.5, 0.5));
-  for (const int n : {2, 3, 4, 8}) {
-    const std::vector<Eigen::Vector2d> samples = PixelLattice(n);
-    const int count = n * n;
-    ASSERT_EQ(static_cast<int>(samples.size()), count);
-    std::vector<double> xs, ys;
-    for (const Eigen::Vector2d& p : samples) xs.push_back(p.x()), ys.push_back(p.y());
-    std::sort(xs.begin(), xs.end());
-    std::sort(ys.begin(), ys.end());
-    double nearest = INFINITY;
-    for (int k = 0; k < count; ++k) {
-      EXPECT_NEAR(xs[k], (k + 0.5) / count, 1e-12) << "n " << n;
-      EXPECT_NEAR(ys[k], (k + 0.5) / count, 1e-12) << "n " << n;
-      for (int j = 0; j < k; ++j) {
-        Eigen::Vector2d d = (samples[k] - samples[j]).cwiseAbs();
-        d = d.cwiseMin(Eigen::Vector2d::Ones() - d);
-        nearest = std::min(nearest, d.norm());
-      }
-    }
-    EXPECT_GE(nearest * n, 0.7) << "n " << n;
-  }
 }
 
 // Sub-pixel exactness of the drawing itself: on large plates (about 65 px

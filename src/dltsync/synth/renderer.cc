@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <random>
 
 #include "dltsync/markers/tag_family.h"
@@ -43,29 +42,6 @@ std::uint64_t Mix(std::uint64_t x) {
 
 }  // namespace
 
-std::vector<Eigen::Vector2d> PixelLattice(int n) {
-  const int count = n * n;
-  if (count <= 1) return {Eigen::Vector2d(0.5, 0.5)};
-  const auto point = [count](int g, int k) {
-    return Eigen::Vector2d((k + 0.5) / count, std::fmod((static_cast<double>(g) * k + 0.5) / count, 1.0));
-  };
-  int best = 1;
-  double best_distance = 0.0;
-  for (int g = 1; g < count; ++g) {
-    if (std::gcd(g, count) != 1) continue;
-    double nearest = INFINITY;  // from p_0 (the lattice is a group: every point's nearest lies as far)
-    for (int k = 1; k < count; ++k) {
-      Eigen::Vector2d d = (point(g, k) - point(g, 0)).cwiseAbs();
-      d = d.cwiseMin(Eigen::Vector2d::Ones() - d);
-      nearest = std::min(nearest, d.norm());
-    }
-    if (nearest > best_distance + 1e-12) best = g, best_distance = nearest;
-  }
-  std::vector<Eigen::Vector2d> lattice;
-  for (int k = 0; k < count; ++k) lattice.push_back(point(best, k));
-  return lattice;
-}
-
 struct Renderer::Impl {
   const SynthScene& scene;
   const SynthCamera& cam;
@@ -74,10 +50,8 @@ struct Renderer::Impl {
   std::map<int, Pattern> patterns;
   std::vector<Eigen::Vector2f> undistort;  // (width + 2) x (height + 2) grid from (-1, -1), if distorted
   std::vector<float> background, background_with_object;
-  std::vector<Eigen::Vector2d> lattice;  // PixelLattice(scene.supersampling)
 
-  Impl(const SynthScene& s, int c)
-      : scene(s), cam(s.cameras[c]), camera_index(c), lattice(PixelLattice(s.supersampling)) {
+  Impl(const SynthScene& s, int c) : scene(s), cam(s.cameras[c]), camera_index(c) {
     r_cam = cam.CamFromWorldRotation();
     TagFamily family(s.family);
     const auto add_pattern = [&](int id, double size_m) {
@@ -226,21 +200,23 @@ struct Renderer::Impl {
   template <typename Shade>
   void PaintCoverage(const PlacedPlate& p, int v_begin, int v_end, std::vector<float>* image,
                      const Shade& shade) const {
-    const double count = static_cast<double>(lattice.size());
+    const int n = scene.supersampling;
+    const double inv = 1.0 / n;
     for (int v = std::max(v_begin, p.v0); v <= std::min(v_end, p.v1); ++v)
       for (int u = p.u0; u <= p.u1; ++u) {
         double sum = 0.0, grey = 0.0;
         int hits = 0;
-        for (const Eigen::Vector2d& at : lattice) {
-          const Eigen::Vector2d xy = Normalised(u + at.x() - 0.5, v + at.y() - 0.5);
-          if (!shade(Eigen::Vector3d(xy.x(), xy.y(), 1.0), &grey)) continue;
-          sum += grey;
-          ++hits;
-        }
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const Eigen::Vector2d xy = Normalised(u + (i + 0.5) * inv - 0.5, v + (j + 0.5) * inv - 0.5);
+            if (!shade(Eigen::Vector3d(xy.x(), xy.y(), 1.0), &grey)) continue;
+            sum += grey;
+            ++hits;
+          }
         if (hits == 0) continue;
         float& pixel = (*image)[static_cast<size_t>(v) * cam.width + u];
-        const double alpha = hits / count;
-        pixel = static_cast<float>((1.0 - alpha) * pixel + sum / count);
+        const double alpha = static_cast<double>(hits) / (n * n);
+        pixel = static_cast<float>((1.0 - alpha) * pixel + sum / (n * n));
       }
   }
 

@@ -1,9 +1,7 @@
 // Renders one camera's frames of a synthetic scene, and their ground truth.
 //
-// Each pixel (u, v) is the mean of N = supersampling^2 samples at
-// (u + x_k - 0.5, v + y_k - 0.5), (x_k, y_k) = ((k + 0.5) / N,
-// frac((g k + 0.5) / N)), a rank-1 lattice whose N points fall in N distinct
-// rows and columns of the pixel (renderer.cc: g): its ray (distortion
+// Each pixel (u, v) is the mean of supersampling^2 samples at
+// (u + (i + 0.5) / n - 0.5, v + (j + 0.5) / n - 0.5): its ray (distortion
 // undone exactly) meets each plate's plane, and the plate's AprilTag pattern
 // gives the sample's grey. Plates are painted far to near; motion blur
 // averages blur_samples instants over the exposure; interlaced fields are
@@ -21,18 +19,6 @@
 #include "dltsync/synth/scene.h"
 
 namespace dltsync {
-
-// A pixel's n^2 sample positions in [0, 1)^2: the rank-1 lattice
-//     p_k = ((k + 1/2) / N, frac((g k + 1/2) / N)),  k = 0 .. N - 1, N = n^2,
-// with g (coprime with N) the generator whose points lie farthest apart on
-// the unit torus. Its N points fall in N distinct columns and N distinct
-// rows of the pixel, where a regular n x n grid has n of each: an edge along
-// either axis cuts off a share of the samples in steps of 1 / N of a pixel,
-// not 1 / n. A grid of 4 x 4 put such an edge up to 1/8 px off, the same in
-// every row: on a clean render of the tumble, the calibration object's
-// nearly square-on tags came out 0.06-0.09 px RMS from their true centres,
-// 0.015-0.04 px with this lattice.
-std::vector<Eigen::Vector2d> PixelLattice(int n);
 
 // One sample of a camera's clock: a frame, or a field of an interlaced frame.
 struct RenderSample {

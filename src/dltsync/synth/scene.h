@@ -82,7 +82,7 @@ struct SynthScene {
   enum class Background { kPlain, kTextured, kCluttered };
   Background background = Background::kTextured;
   double lighting_variation = 0.05;  // relative amplitude of a slow gain change
-  int supersampling = 4;             // n: n^2 samples per pixel (renderer.h)
+  int supersampling = 4;             // samples per pixel per axis
   int blur_samples = 5;              // instants per exposure (when exposure_s > 0)
   std::vector<SynthCamera> cameras;
 };
