@@ -228,12 +228,13 @@ void TrackAndCheck(bool with_names) {
   EXPECT_GT(observations, 40 * 10);
 }
 
-// Bright discs of radius 5 px on a dark ground, at the given centres.
+// Bright discs of radius 5 px on a dark 400 x 240 ground, at the given
+// centres (the parts inside the image).
 GrayImage Discs(const std::vector<Eigen::Vector2d>& centres) {
-  GrayImage image(400, 200, 30);
+  GrayImage image(400, 240, 30);
   for (const Eigen::Vector2d& c : centres)
-    for (int v = static_cast<int>(c.y()) - 7; v <= static_cast<int>(c.y()) + 7; ++v)
-      for (int u = static_cast<int>(c.x()) - 7; u <= static_cast<int>(c.x()) + 7; ++u)
+    for (int v = std::max(0, static_cast<int>(c.y()) - 7); v <= std::min(239, static_cast<int>(c.y()) + 7); ++v)
+      for (int u = std::max(0, static_cast<int>(c.x()) - 7); u <= std::min(399, static_cast<int>(c.x()) + 7); ++u)
         if ((Eigen::Vector2d(u, v) - c).norm() < 5.0) image.pixels[v * 400 + u] = 220;
   return image;
 }
