@@ -61,7 +61,7 @@ class FrameDigitiser {
     if (charuco_) {
       for (const ArucoPoint& p : charuco_->Detect(frame.gray.view)) Add(p.name, p.uv_px, 0.0, 0, &waiting_.back());
       tracked_up_to_ = waiting_.size();
-      HandTracked<TrackedFrame>({}, ready);
+      PassOn(ready);
     } else if (blobs_) {
       HandTracked(blobs_->Process(frame.gray.view, frame.time_s), ready);
     } else {
@@ -106,6 +106,10 @@ class FrameDigitiser {
                     t.serial == static_cast<int>(pushed_ - waiting_.size() + tracked_up_to_));
       AddRows(t, &waiting_[tracked_up_to_++]);
     }
+    PassOn(ready);
+  }
+  // The frames that have their rows, waiting_[0, tracked_up_to_), go on.
+  void PassOn(std::vector<DigitisedFrame>* ready) {
     for (; tracked_up_to_ > 0; --tracked_up_to_) {
       ready->push_back(std::move(waiting_.front()));
       waiting_.pop_front();

@@ -15,16 +15,18 @@ Eigen::Vector2d BlobTracker::Track::Predict(double t) const {
 BlobTracker::BlobTracker(const BlobTrackerOptions& options) : options_(options) {}
 
 std::vector<BlobFrame> BlobTracker::Process(const GrayView& image, double time_s) {
-  held_.push_back({serial_++, Match(image, time_s)});
-  // A first step is confirmed by its track's next match (this frame's, its
-  // gate grown with the frames missed), refuted when the track ended first.
+  std::vector<HeldRow> rows = Match(image, time_s);
+  held_.push_back({serial_++, std::move(rows)});
+  // A first step is confirmed by its track's next match (a third
+  // observation, in this frame or after frames missed), refuted when the
+  // track ended first.
   for (HeldFrame& f : held_)
     std::erase_if(f.rows, [&](HeldRow& h) {
       if (!h.first_step) return false;
       const auto track =
           std::find_if(tracks_.begin(), tracks_.end(), [&](const Track& t) { return t.id == h.track_id; });
       if (track == tracks_.end()) return true;
-      if (track->missing == 0 && track->last_t == time_s && track->observations > 2) h.first_step = false;
+      h.first_step = track->observations <= 2;
       return false;
     });
   std::vector<BlobFrame> out;
@@ -71,7 +73,7 @@ std::vector<BlobTracker::HeldRow> BlobTracker::Match(const GrayView& image, doub
     median_area = areas[areas.size() / 2];
   }
   const auto merged_at_birth = [&](const Blob& b) { return b.area_px > options_.max_area_ratio * median_area; };
-  if (first_frame_ && !options_.names.empty()) {
+  if (serial_ == 0 && !options_.names.empty()) {
     // The first-frame positions are the first frame's predictions.
     for (const NamedStart& n : options_.names)
       tracks_.push_back({next_id_++, n.name, n.uv_px, n.uv_px, time_s, time_s, 0, 0, 0.0});
@@ -140,7 +142,6 @@ std::vector<BlobTracker::HeldRow> BlobTracker::Match(const GrayView& image, doub
       tracks_.push_back(t);
       out.push_back({t.id, false, {t.name, blobs[j]}});
     }
-  first_frame_ = false;
   return out;
 }
 

@@ -105,8 +105,8 @@ class BlobTracker {
   static BlobFrame Release(HeldFrame* f);
   BlobTrackerOptions options_;
   std::vector<Track> tracks_;
-  bool first_frame_ = true;
-  int next_number_ = 1, next_id_ = 0, serial_ = 0;
+  int next_number_ = 1, next_id_ = 0;
+  int serial_ = 0;              // frames matched so far
   std::deque<HeldFrame> held_;  // in order, the oldest first
 };
 
