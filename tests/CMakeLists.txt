@@ -27,6 +27,7 @@ dltsync_test(core_test SOURCES core/digitised_test.cc core/parallel_test.cc LIBS
 dltsync_test(detect_test SOURCES detect/apriltag_photos_test.cc detect/changed_area_test.cc detect/charuco_test.cc
              detect/tag_tracker_test.cc
              detect/tag_remeasure_test.cc
+             detect/tag_model_fit_test.cc
              detect/tag_homography_test.cc
              detect/plate_overlap_test.cc
              LIBS dltsync_detect dltsync_video opencv_core opencv_imgproc opencv_aruco)

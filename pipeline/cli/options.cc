@@ -237,20 +237,26 @@ void AddDltModelOption(CLI::App* app, int* parameters) {
       ->default_str("auto");
 }
 
-void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage) {
+void AddTagCentresOption(CLI::App* app, TagCentres* centres) {
   app->add_option_function<std::string>(
-         "--tag-centres", [refine_by_coverage](const std::string& word) { *refine_by_coverage = word == "coverage"; },
+         "--tag-centres",
+         [centres](const std::string& word) {
+           *centres = word == "coverage" ? TagCentres::kCoverage
+                      : word == "model"  ? TagCentres::kModel
+                                         : TagCentres::kHomography;
+         },
          "homography: libapriltag's own quad fit; coverage: each tag's corners and centre then refined from its "
          "black border's edges by area coverage (better for large, sharp tags, 40 px and more; worse for small, "
-         "compressed ones)")
-      ->check(CLI::IsMember({"coverage", "homography"}))
-      ->type_name("coverage|homography")
+         "compressed ones); model: each tag's whole pattern fitted to its pixels, with the blur (the most "
+         "accurate on small, blurred or compressed tags, about 10 times slower to digitise)")
+      ->check(CLI::IsMember({"coverage", "homography", "model"}))
+      ->type_name("homography|coverage|model")
       ->default_str("homography");
 }
 
 void AddDigitiseOptions(CLI::App* app, DigitiseOptions* o) {
   app->add_option("--family", o->tags.detector.family, "AprilTag family")->default_val("tag36h11");
-  AddTagCentresOption(app, &o->tags.detector.refine_by_coverage);
+  AddTagCentresOption(app, &o->tags.detector.centres);
   AddFieldsOption(app, &o->video.fields);
   app->add_option("--fps", o->video.fps_override, "ignore the timestamps: time = frame / FPS (for broken containers)")
       ->check(kPositive);

@@ -63,10 +63,9 @@ void AddSyncOptions(CLI::App* app, SyncOptions* options);
 // RecommendDltModel). Stored as the parameter count, 0 for auto.
 void AddDltModelOption(CLI::App* app, int* parameters);
 
-// --tag-centres coverage|homography: how AprilTag centres are measured
-// (AprilTagOptions::refine_by_coverage; homography, libapriltag's, is the
-// default).
-void AddTagCentresOption(CLI::App* app, bool* refine_by_coverage);
+// --tag-centres homography|coverage|model: how AprilTag centres are measured
+// (AprilTagOptions::centres; homography, libapriltag's, is the default).
+void AddTagCentresOption(CLI::App* app, TagCentres* centres);
 
 // The digitising options detect, run and check-genlock share, one
 // definition, straight into *options: --family, --tag-centres, --fields,

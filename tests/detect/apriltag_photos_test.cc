@@ -51,7 +51,7 @@ TEST_P(AprilTagPhotos, SameTagsAtTheSameCornersAsTheAprilTagRegressionTest) {
   options.refine_edges = false;
   options.min_decision_margin = 0.0;
   options.threads = 1;
-  options.refine_by_coverage = false;  // libapriltag's corners, as its test has them
+  options.centres = TagCentres::kHomography;  // libapriltag's corners, as its test has them
   AprilTagDetector detector(options);
   ASSERT_TRUE(detector.ok());
   const auto found = detector.Detect(frame.gray.view);
@@ -81,7 +81,7 @@ TEST_P(AprilTagPhotos, SameTagsAtTheSameCornersAsTheAprilTagRegressionTest) {
   // Our refinement by edge coverage on real photos (JPEG, uneven light):
   // these tags are small (cells of 1.3-2.5 px, most below its 3 px minimum),
   // so it refines few; those it does move by a fraction of a pixel.
-  options.refine_by_coverage = true;
+  options.centres = TagCentres::kCoverage;
   AprilTagDetector refining(options);
   const auto refined = refining.Detect(frame.gray.view);
   ASSERT_EQ(refined.size(), found.size());

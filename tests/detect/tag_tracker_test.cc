@@ -96,6 +96,40 @@ TEST(TagTracker, FollowsMovingTagsToTheirDrawnCentres) {
   }
 }
 
+// With --tag-centres model every detection, found by the search or
+// re-measured, is the pattern's fit (tag_model_fit.h): small tags (3 px
+// cells) drawn sharp, moving a whole pixel or more a frame, to within 0.01 px
+// of their drawn centres, and each fit started from its track's last blur.
+TEST(TagTracker, FitsEveryDetectionsPatternWhenAskedTo) {
+  const TagFamily family("tag36h11");
+  int total = 0, at_border = 0;
+  family.Pattern(0, &total, &at_border);
+  constexpr int kCell = 3, kFrames = 12;
+  TagTrackerOptions options;
+  options.detector.centres = TagCentres::kModel;
+  TagTracker tracker(options);
+  ASSERT_TRUE(tracker.ok());
+  const auto u = [](int f) { return 100 + 2 * f; };
+  const auto v = [](int f) { return 80 + f; };
+  const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, kFrames, [&](int f, GrayImage* image) {
+    testing::DrawTag(family, 4, u(f), v(f), kCell, image);
+    testing::DrawTag(family, 9, 400 - 3 * f, 150, kCell, image);
+  });
+  ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
+  const double half = total * kCell / 2.0;
+  for (int f = 0; f < kFrames; ++f) {
+    ASSERT_EQ(frames[f].detections.size(), 2u) << "frame " << f;
+    const TagDetection& d4 = frames[f].detections[0];
+    const TagDetection& d9 = frames[f].detections[1];
+    EXPECT_TRUE(d4.model_fitted && d9.model_fitted) << "frame " << f;
+    EXPECT_LT((d4.centre_px - Eigen::Vector2d(u(f) + half - 0.5, v(f) + half - 0.5)).norm(), 0.01) << "frame " << f;
+    EXPECT_LT((d9.centre_px - Eigen::Vector2d(400 - 3 * f + half - 0.5, 150 + half - 0.5)).norm(), 0.01)
+        << "frame " << f;
+    EXPECT_LT(d4.blur_px2.trace(), 0.01) << "drawn sharp";
+  }
+  EXPECT_EQ(tracker.model_fits(), 2 * kFrames);
+}
+
 TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {
   const TagFamily family("tag36h11");
   TagTracker tracker(TagTrackerOptions{});

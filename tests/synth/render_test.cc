@@ -231,7 +231,7 @@ TEST(Render, TagCentresLieWhereTheHomographyOfTheirDrawnEdgesPutsThem) {
   renderer.RenderFrame(7, &image);
   AprilTagOptions options;
   options.quad_decimate = 1.0f;
-  // libapriltag's corners (refine_by_coverage off), only as the starting point
+  // libapriltag's corners (TagCentres::kHomography), only as the starting point
   AprilTagDetector detector(options);
   const auto found = detector.Detect(image.view());
   const auto truth = renderer.Truth(renderer.Samples(7)[0]);

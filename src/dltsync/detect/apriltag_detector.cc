@@ -111,7 +111,7 @@ AprilTagDetector::AprilTagDetector(const AprilTagOptions& options) : impl_(std::
   impl_->td->decode_sharpening = options.decode_sharpening;
   impl_->td->nthreads = options.threads;
   const apriltag_family_t* f = impl_->table->family().get();
-  if (options.refine_by_coverage && !f->reversed_border && f->total_width == f->width_at_border + 2)
+  if (options.centres == TagCentres::kCoverage && !f->reversed_border && f->total_width == f->width_at_border + 2)
     impl_->border_cells = f->width_at_border;
 }
 

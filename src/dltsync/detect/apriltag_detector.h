@@ -21,6 +21,8 @@
 
 namespace dltsync {
 
+enum class TagCentres { kHomography, kCoverage, kModel };
+
 struct AprilTagOptions {
   std::string family = "tag36h11";
   // Quads are found on an image decimated by this factor (1: full
@@ -34,14 +36,22 @@ struct AprilTagOptions {
   float quad_sigma = 0.0f;
   // Snap quad edges to strong gradients: more accurate corners, small cost.
   bool refine_edges = true;
-  // Then refine each tag's corners and centre by the area coverage of its
-  // black border's edges (detect/edge_refine.h), for the families whose
-  // black border is outermost (tag36h11, tag25h9, tag16h5); where an edge is
-  // not a clean step, libapriltag's homography centre stays. Off by default:
-  // it wins on large sharp tags (65 px, noiseless: 0.014 against 0.13 px
-  // RMS) and loses on small compressed ones (the 27 px H.264 tags of
-  // sample_videos/giant_circles: 0.095 against 0.046 px).
-  bool refine_by_coverage = false;
+  // How each tag's corners and centre are measured, for the families whose
+  // black border is outermost (tag36h11, tag25h9, tag16h5); other families,
+  // and tags where the chosen refinement declines, keep libapriltag's
+  // homography (or, tracked, the re-measure's, tag_remeasure.h).
+  //  - kHomography: no refinement (the default).
+  //  - kCoverage: the area coverage of the black border's edges
+  //    (detect/edge_refine.h). It wins on large sharp tags (65 px,
+  //    noiseless: 0.014 against 0.13 px RMS) and loses on small compressed
+  //    ones (the 27 px H.264 tags of sample_videos/giant_circles: 0.095
+  //    against 0.046 px).
+  //  - kModel: the whole pattern fitted to the tag's pixels
+  //    (detect/tag_model_fit.h), by the tracker (which knows each id's
+  //    pattern). Best on small, blurred and compressed tags (a rendered
+  //    tumble's H.264 tags: median 0.044 against 0.014 px), at about 10
+  //    times the digitising time.
+  TagCentres centres = TagCentres::kHomography;
   double decode_sharpening = 0.25;
   // Grey levels: pixels whose neighbourhood (libapriltag's 3x3 tiles of 4x4
   // pixels, on the decimated image) spans less than this are left out of the
@@ -72,8 +82,10 @@ struct TagDetection {
   std::array<Eigen::Vector2d, 4> corners_px;
   double decision_margin = 0.0;
   int hamming = 0;
-  double size_px = 0.0;           // mean edge length of the quad
-  bool coverage_refined = false;  // centre and corners from edge_refine.h
+  double size_px = 0.0;                                // mean edge length of the quad
+  bool coverage_refined = false;                       // centre and corners from edge_refine.h
+  bool model_fitted = false;                           // centre and corners from tag_model_fit.h
+  Eigen::Matrix2d blur_px2 = Eigen::Matrix2d::Zero();  // where model_fitted: the fit's blur (TagModelFit)
 };
 
 // The factor libapriltag decimates by when asked for d >= 1: 1.5, or the

@@ -7,6 +7,7 @@
 #include "dltsync/core/parallel.h"
 #include "dltsync/detect/edge_refine.h"
 #include "dltsync/detect/plate_overlap.h"
+#include "dltsync/detect/tag_model_fit.h"
 
 namespace dltsync {
 
@@ -119,7 +120,7 @@ std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
     TagDetection found;
     if (!RemeasureTag(image, corners, pattern, o, &found)) continue;
     SquareRefinement refined;
-    if (options_.detector.refine_by_coverage &&
+    if (options_.detector.centres == TagCentres::kCoverage &&
         RefineSquareByEdgeCoverage(image, found.corners_px, pattern.width_at_border, EdgeRefineOptions{}, &refined)) {
       found.corners_px = refined.corners_px;
       found.centre_px = refined.centre_px;
@@ -129,6 +130,23 @@ std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
   }
   remeasured_ += static_cast<long long>(remeasured.size());
   return remeasured;
+}
+
+void TagTracker::FitModel(const GrayView& image, TagDetection* d) {
+  const auto pattern = patterns_.find(d->id);
+  if (options_.detector.centres != TagCentres::kModel || pattern == patterns_.end()) return;
+  // From the blur the track's last fit found: a moving tag's changes little
+  // from frame to frame.
+  TagModelFitOptions o;
+  if (const auto t = tracks_.find(d->id); t != tracks_.end() && t->second.last.model_fitted)
+    o.starting_blur_px2 = t->second.last.blur_px2;
+  TagModelFit fit;
+  if (!FitTagModel(image, d->corners_px, pattern->second, o, &fit)) return;
+  d->corners_px = fit.corners_px;
+  d->centre_px = fit.centre_px;
+  d->model_fitted = true;
+  d->blur_px2 = fit.blur_px2;
+  ++model_fits_;
 }
 
 void TagTracker::Seed(const TagDetection& d, double time_s) {
@@ -217,6 +235,7 @@ void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
                           dt > 0 ? Eigen::Vector2d((t.last.centre_px - nearest->centre_px) / dt) : t.velocity_px_per_s,
                           std::max(error, 0.5 * t.uncertainty_px)});
       held->detections.push_back(*nearest);
+      FitModel(view, &held->detections.back());
       ++found_looking_back_;
     }
     traces = std::move(going_on);
@@ -448,6 +467,9 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   // back through them, as a tag found anew does.
   for (const auto& [id, d] : best)
     if (const auto t = tracks_.find(id); t != tracks_.end() && LeftToTheSearches(t->second)) found_anew->push_back(d);
+  // Every detection of the frame, however found, measured alike.
+  for (auto& [id, d] : best) FitModel(image, &d);
+  for (TagDetection& d : repeated) FitModel(image, &d);
   std::vector<TagDetection> found = UpdateTracks(best, predicted, time_s);
   found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;

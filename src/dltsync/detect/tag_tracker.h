@@ -213,6 +213,8 @@ class TagTracker {
   long long overlapping_left_out() const { return overlapping_left_out_; }
   // Tracked tags re-measured at their prediction, without a region pass.
   long long remeasured() const { return remeasured_; }
+  // Detections whose corners the pattern model fitted (TagCentres::kModel).
+  long long model_fits() const { return model_fits_; }
   // Detections found by looking back from a whole-frame search.
   long long found_looking_back() const { return found_looking_back_; }
 
@@ -293,6 +295,9 @@ class TagTracker {
                                          const std::map<int, Eigen::Vector2d>& predicted, double time_s);
   // The next search covers where a dropped track last saw its tag.
   void ForgetSearched(const TagDetection& last);
+  // d's corners and centre from its pattern's fit (tag_model_fit.h) when
+  // options_.detector.centres is kModel and the fit is not refused.
+  void FitModel(const GrayView& image, TagDetection* d);
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
   // found without the tags whose plate is not wholly in view (unless
@@ -315,7 +320,7 @@ class TagTracker {
   bool search_saw_repeats_ = false;  // the last search saw an id at two places
   int full_frame_passes_ = 0, roi_passes_ = 0;
   long long searched_px_ = 0, searches_px_ = 0;  // the searches' pieces, and their frames
-  long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0;
+  long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0, model_fits_ = 0;
   std::map<int, TagPattern> patterns_;  // of every id tracked so far, for re-measuring
   std::deque<HeldFrame> held_;
 };

@@ -1,0 +1,401 @@
+#include "dltsync/detect/tag_model_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "dltsync/detect/tag_homography.h"
+
+namespace dltsync {
+namespace {
+
+// The parameters: the corners (x, y each); the blur's log spreads along u
+// and v and the atanh of its correlation (S = [su^2, rho su sv; rho su sv,
+// sv^2], su = exp(tu), rho = tanh(r): no bound for a step to cross, and a
+// sharp image's S goes to 0 as tu and tv fall, its gradient with them); the
+// white plane's and the black plane's (a, b, c).
+constexpr int kCorners = 8, kBlur = 8, kWhite = 11, kBlack = 14, kParams = 17;
+using Params = Eigen::Matrix<double, kParams, 1>;
+using Row = Eigen::Matrix<double, 1, kParams>;
+
+constexpr int kMaxCells = 16;  // total_width at most (tag36h11: 10)
+constexpr double kFarZ = 4.5;  // |z| beyond which Phi is 0 or 1 (to 3.4e-6)
+constexpr double kOutsideShare = 0.002;
+constexpr double kMinBlurPx = 0.02;
+
+struct Geometry {
+  std::array<Eigen::Vector2d, 4> corners;
+  Eigen::Matrix3d to_tag;  // H^-1
+  Eigen::Matrix2d blur;    // S
+  double correlation = 0;  // rho
+};
+
+Geometry GeometryOf(const Params& p) {
+  Geometry g;
+  for (int k = 0; k < 4; ++k) g.corners[k] = Eigen::Vector2d(p[2 * k], p[2 * k + 1]);
+  g.to_tag = TagToImage(g.corners).inverse();
+  const double su = std::exp(p[kBlur]), sv = std::exp(p[kBlur + 1]), rho = std::tanh(p[kBlur + 2]);
+  g.blur << su * su, rho * su * sv, rho * su * sv, sv * sv;
+  g.correlation = rho;
+  return g;
+}
+
+// Where image point (u, v) falls in the tag plane, and the image gradients
+// of its two coordinates (the rows of dq/dp).
+Eigen::Vector2d ToTag(const Eigen::Matrix3d& to_tag, double u, double v, Eigen::Matrix2d* gradient) {
+  const Eigen::Vector3d h = to_tag * Eigen::Vector3d(u, v, 1.0);
+  const Eigen::Vector2d q = h.head<2>() / h.z();
+  if (gradient) *gradient = (to_tag.topLeftCorner<2, 2>() - q * to_tag.block<1, 2>(2, 0)) / h.z();
+  return q;
+}
+
+// The share of an edge's far side seen at signed distance d from it (tag
+// units): the distribution function of Gaussian blur s plus the pixel's
+// box, whose widths along the axis are a and b (its steps in u and in v):
+//     F(d) = s^2 / (a b) sum_k sign_k Psi2((d + c_k) / s),
+// c_k = +-a/2 +-b/2 (sign_k + where both or neither are negative), Psi2 the
+// normal distribution's second integral, Psi2(z) = ((z^2 + 1) Phi(z) +
+// z phi(z)) / 2; dF/dd = s / (a b) sum sign_k Psi(z_k), Psi(z) = z Phi(z)
+// + phi(z), and dF/ds = s / (a b) sum sign_k Phi(z_k).
+struct EdgeShare {
+  double f = 0, by_d = 0, by_s = 0;
+};
+
+// Phi(z) and phi(z) for |z| < kFarZ, from a table 1/32 apart by cubic
+// Hermite interpolation (Phi' = phi, phi' = -z phi): within 1e-9 of
+// erfc's and exp's, at a fifth of their cost (this runs for every edge
+// near every pixel of every tag fitted, at every step of the fit).
+struct NormalTable {
+  static constexpr int kPerUnit = 32, kSize = static_cast<int>(2 * kFarZ * kPerUnit) + 2;
+  double cdf[kSize], density[kSize];
+  NormalTable() {
+    for (int i = 0; i < kSize; ++i) {
+      const double z = -kFarZ + static_cast<double>(i) / kPerUnit;
+      cdf[i] = 0.5 * std::erfc(-z * M_SQRT1_2);
+      density[i] = std::exp(-0.5 * z * z) * (0.5 * M_2_SQRTPI * M_SQRT1_2);
+    }
+  }
+  void At(double z, double* phi_cdf, double* phi_density) const {
+    const double x = (z + kFarZ) * kPerUnit;
+    const int i = std::clamp(static_cast<int>(x), 0, kSize - 2);
+    const double t = x - i, h = 1.0 / kPerUnit;
+    const double z0 = -kFarZ + i * h, z1 = z0 + h;
+    // Hermite basis on [0, 1].
+    const double t2 = t * t, t3 = t2 * t;
+    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+    *phi_cdf = h00 * cdf[i] + h01 * cdf[i + 1] + h * (h10 * density[i] + h11 * density[i + 1]);
+    *phi_density = h00 * density[i] + h01 * density[i + 1] - h * (h10 * z0 * density[i] + h11 * z1 * density[i + 1]);
+  }
+};
+
+const NormalTable& Normal() {
+  static const NormalTable table;
+  return table;
+}
+
+EdgeShare Terms(double d, double s, const double* offsets, const double* signs, int terms, double scale, int order) {
+  EdgeShare e;
+  double psi2 = 0, psi = 0, phi_sum = 0, density_sum = 0, z_density = 0;
+  for (int k = 0; k < terms; ++k) {
+    const double z = (d + offsets[k]) / s;
+    if (z <= -kFarZ) continue;
+    double cdf = 1.0, density = 0;
+    if (z < kFarZ) Normal().At(z, &cdf, &density);
+    psi2 += signs[k] * 0.5 * ((z * z + 1) * cdf + z * density);
+    psi += signs[k] * (z * cdf + density);
+    phi_sum += signs[k] * cdf;
+    density_sum += signs[k] * density;
+    z_density += signs[k] * z * density;
+  }
+  if (order == 2) e.f = s * scale * psi2, e.by_d = scale * psi, e.by_s = scale * phi_sum;
+  if (order == 1) e.f = scale * psi, e.by_d = phi_sum * scale / s, e.by_s = scale * density_sum / s;
+  if (order == 0) e.f = phi_sum, e.by_d = density_sum / s, e.by_s = -z_density / s;
+  return e;
+}
+
+EdgeShare ShareBeyond(double d, double s, double a, double b) {
+  EdgeShare e;
+  if (d <= -0.5 * (a + b) - kFarZ * s) return e;
+  if (d >= 0.5 * (a + b) + kFarZ * s) {
+    e.f = 1;
+    return e;
+  }
+  // A box under half the Gaussian's spread is, to the fourth order of their
+  // ratio, a Gaussian of the box's variance (w^2 / 12): one box or none.
+  if (a < b) std::swap(a, b);
+  if (b < 0.5 * s) {
+    s = std::sqrt(s * s + b * b / 12);
+    if (a < 0.5 * s) {
+      const double offsets[1] = {0}, signs[1] = {1};
+      return Terms(d, std::sqrt(s * s + a * a / 12), offsets, signs, 1, 1.0, 0);
+    }
+    // F = s / a [Psi((d + a/2) / s) - Psi((d - a/2) / s)].
+    const double offsets[2] = {0.5 * a, -0.5 * a}, signs[2] = {1, -1};
+    return Terms(d, s, offsets, signs, 2, s / a, 1);
+  }
+  const double offsets[4] = {0.5 * (a + b), 0.5 * (a - b), 0.5 * (b - a), -0.5 * (a + b)};
+  const double signs[4] = {1, -1, -1, 1};
+  return Terms(d, s, offsets, signs, 4, s / (a * b), 2);
+}
+
+// One axis of the blurred pattern at q (tag units), with Gaussian blur s
+// and the pixel's box widths a and b along it: for every cell j, its share
+// X_j = F(x_j+1 - q) - F(x_j - q) and that share's derivatives by q and by
+// s; [first, last] the cells with any share.
+struct Axis {
+  double share[kMaxCells], by_q[kMaxCells], by_s[kMaxCells];
+  double inside = 0;  // the whole pattern's share along this axis
+  int first = 0, last = -1;
+};
+
+void BlurredAxis(double q, double s, double a, double b, double origin, double cell, int cells, Axis* axis) {
+  // Only the edges within the blur's reach of q are computed: below them
+  // F is 0, above them 1.
+  const double reach = 0.5 * (a + b) + kFarZ * s;
+  const int near_lo = std::max(0, static_cast<int>(std::ceil((q - reach - origin) / cell)));
+  const int near_hi = std::min(cells, static_cast<int>(std::floor((q + reach - origin) / cell)));
+  const auto edge = [&](int j) {
+    if (j < near_lo) return EdgeShare{};
+    if (j > near_hi) return EdgeShare{1, 0, 0};
+    return ShareBeyond(origin + j * cell - q, s, a, b);
+  };
+  axis->first = std::max(0, near_lo - 1), axis->last = std::min(cells - 1, near_hi);
+  EdgeShare previous = edge(axis->first);
+  for (int c = axis->first; c <= axis->last; ++c) {
+    const EdgeShare e = edge(c + 1);
+    axis->share[c] = e.f - previous.f, axis->by_q[c] = previous.by_d - e.by_d, axis->by_s[c] = e.by_s - previous.by_s;
+    previous = e;
+  }
+  axis->inside = (near_hi < cells ? 1.0 : edge(cells).f) - (near_lo > 0 ? 0.0 : edge(0).f);
+}
+
+// The model at one pixel: its grey level and, if wanted, its derivatives
+// by the parameters (dq_by_corner: q's change per corner coordinate).
+struct PixelModel {
+  double grey = 0;
+  double outside = 0;  // the background's share
+  Row gradient;
+};
+
+struct Pattern {
+  const TagPattern* tag;
+  double cell = 0, origin = 0;
+  int cells = 0;
+  bool White(int r, int c) const { return tag->cells[static_cast<size_t>(r) * cells + c] >= 128; }
+};
+
+PixelModel Evaluate(const Pattern& pattern, const Params& p, const Geometry& g, double u, double v,
+                    const Eigen::Matrix<double, 2, kCorners>* dq_by_corner) {
+  Eigen::Matrix2d grad;
+  const Eigen::Vector2d q = ToTag(g.to_tag, u, v, &grad);
+  const Eigen::Vector2d gx = grad.row(0).transpose(), gy = grad.row(1).transpose();
+  // The Gaussian's spread along each axis (with a floor: the box alone is a
+  // sharp image's), and the pixel's box widths along it (at least a
+  // thousandth of a pixel, where the formula's differences stay exact).
+  const auto spread = [&](const Eigen::Vector2d& e) {
+    return std::sqrt(e.dot(g.blur * e) + kMinBlurPx * kMinBlurPx * e.squaredNorm());
+  };
+  const double sx = spread(gx), sy = spread(gy);
+  const auto box = [](double step, const Eigen::Vector2d& e) { return std::max(std::abs(step), 1e-3 * e.norm()); };
+  Axis ax, ay;
+  BlurredAxis(q.x(), sx, box(gx.x(), gx), box(gx.y(), gx), pattern.origin, pattern.cell, pattern.cells, &ax);
+  BlurredAxis(q.y(), sy, box(gy.x(), gy), box(gy.y(), gy), pattern.origin, pattern.cell, pattern.cells, &ay);
+  // w = sum_r Y_r P_r, P_r = sum_j W_rj X_j (and P's derivatives by x's q and s).
+  double w = 0, w_qx = 0, w_sx = 0, w_qy = 0, w_sy = 0;
+  for (int r = ay.first; r <= ay.last; ++r) {
+    double pr = 0, pr_q = 0, pr_s = 0;
+    for (int c = ax.first; c <= ax.last; ++c)
+      if (pattern.White(r, c)) pr += ax.share[c], pr_q += ax.by_q[c], pr_s += ax.by_s[c];
+    w += ay.share[r] * pr, w_qx += ay.share[r] * pr_q, w_sx += ay.share[r] * pr_s;
+    w_qy += ay.by_q[r] * pr, w_sy += ay.by_s[r] * pr;
+  }
+  const Eigen::Vector3d at(1.0, q.x(), q.y());
+  const Eigen::Vector3d white = p.segment<3>(kWhite), black = p.segment<3>(kBlack);
+  const double a = white.dot(at), b = black.dot(at);
+  PixelModel m;
+  m.grey = b + (a - b) * w;
+  m.outside = 1.0 - ax.inside * ay.inside;
+  if (!dq_by_corner) return m;
+  const Eigen::Vector2d by_q((a - b) * w_qx + (1 - w) * black[1] + w * white[1],
+                             (a - b) * w_qy + (1 - w) * black[2] + w * white[2]);
+  m.gradient.segment<kCorners>(0) = by_q.transpose() * *dq_by_corner;
+  // ds/dS = g g^T / 2s.
+  const double by_sx = (a - b) * w_sx / (2 * sx), by_sy = (a - b) * w_sy / (2 * sy);
+  const double by_suu = by_sx * gx.x() * gx.x() + by_sy * gy.x() * gy.x();
+  const double by_suv = 2 * (by_sx * gx.x() * gx.y() + by_sy * gy.x() * gy.y());
+  const double by_svv = by_sx * gx.y() * gx.y() + by_sy * gy.y() * gy.y();
+  // Through S's entries to tu, tv and r.
+  const double rho = g.correlation, suv = g.blur(0, 1);
+  m.gradient[kBlur] = by_suu * 2 * g.blur(0, 0) + by_suv * suv;
+  m.gradient[kBlur + 1] = by_svv * 2 * g.blur(1, 1) + by_suv * suv;
+  m.gradient[kBlur + 2] = by_suv * (1 - rho * rho) * std::sqrt(g.blur(0, 0) * g.blur(1, 1));
+  m.gradient.segment<3>(kWhite) = w * at.transpose();
+  m.gradient.segment<3>(kBlack) = (1 - w) * at.transpose();
+  return m;
+}
+
+struct Sample {
+  int u, v;
+  double grey;
+};
+
+// The pixels the background reaches by under kOutsideShare at p.
+bool ChoosePixels(const GrayView& image, const Pattern& pattern, const Params& p, std::vector<Sample>* samples) {
+  const Geometry g = GeometryOf(p);
+  const Eigen::Matrix3d to_image = TagToImage(g.corners);
+  const double reach = -pattern.origin;
+  double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+  for (const auto& [x, y] : {std::pair{-reach, -reach}, {reach, -reach}, {reach, reach}, {-reach, reach}}) {
+    const Eigen::Vector2d c = MapPoint(to_image, x, y);
+    if (!c.allFinite()) return false;
+    u0 = std::min(u0, c.x()), u1 = std::max(u1, c.x()), v0 = std::min(v0, c.y()), v1 = std::max(v1, c.y());
+  }
+  if (u0 < 0 || v0 < 0 || u1 > image.width - 1 || v1 > image.height - 1) return false;
+  for (int v = static_cast<int>(std::ceil(v0)); v <= static_cast<int>(v1); ++v)
+    for (int u = static_cast<int>(std::ceil(u0)); u <= static_cast<int>(u1); ++u)
+      if (Evaluate(pattern, p, g, u, v, nullptr).outside < kOutsideShare)
+        samples->push_back({u, v, 1.0 * image.at(u, v)});
+  return true;
+}
+
+// The blur's parameters within what S can mean: spreads from e^-6 (S's
+// gradient is nil there, and the floor kMinBlurPx takes over) to e^2 px,
+// correlation within +-tanh(3).
+void HoldBlurInRange(Params* p) {
+  for (int k = kBlur; k < kBlur + 2; ++k) (*p)[k] = std::clamp((*p)[k], -6.0, 2.0);
+  (*p)[kBlur + 2] = std::clamp((*p)[kBlur + 2], -3.0, 3.0);
+}
+
+// p's blur parameters for S (held in range).
+void SetBlur(const Eigen::Matrix2d& s, Params* p) {
+  const double su = std::sqrt(std::max(s(0, 0), 0.0)), sv = std::sqrt(std::max(s(1, 1), 0.0));
+  (*p)[kBlur] = std::log(std::max(su, 1e-9)), (*p)[kBlur + 1] = std::log(std::max(sv, 1e-9));
+  (*p)[kBlur + 2] = su > 0 && sv > 0 ? std::atanh(std::clamp(s(0, 1) / (su * sv), -0.995, 0.995)) : 0.0;
+  HoldBlurInRange(p);
+}
+
+// The sum of squared residuals at p; with normal, rhs: J^T J and J^T r.
+double Residuals(const Pattern& pattern, const Params& p, const std::vector<Sample>& samples,
+                 Eigen::Matrix<double, kParams, kParams>* normal, Params* rhs) {
+  const Geometry g = GeometryOf(p);
+  // q's change per corner coordinate, from the exact maps a step apart.
+  constexpr double kStep = 1e-4;
+  std::array<Eigen::Matrix3d, kCorners> stepped;
+  if (normal) {
+    normal->setZero(), rhs->setZero();
+    for (int k = 0; k < kCorners; ++k) {
+      std::array<Eigen::Vector2d, 4> corners = g.corners;
+      corners[k / 2][k % 2] += kStep;
+      stepped[k] = TagToImage(corners).inverse();
+    }
+  }
+  double sum = 0;
+  for (const Sample& s : samples) {
+    Eigen::Matrix<double, 2, kCorners> dq;
+    if (normal) {
+      const Eigen::Vector2d q = ToTag(g.to_tag, s.u, s.v, nullptr);
+      for (int k = 0; k < kCorners; ++k) dq.col(k) = (ToTag(stepped[k], s.u, s.v, nullptr) - q) / kStep;
+    }
+    const PixelModel m = Evaluate(pattern, p, g, s.u, s.v, normal ? &dq : nullptr);
+    const double r = s.grey - m.grey;
+    sum += r * r;
+    if (normal) {
+      normal->selfadjointView<Eigen::Lower>().rankUpdate(m.gradient.transpose());
+      *rhs += r * m.gradient.transpose();
+    }
+  }
+  if (normal) *normal = normal->selfadjointView<Eigen::Lower>();
+  return sum;
+}
+
+// The planes' starting values: linear least squares at the starting geometry.
+void StartLevels(const Pattern& pattern, const std::vector<Sample>& samples, Params* p) {
+  Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+  const Geometry g = GeometryOf(*p);
+  Params unit = *p;
+  unit.segment<3>(kWhite) = Eigen::Vector3d(1, 0, 0), unit.segment<3>(kBlack).setZero();
+  for (const Sample& s : samples) {
+    const double w = Evaluate(pattern, unit, g, s.u, s.v, nullptr).grey;
+    const Eigen::Vector2d q = ToTag(g.to_tag, s.u, s.v, nullptr);
+    Eigen::Matrix<double, 6, 1> row;
+    row << w, w * q.x(), w * q.y(), 1 - w, (1 - w) * q.x(), (1 - w) * q.y();
+    normal += row * row.transpose(), rhs += s.grey * row;
+  }
+  p->segment<6>(kWhite) = normal.ldlt().solve(rhs);
+}
+
+}  // namespace
+
+bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& corners, const TagPattern& pattern,
+                 const TagModelFitOptions& options, TagModelFit* out) {
+  if (image.data == nullptr || !pattern.black_border_outermost || pattern.total_width > kMaxCells) return false;
+  Pattern model{&pattern, 2.0 / pattern.width_at_border, 0, pattern.total_width};
+  model.origin = -1.0 - model.cell;
+  Params p = Params::Zero();
+  for (int k = 0; k < 4; ++k) p[2 * k] = corners[k].x(), p[2 * k + 1] = corners[k].y();
+  // The pixels are chosen at the selection blur (or the starting one, if
+  // more), the fit starts from the starting blur.
+  const double selection_px =
+      std::max(options.selection_blur_px, std::sqrt(options.starting_blur_px2.diagonal().maxCoeff()));
+  p[kBlur] = p[kBlur + 1] = std::log(selection_px);
+  std::vector<Sample> samples;
+  if (!ChoosePixels(image, model, p, &samples) || samples.size() < 4 * kParams) return false;
+  SetBlur(options.starting_blur_px2, &p);
+  StartLevels(model, samples, &p);
+  Eigen::Matrix<double, kParams, kParams> normal;
+  Params rhs;
+  double cost = Residuals(model, p, samples, &normal, &rhs), damping = 1e-3;
+  int iteration = 0;
+  for (; iteration < options.max_iterations; ++iteration) {
+    Eigen::Matrix<double, kParams, kParams> damped = normal;
+    // Marquardt's scaling, with a floor: a sharp image's blur parameters
+    // have next to no curvature, and would otherwise take any step.
+    damped.diagonal() += damping * normal.diagonal().cwiseMax(1e-6 * normal.diagonal().maxCoeff());
+    Params step = damped.ldlt().solve(rhs);
+    // The log spreads and the correlation's atanh by at most 1 a step.
+    step.segment<3>(kBlur) = step.segment<3>(kBlur).cwiseMax(-1.0).cwiseMin(1.0);
+    Params tried = p + step;
+    HoldBlurInRange(&tried);
+    // The tried point's derivatives with its cost, in one pass: most steps
+    // are taken.
+    Eigen::Matrix<double, kParams, kParams> tried_normal;
+    Params tried_rhs;
+    const bool converged_step = step.head<kCorners>().cwiseAbs().maxCoeff() < 1e-3;
+    const double tried_cost = Residuals(model, tried, samples, converged_step ? nullptr : &tried_normal,
+                                        converged_step ? nullptr : &tried_rhs);
+    if (!(tried_cost < cost)) {
+      damping *= 10;
+      if (damping > 1e6) break;
+      continue;
+    }
+    const bool converged = converged_step || cost - tried_cost < 1e-3 * cost;
+    p = tried, cost = tried_cost;
+    if (converged) break;
+    normal = tried_normal, rhs = tried_rhs;
+    damping = std::max(damping / 10, 1e-7);
+  }
+  const Geometry g = GeometryOf(p);
+  const double cell_px = 0.25 * model.cell *
+                         ((corners[1] - corners[0]).norm() + (corners[2] - corners[1]).norm() +
+                          (corners[3] - corners[2]).norm() + (corners[0] - corners[3]).norm()) /
+                         2.0;
+  for (int k = 0; k < 4; ++k)
+    if (!g.corners[k].allFinite() || (g.corners[k] - corners[k]).norm() > options.max_shift_cells * cell_px)
+      return false;
+  TagModelFit fit;
+  fit.contrast = p[kWhite] - p[kBlack];
+  fit.residual_rms = std::sqrt(cost / static_cast<double>(samples.size()));
+  if (!(fit.contrast >= options.min_contrast) || fit.residual_rms > options.max_residual_of_contrast * fit.contrast)
+    return false;
+  fit.corners_px = g.corners;
+  fit.centre_px = MapPoint(TagToImage(g.corners), 0.0, 0.0);
+  fit.blur_px2 = g.blur;
+  fit.pixels = static_cast<int>(samples.size());
+  fit.iterations = iteration;
+  *out = fit;
+  return true;
+}
+
+}  // namespace dltsync
