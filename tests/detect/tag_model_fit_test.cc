@@ -150,5 +150,20 @@ TEST(TagModelFit, RefusesATagPartlyOutsideTheImage) {
   EXPECT_FALSE(FitTagModel(image.view(), truth, pattern, {}, &fit));
 }
 
+// A blur beyond max_blur_px (1 px) is refused: the Gaussian would stand for
+// a long motion blur it does not match. Allowed, the same tag is fitted.
+TEST(TagModelFit, RefusesABlurBeyondItsLimit) {
+  const TagFamily family("tag36h11");
+  const TagPattern pattern = PatternOf(family, 5);
+  const std::array<Eigen::Vector2d, 4> truth = Corners({80.3, 60.6}, 32, 1.0, 17, 0);
+  const GrayImage image = Draw(pattern, truth, 1.6);
+  TagModelFit fit;
+  EXPECT_FALSE(FitTagModel(image.view(), truth, pattern, {}, &fit));
+  TagModelFitOptions allowed;
+  allowed.max_blur_px = 3.0;
+  ASSERT_TRUE(FitTagModel(image.view(), truth, pattern, allowed, &fit));
+  EXPECT_NEAR(std::sqrt(fit.blur_px2.trace() / 2), 1.6, 0.2);
+}
+
 }  // namespace
 }  // namespace dltsync

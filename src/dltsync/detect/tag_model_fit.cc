@@ -389,6 +389,9 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   fit.residual_rms = std::sqrt(cost / static_cast<double>(samples.size()));
   if (!(fit.contrast >= options.min_contrast) || fit.residual_rms > options.max_residual_of_contrast * fit.contrast)
     return false;
+  // A blur the Gaussian stands for poorly (a long motion blur is a box).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> blur(g.blur);
+  if (!(blur.eigenvalues().maxCoeff() <= options.max_blur_px * options.max_blur_px)) return false;
   fit.corners_px = g.corners;
   fit.centre_px = MapPoint(TagToImage(g.corners), 0.0, 0.0);
   fit.blur_px2 = g.blur;

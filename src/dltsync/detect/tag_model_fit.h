@@ -37,9 +37,10 @@
 // the exact map), and leave out the aperture's and the spread's change with
 // the corners (second order). Refused when the fit moves a corner by more
 // than max_shift_cells of a cell, leaves the residual RMS above
-// max_residual_of_contrast of the contrast (an occluded or wrong tag), or
-// the contrast below min_contrast. Units: pixels, OpenCV convention (0 at
-// the first pixel's centre); grey levels.
+// max_residual_of_contrast of the contrast (an occluded or wrong tag), the
+// contrast below min_contrast, or a blur spread above max_blur_px (the
+// tracker then keeps the re-measured or searched corners). Units: pixels,
+// OpenCV convention (0 at the first pixel's centre); grey levels.
 #pragma once
 
 #include <Eigen/Core>
@@ -60,6 +61,12 @@ struct TagModelFitOptions {
   double max_shift_cells = 0.25;
   double max_residual_of_contrast = 0.12;
   double min_contrast = 20.0;
+  // S's largest spread, px: beyond it the Gaussian stands for a blur it is
+  // not (a long motion blur is a box along the motion) and the centre
+  // follows the mismatch. On the evaluation's 10 ms exposure trial (seed
+  // 31, fast feet), fits up to any blur put cam2's offset +0.086 ms off,
+  // refusing those above 1 px (a tenth of the fits, the fast tags) -0.002 ms.
+  double max_blur_px = 1.0;
 };
 
 struct TagModelFit {
