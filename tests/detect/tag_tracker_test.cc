@@ -130,6 +130,24 @@ TEST(TagTracker, FitsEveryDetectionsPatternWhenAskedTo) {
   EXPECT_EQ(tracker.model_fits(), 2 * kFrames);
 }
 
+// An id at two places is given at both, untracked: fitted all the same
+// (its pattern taken from the family then, as no track has it).
+TEST(TagTracker, FitsAnIdGivenAtTwoPlaces) {
+  const TagFamily family("tag36h11");
+  TagTrackerOptions options;
+  options.detector.centres = TagCentres::kModel;
+  TagTracker tracker(options);
+  const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, 2, [&](int, GrayImage* image) {
+    testing::DrawTag(family, 6, 100, 80, 3, image);
+    testing::DrawTag(family, 6, 300, 180, 3, image);
+  });
+  ASSERT_EQ(frames.size(), 2u);
+  for (const TrackedFrame& f : frames) {
+    ASSERT_EQ(f.detections.size(), 2u);
+    for (const TagDetection& d : f.detections) EXPECT_TRUE(d.model_fitted);
+  }
+}
+
 TEST(TagTracker, ALostTagIsFoundAgainWhereItWas) {
   const TagFamily family("tag36h11");
   TagTracker tracker(TagTrackerOptions{});

@@ -133,8 +133,10 @@ std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
 }
 
 void TagTracker::FitModel(const GrayView& image, TagDetection* d) {
-  const auto pattern = patterns_.find(d->id);
-  if (options_.detector.centres != TagCentres::kModel || pattern == patterns_.end()) return;
+  if (options_.detector.centres != TagCentres::kModel) return;
+  // An id given at two places (never tracked) has no pattern yet.
+  auto pattern = patterns_.find(d->id);
+  if (pattern == patterns_.end()) pattern = patterns_.emplace(d->id, PatternOf(family_, d->id)).first;
   // From the blur the track's last fit found: a moving tag's changes little
   // from frame to frame.
   TagModelFitOptions o;
