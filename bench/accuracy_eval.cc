@@ -552,14 +552,15 @@ void LineTimeTable(const std::vector<Trial>& trials, const std::vector<Outcome>&
 
 // accuracy.md: the summary tables and every trial; minutes: the trials'.
 std::string MarkdownOf(const std::vector<Trial>& trials, const std::vector<Outcome>& outcomes, double minutes,
-                       bool smoke) {
+                       bool smoke, const std::string& with, const std::string& out_dir) {
   std::time_t now = std::time(nullptr);
   char date[32];
   std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
   std::ostringstream md;
   md << "# Accuracy of `dltsync run` on rendered sequences\n\n"
-     << "Regenerate: `build/bench/accuracy_eval --out bench/results" << (smoke ? " --smoke" : "") << "` ("
-     << trials.size() << " trials, " << Num(minutes, "%.1f") << " min on this machine, " << date << ").\n"
+     << "Regenerate: `build/bench/accuracy_eval --out " << out_dir << (smoke ? " --smoke" : "")
+     << (with.empty() ? "" : " --with \"" + with + "\"") << "` (" << trials.size() << " trials, "
+     << Num(minutes, "%.1f") << " min on this machine, " << date << ").\n"
      << "Each trial renders a scene of `sample_videos/` (1280x720, 50 frames/s, H.264 CRF 20, 2 ms exposure unless "
         "the row says otherwise; the seed and cam2's offset changed) and runs `dltsync run` on the videos. "
         "Errors are cam2's offset found minus the truth; the bound is the Cramer-Rao lower bound on its standard "
@@ -676,7 +677,7 @@ int main(int argc, char** argv) {
   fs::create_directories(out_dir);
   if (!dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.csv").string(), CsvOf(trials, outcomes), &error) ||
       !dltsync::WriteFileAtomically((fs::path(out_dir) / "accuracy.md").string(),
-                                    MarkdownOf(trials, outcomes, minutes, smoke), &error)) {
+                                    MarkdownOf(trials, outcomes, minutes, smoke, with, out_dir), &error)) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
   }

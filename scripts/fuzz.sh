@@ -10,7 +10,7 @@
 #                                     build-sanitize/crashes/<target>
 set -euo pipefail
 cd "$(dirname "$0")/.."
-targets_all="uv_csv dlt_csv object_json report_json xypts openpose scene_json video"
+targets_all="uv_csv dlt_csv object_json report_json xypts openpose scene_json video tag_model"
 scripts/build-sanitized.sh > /dev/null
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
 case "${1:-replay}" in

@@ -153,8 +153,11 @@ void BlurredAxis(double q, double s, double a, double b, double origin, double c
   // Only the edges within the blur's reach of q are computed: below them
   // F is 0, above them 1.
   const double reach = 0.5 * (a + b) + kFarZ * s;
-  const int near_lo = std::max(0, static_cast<int>(std::ceil((q - reach - origin) / cell)));
-  const int near_hi = std::min(cells, static_cast<int>(std::floor((q + reach - origin) / cell)));
+  // Held to [-1, cells + 1] as doubles first (fmin and fmax drop a NaN): a
+  // degenerate view can map a pixel to any q.
+  const auto edge_index = [&](double x) { return static_cast<int>(std::fmax(std::fmin(x, cells + 1.0), -1.0)); };
+  const int near_lo = std::max(0, edge_index(std::ceil((q - reach - origin) / cell)));
+  const int near_hi = std::min(cells, edge_index(std::floor((q + reach - origin) / cell)));
   const auto edge = [&](int j) {
     if (j < near_lo) return EdgeShare{};
     if (j > near_hi) return EdgeShare{1, 0, 0};
@@ -387,7 +390,7 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   TagModelFit fit;
   fit.contrast = p[kWhite] - p[kBlack];
   fit.residual_rms = std::sqrt(cost / static_cast<double>(samples.size()));
-  if (!(fit.contrast >= options.min_contrast) || fit.residual_rms > options.max_residual_of_contrast * fit.contrast)
+  if (!(fit.contrast >= options.min_contrast) || !(fit.residual_rms <= options.max_residual_of_contrast * fit.contrast))
     return false;
   // A blur the Gaussian stands for poorly (a long motion blur is a box).
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> blur(g.blur);
