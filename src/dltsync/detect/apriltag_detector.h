@@ -49,8 +49,10 @@ struct AprilTagOptions {
   //  - kModel: the whole pattern fitted to the tag's pixels
   //    (detect/tag_model_fit.h), by the tracker (which knows each id's
   //    pattern). Best on small, blurred and compressed tags (a rendered
-  //    tumble's H.264 tags: median 0.044 against 0.014 px), at about 10
-  //    times the digitising time.
+  //    tumble's H.264 tags: median 0.044 against 0.014 px; the
+  //    evaluation's activities' offsets 0.0158 against 0.0068 ms,
+  //    bench/results/accuracy_tag_model.md), at 12-13 times run's time
+  //    (bench/results/run_speed.md).
   TagCentres centres = TagCentres::kHomography;
   double decode_sharpening = 0.25;
   // Grey levels: pixels whose neighbourhood (libapriltag's 3x3 tiles of 4x4
