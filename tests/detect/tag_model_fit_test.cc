@@ -121,47 +121,49 @@ TEST(TagModelFit, FindsSmallForeshortenedTagsCentres) {
   EXPECT_LT(fit_sum / blurred, 0.3 * remeasure_sum / remeasured);
 }
 
-// A limb over half the tag, or the corners given a quarter turn (another
-// pattern where the pixels are): the pattern does not explain the pixels,
-// and the fit is refused rather than bent to them.
-TEST(TagModelFit, RefusesAHalfCoveredTagAndAWrongOrientation) {
-  const TagFamily family("tag36h11");
-  const TagPattern pattern = PatternOf(family, 5);
-  const std::array<Eigen::Vector2d, 4> truth = Corners({80.3, 60.6}, 24, 1.0, 17, 0);
-  const GrayImage image = Draw(pattern, truth, 0.5);
-  TagModelFit fit;
-  ASSERT_TRUE(FitTagModel(image.view(), truth, pattern, {}, &fit));
-  GrayImage covered = image;
-  for (int v = 0; v < kHeight; ++v)
-    for (int u = 0; u < 80; ++u) covered.pixels[static_cast<size_t>(v) * kWidth + u] = 90;
-  EXPECT_FALSE(FitTagModel(covered.view(), truth, pattern, {}, &fit)) << "half covered";
-  const std::array<Eigen::Vector2d, 4> turned = {truth[1], truth[2], truth[3], truth[0]};
-  EXPECT_FALSE(FitTagModel(image.view(), turned, pattern, {}, &fit)) << "a quarter turn";
-  EXPECT_FALSE(FitTagModel(image.view(), truth, PatternOf(family, 6), {}, &fit)) << "another id";
+// Tag 5, square-on, side_px across its black square, turned by angle_deg,
+// centred at `centre`, drawn blurred by blur_px.
+struct DrawnTag {
+  TagPattern pattern;
+  std::array<Eigen::Vector2d, 4> corners;
+  GrayImage image;
+};
+
+DrawnTag DrawTag5(const Eigen::Vector2d& centre, double side_px, double angle_deg, double blur_px) {
+  DrawnTag d{PatternOf(TagFamily("tag36h11"), 5), Corners(centre, side_px, 1.0, angle_deg, 0), {}};
+  d.image = Draw(d.pattern, d.corners, blur_px);
+  return d;
 }
 
-// At the image's edge the pattern's margin is not all in view: refused.
-TEST(TagModelFit, RefusesATagPartlyOutsideTheImage) {
-  const TagFamily family("tag36h11");
-  const TagPattern pattern = PatternOf(family, 5);
-  const std::array<Eigen::Vector2d, 4> truth = Corners({12.0, 60.6}, 24, 1.0, 0, 0);
-  const GrayImage image = Draw(pattern, truth, 0.5);
+// A limb over half the tag, the corners given a quarter turn (another
+// pattern where the pixels are) or another id: the pattern does not explain
+// the pixels, and the fit is refused rather than bent to them. At the
+// image's edge the margin is not all in view: refused too.
+TEST(TagModelFit, RefusesWhatThePatternDoesNotExplain) {
+  const DrawnTag tag = DrawTag5({80.3, 60.6}, 24, 17, 0.5);
   TagModelFit fit;
-  EXPECT_FALSE(FitTagModel(image.view(), truth, pattern, {}, &fit));
+  ASSERT_TRUE(FitTagModel(tag.image.view(), tag.corners, tag.pattern, {}, &fit));
+  GrayImage covered = tag.image;
+  for (int v = 0; v < kHeight; ++v)
+    for (int u = 0; u < 80; ++u) covered.pixels[static_cast<size_t>(v) * kWidth + u] = 90;
+  EXPECT_FALSE(FitTagModel(covered.view(), tag.corners, tag.pattern, {}, &fit)) << "half covered";
+  const std::array<Eigen::Vector2d, 4> turned = {tag.corners[1], tag.corners[2], tag.corners[3], tag.corners[0]};
+  EXPECT_FALSE(FitTagModel(tag.image.view(), turned, tag.pattern, {}, &fit)) << "a quarter turn";
+  EXPECT_FALSE(FitTagModel(tag.image.view(), tag.corners, PatternOf(TagFamily("tag36h11"), 6), {}, &fit))
+      << "another id";
+  const DrawnTag at_edge = DrawTag5({12.0, 60.6}, 24, 0, 0.5);
+  EXPECT_FALSE(FitTagModel(at_edge.image.view(), at_edge.corners, at_edge.pattern, {}, &fit)) << "at the edge";
 }
 
 // A blur beyond max_blur_px (1 px) is refused: the Gaussian would stand for
 // a long motion blur it does not match. Allowed, the same tag is fitted.
 TEST(TagModelFit, RefusesABlurBeyondItsLimit) {
-  const TagFamily family("tag36h11");
-  const TagPattern pattern = PatternOf(family, 5);
-  const std::array<Eigen::Vector2d, 4> truth = Corners({80.3, 60.6}, 32, 1.0, 17, 0);
-  const GrayImage image = Draw(pattern, truth, 1.6);
+  const DrawnTag tag = DrawTag5({80.3, 60.6}, 32, 17, 1.6);
   TagModelFit fit;
-  EXPECT_FALSE(FitTagModel(image.view(), truth, pattern, {}, &fit));
+  EXPECT_FALSE(FitTagModel(tag.image.view(), tag.corners, tag.pattern, {}, &fit));
   TagModelFitOptions allowed;
   allowed.max_blur_px = 3.0;
-  ASSERT_TRUE(FitTagModel(image.view(), truth, pattern, allowed, &fit));
+  ASSERT_TRUE(FitTagModel(tag.image.view(), tag.corners, tag.pattern, allowed, &fit));
   EXPECT_NEAR(std::sqrt(fit.blur_px2.trace() / 2), 1.6, 0.2);
 }
 

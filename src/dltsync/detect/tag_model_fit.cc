@@ -52,7 +52,9 @@ Eigen::Vector2d ToTag(const Eigen::Matrix3d& to_tag, double u, double v, Eigen::
 
 // The share of an edge's far side seen at signed distance d from it (tag
 // units): the distribution function of Gaussian blur s plus the pixel's
-// box, whose widths along the axis are a and b (its steps in u and in v):
+// box, whose widths along the axis are a and b (its steps in u and in v).
+// With both boxes (ShareBeyond merges one under half the spread into the
+// Gaussian as its variance, and Terms then takes the first or no integral):
 //     F(d) = s^2 / (a b) sum_k sign_k Psi2((d + c_k) / s),
 // c_k = +-a/2 +-b/2 (sign_k + where both or neither are negative), Psi2 the
 // normal distribution's second integral, Psi2(z) = ((z^2 + 1) Phi(z) +
@@ -173,13 +175,19 @@ void BlurredAxis(double q, double s, double a, double b, double origin, double c
   axis->inside = (near_hi < cells ? 1.0 : edge(cells).f) - (near_lo > 0 ? 0.0 : edge(0).f);
 }
 
-// The model at one pixel: its grey level and, if wanted, its derivatives
-// by the parameters (dq_by_corner: q's change per corner coordinate).
+// The model at one pixel: where it falls in the tag plane, its grey level
+// and, if wanted, its derivatives by the parameters.
 struct PixelModel {
+  Eigen::Vector2d q;
   double grey = 0;
   double outside = 0;  // the background's share
   Row gradient;
 };
+
+// H^-1 with each corner coordinate moved by kCornerStep in turn: q's change
+// per corner coordinate is the difference of the exact maps.
+constexpr double kCornerStep = 1e-4;
+using SteppedMaps = std::array<Eigen::Matrix3d, kCorners>;
 
 struct Pattern {
   const TagPattern* tag;
@@ -189,7 +197,7 @@ struct Pattern {
 };
 
 PixelModel Evaluate(const Pattern& pattern, const Params& p, const Geometry& g, double u, double v,
-                    const Eigen::Matrix<double, 2, kCorners>* dq_by_corner) {
+                    const SteppedMaps* stepped) {
   Eigen::Matrix2d grad;
   const Eigen::Vector2d q = ToTag(g.to_tag, u, v, &grad);
   const Eigen::Vector2d gx = grad.row(0).transpose(), gy = grad.row(1).transpose();
@@ -217,12 +225,15 @@ PixelModel Evaluate(const Pattern& pattern, const Params& p, const Geometry& g, 
   const Eigen::Vector3d white = p.segment<3>(kWhite), black = p.segment<3>(kBlack);
   const double a = white.dot(at), b = black.dot(at);
   PixelModel m;
+  m.q = q;
   m.grey = b + (a - b) * w;
   m.outside = 1.0 - ax.inside * ay.inside;
-  if (!dq_by_corner) return m;
+  if (!stepped) return m;
+  Eigen::Matrix<double, 2, kCorners> dq_by_corner;
+  for (int k = 0; k < kCorners; ++k) dq_by_corner.col(k) = (ToTag((*stepped)[k], u, v, nullptr) - q) / kCornerStep;
   const Eigen::Vector2d by_q((a - b) * w_qx + (1 - w) * black[1] + w * white[1],
                              (a - b) * w_qy + (1 - w) * black[2] + w * white[2]);
-  m.gradient.segment<kCorners>(0) = by_q.transpose() * *dq_by_corner;
+  m.gradient.segment<kCorners>(0) = by_q.transpose() * dq_by_corner;
   // ds/dS = g g^T / 2s.
   const double by_sx = (a - b) * w_sx / (2 * sx), by_sy = (a - b) * w_sy / (2 * sy);
   const double by_suu = by_sx * gx.x() * gx.x() + by_sy * gy.x() * gy.x();
@@ -282,25 +293,18 @@ void SetBlur(const Eigen::Matrix2d& s, Params* p) {
 double Residuals(const Pattern& pattern, const Params& p, const std::vector<Sample>& samples,
                  Eigen::Matrix<double, kParams, kParams>* normal, Params* rhs) {
   const Geometry g = GeometryOf(p);
-  // q's change per corner coordinate, from the exact maps a step apart.
-  constexpr double kStep = 1e-4;
-  std::array<Eigen::Matrix3d, kCorners> stepped;
+  SteppedMaps stepped;
   if (normal) {
     normal->setZero(), rhs->setZero();
     for (int k = 0; k < kCorners; ++k) {
       std::array<Eigen::Vector2d, 4> corners = g.corners;
-      corners[k / 2][k % 2] += kStep;
+      corners[k / 2][k % 2] += kCornerStep;
       stepped[k] = TagToImage(corners).inverse();
     }
   }
   double sum = 0;
   for (const Sample& s : samples) {
-    Eigen::Matrix<double, 2, kCorners> dq;
-    if (normal) {
-      const Eigen::Vector2d q = ToTag(g.to_tag, s.u, s.v, nullptr);
-      for (int k = 0; k < kCorners; ++k) dq.col(k) = (ToTag(stepped[k], s.u, s.v, nullptr) - q) / kStep;
-    }
-    const PixelModel m = Evaluate(pattern, p, g, s.u, s.v, normal ? &dq : nullptr);
+    const PixelModel m = Evaluate(pattern, p, g, s.u, s.v, normal ? &stepped : nullptr);
     const double r = s.grey - m.grey;
     sum += r * r;
     if (normal) {
@@ -320,8 +324,9 @@ void StartLevels(const Pattern& pattern, const std::vector<Sample>& samples, Par
   Params unit = *p;
   unit.segment<3>(kWhite) = Eigen::Vector3d(1, 0, 0), unit.segment<3>(kBlack).setZero();
   for (const Sample& s : samples) {
-    const double w = Evaluate(pattern, unit, g, s.u, s.v, nullptr).grey;
-    const Eigen::Vector2d q = ToTag(g.to_tag, s.u, s.v, nullptr);
+    const PixelModel m = Evaluate(pattern, unit, g, s.u, s.v, nullptr);
+    const double w = m.grey;
+    const Eigen::Vector2d& q = m.q;
     Eigen::Matrix<double, 6, 1> row;
     row << w, w * q.x(), w * q.y(), 1 - w, (1 - w) * q.x(), (1 - w) * q.y();
     normal += row * row.transpose(), rhs += s.grey * row;
@@ -350,8 +355,7 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   Eigen::Matrix<double, kParams, kParams> normal;
   Params rhs;
   double cost = Residuals(model, p, samples, &normal, &rhs), damping = 1e-3;
-  int iteration = 0;
-  for (; iteration < options.max_iterations; ++iteration) {
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     Eigen::Matrix<double, kParams, kParams> damped = normal;
     // Marquardt's scaling, with a floor: a sharp image's blur parameters
     // have next to no curvature, and would otherwise take any step.
@@ -398,8 +402,6 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   fit.corners_px = g.corners;
   fit.centre_px = MapPoint(TagToImage(g.corners), 0.0, 0.0);
   fit.blur_px2 = g.blur;
-  fit.pixels = static_cast<int>(samples.size());
-  fit.iterations = iteration;
   *out = fit;
   return true;
 }

@@ -53,7 +53,7 @@ namespace dltsync {
 
 struct TagModelFitOptions {
   int max_iterations = 12;  // steps tried, taken or not
-  // S at the start (a tracked tag's last fit's: most fits then take 2 to 4
+  // S at the start (a tracked tag's last fit's: most fits then take 1 to 5
   // steps); the pixels used are chosen at the larger of it and
   // selection_blur_px each way.
   Eigen::Matrix2d starting_blur_px2 = 0.49 * Eigen::Matrix2d::Identity();
@@ -65,7 +65,7 @@ struct TagModelFitOptions {
   // not (a long motion blur is a box along the motion) and the centre
   // follows the mismatch. On the evaluation's 10 ms exposure trial (seed
   // 31, fast feet), fits up to any blur put cam2's offset +0.086 ms off,
-  // refusing those above 1 px (a tenth of the fits, the fast tags) -0.002 ms.
+  // refusing those above 1 px (4% of the fits, the fast tags) -0.002 ms.
   double max_blur_px = 1.0;
 };
 
@@ -75,8 +75,6 @@ struct TagModelFit {
   Eigen::Matrix2d blur_px2;                   // S, without the pixel's aperture
   double contrast = 0;                        // A - B at the centre
   double residual_rms = 0;                    // grey levels
-  int pixels = 0;
-  int iterations = 0;
 };
 
 // corners: the black square's, libapriltag's order (tag_homography.h), to

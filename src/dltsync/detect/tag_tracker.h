@@ -321,7 +321,7 @@ class TagTracker {
   int full_frame_passes_ = 0, roi_passes_ = 0;
   long long searched_px_ = 0, searches_px_ = 0;  // the searches' pieces, and their frames
   long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0, model_fits_ = 0;
-  std::map<int, TagPattern> patterns_;  // of every id tracked so far, for re-measuring
+  std::map<int, TagPattern> patterns_;  // of every id tracked or fitted so far, for re-measuring and fitting
   std::deque<HeldFrame> held_;
 };
 
