@@ -155,6 +155,27 @@ TEST(TagModelFit, RefusesWhatThePatternDoesNotExplain) {
   EXPECT_FALSE(FitTagModel(at_edge.image.view(), at_edge.corners, at_edge.pattern, {}, &fit)) << "at the edge";
 }
 
+// A tracked tag's fit starts from its last fit's shift from the given
+// corners: from there it reaches the same corners as from the given ones
+// (within the corner tolerance's few thousandths), while the shift that
+// refuses a fit is still measured from the given corners: given corners
+// 1 px off (a third of a 3 px cell) are refused however close the start.
+TEST(TagModelFit, StartsFromAShiftAndRefusesFromTheGivenCorners) {
+  const DrawnTag tag = DrawTag5({80.3, 60.6}, 24, 17, 0.5);
+  const std::array<Eigen::Vector2d, 4> given = Moved(tag.corners, 0.3);
+  TagModelFit from_given, from_shift;
+  ASSERT_TRUE(FitTagModel(tag.image.view(), given, tag.pattern, {}, &from_given));
+  TagModelFitOptions shifted;
+  for (int k = 0; k < 4; ++k) shifted.starting_shift_px[k] = tag.corners[k] - given[k] + Eigen::Vector2d(0.02, -0.01);
+  ASSERT_TRUE(FitTagModel(tag.image.view(), given, tag.pattern, shifted, &from_shift));
+  EXPECT_LT((from_shift.centre_px - from_given.centre_px).norm(), 0.005);
+  EXPECT_LT((from_shift.centre_px - MapPoint(TagToImage(tag.corners), 0, 0)).norm(), 0.01);
+  const std::array<Eigen::Vector2d, 4> far = Moved(tag.corners, 1.0);
+  TagModelFitOptions from_truth;
+  for (int k = 0; k < 4; ++k) from_truth.starting_shift_px[k] = tag.corners[k] - far[k];
+  EXPECT_FALSE(FitTagModel(tag.image.view(), far, tag.pattern, from_truth, &from_shift));
+}
+
 // A blur beyond max_blur_px (1 px) is refused: the Gaussian would stand for
 // a long motion blur it does not match. Allowed, the same tag is fitted.
 TEST(TagModelFit, RefusesABlurBeyondItsLimit) {

@@ -88,6 +88,7 @@ struct TagDetection {
   bool coverage_refined = false;                       // centre and corners from edge_refine.h
   bool model_fitted = false;                           // centre and corners from tag_model_fit.h
   Eigen::Matrix2d blur_px2 = Eigen::Matrix2d::Zero();  // where model_fitted: the fit's blur (TagModelFit)
+  std::array<Eigen::Vector2d, 4> model_shift_px{};     // where model_fitted: its corners less those it was given
 };
 
 // The factor libapriltag decimates by when asked for d >= 1: 1.5, or the

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "dltsync/detect/tag_homography.h"
@@ -175,15 +176,6 @@ void BlurredAxis(double q, double s, double a, double b, double origin, double c
   axis->inside = (near_hi < cells ? 1.0 : edge(cells).f) - (near_lo > 0 ? 0.0 : edge(0).f);
 }
 
-// The model at one pixel: where it falls in the tag plane, its grey level
-// and, if wanted, its derivatives by the parameters.
-struct PixelModel {
-  Eigen::Vector2d q;
-  double grey = 0;
-  double outside = 0;  // the background's share
-  Row gradient;
-};
-
 // H^-1 with each corner coordinate moved by kCornerStep in turn: q's change
 // per corner coordinate is the difference of the exact maps.
 constexpr double kCornerStep = 1e-4;
@@ -196,57 +188,91 @@ struct Pattern {
   bool White(int r, int c) const { return tag->cells[static_cast<size_t>(r) * cells + c] >= 128; }
 };
 
-PixelModel Evaluate(const Pattern& pattern, const Params& p, const Geometry& g, double u, double v,
-                    const SteppedMaps* stepped) {
+// How a pixel sees the tag plane: where it falls, q = H^-1(p), the image
+// gradients gx and gy of q's two coordinates, the Gaussian's spread along
+// each axis (with a floor: the box alone is a sharp image's) and the
+// pixel's box widths along it (at least a thousandth of a pixel, where
+// the formula's differences stay exact), tag units.
+struct Footprint {
+  Eigen::Vector2d q, gx, gy;
+  double sx = 0, sy = 0;
+  double x_box[2] = {0, 0}, y_box[2] = {0, 0};
+};
+
+Footprint FootprintAt(const Geometry& g, double u, double v) {
+  Footprint f;
   Eigen::Matrix2d grad;
-  const Eigen::Vector2d q = ToTag(g.to_tag, u, v, &grad);
-  const Eigen::Vector2d gx = grad.row(0).transpose(), gy = grad.row(1).transpose();
-  // The Gaussian's spread along each axis (with a floor: the box alone is a
-  // sharp image's), and the pixel's box widths along it (at least a
-  // thousandth of a pixel, where the formula's differences stay exact).
+  f.q = ToTag(g.to_tag, u, v, &grad);
+  f.gx = grad.row(0).transpose(), f.gy = grad.row(1).transpose();
   const auto spread = [&](const Eigen::Vector2d& e) {
     return std::sqrt(e.dot(g.blur * e) + kMinBlurPx * kMinBlurPx * e.squaredNorm());
   };
-  const double sx = spread(gx), sy = spread(gy);
+  f.sx = spread(f.gx), f.sy = spread(f.gy);
   const auto box = [](double step, const Eigen::Vector2d& e) { return std::max(std::abs(step), 1e-3 * e.norm()); };
-  Axis ax, ay;
-  BlurredAxis(q.x(), sx, box(gx.x(), gx), box(gx.y(), gx), pattern.origin, pattern.cell, pattern.cells, &ax);
-  BlurredAxis(q.y(), sy, box(gy.x(), gy), box(gy.y(), gy), pattern.origin, pattern.cell, pattern.cells, &ay);
-  // w = sum_r Y_r P_r, P_r = sum_j W_rj X_j (and P's derivatives by x's q and s).
+  f.x_box[0] = box(f.gx.x(), f.gx), f.x_box[1] = box(f.gx.y(), f.gx);
+  f.y_box[0] = box(f.gy.x(), f.gy), f.y_box[1] = box(f.gy.y(), f.gy);
+  return f;
+}
+
+// The background's share of a pixel: 1 - X Y, X and Y the whole pattern's
+// shares along each axis (BlurredAxis's inside, from its two outer edges).
+double OutsideShare(const Pattern& pattern, const Footprint& f) {
+  const double first = pattern.origin, last = pattern.origin + pattern.cells * pattern.cell;
+  const auto inside = [&](double q, double s, const double* box) {
+    return ShareBeyond(last - q, s, box[0], box[1]).f - ShareBeyond(first - q, s, box[0], box[1]).f;
+  };
+  return 1.0 - inside(f.q.x(), f.sx, f.x_box) * inside(f.q.y(), f.sy, f.y_box);
+}
+
+// The pattern's value w at a pixel and its derivatives by q and by the
+// spreads.
+struct PatternValue {
   double w = 0, w_qx = 0, w_sx = 0, w_qy = 0, w_sy = 0;
+};
+
+PatternValue PatternAt(const Pattern& pattern, const Footprint& f) {
+  Axis ax, ay;
+  BlurredAxis(f.q.x(), f.sx, f.x_box[0], f.x_box[1], pattern.origin, pattern.cell, pattern.cells, &ax);
+  BlurredAxis(f.q.y(), f.sy, f.y_box[0], f.y_box[1], pattern.origin, pattern.cell, pattern.cells, &ay);
+  // w = sum_r Y_r P_r, P_r = sum_j W_rj X_j (and P's derivatives by x's q and s).
+  PatternValue value;
   for (int r = ay.first; r <= ay.last; ++r) {
     double pr = 0, pr_q = 0, pr_s = 0;
     for (int c = ax.first; c <= ax.last; ++c)
       if (pattern.White(r, c)) pr += ax.share[c], pr_q += ax.by_q[c], pr_s += ax.by_s[c];
-    w += ay.share[r] * pr, w_qx += ay.share[r] * pr_q, w_sx += ay.share[r] * pr_s;
-    w_qy += ay.by_q[r] * pr, w_sy += ay.by_s[r] * pr;
+    value.w += ay.share[r] * pr, value.w_qx += ay.share[r] * pr_q, value.w_sx += ay.share[r] * pr_s;
+    value.w_qy += ay.by_q[r] * pr, value.w_sy += ay.by_s[r] * pr;
   }
-  const Eigen::Vector3d at(1.0, q.x(), q.y());
+  return value;
+}
+
+// The grey level's derivatives by the parameters at a pixel seen through
+// f, whose pattern value is w, with the planes' values a (white) and b
+// (black) there.
+Row GradientAt(const Params& p, const Geometry& g, const SteppedMaps& stepped, double u, double v, const Footprint& f,
+               const PatternValue& w, double a, double b) {
+  const Eigen::Vector3d at(1.0, f.q.x(), f.q.y());
   const Eigen::Vector3d white = p.segment<3>(kWhite), black = p.segment<3>(kBlack);
-  const double a = white.dot(at), b = black.dot(at);
-  PixelModel m;
-  m.q = q;
-  m.grey = b + (a - b) * w;
-  m.outside = 1.0 - ax.inside * ay.inside;
-  if (!stepped) return m;
+  Row gradient;
   Eigen::Matrix<double, 2, kCorners> dq_by_corner;
-  for (int k = 0; k < kCorners; ++k) dq_by_corner.col(k) = (ToTag((*stepped)[k], u, v, nullptr) - q) / kCornerStep;
-  const Eigen::Vector2d by_q((a - b) * w_qx + (1 - w) * black[1] + w * white[1],
-                             (a - b) * w_qy + (1 - w) * black[2] + w * white[2]);
-  m.gradient.segment<kCorners>(0) = by_q.transpose() * dq_by_corner;
+  for (int k = 0; k < kCorners; ++k) dq_by_corner.col(k) = (ToTag(stepped[k], u, v, nullptr) - f.q) / kCornerStep;
+  const Eigen::Vector2d by_q((a - b) * w.w_qx + (1 - w.w) * black[1] + w.w * white[1],
+                             (a - b) * w.w_qy + (1 - w.w) * black[2] + w.w * white[2]);
+  gradient.segment<kCorners>(0) = by_q.transpose() * dq_by_corner;
   // ds/dS = g g^T / 2s.
-  const double by_sx = (a - b) * w_sx / (2 * sx), by_sy = (a - b) * w_sy / (2 * sy);
+  const double by_sx = (a - b) * w.w_sx / (2 * f.sx), by_sy = (a - b) * w.w_sy / (2 * f.sy);
+  const Eigen::Vector2d &gx = f.gx, &gy = f.gy;
   const double by_suu = by_sx * gx.x() * gx.x() + by_sy * gy.x() * gy.x();
   const double by_suv = 2 * (by_sx * gx.x() * gx.y() + by_sy * gy.x() * gy.y());
   const double by_svv = by_sx * gx.y() * gx.y() + by_sy * gy.y() * gy.y();
   // Through S's entries to tu, tv and r.
   const double rho = g.correlation, suv = g.blur(0, 1);
-  m.gradient[kBlur] = by_suu * 2 * g.blur(0, 0) + by_suv * suv;
-  m.gradient[kBlur + 1] = by_svv * 2 * g.blur(1, 1) + by_suv * suv;
-  m.gradient[kBlur + 2] = by_suv * (1 - rho * rho) * std::sqrt(g.blur(0, 0) * g.blur(1, 1));
-  m.gradient.segment<3>(kWhite) = w * at.transpose();
-  m.gradient.segment<3>(kBlack) = (1 - w) * at.transpose();
-  return m;
+  gradient[kBlur] = by_suu * 2 * g.blur(0, 0) + by_suv * suv;
+  gradient[kBlur + 1] = by_svv * 2 * g.blur(1, 1) + by_suv * suv;
+  gradient[kBlur + 2] = by_suv * (1 - rho * rho) * std::sqrt(g.blur(0, 0) * g.blur(1, 1));
+  gradient.segment<3>(kWhite) = w.w * at.transpose();
+  gradient.segment<3>(kBlack) = (1 - w.w) * at.transpose();
+  return gradient;
 }
 
 struct Sample {
@@ -254,7 +280,8 @@ struct Sample {
   double grey;
 };
 
-// The pixels the background reaches by under kOutsideShare at p.
+// The pixels the background reaches by under kOutsideShare at p: within
+// the margin's outer square, and most of them further in.
 bool ChoosePixels(const GrayView& image, const Pattern& pattern, const Params& p, std::vector<Sample>* samples) {
   const Geometry g = GeometryOf(p);
   const Eigen::Matrix3d to_image = TagToImage(g.corners);
@@ -267,9 +294,12 @@ bool ChoosePixels(const GrayView& image, const Pattern& pattern, const Params& p
   }
   if (u0 < 0 || v0 < 0 || u1 > image.width - 1 || v1 > image.height - 1) return false;
   for (int v = static_cast<int>(std::ceil(v0)); v <= static_cast<int>(v1); ++v)
-    for (int u = static_cast<int>(std::ceil(u0)); u <= static_cast<int>(u1); ++u)
-      if (Evaluate(pattern, p, g, u, v, nullptr).outside < kOutsideShare)
-        samples->push_back({u, v, 1.0 * image.at(u, v)});
+    for (int u = static_cast<int>(std::ceil(u0)); u <= static_cast<int>(u1); ++u) {
+      const Footprint f = FootprintAt(g, u, v);
+      // Outside the margin's outer square the background has half or more.
+      if (!(std::abs(f.q.x()) < reach && std::abs(f.q.y()) < reach)) continue;
+      if (OutsideShare(pattern, f) < kOutsideShare) samples->push_back({u, v, 1.0 * image.at(u, v)});
+    }
   return true;
 }
 
@@ -289,50 +319,88 @@ void SetBlur(const Eigen::Matrix2d& s, Params* p) {
   HoldBlurInRange(p);
 }
 
-// The sum of squared residuals at p; with normal, rhs: J^T J and J^T r.
-double Residuals(const Pattern& pattern, const Params& p, const std::vector<Sample>& samples,
-                 Eigen::Matrix<double, kParams, kParams>* normal, Params* rhs) {
-  const Geometry g = GeometryOf(p);
-  SteppedMaps stepped;
-  if (normal) {
-    normal->setZero(), rhs->setZero();
-    for (int k = 0; k < kCorners; ++k) {
-      std::array<Eigen::Vector2d, 4> corners = g.corners;
-      corners[k / 2][k % 2] += kCornerStep;
-      stepped[k] = TagToImage(corners).inverse();
-    }
-  }
-  double sum = 0;
-  for (const Sample& s : samples) {
-    const PixelModel m = Evaluate(pattern, p, g, s.u, s.v, normal ? &stepped : nullptr);
-    const double r = s.grey - m.grey;
-    sum += r * r;
-    if (normal) {
-      normal->selfadjointView<Eigen::Lower>().rankUpdate(m.gradient.transpose());
-      *rhs += r * m.gradient.transpose();
-    }
-  }
-  if (normal) *normal = normal->selfadjointView<Eigen::Lower>();
-  return sum;
-}
+using NormalMatrix = Eigen::Matrix<double, kParams, kParams>;
 
-// The planes' starting values: linear least squares at the starting geometry.
-void StartLevels(const Pattern& pattern, const std::vector<Sample>& samples, Params* p) {
-  Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
-  const Geometry g = GeometryOf(*p);
-  Params unit = *p;
-  unit.segment<3>(kWhite) = Eigen::Vector3d(1, 0, 0), unit.segment<3>(kBlack).setZero();
-  for (const Sample& s : samples) {
-    const PixelModel m = Evaluate(pattern, unit, g, s.u, s.v, nullptr);
-    const double w = m.grey;
-    const Eigen::Vector2d& q = m.q;
-    Eigen::Matrix<double, 6, 1> row;
-    row << w, w * q.x(), w * q.y(), 1 - w, (1 - w) * q.x(), (1 - w) * q.y();
-    normal += row * row.transpose(), rhs += s.grey * row;
+// One fit's passes over its pixels, with the space they reuse.
+class Passes {
+ public:
+  Passes(const Pattern& pattern, std::vector<Sample> samples)
+      : pattern_(pattern),
+        samples_(std::move(samples)),
+        footprints_(samples_.size()),
+        values_(samples_.size()),
+        jacobian_(samples_.size(), kParams),
+        residuals_(samples_.size()) {}
+
+  // The planes by linear least squares at p's geometry and blur, then the
+  // sum of squared residuals there with J^T J and J^T r.
+  double StartLevels(Params* p, NormalMatrix* normal, Params* rhs) {
+    Model(*p);
+    Eigen::Matrix<double, 6, 6> levels_normal = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> levels_rhs = Eigen::Matrix<double, 6, 1>::Zero();
+    for (size_t i = 0; i < samples_.size(); ++i) {
+      const double w = values_[i].w;
+      const Eigen::Vector2d& q = footprints_[i].q;
+      Eigen::Matrix<double, 6, 1> row;
+      row << w, w * q.x(), w * q.y(), 1 - w, (1 - w) * q.x(), (1 - w) * q.y();
+      levels_normal += row * row.transpose(), levels_rhs += samples_[i].grey * row;
+    }
+    p->segment<6>(kWhite) = levels_normal.ldlt().solve(levels_rhs);
+    return Assemble(*p, normal, rhs);
   }
-  p->segment<6>(kWhite) = normal.ldlt().solve(rhs);
-}
+
+  // The sum of squared residuals at p; with normal, rhs: J^T J and J^T r.
+  double Residuals(const Params& p, NormalMatrix* normal, Params* rhs) {
+    Model(p);
+    return Assemble(p, normal, rhs);
+  }
+
+  size_t size() const { return samples_.size(); }
+
+ private:
+  // The pattern's value at every pixel, at p's geometry and blur.
+  void Model(const Params& p) {
+    geometry_ = GeometryOf(p);
+    for (size_t i = 0; i < samples_.size(); ++i) {
+      footprints_[i] = FootprintAt(geometry_, samples_[i].u, samples_[i].v);
+      values_[i] = PatternAt(pattern_, footprints_[i]);
+    }
+  }
+
+  double Assemble(const Params& p, NormalMatrix* normal, Params* rhs) {
+    SteppedMaps stepped;
+    if (normal)
+      for (int k = 0; k < kCorners; ++k) {
+        std::array<Eigen::Vector2d, 4> corners = geometry_.corners;
+        corners[k / 2][k % 2] += kCornerStep;
+        stepped[k] = TagToImage(corners).inverse();
+      }
+    for (size_t i = 0; i < samples_.size(); ++i) {
+      const Footprint& f = footprints_[i];
+      const Eigen::Vector3d at(1.0, f.q.x(), f.q.y());
+      const double a = p.segment<3>(kWhite).dot(at), b = p.segment<3>(kBlack).dot(at);
+      const Eigen::Index row = static_cast<Eigen::Index>(i);
+      residuals_[row] = samples_[i].grey - (b + (a - b) * values_[i].w);
+      if (normal)
+        jacobian_.row(row) = GradientAt(p, geometry_, stepped, samples_[i].u, samples_[i].v, f, values_[i], a, b);
+    }
+    if (normal) {
+      normal->setZero();
+      normal->selfadjointView<Eigen::Lower>().rankUpdate(jacobian_.transpose());
+      *normal = normal->selfadjointView<Eigen::Lower>();
+      *rhs = jacobian_.transpose() * residuals_;
+    }
+    return residuals_.squaredNorm();
+  }
+
+  Pattern pattern_;
+  std::vector<Sample> samples_;
+  Geometry geometry_;
+  std::vector<Footprint> footprints_;
+  std::vector<PatternValue> values_;
+  Eigen::Matrix<double, Eigen::Dynamic, kParams> jacobian_;
+  Eigen::VectorXd residuals_;
+};
 
 }  // namespace
 
@@ -342,7 +410,7 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   Pattern model{&pattern, 2.0 / pattern.width_at_border, 0, pattern.total_width};
   model.origin = -1.0 - model.cell;
   Params p = Params::Zero();
-  for (int k = 0; k < 4; ++k) p[2 * k] = corners[k].x(), p[2 * k + 1] = corners[k].y();
+  for (int k = 0; k < 4; ++k) p.segment<2>(2 * k) = corners[k] + options.starting_shift_px[k];
   // The pixels are chosen at the selection blur (or the starting one, if
   // more), the fit starts from the starting blur.
   const double selection_px =
@@ -350,13 +418,13 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   p[kBlur] = p[kBlur + 1] = std::log(selection_px);
   std::vector<Sample> samples;
   if (!ChoosePixels(image, model, p, &samples) || samples.size() < 4 * kParams) return false;
+  Passes passes(model, std::move(samples));
   SetBlur(options.starting_blur_px2, &p);
-  StartLevels(model, samples, &p);
-  Eigen::Matrix<double, kParams, kParams> normal;
+  NormalMatrix normal;
   Params rhs;
-  double cost = Residuals(model, p, samples, &normal, &rhs), damping = 1e-3;
+  double cost = passes.StartLevels(&p, &normal, &rhs), damping = 1e-3;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    Eigen::Matrix<double, kParams, kParams> damped = normal;
+    NormalMatrix damped = normal;
     // Marquardt's scaling, with a floor: a sharp image's blur parameters
     // have next to no curvature, and would otherwise take any step.
     damped.diagonal() += damping * normal.diagonal().cwiseMax(1e-6 * normal.diagonal().maxCoeff());
@@ -367,12 +435,15 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
     HoldBlurInRange(&tried);
     // The tried point's derivatives with its cost, in one pass: most steps
     // are taken.
-    Eigen::Matrix<double, kParams, kParams> tried_normal;
+    NormalMatrix tried_normal;
     Params tried_rhs;
-    const bool converged_step = step.head<kCorners>().cwiseAbs().maxCoeff() < 1e-3;
-    const double tried_cost = Residuals(model, tried, samples, converged_step ? nullptr : &tried_normal,
-                                        converged_step ? nullptr : &tried_rhs);
+    const bool converged_step = step.head<kCorners>().cwiseAbs().maxCoeff() < options.corner_tolerance_px;
+    const double tried_cost =
+        passes.Residuals(tried, converged_step ? nullptr : &tried_normal, converged_step ? nullptr : &tried_rhs);
     if (!(tried_cost < cost)) {
+      // A step within the tolerance that does not lower the cost: the fit
+      // is at its noise floor, and a smaller step would move less.
+      if (converged_step) break;
       damping *= 10;
       if (damping > 1e6) break;
       continue;
@@ -393,7 +464,7 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
       return false;
   TagModelFit fit;
   fit.contrast = p[kWhite] - p[kBlack];
-  fit.residual_rms = std::sqrt(cost / static_cast<double>(samples.size()));
+  fit.residual_rms = std::sqrt(cost / static_cast<double>(passes.size()));
   if (!(fit.contrast >= options.min_contrast) || !(fit.residual_rms <= options.max_residual_of_contrast * fit.contrast))
     return false;
   // A blur the Gaussian stands for poorly (a long motion blur is a box).

@@ -32,7 +32,9 @@
 // Fit. Levenberg-Marquardt over the 8 corner coordinates, the blur (log su,
 // log sv and atanh rho of S = [su^2, rho su sv; rho su sv, sv^2]: no bound
 // to cross, and a sharp image's S goes to 0) and the two planes (6), to the
-// pixels' squared residuals, from the given corners and the starting blur.
+// pixels' squared residuals, from the given corners (plus a starting
+// shift) and the starting blur, until a step moves no corner by more than
+// corner_tolerance_px.
 // The derivatives are analytic but for q's by the corners (differences of
 // the exact map), and leave out the aperture's and the spread's change with
 // the corners (second order). Refused when the fit moves a corner by more
@@ -53,10 +55,20 @@ namespace dltsync {
 
 struct TagModelFitOptions {
   int max_iterations = 12;  // steps tried, taken or not
-  // S at the start (a tracked tag's last fit's: most fits then take 1 to 5
-  // steps); the pixels used are chosen at the larger of it and
-  // selection_blur_px each way.
+  // A step that moves no corner coordinate by more than this ends the
+  // fit, taken if it lowers the cost (a fifth of the rendered tumble's
+  // median centre error; 1e-3 to 1e-2 px give the same errors there).
+  double corner_tolerance_px = 3e-3;
+  // S at the start (a tracked tag's last fit's); the pixels used are chosen
+  // at the larger of it and selection_blur_px each way.
   Eigen::Matrix2d starting_blur_px2 = 0.49 * Eigen::Matrix2d::Identity();
+  // The corners the fit starts from, less the given ones (a tracked tag's
+  // last fit's: the given corners' error changes little from frame to
+  // frame, a still tag's not at all; with this and the blur, most of a
+  // rendered tumble's fits take one step). The shift that refuses a fit is
+  // measured from the given corners.
+  std::array<Eigen::Vector2d, 4> starting_shift_px = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                                      Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   double selection_blur_px = 0.7;
   double max_shift_cells = 0.25;
   double max_residual_of_contrast = 0.12;

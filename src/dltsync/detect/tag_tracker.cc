@@ -137,13 +137,16 @@ void TagTracker::FitModel(const GrayView& image, TagDetection* d) {
   // An id given at two places (never tracked) has no pattern yet.
   auto pattern = patterns_.find(d->id);
   if (pattern == patterns_.end()) pattern = patterns_.emplace(d->id, PatternOf(family_, d->id)).first;
-  // From the blur the track's last fit found: a moving tag's changes little
-  // from frame to frame.
+  // From the blur and the shift the track's last fit found: a moving tag's
+  // change little from frame to frame.
   TagModelFitOptions o;
-  if (const auto t = tracks_.find(d->id); t != tracks_.end() && t->second.last.model_fitted)
+  if (const auto t = tracks_.find(d->id); t != tracks_.end() && t->second.last.model_fitted) {
     o.starting_blur_px2 = t->second.last.blur_px2;
+    o.starting_shift_px = t->second.last.model_shift_px;
+  }
   TagModelFit fit;
   if (!FitTagModel(image, d->corners_px, pattern->second, o, &fit)) return;
+  for (int k = 0; k < 4; ++k) d->model_shift_px[k] = fit.corners_px[k] - d->corners_px[k];
   d->corners_px = fit.corners_px;
   d->centre_px = fit.centre_px;
   d->model_fitted = true;
