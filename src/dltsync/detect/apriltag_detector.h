@@ -78,17 +78,22 @@ struct AprilTagOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Four corners' zero vectors (Eigen's default constructor leaves them unset).
+inline std::array<Eigen::Vector2d, 4> ZeroCorners() {
+  return {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+}
+
 struct TagDetection {
   int id = 0;
   Eigen::Vector2d centre_px;  // OpenCV convention
   std::array<Eigen::Vector2d, 4> corners_px;
   double decision_margin = 0.0;
   int hamming = 0;
-  double size_px = 0.0;                                // mean edge length of the quad
-  bool coverage_refined = false;                       // centre and corners from edge_refine.h
-  bool model_fitted = false;                           // centre and corners from tag_model_fit.h
-  Eigen::Matrix2d blur_px2 = Eigen::Matrix2d::Zero();  // where model_fitted: the fit's blur (TagModelFit)
-  std::array<Eigen::Vector2d, 4> model_shift_px{};     // where model_fitted: its corners less those it was given
+  double size_px = 0.0;                                           // mean edge length of the quad
+  bool coverage_refined = false;                                  // centre and corners from edge_refine.h
+  bool model_fitted = false;                                      // centre and corners from tag_model_fit.h
+  Eigen::Matrix2d blur_px2 = Eigen::Matrix2d::Zero();             // where model_fitted: the fit's blur (TagModelFit)
+  std::array<Eigen::Vector2d, 4> model_shift_px = ZeroCorners();  // where model_fitted: its corners less those given
 };
 
 // The factor libapriltag decimates by when asked for d >= 1: 1.5, or the

@@ -67,8 +67,7 @@ struct TagModelFitOptions {
   // frame, a still tag's not at all; with this and the blur, most of a
   // rendered tumble's fits take one step). The shift that refuses a fit is
   // measured from the given corners.
-  std::array<Eigen::Vector2d, 4> starting_shift_px = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
-                                                      Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  std::array<Eigen::Vector2d, 4> starting_shift_px = ZeroCorners();
   double selection_blur_px = 0.7;
   double max_shift_cells = 0.25;
   double max_residual_of_contrast = 0.12;
