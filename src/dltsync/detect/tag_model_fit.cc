@@ -24,6 +24,10 @@ constexpr int kMaxCells = 16;  // total_width at most (tag36h11: 10)
 constexpr double kFarZ = 4.5;  // |z| beyond which Phi is 0 or 1 (to 3.4e-6)
 constexpr double kOutsideShare = 0.002;
 constexpr double kMinBlurPx = 0.02;
+// The largest change of the blur's log spreads and correlation's atanh
+// with which a last step, within the corners' tolerance, is taken
+// unchecked.
+constexpr double kBlurTolerance = 0.05;
 
 struct Geometry {
   std::array<Eigen::Vector2d, 4> corners;
@@ -92,10 +96,8 @@ struct NormalTable {
   }
 };
 
-const NormalTable& Normal() {
-  static const NormalTable table;
-  return table;
-}
+// Built before main (from erfc and exp: no other static is needed).
+const NormalTable kNormal;
 
 EdgeShare Terms(double d, double s, const double* offsets, const double* signs, int terms, double scale, int order) {
   EdgeShare e;
@@ -104,7 +106,7 @@ EdgeShare Terms(double d, double s, const double* offsets, const double* signs, 
     const double z = (d + offsets[k]) / s;
     if (z <= -kFarZ) continue;
     double cdf = 1.0, density = 0;
-    if (z < kFarZ) Normal().At(z, &cdf, &density);
+    if (z < kFarZ) kNormal.At(z, &cdf, &density);
     psi2 += signs[k] * 0.5 * ((z * z + 1) * cdf + z * density);
     psi += signs[k] * (z * cdf + density);
     phi_sum += signs[k] * cdf;
@@ -148,7 +150,6 @@ EdgeShare ShareBeyond(double d, double s, double a, double b) {
 // s; [first, last] the cells with any share.
 struct Axis {
   double share[kMaxCells], by_q[kMaxCells], by_s[kMaxCells];
-  double inside = 0;  // the whole pattern's share along this axis
   int first = 0, last = -1;
 };
 
@@ -173,7 +174,6 @@ void BlurredAxis(double q, double s, double a, double b, double origin, double c
     axis->share[c] = e.f - previous.f, axis->by_q[c] = previous.by_d - e.by_d, axis->by_s[c] = e.by_s - previous.by_s;
     previous = e;
   }
-  axis->inside = (near_hi < cells ? 1.0 : edge(cells).f) - (near_lo > 0 ? 0.0 : edge(0).f);
 }
 
 // H^-1 with each corner coordinate moved by kCornerStep in turn: q's change
@@ -215,7 +215,7 @@ Footprint FootprintAt(const Geometry& g, double u, double v) {
 }
 
 // The background's share of a pixel: 1 - X Y, X and Y the whole pattern's
-// shares along each axis (BlurredAxis's inside, from its two outer edges).
+// shares along each axis (from its two outer edges).
 double OutsideShare(const Pattern& pattern, const Footprint& f) {
   const double first = pattern.origin, last = pattern.origin + pattern.cells * pattern.cell;
   const auto inside = [&](double q, double s, const double* box) {
@@ -438,6 +438,13 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
     NormalMatrix tried_normal;
     Params tried_rhs;
     const bool converged_step = step.head<kCorners>().cwiseAbs().maxCoeff() < options.corner_tolerance_px;
+    // Within the tolerance, and the blur all but unmoved (a sharp tag's
+    // is held at its range's end), the step is taken without a pass to
+    // check it: it can change the model little.
+    if (converged_step && (tried - p).segment<3>(kBlur).cwiseAbs().maxCoeff() < kBlurTolerance) {
+      p = tried;
+      break;
+    }
     const double tried_cost =
         passes.Residuals(tried, converged_step ? nullptr : &tried_normal, converged_step ? nullptr : &tried_rhs);
     if (!(tried_cost < cost)) {
