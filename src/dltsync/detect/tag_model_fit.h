@@ -56,8 +56,9 @@ namespace dltsync {
 struct TagModelFitOptions {
   int max_iterations = 12;  // steps tried, taken or not
   // A step that moves no corner coordinate by more than this ends the
-  // fit, taken if it lowers the cost (a fifth of the rendered tumble's
-  // median centre error; 1e-3 to 1e-2 px give the same errors there).
+  // fit: taken unchecked if it leaves the blur all but unmoved, else if it
+  // lowers the cost (a fifth of the rendered tumble's median centre error;
+  // 1e-3 to 1e-2 px give the same errors there).
   double corner_tolerance_px = 3e-3;
   // S at the start (a tracked tag's last fit's); the pixels used are chosen
   // at the larger of it and selection_blur_px each way.
