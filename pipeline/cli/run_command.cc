@@ -151,6 +151,20 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state,
   return ok ? kExitOk : status->Failed(cmd, error, kExitFailed);
 }
 
+// With --tag-centres model: how many of each video's detections their
+// pattern's fit measured (a fit refused keeps the detection's corners).
+void PrintModelFits(const RunOptions& run, const RunState& s) {
+  std::string line;
+  for (size_t i = 0; i < s.digitised.size(); ++i) {
+    if (run.DigitiseOptionsFor(i).tags.detector.centres != TagCentres::kModel) continue;
+    const std::string& name = i < s.sync.cameras.size() ? s.sync.cameras[i].name : run.videos[i];
+    line += (line.empty() ? "" : ", ") + name + " " + std::to_string(s.digitised[i].model_fitted) + " of " +
+            std::to_string(s.digitised[i].detections);
+  }
+  if (!line.empty())
+    std::printf("tag detections fitted by their pattern: %s (the others' fits were refused)\n", line.c_str());
+}
+
 void PrintSummary(const RunOptions& run, const RunState& s) {
   for (size_t i = 0; i < s.sync.cameras.size(); ++i) {
     const CameraSync& c = s.sync.cameras[i];
@@ -173,6 +187,7 @@ void PrintSummary(const RunOptions& run, const RunState& s) {
   }
   const std::string refinement = RefinementSummaryLine(s.sync.calibration, s.object.units);
   if (!refinement.empty()) std::printf("%s\n", refinement.c_str());
+  PrintModelFits(run, s);
   std::printf("used %d moving markers over %d reference frames; R = %.4g %s (the detections' noise alone: %.4g %s)\n",
               s.sync.markers_used, s.sync.frames_used, s.sync.global_rms_distance, s.object.units.c_str(),
               s.sync.noise_rms_distance, s.object.units.c_str());

@@ -537,6 +537,37 @@ TEST(Digitise, RepeatedIdsAreEveryOneARow) {
   }
 }
 
+// With --tag-centres model the summary counts the rows whose tag the
+// pattern's fit measured: on the first regression photo 11 of its 12 tags
+// when this was written (JPEG, real optics, 2.5 px cells; a fit refused
+// keeps libapriltag's corners), and none by default.
+TEST(Digitise, CountsTheTagsFittedByTheirPattern) {
+  const std::string photo =
+      std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/apriltag_photos/33369213973_9d9bb4cc96_c.jpg";
+  for (const TagCentres centres : {TagCentres::kHomography, TagCentres::kModel}) {
+    DigitiseOptions options;
+    options.tags.detector.centres = centres;
+    long long rows = 0;
+    DigitiseSummary summary;
+    std::string error;
+    ASSERT_TRUE(Digitise(
+        photo, options,
+        [&](const std::vector<DetectedRow>& frame_rows, std::string*) {
+          rows += static_cast<long long>(frame_rows.size());
+          return true;
+        },
+        nullptr, &summary, &error))
+        << error;
+    ASSERT_EQ(rows, 12);
+    if (centres == TagCentres::kModel) {
+      EXPECT_GE(summary.model_fitted, 9);
+      EXPECT_LE(summary.model_fitted, rows);
+    } else {
+      EXPECT_EQ(summary.model_fitted, 0);
+    }
+  }
+}
+
 TEST(Digitise, OptionsThatCannotGoTogetherAreRefused) {
   DigitiseOptions o;
   std::string error;
