@@ -59,7 +59,7 @@ struct TagModelFitOptions {
   // fit: taken unchecked if it leaves the blur all but unmoved, else if it
   // lowers the cost (a fifth of the rendered tumble's median centre error;
   // 1e-3 to 1e-2 px give the same errors there).
-  double corner_tolerance_px = 3e-3;
+  double corner_tolerance_px = 0.01;
   // S at the start (a tracked tag's last fit's); the pixels used are chosen
   // at the larger of it and selection_blur_px each way.
   Eigen::Matrix2d starting_blur_px2 = 0.49 * Eigen::Matrix2d::Identity();
