@@ -157,9 +157,9 @@ void BlurredAxis(double q, double s, double a, double b, double origin, double c
   // Only the edges within the blur's reach of q are computed: below them
   // F is 0, above them 1.
   const double reach = 0.5 * (a + b) + kFarZ * s;
-  // Held to [-1, cells + 1] as doubles first (fmin and fmax drop a NaN): a
-  // degenerate view can map a pixel to any q.
-  const auto edge_index = [&](double x) { return static_cast<int>(std::fmax(std::fmin(x, cells + 1.0), -1.0)); };
+  // Held to [-1, cells + 1] as doubles first (a NaN fails both tests and
+  // is held to cells + 1): a degenerate view can map a pixel to any q.
+  const auto edge_index = [&](double x) { return x < -1.0 ? -1 : x <= cells + 1.0 ? static_cast<int>(x) : cells + 1; };
   const int near_lo = std::max(0, edge_index(std::ceil((q - reach - origin) / cell)));
   const int near_hi = std::min(cells, edge_index(std::floor((q + reach - origin) / cell)));
   const auto edge = [&](int j) {
@@ -295,10 +295,10 @@ bool ChoosePixels(const GrayView& image, const Pattern& pattern, const Params& p
   if (u0 < 0 || v0 < 0 || u1 > image.width - 1 || v1 > image.height - 1) return false;
   for (int v = static_cast<int>(std::ceil(v0)); v <= static_cast<int>(v1); ++v)
     for (int u = static_cast<int>(std::ceil(u0)); u <= static_cast<int>(u1); ++u) {
-      const Footprint f = FootprintAt(g, u, v);
       // Outside the margin's outer square the background has half or more.
-      if (!(std::abs(f.q.x()) < reach && std::abs(f.q.y()) < reach)) continue;
-      if (OutsideShare(pattern, f) < kOutsideShare) samples->push_back({u, v, 1.0 * image.at(u, v)});
+      const Eigen::Vector2d q = ToTag(g.to_tag, u, v, nullptr);
+      if (!(std::abs(q.x()) < reach && std::abs(q.y()) < reach)) continue;
+      if (OutsideShare(pattern, FootprintAt(g, u, v)) < kOutsideShare) samples->push_back({u, v, 1.0 * image.at(u, v)});
     }
   return true;
 }
