@@ -7,7 +7,7 @@
 #   - 2 and 3 cameras (720p), and the 720p pair with the calibration
 #     refined jointly with the timing (--refine-calibration on) and with
 #     the tags' centres from their patterns' fits (--tag-centres model,
-#     also on the gym-like pair),
+#     also on the 1080p and the gym-like pairs),
 #   - 10, 20 and 40 s (the 720p pair repeated without re-encoding; the
 #     motion then repeats, so these runs get --max-offset 1),
 #   - and a scene that looks like a gym (sample_videos/cluttered_circles.json:
@@ -75,6 +75,8 @@ measure "720p, 2 cameras, $seconds s, --refine-calibration on" "$frames" "--refi
 measure "720p, 2 cameras, $seconds s, --tag-centres model" "$frames" "--tag-centres model" "${v720[@]}"
 object=$scratch/1080/object.json
 measure "1080p, 2 cameras, $seconds s" "$frames" "" "$scratch/1080/cam1.mp4" "$scratch/1080/cam2.mp4"
+measure "1080p, 2 cameras, $seconds s, --tag-centres model" "$frames" "--tag-centres model" "$scratch/1080/cam1.mp4" \
+  "$scratch/1080/cam2.mp4"
 object=$scratch/720/object.json
 measure "720p, 3 cameras, $seconds s" "$frames" "" "${v720[@]}" "$scratch/720/cam3.mp4"
 scene 1280 720 950 3 gym > "$scratch/gym720.json"
