@@ -10,9 +10,10 @@ tags (object_uv) apart, as rows, median, 90th and 99th percentiles and
 maximum; the body tags' error along their image velocity v (from the truth
 at the frames either side), fitted as k |v| + c by least squares: k, in
 microseconds, is how far the detections lead (+) or lag their true
-positions in time, which goes straight into an offset (cam2's k less
-cam1's; a bias in a fixed image direction shows here too where the
-movement's direction goes with its place in the image); then, per static tag, the median signed error (du, dv), which a
+positions in time: a pointer to what biases an offset, not a prediction
+of it (the reconstruction weighs each camera's directions, and a bias in
+a fixed image direction shows here too where the movement's direction
+goes with its place in the image); then, per static tag, the median signed error (du, dv), which a
 median over frames does not remove. Standard library only.
 """
 import csv
