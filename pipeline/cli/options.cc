@@ -248,7 +248,7 @@ void AddTagCentresOption(CLI::App* app, TagCentres* centres) {
          "homography: libapriltag's own quad fit; coverage: each tag's corners and centre then refined from its "
          "black border's edges by area coverage (better for large, sharp tags, 40 px and more; worse for small, "
          "compressed ones); model: each tag's whole pattern fitted to its pixels, with the blur (the most "
-         "accurate on small, blurred or compressed tags; run takes about 12 times as long)")
+         "accurate on small, blurred or compressed tags; run takes 4 to 6 times as long)")
       ->check(CLI::IsMember({"coverage", "homography", "model"}))
       ->type_name("homography|coverage|model")
       ->default_str("homography");

@@ -49,9 +49,9 @@ struct AprilTagOptions {
   //  - kModel: the whole pattern fitted to the tag's pixels
   //    (detect/tag_model_fit.h), by the tracker (which knows each id's
   //    pattern). Best on small, blurred and compressed tags (a rendered
-  //    tumble's H.264 tags: median 0.044 against 0.014 px; the
-  //    evaluation's activities' offsets 0.0158 against 0.0068 ms,
-  //    bench/results/accuracy_tag_model.md), at 12-13 times run's time
+  //    tumble's H.264 tags: median 0.014 px against kHomography's 0.044;
+  //    the evaluation's activities' offsets 0.0067 against 0.0158 ms,
+  //    bench/results/accuracy_tag_model.md), at 4 to 6 times run's time
   //    (bench/results/run_speed.md).
   TagCentres centres = TagCentres::kHomography;
   double decode_sharpening = 0.25;
