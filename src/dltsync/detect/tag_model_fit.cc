@@ -280,8 +280,8 @@ struct Sample {
   double grey;
 };
 
-// The pixels the background reaches by under kOutsideShare at p: within
-// the margin's outer square, and most of them further in.
+// The pixels the background reaches by under kOutsideShare at p (all of
+// them within the margin's outer square).
 bool ChoosePixels(const GrayView& image, const Pattern& pattern, const Params& p, std::vector<Sample>* samples) {
   const Geometry g = GeometryOf(p);
   const Eigen::Matrix3d to_image = TagToImage(g.corners);
