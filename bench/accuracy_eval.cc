@@ -358,6 +358,13 @@ std::vector<Trial> Trials(bool smoke) {
          c["fps"] = 25;
          c["scan"] = "tff";
        }));
+  // The same scene at 1080p, the cameras where they were: tags 1.5 times as
+  // large (stop 46 measured the default's tag centres 0.066 px off at the
+  // median there, against 0.045 at 720p, and --tag-centres model's 0.011).
+  cell("1080p (1920x1080, focal length 1425 px)", "giant_circles", each_camera([](json& c) {
+         c["size"] = {1920, 1080};
+         c["focal_px"] = 1425.0;
+       }));
   cell("lens distortion (k1 -0.22, k2 0.05), DLT 16 (--model auto)", "action_cam", nullptr, "--model auto", 4);
   cell("lens distortion (k1 -0.22, k2 0.05), DLT 16, calibration not refined (--refine-calibration off)", "action_cam",
        nullptr, "--model auto --refine-calibration off", 4);
