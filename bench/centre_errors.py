@@ -13,8 +13,9 @@ microseconds, is how far the detections lead (+) or lag their true
 positions in time: a pointer to what biases an offset, not a prediction
 of it (the reconstruction weighs each camera's directions, and a bias in
 a fixed image direction shows here too where the movement's direction
-goes with its place in the image); then, per static tag, the median signed error (du, dv), which a
-median over frames does not remove. Standard library only.
+goes with its place in the image); then, per static tag, the median
+signed error (du, dv), which a median over frames does not remove.
+Standard library only.
 """
 import csv
 import json

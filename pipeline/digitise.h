@@ -43,6 +43,8 @@ struct DigitiseOptions {
   size_t frames_ahead = 0;
 
   bool IsValid(std::string* error) const;
+  // AprilTags, their centres from their patterns' fits (--tag-centres model).
+  bool FitsTagPatterns() const { return !aruco && !blobs && tags.detector.centres == TagCentres::kModel; }
 };
 
 constexpr size_t kFramesAheadSideBySide = 4;

@@ -104,7 +104,7 @@ int RunDetect(const DetectArgs& args) {
         "another or past the image's edge)",
         summary.full_frame_passes, 100.0 * summary.searched_share, summary.roi_passes, summary.remeasured,
         summary.found_looking_back, summary.overlapping_left_out);
-  if (options.tags.detector.centres == TagCentres::kModel)
+  if (options.FitsTagPatterns())
     std::printf("; %lld fitted by their pattern (the others' fits were refused: they keep their corners)",
                 summary.model_fitted);
   std::printf(" -> %s\n", args.out_path.c_str());

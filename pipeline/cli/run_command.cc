@@ -156,7 +156,7 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state,
 void PrintModelFits(const RunOptions& run, const RunState& s) {
   std::string line;
   for (size_t i = 0; i < s.digitised.size(); ++i) {
-    if (run.DigitiseOptionsFor(i).tags.detector.centres != TagCentres::kModel) continue;
+    if (!run.DigitiseOptionsFor(i).FitsTagPatterns()) continue;
     const std::string& name = i < s.sync.cameras.size() ? s.sync.cameras[i].name : run.videos[i];
     line += (line.empty() ? "" : ", ") + name + " " + std::to_string(s.digitised[i].model_fitted) + " of " +
             std::to_string(s.digitised[i].detections);

@@ -332,9 +332,9 @@ class Passes {
         jacobian_(samples_.size(), kParams),
         residuals_(samples_.size()) {}
 
-  // The planes by linear least squares at p's geometry and blur, then the
-  // sum of squared residuals there with J^T J and J^T r.
-  double StartLevels(Params* p, NormalMatrix* normal, Params* rhs) {
+  // The first pass: p's planes by linear least squares at its geometry and
+  // blur, then the sum of squared residuals there with J^T J and J^T r.
+  double FirstPass(Params* p, NormalMatrix* normal, Params* rhs) {
     Model(*p);
     Eigen::Matrix<double, 6, 6> levels_normal = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> levels_rhs = Eigen::Matrix<double, 6, 1>::Zero();
@@ -422,7 +422,7 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   SetBlur(options.starting_blur_px2, &p);
   NormalMatrix normal;
   Params rhs;
-  double cost = passes.StartLevels(&p, &normal, &rhs), damping = 1e-3;
+  double cost = passes.FirstPass(&p, &normal, &rhs), damping = 1e-3;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     NormalMatrix damped = normal;
     // Marquardt's scaling, with a floor: a sharp image's blur parameters
@@ -440,7 +440,8 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
     const bool converged_step = step.head<kCorners>().cwiseAbs().maxCoeff() < options.corner_tolerance_px;
     // Within the tolerance, and the blur all but unmoved (a sharp tag's
     // is held at its range's end), the step is taken without a pass to
-    // check it: it can change the model little.
+    // check it: it can change the model little (the residual RMS that may
+    // refuse the fit is then the last pass's).
     if (converged_step && (tried - p).segment<3>(kBlur).cwiseAbs().maxCoeff() < kBlurTolerance) {
       p = tried;
       break;
