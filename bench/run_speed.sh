@@ -5,9 +5,10 @@
 # else), and run's peak resident memory (GNU time), for
 #   - 720p and 1080p pairs (10 s at 50 fps, giant circles, H.264 CRF 20),
 #   - 2 and 3 cameras (720p), and the 720p pair with the calibration
-#     refined jointly with the timing (--refine-calibration on) and with
-#     the tags' centres from their patterns' fits (--tag-centres model,
-#     also on the 1080p and the gym-like pairs),
+#     refined jointly with the timing (--refine-calibration on), with
+#     every tag's centre from its pattern's fit (--tag-centres model) and
+#     with the moving tags' (--tag-centres auto), these also on the 1080p
+#     and the gym-like pairs,
 #   - 10, 20 and 40 s (the 720p pair repeated without re-encoding; the
 #     motion then repeats, so these runs get --max-offset 1),
 #   - and a scene that looks like a gym (sample_videos/cluttered_circles.json:
@@ -73,10 +74,13 @@ printf '|---|---|---|---|---|---|---|---|\n'
 measure "720p, 2 cameras, $seconds s" "$frames" "" "${v720[@]}"
 measure "720p, 2 cameras, $seconds s, --refine-calibration on" "$frames" "--refine-calibration on" "${v720[@]}"
 measure "720p, 2 cameras, $seconds s, --tag-centres model" "$frames" "--tag-centres model" "${v720[@]}"
+measure "720p, 2 cameras, $seconds s, --tag-centres auto" "$frames" "--tag-centres auto" "${v720[@]}"
 object=$scratch/1080/object.json
 measure "1080p, 2 cameras, $seconds s" "$frames" "" "$scratch/1080/cam1.mp4" "$scratch/1080/cam2.mp4"
 measure "1080p, 2 cameras, $seconds s, --tag-centres model" "$frames" "--tag-centres model" "$scratch/1080/cam1.mp4" \
   "$scratch/1080/cam2.mp4"
+measure "1080p, 2 cameras, $seconds s, --tag-centres auto" "$frames" "--tag-centres auto" \
+  "$scratch/1080/cam1.mp4" "$scratch/1080/cam2.mp4"
 object=$scratch/720/object.json
 measure "720p, 3 cameras, $seconds s" "$frames" "" "${v720[@]}" "$scratch/720/cam3.mp4"
 scene 1280 720 950 3 gym > "$scratch/gym720.json"
@@ -87,6 +91,8 @@ echo "rendering $seconds s of the gym-like scene at 720p (3 cameras) and 1080p (
 object=$scratch/gym720/object.json
 measure "gym-like, 720p, 2 cameras, $seconds s" "$frames" "" "$scratch/gym720/cam1.mp4" "$scratch/gym720/cam2.mp4"
 measure "gym-like, 720p, 2 cameras, $seconds s, --tag-centres model" "$frames" "--tag-centres model" \
+  "$scratch/gym720/cam1.mp4" "$scratch/gym720/cam2.mp4"
+measure "gym-like, 720p, 2 cameras, $seconds s, --tag-centres auto" "$frames" "--tag-centres auto" \
   "$scratch/gym720/cam1.mp4" "$scratch/gym720/cam2.mp4"
 measure "gym-like, 720p, 3 cameras, $seconds s" "$frames" "" "$scratch/gym720/cam1.mp4" "$scratch/gym720/cam2.mp4" \
   "$scratch/gym720/cam3.mp4"

@@ -43,8 +43,12 @@ struct DigitiseOptions {
   size_t frames_ahead = 0;
 
   bool IsValid(std::string* error) const;
-  // AprilTags, their centres from their patterns' fits (--tag-centres model).
-  bool FitsTagPatterns() const { return !aruco && !blobs && tags.detector.centres == TagCentres::kModel; }
+  // AprilTags, their centres from their patterns' fits (--tag-centres model,
+  // or auto: the moving ones').
+  bool FitsTagPatterns() const {
+    return !aruco && !blobs &&
+           (tags.detector.centres == TagCentres::kModel || tags.detector.centres == TagCentres::kModelWhereMoving);
+  }
 };
 
 constexpr size_t kFramesAheadSideBySide = 4;
@@ -56,7 +60,7 @@ struct DigitiseSummary {
   long long overlapping_left_out = 0;         // tags whose plate was not wholly in view (tag_tracker.h)
   long long found_looking_back = 0;           // tags found by looking back from a whole-frame search
   long long remeasured = 0;                   // tracked tags re-measured at their prediction (no region pass)
-  long long model_fitted = 0;                 // detections fitted by their pattern (--tag-centres model)
+  long long model_fitted = 0;                 // detections fitted by their pattern (--tag-centres model, auto)
   std::vector<std::string> warnings;          // what users trip over (VFR, gaps, ...)
   long long detections = 0;                   // rows found
   bool fields = false;                        // the video was split into fields (rows are per field)

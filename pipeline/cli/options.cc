@@ -1,6 +1,7 @@
 #include "pipeline/cli/options.h"
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -243,15 +244,26 @@ void AddTagCentresOption(CLI::App* app, TagCentres* centres) {
          [centres](const std::string& word) {
            *centres = word == "coverage" ? TagCentres::kCoverage
                       : word == "model"  ? TagCentres::kModel
+                      : word == "auto"   ? TagCentres::kModelWhereMoving
                                          : TagCentres::kHomography;
          },
          "homography: libapriltag's own quad fit; coverage: each tag's corners and centre then refined from its "
          "black border's edges by area coverage (better for large, sharp tags, 40 px and more; worse for small, "
          "compressed ones); model: each tag's whole pattern fitted to its pixels, with the blur (the most "
-         "accurate on small, blurred or compressed tags; run takes 4 to 6 times as long)")
-      ->check(CLI::IsMember({"coverage", "homography", "model"}))
-      ->type_name("homography|coverage|model")
+         "accurate on small, blurred or compressed tags; run takes 4 to 6 times as long); auto: model for the "
+         "tags that moved 0.5 px or more since the frame before, homography for the others (still tags, a "
+         "photo's)")
+      ->check(CLI::IsMember({"auto", "coverage", "homography", "model"}))
+      ->type_name("homography|coverage|model|auto")
       ->default_str("homography");
+}
+
+std::string UnfittedTags(TagCentres centres, double min_motion_px) {
+  if (centres != TagCentres::kModelWhereMoving) return "the others' fits were refused";
+  char text[160];
+  std::snprintf(text, sizeof text, "the others moved under %g px from the frame before, or their fits were refused",
+                min_motion_px);
+  return text;
 }
 
 void AddDigitiseOptions(CLI::App* app, DigitiseOptions* o) {

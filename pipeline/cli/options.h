@@ -63,9 +63,13 @@ void AddSyncOptions(CLI::App* app, SyncOptions* options);
 // RecommendDltModel). Stored as the parameter count, 0 for auto.
 void AddDltModelOption(CLI::App* app, int* parameters);
 
-// --tag-centres homography|coverage|model: how AprilTag centres are measured
-// (AprilTagOptions::centres; homography, libapriltag's, is the default).
+// --tag-centres homography|coverage|model|auto: how AprilTag centres are
+// measured (AprilTagOptions::centres; homography, libapriltag's, is the
+// default; auto is kModelWhereMoving).
 void AddTagCentresOption(CLI::App* app, TagCentres* centres);
+// Which detections keep their corners under centres, for the count of those
+// the pattern fitted that detect and run print.
+std::string UnfittedTags(TagCentres centres, double min_motion_px);
 
 // The digitising options detect, run and check-genlock share, one
 // definition, straight into *options: --family, --tag-centres, --fields,

@@ -151,18 +151,20 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state,
   return ok ? kExitOk : status->Failed(cmd, error, kExitFailed);
 }
 
-// With --tag-centres model: how many of each video's detections their
-// pattern's fit measured (a fit refused keeps the detection's corners).
+// With --tag-centres model or auto: how many of each video's detections
+// their pattern's fit measured (a fit refused, or with auto a still tag,
+// keeps the detection's corners).
 void PrintModelFits(const RunOptions& run, const RunState& s) {
-  std::string line;
+  std::string line, others;
   for (size_t i = 0; i < s.digitised.size(); ++i) {
-    if (!run.DigitiseOptionsFor(i).FitsTagPatterns()) continue;
+    const DigitiseOptions& o = run.DigitiseOptionsFor(i);
+    if (!o.FitsTagPatterns()) continue;
+    others = UnfittedTags(o.tags.detector.centres, o.tags.model_min_motion_px);
     const std::string& name = i < s.sync.cameras.size() ? s.sync.cameras[i].name : run.videos[i];
     line += (line.empty() ? "" : ", ") + name + " " + std::to_string(s.digitised[i].model_fitted) + " of " +
             std::to_string(s.digitised[i].detections);
   }
-  if (!line.empty())
-    std::printf("tag detections fitted by their pattern: %s (the others' fits were refused)\n", line.c_str());
+  if (!line.empty()) std::printf("tag detections fitted by their pattern: %s (%s)\n", line.c_str(), others.c_str());
 }
 
 void PrintSummary(const RunOptions& run, const RunState& s) {

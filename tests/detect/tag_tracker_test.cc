@@ -130,6 +130,39 @@ TEST(TagTracker, FitsEveryDetectionsPatternWhenAskedTo) {
   EXPECT_EQ(tracker.model_fits(), 2 * kFrames);
 }
 
+// With --tag-centres auto (kModelWhereMoving) the pattern is fitted to the
+// tags that moved since the frame before, and only to those: a tag moving 2 px a frame
+// from the second frame on (in the first it is seeded, its motion not known),
+// a still one never.
+TEST(TagTracker, FitsTheMovingTagsPatternsWithAuto) {
+  const TagFamily family("tag36h11");
+  int total = 0, at_border = 0;
+  family.Pattern(0, &total, &at_border);
+  constexpr int kCell = 3, kFrames = 12;
+  TagTrackerOptions options;
+  options.detector.centres = TagCentres::kModelWhereMoving;
+  TagTracker tracker(options);
+  ASSERT_TRUE(tracker.ok());
+  const auto u = [](int f) { return 400 - 2 * f; };
+  const std::vector<TrackedFrame> frames = TrackDrawnFrames(&tracker, kFrames, [&](int f, GrayImage* image) {
+    testing::DrawTag(family, 4, 100, 80, kCell, image);
+    testing::DrawTag(family, 9, u(f), 150, kCell, image);
+  });
+  ASSERT_EQ(frames.size(), static_cast<size_t>(kFrames));
+  const double half = total * kCell / 2.0;
+  for (int f = 0; f < kFrames; ++f) {
+    ASSERT_EQ(frames[f].detections.size(), 2u) << "frame " << f;
+    const TagDetection& still = frames[f].detections[0];
+    const TagDetection& moving = frames[f].detections[1];
+    EXPECT_FALSE(still.model_fitted) << "frame " << f;
+    EXPECT_EQ(moving.model_fitted, f > 0) << "frame " << f;
+    if (f > 0)
+      EXPECT_LT((moving.centre_px - Eigen::Vector2d(u(f) + half - 0.5, 150 + half - 0.5)).norm(), 0.01)
+          << "frame " << f;
+  }
+  EXPECT_EQ(tracker.model_fits(), kFrames - 1);
+}
+
 // An id at two places is given at both, untracked: fitted all the same
 // (its pattern taken from the family then, as no track has it).
 TEST(TagTracker, FitsAnIdGivenAtTwoPlaces) {

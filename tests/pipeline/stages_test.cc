@@ -540,11 +540,12 @@ TEST(Digitise, RepeatedIdsAreEveryOneARow) {
 // With --tag-centres model the summary counts the rows whose tag the
 // pattern's fit measured: on the first regression photo 11 of its 12 tags
 // when this was written (JPEG, real optics, 2.5 px cells; a fit refused
-// keeps libapriltag's corners), and none by default.
+// keeps libapriltag's corners), and none by default (homography) or with
+// auto (it fits the tags that moved, and a photo's do not).
 TEST(Digitise, CountsTheTagsFittedByTheirPattern) {
   const std::string photo =
       std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/apriltag_photos/33369213973_9d9bb4cc96_c.jpg";
-  for (const TagCentres centres : {TagCentres::kHomography, TagCentres::kModel}) {
+  for (const TagCentres centres : {TagCentres::kHomography, TagCentres::kModel, TagCentres::kModelWhereMoving}) {
     DigitiseOptions options;
     options.tags.detector.centres = centres;
     long long rows = 0;

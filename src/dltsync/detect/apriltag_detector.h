@@ -21,7 +21,7 @@
 
 namespace dltsync {
 
-enum class TagCentres { kHomography, kCoverage, kModel };
+enum class TagCentres { kHomography, kCoverage, kModel, kModelWhereMoving };
 
 struct AprilTagOptions {
   std::string family = "tag36h11";
@@ -53,6 +53,15 @@ struct AprilTagOptions {
   //    the evaluation's activities' offsets 0.0067 against 0.0158 ms,
   //    bench/results/accuracy_tag_model.md), at 4 to 6 times run's time
   //    (bench/results/run_speed.md).
+  //  - kModelWhereMoving: kModel for the tags that moved at least
+  //    TagTrackerOptions::model_min_motion_px since the frame before,
+  //    kHomography for the others (a tag not tracked, a photo's): the
+  //    moving markers' centres carry the timing, and the evaluation's
+  //    activities' offsets come out at 0.0053 and 0.0083 ms (whole and half
+  //    fields; bench/results/accuracy_tag_auto.md) from a tenth to a fifth
+  //    of kModel's fits, the calibration object being still. Not the
+  //    default either: run's time on fast movements still exceeds twice
+  //    bare decoding (bench/results/run_speed.md).
   TagCentres centres = TagCentres::kHomography;
   double decode_sharpening = 0.25;
   // Grey levels: pixels whose neighbourhood (libapriltag's 3x3 tiles of 4x4

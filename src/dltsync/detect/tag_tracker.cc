@@ -132,8 +132,19 @@ std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
   return remeasured;
 }
 
-void TagTracker::FitModel(const GrayView& image, TagDetection* d) {
-  if (options_.detector.centres != TagCentres::kModel) return;
+bool TagTracker::FitsPattern(double motion_px) const {
+  switch (options_.detector.centres) {
+    case TagCentres::kModel:
+      return true;
+    case TagCentres::kModelWhereMoving:
+      return motion_px >= options_.model_min_motion_px;  // false for NaN
+    default:
+      return false;
+  }
+}
+
+void TagTracker::FitModel(const GrayView& image, double motion_px, TagDetection* d) {
+  if (!FitsPattern(motion_px)) return;
   // An id given at two places (never tracked) has no pattern yet.
   auto pattern = patterns_.find(d->id);
   if (pattern == patterns_.end()) pattern = patterns_.emplace(d->id, PatternOf(family_, d->id)).first;
@@ -152,6 +163,12 @@ void TagTracker::FitModel(const GrayView& image, TagDetection* d) {
   d->model_fitted = true;
   d->blur_px2 = fit.blur_px2;
   ++model_fits_;
+}
+
+double TagTracker::MotionSinceLastSeen(const TagDetection& d) const {
+  const auto t = tracks_.find(d.id);
+  if (t == tracks_.end()) return kNotKnown;
+  return (d.centre_px - t->second.last.centre_px).norm() / (1 + t->second.missing);
 }
 
 void TagTracker::Seed(const TagDetection& d, double time_s) {
@@ -240,7 +257,7 @@ void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
                           dt > 0 ? Eigen::Vector2d((t.last.centre_px - nearest->centre_px) / dt) : t.velocity_px_per_s,
                           std::max(error, 0.5 * t.uncertainty_px)});
       held->detections.push_back(*nearest);
-      FitModel(view, &held->detections.back());
+      FitModel(view, (t.last.centre_px - nearest->centre_px).norm(), &held->detections.back());
       ++found_looking_back_;
     }
     traces = std::move(going_on);
@@ -473,8 +490,8 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   for (const auto& [id, d] : best)
     if (const auto t = tracks_.find(id); t != tracks_.end() && LeftToTheSearches(t->second)) found_anew->push_back(d);
   // Every detection of the frame, however found, measured alike.
-  for (auto& [id, d] : best) FitModel(image, &d);
-  for (TagDetection& d : repeated) FitModel(image, &d);
+  for (auto& [id, d] : best) FitModel(image, MotionSinceLastSeen(d), &d);
+  for (TagDetection& d : repeated) FitModel(image, kNotKnown, &d);
   std::vector<TagDetection> found = UpdateTracks(best, predicted, time_s);
   found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;

@@ -45,6 +45,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <vector>
@@ -146,6 +147,11 @@ struct TagTrackerOptions {
   // (5 of 6 further from the truth), the tags found by the look-back
   // instead of their track's region.
   int max_missing_frames = 25;
+  // With detector.centres kModelWhereMoving, the pattern is fitted to the
+  // tags whose centre moved at least this many pixels from the frame before
+  // (after, looking back), px a frame. A still tag's centre moves by its
+  // noise, 0.02-0.07 px between frames on the evaluation's H.264 720p.
+  double model_min_motion_px = 0.5;
   // A missing tag's region is searched on every frame while it has been
   // missing for at most this many frames; after that only on the frames of
   // a whole-frame search (every full_frame_interval), and a tag found again
@@ -213,7 +219,8 @@ class TagTracker {
   long long overlapping_left_out() const { return overlapping_left_out_; }
   // Tracked tags re-measured at their prediction, without a region pass.
   long long remeasured() const { return remeasured_; }
-  // Detections whose corners the pattern model fitted (TagCentres::kModel).
+  // Detections whose corners the pattern model fitted (TagCentres::kModel,
+  // kModelWhereMoving).
   long long model_fits() const { return model_fits_; }
   // Detections found by looking back from a whole-frame search.
   long long found_looking_back() const { return found_looking_back_; }
@@ -296,8 +303,14 @@ class TagTracker {
   // The next search covers where a dropped track last saw its tag.
   void ForgetSearched(const TagDetection& last);
   // d's corners and centre from its pattern's fit (tag_model_fit.h) when
-  // options_.detector.centres is kModel and the fit is not refused.
-  void FitModel(const GrayView& image, TagDetection* d);
+  // FitsPattern(motion_px) and the fit is not refused; motion_px: how far
+  // its centre moved from the frame before, px (NaN: not known).
+  void FitModel(const GrayView& image, double motion_px, TagDetection* d);
+  bool FitsPattern(double motion_px) const;
+  // How far d's tag moved a frame since its track last saw it, px: NaN
+  // (kNotKnown) for a tag not tracked, 0 for one seeded in this frame.
+  double MotionSinceLastSeen(const TagDetection& d) const;
+  static constexpr double kNotKnown = std::numeric_limits<double>::quiet_NaN();
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
   // found without the tags whose plate is not wholly in view (unless
