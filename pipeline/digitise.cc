@@ -80,6 +80,7 @@ class FrameDigitiser {
   long long found_looking_back() const { return tags_ ? tags_->found_looking_back() : 0; }
   long long remeasured() const { return tags_ ? tags_->remeasured() : 0; }
   long long model_fitted_rows() const { return model_fitted_rows_; }
+  long long model_carried_rows() const { return model_carried_rows_; }
 
  private:
   static void Add(const std::string& marker, const Eigen::Vector2d& uv_field, double margin, int hamming,
@@ -93,6 +94,7 @@ class FrameDigitiser {
     for (const TagDetection& d : t.detections) {
       Add("tag" + std::to_string(d.id), d.centre_px, d.decision_margin, d.hamming, f);
       model_fitted_rows_ += d.model_fitted ? 1 : 0;
+      model_carried_rows_ += d.model_fit_age > 0 ? 1 : 0;
     }
   }
   // The margin column holds the blob's peak contrast (grey levels).
@@ -121,9 +123,10 @@ class FrameDigitiser {
 
   bool keep_images_;
   std::deque<DigitisedFrame> waiting_;
-  size_t tracked_up_to_ = 0;         // waiting_[0, tracked_up_to_) have their rows
-  size_t pushed_ = 0;                // frames taken so far
-  long long model_fitted_rows_ = 0;  // rows of tags fitted by their pattern (tag_model_fit.h)
+  size_t tracked_up_to_ = 0;          // waiting_[0, tracked_up_to_) have their rows
+  size_t pushed_ = 0;                 // frames taken so far
+  long long model_fitted_rows_ = 0;   // rows of tags fitted by their pattern (tag_model_fit.h)
+  long long model_carried_rows_ = 0;  // rows of still tags carrying a fit's shift (tag_tracker.h)
   std::unique_ptr<TagTracker> tags_;
   std::unique_ptr<CharucoDetector> charuco_;
   std::unique_ptr<BlobTracker> blobs_;
@@ -261,6 +264,7 @@ bool Digitise(const std::string& media, const DigitiseOptions& options, const De
   summary->found_looking_back = digitiser ? digitiser->found_looking_back() : 0;
   summary->remeasured = digitiser ? digitiser->remeasured() : 0;
   summary->model_fitted = digitiser ? digitiser->model_fitted_rows() : 0;
+  summary->model_carried = digitiser ? digitiser->model_carried_rows() : 0;
   const std::string failure = MediaFailure(media, reader, options, summary->detections);
   if (!failure.empty()) return fail(failure);
   if (overlay) {

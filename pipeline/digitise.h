@@ -61,6 +61,7 @@ struct DigitiseSummary {
   long long found_looking_back = 0;           // tags found by looking back from a whole-frame search
   long long remeasured = 0;                   // tracked tags re-measured at their prediction (no region pass)
   long long model_fitted = 0;                 // detections fitted by their pattern (--tag-centres model, auto)
+  long long model_carried = 0;                // still tags' detections carrying a fit's shift (auto)
   std::vector<std::string> warnings;          // what users trip over (VFR, gaps, ...)
   long long detections = 0;                   // rows found
   bool fields = false;                        // the video was split into fields (rows are per field)

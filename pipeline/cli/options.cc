@@ -251,18 +251,27 @@ void AddTagCentresOption(CLI::App* app, TagCentres* centres) {
          "black border's edges by area coverage (better for large, sharp tags, 40 px and more; worse for small, "
          "compressed ones); model: each tag's whole pattern fitted to its pixels, with the blur (the most "
          "accurate on small, blurred or compressed tags; run takes 4 to 6 times as long); auto: model for the "
-         "tags that moved 0.5 px or more since the frame before, homography for the others (still tags, a "
-         "photo's)")
+         "tags that moved 0.5 px or more since the frame before, and for a still tag every 10th frame, carrying "
+         "that fit's shift to the frames between (model's accuracy at about 60% of its time)")
       ->check(CLI::IsMember({"auto", "coverage", "homography", "model"}))
       ->type_name("homography|coverage|model|auto")
       ->default_str("homography");
 }
 
-std::string UnfittedTags(TagCentres centres, double min_motion_px) {
-  if (centres != TagCentres::kModelWhereMoving) return "the others' fits were refused";
-  char text[160];
-  std::snprintf(text, sizeof text, "the others moved under %g px from the frame before, or their fits were refused",
-                min_motion_px);
+std::string PatternFitCount(const DigitiseSummary& summary, TagCentres centres) {
+  std::string count = std::to_string(summary.model_fitted) + " of " + std::to_string(summary.detections);
+  if (centres == TagCentres::kModelWhereMoving)
+    count += " and " + std::to_string(summary.model_carried) + " carrying a still tag's fit";
+  return count;
+}
+
+std::string PatternFitRule(const TagTrackerOptions& tags) {
+  if (tags.detector.centres != TagCentres::kModelWhereMoving) return "the others' fits were refused";
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "a tag that moved %g px or more since the frame before is fitted, a still one every %d frames; the "
+                "others' fits were refused",
+                tags.model_min_motion_px, tags.still_refit_frames);
   return text;
 }
 

@@ -67,9 +67,11 @@ void AddDltModelOption(CLI::App* app, int* parameters);
 // measured (AprilTagOptions::centres; homography, libapriltag's, is the
 // default; auto is kModelWhereMoving).
 void AddTagCentresOption(CLI::App* app, TagCentres* centres);
-// Which detections keep their corners under centres, for the count of those
-// the pattern fitted that detect and run print.
-std::string UnfittedTags(TagCentres centres, double min_motion_px);
+// For detect's and run's count of the detections their pattern measured:
+// "F of N" fitted (and, with auto, "and C carrying a still tag's fit"), and
+// the rule that chose them.
+std::string PatternFitCount(const DigitiseSummary& summary, TagCentres centres);
+std::string PatternFitRule(const TagTrackerOptions& tags);
 
 // The digitising options detect, run and check-genlock share, one
 // definition, straight into *options: --family, --tag-centres, --fields,

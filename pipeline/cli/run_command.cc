@@ -152,19 +152,18 @@ int Synchronised(const std::string& cmd, const RunOptions& run, RunState* state,
 }
 
 // With --tag-centres model or auto: how many of each video's detections
-// their pattern's fit measured (a fit refused, or with auto a still tag,
-// keeps the detection's corners).
+// their pattern's fit measured (a fit refused keeps the detection's
+// corners).
 void PrintModelFits(const RunOptions& run, const RunState& s) {
-  std::string line, others;
+  std::string line, rule;
   for (size_t i = 0; i < s.digitised.size(); ++i) {
     const DigitiseOptions& o = run.DigitiseOptionsFor(i);
     if (!o.FitsTagPatterns()) continue;
-    others = UnfittedTags(o.tags.detector.centres, o.tags.model_min_motion_px);
+    rule = PatternFitRule(o.tags);
     const std::string& name = i < s.sync.cameras.size() ? s.sync.cameras[i].name : run.videos[i];
-    line += (line.empty() ? "" : ", ") + name + " " + std::to_string(s.digitised[i].model_fitted) + " of " +
-            std::to_string(s.digitised[i].detections);
+    line += (line.empty() ? "" : ", ") + name + " " + PatternFitCount(s.digitised[i], o.tags.detector.centres);
   }
-  if (!line.empty()) std::printf("tag detections fitted by their pattern: %s (%s)\n", line.c_str(), others.c_str());
+  if (!line.empty()) std::printf("tag detections fitted by their pattern: %s (%s)\n", line.c_str(), rule.c_str());
 }
 
 void PrintSummary(const RunOptions& run, const RunState& s) {

@@ -130,17 +130,19 @@ TEST(TagTracker, FitsEveryDetectionsPatternWhenAskedTo) {
   EXPECT_EQ(tracker.model_fits(), 2 * kFrames);
 }
 
-// With --tag-centres auto (kModelWhereMoving) the pattern is fitted to the
-// tags that moved since the frame before, and only to those: a tag moving 2 px a frame
-// from the second frame on (in the first it is seeded, its motion not known),
-// a still one never.
-TEST(TagTracker, FitsTheMovingTagsPatternsWithAuto) {
+// With --tag-centres auto (kModelWhereMoving) a tag moving 2 px a frame is
+// fitted in every frame, and a still one in its first, again in its second
+// (whose corners the re-measure gives, the first's libapriltag) and then
+// every still_refit_frames-th, carrying the last fit's shift in between:
+// both within 0.01 px of their drawn centres in every frame.
+TEST(TagTracker, FitsMovingTagsEveryFrameAndStillOnesNowAndThen) {
   const TagFamily family("tag36h11");
   int total = 0, at_border = 0;
   family.Pattern(0, &total, &at_border);
   constexpr int kCell = 3, kFrames = 12;
   TagTrackerOptions options;
   options.detector.centres = TagCentres::kModelWhereMoving;
+  ASSERT_EQ(options.still_refit_frames, 10);
   TagTracker tracker(options);
   ASSERT_TRUE(tracker.ok());
   const auto u = [](int f) { return 400 - 2 * f; };
@@ -154,13 +156,14 @@ TEST(TagTracker, FitsTheMovingTagsPatternsWithAuto) {
     ASSERT_EQ(frames[f].detections.size(), 2u) << "frame " << f;
     const TagDetection& still = frames[f].detections[0];
     const TagDetection& moving = frames[f].detections[1];
-    EXPECT_FALSE(still.model_fitted) << "frame " << f;
-    EXPECT_EQ(moving.model_fitted, f > 0) << "frame " << f;
-    if (f > 0)
-      EXPECT_LT((moving.centre_px - Eigen::Vector2d(u(f) + half - 0.5, 150 + half - 0.5)).norm(), 0.01)
-          << "frame " << f;
+    EXPECT_EQ(still.model_fit_age, f == 0 ? 0 : (f - 1) % 10) << "frame " << f;
+    EXPECT_EQ(still.model_fitted, still.model_fit_age == 0) << "frame " << f;
+    EXPECT_LT((still.centre_px - Eigen::Vector2d(100 + half - 0.5, 80 + half - 0.5)).norm(), 0.01) << "frame " << f;
+    EXPECT_TRUE(moving.model_fitted) << "frame " << f << " (the first: seeded, not yet moved, fitted as still)";
+    EXPECT_LT((moving.centre_px - Eigen::Vector2d(u(f) + half - 0.5, 150 + half - 0.5)).norm(), 0.01) << "frame " << f;
   }
-  EXPECT_EQ(tracker.model_fits(), kFrames - 1);
+  EXPECT_EQ(tracker.model_fits(), kFrames + 3);
+  EXPECT_EQ(tracker.model_shifts_carried(), kFrames - 3);
 }
 
 // An id at two places is given at both, untracked: fitted all the same
@@ -438,6 +441,13 @@ TEST(AprilTagDetector, ATableBuiltAheadServesTheDetectorsMadeMeanwhile) {
   found = after.Detect(image.view());
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].id, 4);
+}
+
+// Consecutive fields sample alternate rows, so a still tag's fit shift is
+// not carried from one field to the next: fitted in every field.
+TEST(TagTracker, FieldsFitStillTagsInEveryField) {
+  EXPECT_EQ(TagTrackerOptions{}.still_refit_frames, 10);
+  EXPECT_EQ(ForFields(TagTrackerOptions{}).still_refit_frames, 1);
 }
 
 // Fields of interlaced video are half as tall: the frames' decimation of 2

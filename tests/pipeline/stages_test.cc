@@ -540,8 +540,9 @@ TEST(Digitise, RepeatedIdsAreEveryOneARow) {
 // With --tag-centres model the summary counts the rows whose tag the
 // pattern's fit measured: on the first regression photo 11 of its 12 tags
 // when this was written (JPEG, real optics, 2.5 px cells; a fit refused
-// keeps libapriltag's corners), and none by default (homography) or with
-// auto (it fits the tags that moved, and a photo's do not).
+// keeps libapriltag's corners), the same with auto (the photo's tags share
+// one id, so none is tracked and each is fitted as a moving one), and none
+// by default (homography).
 TEST(Digitise, CountsTheTagsFittedByTheirPattern) {
   const std::string photo =
       std::string(DLTSYNC_TEST_DATA_DIR) + "/realdata/apriltag_photos/33369213973_9d9bb4cc96_c.jpg";
@@ -560,12 +561,13 @@ TEST(Digitise, CountsTheTagsFittedByTheirPattern) {
         nullptr, &summary, &error))
         << error;
     ASSERT_EQ(rows, 12);
-    if (centres == TagCentres::kModel) {
+    if (centres == TagCentres::kHomography) {
+      EXPECT_EQ(summary.model_fitted, 0);
+    } else {
       EXPECT_GE(summary.model_fitted, 9);
       EXPECT_LE(summary.model_fitted, rows);
-    } else {
-      EXPECT_EQ(summary.model_fitted, 0);
     }
+    EXPECT_EQ(summary.model_carried, 0) << "one frame";
   }
 }
 

@@ -54,14 +54,14 @@ struct AprilTagOptions {
   //    bench/results/accuracy_tag_model.md), at 4 to 6 times run's time
   //    (bench/results/run_speed.md).
   //  - kModelWhereMoving: kModel for the tags that moved at least
-  //    TagTrackerOptions::model_min_motion_px since the frame before,
-  //    kHomography for the others (a tag not tracked, a photo's): the
-  //    moving markers' centres carry the timing, and the evaluation's
-  //    activities' offsets come out at 0.0053 and 0.0083 ms (whole and half
-  //    fields; bench/results/accuracy_tag_auto.md) from a tenth to a fifth
-  //    of kModel's fits, the calibration object being still. Not the
-  //    default either: run's time on fast movements still exceeds twice
-  //    bare decoding (bench/results/run_speed.md).
+  //    TagTrackerOptions::model_min_motion_px since the frame before (and
+  //    those not tracked); a still tag is fitted every
+  //    TagTrackerOptions::still_refit_frames frames and carries that fit's
+  //    shift from its given corners in between (TagTracker::CarryShift).
+  //    Its centres are within 0.002 px of kModel's at the median on a
+  //    rendered tumble, from 23% of the fits, at 0.6 of its run time
+  //    (bench/results/accuracy_tag_auto.md, run_speed.md). Not the
+  //    default: run still exceeds twice bare decoding on fast movements.
   TagCentres centres = TagCentres::kHomography;
   double decode_sharpening = 0.25;
   // Grey levels: pixels whose neighbourhood (libapriltag's 3x3 tiles of 4x4
@@ -98,11 +98,18 @@ struct TagDetection {
   std::array<Eigen::Vector2d, 4> corners_px;
   double decision_margin = 0.0;
   int hamming = 0;
-  double size_px = 0.0;                                           // mean edge length of the quad
-  bool coverage_refined = false;                                  // centre and corners from edge_refine.h
-  bool model_fitted = false;                                      // centre and corners from tag_model_fit.h
-  Eigen::Matrix2d blur_px2 = Eigen::Matrix2d::Zero();             // where model_fitted: the fit's blur (TagModelFit)
-  std::array<Eigen::Vector2d, 4> model_shift_px = ZeroCorners();  // where model_fitted: its corners less those given
+  double size_px = 0.0;           // mean edge length of the quad
+  bool coverage_refined = false;  // centre and corners from edge_refine.h
+  bool model_fitted = false;      // centre and corners from tag_model_fit.h
+  bool remeasured = false;        // the corners given by the tracker's re-measure (tag_remeasure.h), not libapriltag
+  // Frames between this detection and the pattern fit whose shift its
+  // corners carry: 0 its own fit (model_fitted), k a still tag's fit k
+  // frames away (TagTrackerOptions::still_refit_frames); -1 none.
+  int model_fit_age = -1;
+  // Where model_fit_age >= 0, that fit's blur (TagModelFit) and its
+  // corners less those given.
+  Eigen::Matrix2d blur_px2 = Eigen::Matrix2d::Zero();
+  std::array<Eigen::Vector2d, 4> model_shift_px = ZeroCorners();
 };
 
 // The factor libapriltag decimates by when asked for d >= 1: 1.5, or the

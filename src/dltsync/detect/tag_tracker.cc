@@ -7,6 +7,7 @@
 #include "dltsync/core/parallel.h"
 #include "dltsync/detect/edge_refine.h"
 #include "dltsync/detect/plate_overlap.h"
+#include "dltsync/detect/tag_homography.h"
 #include "dltsync/detect/tag_model_fit.h"
 
 namespace dltsync {
@@ -15,6 +16,11 @@ TagTrackerOptions ForFields(TagTrackerOptions o) {
   o.detector.quad_decimate = std::max(1.0f, o.detector.quad_decimate / 2);
   o.full_frame_decimate = std::max(1.0f, o.full_frame_decimate / 2);
   o.min_decimated_tag_px *= 2;
+  // Consecutive fields sample alternate rows: a still tag's given corners
+  // and their shift from its pattern's fit differ from one to the next (on
+  // the evaluation's interlaced trials, shifts carried across fields left
+  // 0.044-0.055 px of pixel noise, a fit in every field 0.027-0.035).
+  o.still_refit_frames = 1;
   return o;
 }
 
@@ -126,32 +132,54 @@ std::map<int, TagDetection> TagTracker::Remeasure(const GrayView& image,
       found.centre_px = refined.centre_px;
       found.coverage_refined = true;
     }
+    found.remeasured = true;
     remeasured[id] = found;
   }
   remeasured_ += static_cast<long long>(remeasured.size());
   return remeasured;
 }
 
-bool TagTracker::FitsPattern(double motion_px) const {
+bool TagTracker::CarriesShift(const TagDetection* neighbour, const TagDetection& d) const {
+  // libapriltag's corners and the re-measure's differ by up to 0.15 px on a
+  // drawn still tag: a shift from one's is not the other's.
+  return neighbour && neighbour->model_fit_age >= 0 && neighbour->model_fit_age + 1 < options_.still_refit_frames &&
+         neighbour->remeasured == d.remeasured;
+}
+
+TagTracker::PatternUse TagTracker::PatternUseFor(double motion_px, const TagDetection* neighbour,
+                                                 const TagDetection& d) const {
   switch (options_.detector.centres) {
     case TagCentres::kModel:
-      return true;
+      return PatternUse::kFit;
     case TagCentres::kModelWhereMoving:
-      return motion_px >= options_.model_min_motion_px;  // false for NaN
+      // A tag not tracked (an id at two places: NaN) is fitted as a moving one.
+      if (!(motion_px < options_.model_min_motion_px)) return PatternUse::kFit;
+      return CarriesShift(neighbour, d) ? PatternUse::kCarry : PatternUse::kFit;
     default:
-      return false;
+      return PatternUse::kNone;
   }
 }
 
-void TagTracker::FitModel(const GrayView& image, double motion_px, TagDetection* d) {
-  if (!FitsPattern(motion_px)) return;
+void TagTracker::CarryShift(const TagDetection& neighbour, TagDetection* d) {
+  for (int k = 0; k < 4; ++k) d->corners_px[k] += neighbour.model_shift_px[k];
+  d->centre_px = MapPoint(TagToImage(d->corners_px), 0.0, 0.0);
+  d->model_shift_px = neighbour.model_shift_px;
+  d->blur_px2 = neighbour.blur_px2;
+  d->model_fit_age = neighbour.model_fit_age + 1;
+  ++model_shifts_carried_;
+}
+
+void TagTracker::FitModel(const GrayView& image, double motion_px, const TagDetection* neighbour, TagDetection* d) {
+  const PatternUse use = PatternUseFor(motion_px, neighbour, *d);
+  if (use == PatternUse::kCarry) CarryShift(*neighbour, d);
+  if (use != PatternUse::kFit) return;
   // An id given at two places (never tracked) has no pattern yet.
   auto pattern = patterns_.find(d->id);
   if (pattern == patterns_.end()) pattern = patterns_.emplace(d->id, PatternOf(family_, d->id)).first;
-  // From the blur and the shift the track's last fit found: a moving tag's
-  // change little from frame to frame.
+  // From the blur and the shift the track's last fit found (or carried): a
+  // moving tag's change little from frame to frame.
   TagModelFitOptions o;
-  if (const auto t = tracks_.find(d->id); t != tracks_.end() && t->second.last.model_fitted) {
+  if (const auto t = tracks_.find(d->id); t != tracks_.end() && t->second.last.model_fit_age >= 0) {
     o.starting_blur_px2 = t->second.last.blur_px2;
     o.starting_shift_px = t->second.last.model_shift_px;
   }
@@ -161,14 +189,16 @@ void TagTracker::FitModel(const GrayView& image, double motion_px, TagDetection*
   d->corners_px = fit.corners_px;
   d->centre_px = fit.centre_px;
   d->model_fitted = true;
+  d->model_fit_age = 0;
   d->blur_px2 = fit.blur_px2;
   ++model_fits_;
 }
 
-double TagTracker::MotionSinceLastSeen(const TagDetection& d) const {
-  const auto t = tracks_.find(d.id);
-  if (t == tracks_.end()) return kNotKnown;
-  return (d.centre_px - t->second.last.centre_px).norm() / (1 + t->second.missing);
+void TagTracker::FitModelFromTrack(const GrayView& image, TagDetection* d) {
+  const auto t = tracks_.find(d->id);
+  if (t == tracks_.end()) return FitModel(image, kNotKnown, nullptr, d);
+  const double motion = (d->centre_px - t->second.last.centre_px).norm() / (1 + t->second.missing);
+  FitModel(image, motion, &t->second.last, d);
 }
 
 void TagTracker::Seed(const TagDetection& d, double time_s) {
@@ -222,9 +252,10 @@ void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
     double time_s;
     Eigen::Vector2d velocity_px_per_s;
     double uncertainty_px;  // as a track's prediction error; a tag's size at first (no velocity yet)
+    TagDetection given;     // that detection as given out (its pattern's fit, or a still tag's carried)
   };
   std::vector<Trace> traces;
-  for (const TagDetection& d : found_anew) traces.push_back({d, time_s, Eigen::Vector2d::Zero(), d.size_px});
+  for (const TagDetection& d : found_anew) traces.push_back({d, time_s, Eigen::Vector2d::Zero(), d.size_px, d});
   for (auto held = held_.rbegin(); held != held_.rend() && !traces.empty(); ++held) {
     // A tag this frame already has is where the looking back ends.
     traces.erase(std::remove_if(traces.begin(), traces.end(),
@@ -253,11 +284,11 @@ void TagTracker::LookBack(std::vector<TagDetection> found_anew, double time_s) {
       const Trace& t = traces[i];
       const double dt = t.time_s - held->time_s;
       const double error = (nearest->centre_px - predicted[i]).norm();
+      held->detections.push_back(*nearest);
+      FitModel(view, (t.last.centre_px - nearest->centre_px).norm(), &t.given, &held->detections.back());
       going_on.push_back({*nearest, held->time_s,
                           dt > 0 ? Eigen::Vector2d((t.last.centre_px - nearest->centre_px) / dt) : t.velocity_px_per_s,
-                          std::max(error, 0.5 * t.uncertainty_px)});
-      held->detections.push_back(*nearest);
-      FitModel(view, (t.last.centre_px - nearest->centre_px).norm(), &held->detections.back());
+                          std::max(error, 0.5 * t.uncertainty_px), held->detections.back()});
       ++found_looking_back_;
     }
     traces = std::move(going_on);
@@ -490,8 +521,8 @@ std::vector<TagDetection> TagTracker::Track(const GrayView& image, double time_s
   for (const auto& [id, d] : best)
     if (const auto t = tracks_.find(id); t != tracks_.end() && LeftToTheSearches(t->second)) found_anew->push_back(d);
   // Every detection of the frame, however found, measured alike.
-  for (auto& [id, d] : best) FitModel(image, MotionSinceLastSeen(d), &d);
-  for (TagDetection& d : repeated) FitModel(image, kNotKnown, &d);
+  for (auto& [id, d] : best) FitModelFromTrack(image, &d);
+  for (TagDetection& d : repeated) FitModel(image, kNotKnown, nullptr, &d);
   std::vector<TagDetection> found = UpdateTracks(best, predicted, time_s);
   found.insert(found.end(), repeated.begin(), repeated.end());  // sorted by id on release
   return found;

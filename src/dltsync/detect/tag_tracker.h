@@ -152,6 +152,11 @@ struct TagTrackerOptions {
   // (after, looking back), px a frame. A still tag's centre moves by its
   // noise, 0.02-0.07 px between frames on the evaluation's H.264 720p.
   double model_min_motion_px = 0.5;
+  // The others (still tags) are fitted every this many frames, and carry
+  // the last fit's shift from their given corners in between: their
+  // centres free of libapriltag's bias as the calibration object needs, at
+  // a fraction of the fits. 1: every frame.
+  int still_refit_frames = 10;
   // A missing tag's region is searched on every frame while it has been
   // missing for at most this many frames; after that only on the frames of
   // a whole-frame search (every full_frame_interval), and a tag found again
@@ -182,7 +187,8 @@ struct TagTrackerOptions {
 // The options for images that are fields of interlaced video (half the
 // frame's height): a decimation of d in both directions would leave a tag
 // 1/(2d) of its height, so every decimation is halved (at least 1) and a
-// region is decimated only for a tag twice as large. Measured on a rendered
+// region is decimated only for a tag twice as large; still tags fitted in
+// every field (still_refit_frames 1). Measured on a rendered
 // 25i giant-circles pair (720p, 150 fields): 2,722 detections on cam1 with
 // the frames' options against 3,959 for libapriltag at full resolution on
 // every field.
@@ -222,6 +228,8 @@ class TagTracker {
   // Detections whose corners the pattern model fitted (TagCentres::kModel,
   // kModelWhereMoving).
   long long model_fits() const { return model_fits_; }
+  // Detections of still tags that carry a fit's shift (kModelWhereMoving).
+  long long model_shifts_carried() const { return model_shifts_carried_; }
   // Detections found by looking back from a whole-frame search.
   long long found_looking_back() const { return found_looking_back_; }
 
@@ -302,14 +310,29 @@ class TagTracker {
                                          const std::map<int, Eigen::Vector2d>& predicted, double time_s);
   // The next search covers where a dropped track last saw its tag.
   void ForgetSearched(const TagDetection& last);
-  // d's corners and centre from its pattern's fit (tag_model_fit.h) when
-  // FitsPattern(motion_px) and the fit is not refused; motion_px: how far
-  // its centre moved from the frame before, px (NaN: not known).
-  void FitModel(const GrayView& image, double motion_px, TagDetection* d);
-  bool FitsPattern(double motion_px) const;
-  // How far d's tag moved a frame since its track last saw it, px: NaN
-  // (kNotKnown) for a tag not tracked, 0 for one seeded in this frame.
-  double MotionSinceLastSeen(const TagDetection& d) const;
+  // What the pattern does for a detection, given how far its centre moved
+  // from the frame before (after, looking back), px (NaN: not known), and
+  // its detection there, neighbour (nullptr: none): with kModel d is
+  // fitted; with kModelWhereMoving a moving tag is fitted (and one whose
+  // motion is not known), and a still one
+  // carries its neighbour's fit shift (CarryShift) where CarriesShift, else
+  // is fitted anew.
+  enum class PatternUse { kNone, kFit, kCarry };
+  PatternUse PatternUseFor(double motion_px, const TagDetection* neighbour, const TagDetection& d) const;
+  // Whether still d may carry neighbour's shift: it has one, from a fit
+  // under still_refit_frames away, and their corners were given alike (both
+  // re-measured, or both libapriltag's).
+  bool CarriesShift(const TagDetection* neighbour, const TagDetection& d) const;
+  // d's corners and centre from its pattern's fit (tag_model_fit.h), unless
+  // refused, or moved by its neighbour's, as PatternUseFor says.
+  void FitModel(const GrayView& image, double motion_px, const TagDetection* neighbour, TagDetection* d);
+  // FitModel with the motion and the neighbour from d's track (none for a
+  // tag not tracked; one seeded in this frame has not moved).
+  void FitModelFromTrack(const GrayView& image, TagDetection* d);
+  // d's corners moved by the shift from the given corners to the pattern's
+  // fit that neighbour found or carries: a still tag's given corners and
+  // that shift both hold from frame to frame.
+  void CarryShift(const TagDetection& neighbour, TagDetection* d);
   static constexpr double kNotKnown = std::numeric_limits<double>::quiet_NaN();
   // Starts (or restarts) the track of a tag found by a coarse search.
   void Seed(const TagDetection& d, double time_s);
@@ -333,7 +356,8 @@ class TagTracker {
   bool search_saw_repeats_ = false;  // the last search saw an id at two places
   int full_frame_passes_ = 0, roi_passes_ = 0;
   long long searched_px_ = 0, searches_px_ = 0;  // the searches' pieces, and their frames
-  long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0, model_fits_ = 0;
+  long long overlapping_left_out_ = 0, found_looking_back_ = 0, remeasured_ = 0, model_fits_ = 0,
+            model_shifts_carried_ = 0;
   std::map<int, TagPattern> patterns_;  // of every id tracked or fitted so far, for re-measuring and fitting
   std::deque<HeldFrame> held_;
 };
