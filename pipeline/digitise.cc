@@ -93,7 +93,7 @@ class FrameDigitiser {
   void AddRows(const TrackedFrame& t, DigitisedFrame* f) {
     for (const TagDetection& d : t.detections) {
       Add("tag" + std::to_string(d.id), d.centre_px, d.decision_margin, d.hamming, f);
-      model_fitted_rows_ += d.model_fitted ? 1 : 0;
+      model_fitted_rows_ += d.model_fitted() ? 1 : 0;
       model_carried_rows_ += d.model_fit_age > 0 ? 1 : 0;
     }
   }

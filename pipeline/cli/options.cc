@@ -265,13 +265,15 @@ std::string PatternFitCount(const DigitiseSummary& summary, TagCentres centres) 
   return count;
 }
 
-std::string PatternFitRule(const TagTrackerOptions& tags) {
+std::string PatternFitRule(const TagTrackerOptions& given, bool fields) {
+  const TagTrackerOptions tags = fields ? ForFields(given) : given;
   if (tags.detector.centres != TagCentres::kModelWhereMoving) return "the others' fits were refused";
   char text[200];
   std::snprintf(text, sizeof text,
-                "a tag that moved %g px or more since the frame before is fitted, a still one every %d frames; the "
-                "others' fits were refused",
-                tags.model_min_motion_px, tags.still_refit_frames);
+                "a tag that moved %g px or more since the %s before is fitted, a still one every %d %s; the others' "
+                "fits were refused",
+                tags.model_min_motion_px, fields ? "field" : "frame", tags.still_refit_frames,
+                fields ? "fields" : "frames");
   return text;
 }
 

@@ -69,9 +69,10 @@ void AddDltModelOption(CLI::App* app, int* parameters);
 void AddTagCentresOption(CLI::App* app, TagCentres* centres);
 // For detect's and run's count of the detections their pattern measured:
 // "F of N" fitted (and, with auto, "and C carrying a still tag's fit"), and
-// the rule that chose them.
+// the rule that chose them (fields: the video was split into fields, whose
+// tracker options are ForFields').
 std::string PatternFitCount(const DigitiseSummary& summary, TagCentres centres);
-std::string PatternFitRule(const TagTrackerOptions& tags);
+std::string PatternFitRule(const TagTrackerOptions& tags, bool fields);
 
 // The digitising options detect, run and check-genlock share, one
 // definition, straight into *options: --family, --tag-centres, --fields,

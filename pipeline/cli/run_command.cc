@@ -159,7 +159,7 @@ void PrintModelFits(const RunOptions& run, const RunState& s) {
   for (size_t i = 0; i < s.digitised.size(); ++i) {
     const DigitiseOptions& o = run.DigitiseOptionsFor(i);
     if (!o.FitsTagPatterns()) continue;
-    rule = PatternFitRule(o.tags);
+    rule = PatternFitRule(o.tags, s.digitised[i].fields);
     const std::string& name = i < s.sync.cameras.size() ? s.sync.cameras[i].name : run.videos[i];
     line += (line.empty() ? "" : ", ") + name + " " + PatternFitCount(s.digitised[i], o.tags.detector.centres);
   }

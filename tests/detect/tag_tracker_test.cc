@@ -121,7 +121,7 @@ TEST(TagTracker, FitsEveryDetectionsPatternWhenAskedTo) {
     ASSERT_EQ(frames[f].detections.size(), 2u) << "frame " << f;
     const TagDetection& d4 = frames[f].detections[0];
     const TagDetection& d9 = frames[f].detections[1];
-    EXPECT_TRUE(d4.model_fitted && d9.model_fitted) << "frame " << f;
+    EXPECT_TRUE(d4.model_fitted() && d9.model_fitted()) << "frame " << f;
     EXPECT_LT((d4.centre_px - Eigen::Vector2d(u(f) + half - 0.5, v(f) + half - 0.5)).norm(), 0.01) << "frame " << f;
     EXPECT_LT((d9.centre_px - Eigen::Vector2d(400 - 3 * f + half - 0.5, 150 + half - 0.5)).norm(), 0.01)
         << "frame " << f;
@@ -157,9 +157,8 @@ TEST(TagTracker, FitsMovingTagsEveryFrameAndStillOnesNowAndThen) {
     const TagDetection& still = frames[f].detections[0];
     const TagDetection& moving = frames[f].detections[1];
     EXPECT_EQ(still.model_fit_age, f == 0 ? 0 : (f - 1) % 10) << "frame " << f;
-    EXPECT_EQ(still.model_fitted, still.model_fit_age == 0) << "frame " << f;
     EXPECT_LT((still.centre_px - Eigen::Vector2d(100 + half - 0.5, 80 + half - 0.5)).norm(), 0.01) << "frame " << f;
-    EXPECT_TRUE(moving.model_fitted) << "frame " << f << " (the first: seeded, not yet moved, fitted as still)";
+    EXPECT_TRUE(moving.model_fitted()) << "frame " << f << " (the first: seeded, not yet moved, fitted as still)";
     EXPECT_LT((moving.centre_px - Eigen::Vector2d(u(f) + half - 0.5, 150 + half - 0.5)).norm(), 0.01) << "frame " << f;
   }
   EXPECT_EQ(tracker.model_fits(), kFrames + 3);
@@ -180,7 +179,7 @@ TEST(TagTracker, FitsAnIdGivenAtTwoPlaces) {
   ASSERT_EQ(frames.size(), 2u);
   for (const TrackedFrame& f : frames) {
     ASSERT_EQ(f.detections.size(), 2u);
-    for (const TagDetection& d : f.detections) EXPECT_TRUE(d.model_fitted);
+    for (const TagDetection& d : f.detections) EXPECT_TRUE(d.model_fitted());
   }
 }
 

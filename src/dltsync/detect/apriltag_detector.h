@@ -100,12 +100,13 @@ struct TagDetection {
   int hamming = 0;
   double size_px = 0.0;           // mean edge length of the quad
   bool coverage_refined = false;  // centre and corners from edge_refine.h
-  bool model_fitted = false;      // centre and corners from tag_model_fit.h
   bool remeasured = false;        // the corners given by the tracker's re-measure (tag_remeasure.h), not libapriltag
   // Frames between this detection and the pattern fit whose shift its
-  // corners carry: 0 its own fit (model_fitted), k a still tag's fit k
+  // corners carry: 0 its own fit (model_fitted()), k a still tag's fit k
   // frames away (TagTrackerOptions::still_refit_frames); -1 none.
   int model_fit_age = -1;
+  // Centre and corners from this detection's own fit (tag_model_fit.h).
+  bool model_fitted() const { return model_fit_age == 0; }
   // Where model_fit_age >= 0, that fit's blur (TagModelFit) and its
   // corners less those given.
   Eigen::Matrix2d blur_px2 = Eigen::Matrix2d::Zero();

@@ -188,7 +188,6 @@ void TagTracker::FitModel(const GrayView& image, double motion_px, const TagDete
   for (int k = 0; k < 4; ++k) d->model_shift_px[k] = fit.corners_px[k] - d->corners_px[k];
   d->corners_px = fit.corners_px;
   d->centre_px = fit.centre_px;
-  d->model_fitted = true;
   d->model_fit_age = 0;
   d->blur_px2 = fit.blur_px2;
   ++model_fits_;
