@@ -349,11 +349,15 @@ class Passes {
     return Assemble(*p, normal, rhs);
   }
 
-  // The sum of squared residuals at p; with normal, rhs: J^T J and J^T r.
-  double Residuals(const Params& p, NormalMatrix* normal, Params* rhs) {
+  // The sum of squared residuals at p.
+  double Residuals(const Params& p) {
     Model(p);
-    return Assemble(p, normal, rhs);
+    return Assemble(p, nullptr, nullptr);
   }
+
+  // J^T J and J^T r at p, the point of the last pass: a step is checked by
+  // its cost alone, and only one taken needs them.
+  void Derivatives(const Params& p, NormalMatrix* normal, Params* rhs) { Assemble(p, normal, rhs); }
 
   size_t size() const { return samples_.size(); }
 
@@ -422,7 +426,9 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
   SetBlur(options.starting_blur_px2, &p);
   NormalMatrix normal;
   Params rhs;
-  double cost = passes.FirstPass(&p, &normal, &rhs), damping = 1e-3;
+  // The damping starts at 1e-2: from 1e-3, 0.86 steps a fit were refused
+  // on the gym-like clip, from 1e-2 0.40, at the same centre errors.
+  double cost = passes.FirstPass(&p, &normal, &rhs), damping = 1e-2;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     NormalMatrix damped = normal;
     // Marquardt's scaling, with a floor: a sharp image's blur parameters
@@ -433,33 +439,28 @@ bool FitTagModel(const GrayView& image, const std::array<Eigen::Vector2d, 4>& co
     step.segment<3>(kBlur) = step.segment<3>(kBlur).cwiseMax(-1.0).cwiseMin(1.0);
     Params tried = p + step;
     HoldBlurInRange(&tried);
-    // The tried point's derivatives with its cost, in one pass: most steps
-    // are taken.
-    NormalMatrix tried_normal;
-    Params tried_rhs;
-    const bool converged_step = step.head<kCorners>().cwiseAbs().maxCoeff() < options.corner_tolerance_px;
-    // Within the tolerance, and the blur all but unmoved (a sharp tag's
-    // is held at its range's end), the step is taken without a pass to
-    // check it: it can change the model little (the residual RMS that may
-    // refuse the fit is then the last pass's).
-    if (converged_step && (tried - p).segment<3>(kBlur).cwiseAbs().maxCoeff() < kBlurTolerance) {
-      p = tried;
+    // A step within the corners' tolerance ends the fit without a pass to
+    // check it. It is taken if it leaves the blur all but unmoved (a sharp
+    // tag's is held at its range's end): it can change the model little
+    // (the residual RMS that may refuse the fit is then the last pass's).
+    // If it moves the blur more, it is not taken: checked by a pass, such
+    // steps lowered the cost in a third of the cases on the gym-like clip
+    // (bench/run_speed.sh; the fit is at its noise floor), and moved no
+    // corner by more than the tolerance.
+    if (step.head<kCorners>().cwiseAbs().maxCoeff() < options.corner_tolerance_px) {
+      if ((tried - p).segment<3>(kBlur).cwiseAbs().maxCoeff() < kBlurTolerance) p = tried;
       break;
     }
-    const double tried_cost =
-        passes.Residuals(tried, converged_step ? nullptr : &tried_normal, converged_step ? nullptr : &tried_rhs);
+    const double tried_cost = passes.Residuals(tried);
     if (!(tried_cost < cost)) {
-      // A step within the tolerance that does not lower the cost: the fit
-      // is at its noise floor, and a smaller step would move less.
-      if (converged_step) break;
       damping *= 10;
       if (damping > 1e6) break;
       continue;
     }
-    const bool converged = converged_step || cost - tried_cost < 1e-3 * cost;
+    const bool converged = cost - tried_cost < 1e-3 * cost;
     p = tried, cost = tried_cost;
     if (converged) break;
-    normal = tried_normal, rhs = tried_rhs;
+    passes.Derivatives(p, &normal, &rhs);
     damping = std::max(damping / 10, 1e-7);
   }
   const Geometry g = GeometryOf(p);

@@ -56,9 +56,9 @@ namespace dltsync {
 struct TagModelFitOptions {
   int max_iterations = 12;  // steps tried, taken or not
   // A step that moves no corner coordinate by more than this ends the
-  // fit: taken unchecked if it leaves the blur all but unmoved, else if it
-  // lowers the cost. On the rendered tumble (median centre error 0.013 px)
-  // 1e-3 to 0.03 px gave the same errors, 0.1 px lost (p99 0.076 -> 0.086).
+  // fit, unchecked: taken if it leaves the blur all but unmoved, else
+  // not. On the rendered tumble (median centre error 0.013 px) 1e-3 to
+  // 0.03 px gave the same errors, 0.1 px lost (p99 0.076 -> 0.086).
   double corner_tolerance_px = 0.01;
   // S at the start (a tracked tag's last fit's); the pixels used are chosen
   // at the larger of it and selection_blur_px each way.
