@@ -10,6 +10,10 @@
 //   centre accuracy: the body tags' centres against the renderer's truth,
 //   over the detections all three of the trackers and the full-resolution
 //   pass share.
+// With --centres, only the tracker on the frames in memory, with each way
+// of placing a tag's centre (--tag-centres homography, model and auto):
+// its time a frame / homography's, the pattern fits, and the body tags'
+// centre errors over the detections all three share.
 // Renders the sequence once (50 fps, H.264) into a temporary file: the
 // project's benchmark scene (a textured background, 0.2 m body tags, sensor
 // noise 1.5, CRF 20, 2 ms exposure), or with --scene cluttered one that looks
@@ -19,7 +23,7 @@
 // Run: build/bench/detect_bench [frames, default 250] [--full-frame-decimate D]
 //        [--full-frame-every N] [--search-min-white-black-diff G]
 //        [--search-min-change-grey C (0: the whole frame at every search)]
-//        [--scene textured|cluttered] [--height 1080|720]
+//        [--scene textured|cluttered] [--height 1080|720] [--centres]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -60,8 +64,9 @@ struct DetectedFrames {
 };
 
 // Detections in frames already decoded, one tracker over all of them.
+// With fits and carried: the tracker's pattern fits and carried shifts.
 DetectedFrames DetectDecoded(const DecodedFrames& frames, const TagTrackerOptions& options, const Renderer& truth,
-                             int body_first_id) {
+                             int body_first_id, long long* fits = nullptr, long long* carried = nullptr) {
   TagTracker tracker(options);
   DetectedFrames out;
   const auto count = [&](const std::vector<TrackedFrame>& done) {
@@ -77,6 +82,8 @@ DetectedFrames DetectDecoded(const DecodedFrames& frames, const TagTrackerOption
   };
   for (size_t k = 0; k < frames.images.size(); ++k) count(tracker.Process(frames.images[k].view(), frames.times_s[k]));
   count(tracker.Finish());
+  if (fits) *fits = tracker.model_fits();
+  if (carried) *carried = tracker.model_shifts_carried();
   return out;
 }
 
@@ -248,6 +255,36 @@ void TimeDetectionAlone(const DecodedFrames& decoded, const TagTrackerOptions& t
   PrintAccuracy("full frame at full resolution", full1_d.errors, shared);
 }
 
+// The tracker with each way of placing the centres (header, --centres).
+void TimeCentres(const DecodedFrames& decoded, const TagTrackerOptions& tracked, const SynthScene& scene) {
+  const Renderer truth(scene, 0);
+  struct Way {
+    Way(const char* n, TagCentres c) : name(n), centres(c) {}
+    const char* name;
+    TagCentres centres;
+    double best_s = 1e30;
+    long long fits = 0, carried = 0;
+    DetectedFrames found;
+  };
+  std::vector<Way> ways = {
+      {"homography", TagCentres::kHomography}, {"model", TagCentres::kModel}, {"auto", TagCentres::kModelWhereMoving}};
+  for (int rep = 0; rep < 3; ++rep)
+    for (Way& w : ways) {
+      TagTrackerOptions o = tracked;
+      o.detector.centres = w.centres;
+      w.best_s = std::min(w.best_s, Seconds([&] {
+                            w.found = DetectDecoded(decoded, o, truth, scene.body_first_id, &w.fits, &w.carried);
+                          }));
+    }
+  const double n = static_cast<double>(decoded.images.size());
+  std::printf("tracker alone, frames in memory, by --tag-centres (best of 3):\n");
+  for (const Way& w : ways)
+    std::printf("  %s: %.2f ms a frame, %.2f x homography's, %lld pattern fits, %lld carried, %ld detections\n", w.name,
+                1e3 * w.best_s / n, w.best_s / ways[0].best_s, w.fits, w.carried, w.found.detections);
+  const CentreErrors shared = Shared({&ways[0].found.errors, &ways[1].found.errors, &ways[2].found.errors});
+  for (const Way& w : ways) PrintAccuracy(w.name, w.found.errors, shared);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -257,6 +294,7 @@ int main(int argc, char** argv) {
   int search_flat = TagTrackerOptions().search_min_white_black_diff;
   double search_change = TagTrackerOptions().search_min_change_grey;
   std::string background = "textured";
+  bool centres_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--full-frame-decimate" && i + 1 < argc)
@@ -271,6 +309,8 @@ int main(int argc, char** argv) {
       background = argv[++i];
     else if (arg == "--height" && i + 1 < argc)
       height = std::atoi(argv[++i]);
+    else if (arg == "--centres")
+      centres_only = true;
     else
       frames = std::atoi(argv[i]);
   }
@@ -288,8 +328,12 @@ int main(int argc, char** argv) {
   tracked.full_frame_interval = full_frame_every;
   tracked.search_min_white_black_diff = search_flat;
   tracked.search_min_change_grey = search_change;
-  TimeEndToEnd(path, tracked, frames);
-  TimeDetectionAlone(DecodeIntoMemory(path), tracked, scene);
+  if (centres_only) {
+    TimeCentres(DecodeIntoMemory(path), tracked, scene);
+  } else {
+    TimeEndToEnd(path, tracked, frames);
+    TimeDetectionAlone(DecodeIntoMemory(path), tracked, scene);
+  }
   std::filesystem::remove(path);
   return 0;
 }

@@ -250,7 +250,7 @@ void AddTagCentresOption(CLI::App* app, TagCentres* centres) {
          "homography: libapriltag's own quad fit; coverage: each tag's corners and centre then refined from its "
          "black border's edges by area coverage (better for large, sharp tags, 40 px and more; worse for small, "
          "compressed ones); model: each tag's whole pattern fitted to its pixels, with the blur (the most "
-         "accurate on small, blurred or compressed tags; run takes 4 to 6 times as long); auto: model for the "
+         "accurate on small, blurred or compressed tags; run takes 4 to 5 times as long); auto: model for the "
          "tags that moved 0.5 px or more since the frame before, and for a still tag every 10th frame, carrying "
          "that fit's shift to the frames between (model's accuracy at about 60% of its time)")
       ->check(CLI::IsMember({"auto", "coverage", "homography", "model"}))
