@@ -105,8 +105,7 @@ int RunDetect(const DetectArgs& args) {
         summary.full_frame_passes, 100.0 * summary.searched_share, summary.roi_passes, summary.remeasured,
         summary.found_looking_back, summary.overlapping_left_out);
   if (options.FitsTagPatterns())
-    std::printf("; %s fitted by their pattern (%s: they keep their corners)",
-                PatternFitCount(summary, options.tags.detector.centres).c_str(),
+    std::printf("; %s (%s: they keep their corners)", PatternFitCount(summary, options.tags.detector.centres).c_str(),
                 PatternFitRule(options.tags, summary.fields).c_str());
   std::printf(" -> %s\n", args.out_path.c_str());
   return kExitOk;

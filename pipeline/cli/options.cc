@@ -259,7 +259,8 @@ void AddTagCentresOption(CLI::App* app, TagCentres* centres) {
 }
 
 std::string PatternFitCount(const DigitiseSummary& summary, TagCentres centres) {
-  std::string count = std::to_string(summary.model_fitted) + " of " + std::to_string(summary.detections);
+  std::string count =
+      std::to_string(summary.model_fitted) + " of " + std::to_string(summary.detections) + " fitted by their pattern";
   if (centres == TagCentres::kModelWhereMoving)
     count += " and " + std::to_string(summary.model_carried) + " carrying a still tag's fit";
   return count;

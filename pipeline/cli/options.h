@@ -68,7 +68,8 @@ void AddDltModelOption(CLI::App* app, int* parameters);
 // default; auto is kModelWhereMoving).
 void AddTagCentresOption(CLI::App* app, TagCentres* centres);
 // For detect's and run's count of the detections their pattern measured:
-// "F of N" fitted (and, with auto, "and C carrying a still tag's fit"), and
+// "F of N fitted by their pattern" (with auto, then "and C carrying a still
+// tag's fit"), and
 // the rule that chose them (fields: the video was split into fields, whose
 // tracker options are ForFields').
 std::string PatternFitCount(const DigitiseSummary& summary, TagCentres centres);

@@ -159,11 +159,13 @@ void PrintModelFits(const RunOptions& run, const RunState& s) {
   for (size_t i = 0; i < s.digitised.size(); ++i) {
     const DigitiseOptions& o = run.DigitiseOptionsFor(i);
     if (!o.FitsTagPatterns()) continue;
-    rule = PatternFitRule(o.tags, s.digitised[i].fields);
+    // One rule for all, unless fields and frames differ (its numbers count both).
+    const std::string camera_rule = PatternFitRule(o.tags, s.digitised[i].fields);
+    if (rule.find(camera_rule) == std::string::npos) rule += (rule.empty() ? "" : "; ") + camera_rule;
     const std::string& name = i < s.sync.cameras.size() ? s.sync.cameras[i].name : run.videos[i];
     line += (line.empty() ? "" : ", ") + name + " " + PatternFitCount(s.digitised[i], o.tags.detector.centres);
   }
-  if (!line.empty()) std::printf("tag detections fitted by their pattern: %s (%s)\n", line.c_str(), rule.c_str());
+  if (!line.empty()) std::printf("tag detections: %s (%s)\n", line.c_str(), rule.c_str());
 }
 
 void PrintSummary(const RunOptions& run, const RunState& s) {

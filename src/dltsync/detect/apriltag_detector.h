@@ -51,7 +51,7 @@ struct AprilTagOptions {
   //    pattern). Best on small, blurred and compressed tags (a rendered
   //    tumble's H.264 tags: median 0.014 px against kHomography's 0.044;
   //    the evaluation's activities' offsets 0.0067 against 0.0158 ms,
-  //    bench/results/accuracy_tag_model.md), at 4 to 6 times run's time
+  //    bench/results/accuracy_tag_model.md), at 4 to 5 times run's time
   //    (bench/results/run_speed.md).
   //  - kModelWhereMoving: kModel for the tags that moved at least
   //    TagTrackerOptions::model_min_motion_px since the frame before (and

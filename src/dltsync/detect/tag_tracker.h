@@ -314,9 +314,8 @@ class TagTracker {
   // from the frame before (after, looking back), px (NaN: not known), and
   // its detection there, neighbour (nullptr: none): with kModel d is
   // fitted; with kModelWhereMoving a moving tag is fitted (and one whose
-  // motion is not known), and a still one
-  // carries its neighbour's fit shift (CarryShift) where CarriesShift, else
-  // is fitted anew.
+  // motion is not known), and a still one carries its neighbour's fit shift
+  // (CarryShift) where CarriesShift, else is fitted anew.
   enum class PatternUse { kNone, kFit, kCarry };
   PatternUse PatternUseFor(double motion_px, const TagDetection* neighbour, const TagDetection& d) const;
   // Whether still d may carry neighbour's shift: it has one, from a fit
